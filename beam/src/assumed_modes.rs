@@ -1,0 +1,183 @@
+//! The assumed-modes model: mass, stiffness and damping matrices in the
+//! generalized coordinates q = (q_1 … q_N, θ), and its modes.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::params::Parameters;
+use crate::shapes::ClampedFreeShape;
+use crate::ModelError;
+
+/// M q̈ + C q̇ + K q = e_{N+1} τ for one configuration, with its eigen-solution.
+#[derive(Debug, Clone)]
+pub struct AssumedModesModel {
+    params: Parameters,
+    shapes: Vec<ClampedFreeShape>,
+    mass: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    omega: Vec<f64>,
+    modes: DMatrix<f64>,
+}
+
+impl AssumedModesModel {
+    /// Assembles M and K (thesis eq. 3.8 with the tip-mass erratum fixed), solves
+    /// K v = ω² M v and builds the modal damping C = M V diag(2 zeta ω) Vᵀ M.
+    pub fn new(params: &Parameters) -> Result<Self, ModelError> {
+        params.validate()?;
+        let n = params.n_modes;
+        let l = params.length;
+        let mt = params.tip_mass;
+        let shapes: Vec<ClampedFreeShape> = (1..=n).map(|i| ClampedFreeShape::new(i, l)).collect();
+        let tip: Vec<f64> = shapes.iter().map(|s| s.tip_value()).collect();
+
+        let mut mass = DMatrix::zeros(n + 1, n + 1);
+        let mut stiffness = DMatrix::zeros(n + 1, n + 1);
+        for i in 0..n {
+            for j in 0..n {
+                // Orthogonality of the uniform clamped-free shapes: ∫ rho φ_i φ_j = rho L δ_ij.
+                let beam = if i == j {
+                    params.rho * shapes[i].norm_squared()
+                } else {
+                    0.0
+                };
+                mass[(i, j)] = beam + mt * tip[i] * tip[j];
+            }
+            let coupling = params.rho * shapes[i].first_moment() + mt * l * tip[i];
+            mass[(i, n)] = coupling;
+            mass[(n, i)] = coupling;
+            stiffness[(i, i)] = params.ei * shapes[i].curvature_norm_squared();
+        }
+        mass[(n, n)] = params.rigid_inertia();
+
+        let (omega, modes) = solve_modes(&mass, &stiffness)?;
+
+        // C = M V diag(2 ζ ω) Vᵀ M; the rigid mode (column 0) gets no damping.
+        let mv = &mass * &modes;
+        let mut weights = DVector::zeros(n + 1);
+        for k in 0..n {
+            weights[k + 1] = 2.0 * params.zeta * omega[k];
+        }
+        let damping = &mv * DMatrix::from_diagonal(&weights) * mv.transpose();
+
+        Ok(AssumedModesModel {
+            params: *params,
+            shapes,
+            mass,
+            stiffness,
+            damping,
+            omega,
+            modes,
+        })
+    }
+
+    /// The parameters this model was built from.
+    pub fn params(&self) -> &Parameters {
+        &self.params
+    }
+
+    /// Number of assumed modes N.
+    pub fn n_modes(&self) -> usize {
+        self.params.n_modes
+    }
+
+    /// The clamped-free shape functions used.
+    pub fn shapes(&self) -> &[ClampedFreeShape] {
+        &self.shapes
+    }
+
+    /// φ_i(L) for i = 1..N.
+    pub fn tip_shape_values(&self) -> Vec<f64> {
+        self.shapes.iter().map(|s| s.tip_value()).collect()
+    }
+
+    /// Mass matrix M, (N+1)×(N+1), θ last.
+    pub fn mass(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
+    /// Stiffness matrix K, (N+1)×(N+1).
+    pub fn stiffness(&self) -> &DMatrix<f64> {
+        &self.stiffness
+    }
+
+    /// Damping matrix C = M V diag(2 zeta ω) Vᵀ M.
+    pub fn damping(&self) -> &DMatrix<f64> {
+        &self.damping
+    }
+
+    /// Natural frequencies ω_1 < … < ω_N (rad/s) of the flexible modes.
+    pub fn frequencies(&self) -> &[f64] {
+        &self.omega
+    }
+
+    /// Mass-normalised modes V (Vᵀ M V = I): column 0 is the rigid mode
+    /// e_{N+1}/√m_{N+1,N+1}, column k the k-th flexible mode.
+    pub fn modes(&self) -> &DMatrix<f64> {
+        &self.modes
+    }
+
+    /// Output vector c with tip position U = cᵀ q: (φ_1(L), …, φ_N(L), L).
+    pub fn tip_position_vector(&self) -> DVector<f64> {
+        let n = self.n_modes();
+        let mut c = DVector::zeros(n + 1);
+        for (i, s) in self.shapes.iter().enumerate() {
+            c[i] = s.tip_value();
+        }
+        c[n] = self.params.length;
+        c
+    }
+}
+
+/// Solves K v = ω² M v with the rigid mode (K e_{N+1} = 0) taken out exactly.
+///
+/// The flexible modes are M-orthogonal to e_{N+1}, so θ = −m_fθᵀ q_f / m_θθ and
+/// the flexible problem is K_ff v = ω² S v with the Schur complement
+/// S = M_ff − m_fθ m_fθᵀ / m_θθ (symmetric positive definite), solved through
+/// its Cholesky factor.
+fn solve_modes(
+    mass: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+) -> Result<(Vec<f64>, DMatrix<f64>), ModelError> {
+    let n = mass.nrows() - 1;
+    let m_tt = mass[(n, n)];
+    let m_ft = mass.view((0, n), (n, 1)).clone_owned();
+    let schur = mass.view((0, 0), (n, n)) - &m_ft * m_ft.transpose() / m_tt;
+    let chol = schur
+        .cholesky()
+        .ok_or_else(|| ModelError::Numerical("mass matrix is not positive definite".into()))?;
+    let l_inv = chol
+        .l()
+        .solve_lower_triangular(&DMatrix::identity(n, n))
+        .ok_or_else(|| ModelError::Numerical("singular Cholesky factor of the mass".into()))?;
+    let k_ff = stiffness.view((0, 0), (n, n));
+    let reduced = &l_inv * k_ff * l_inv.transpose();
+    let reduced = (&reduced + reduced.transpose()) * 0.5;
+    let eig = reduced.symmetric_eigen();
+
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+
+    let mut modes = DMatrix::zeros(n + 1, n + 1);
+    modes[(n, 0)] = 1.0 / m_tt.sqrt();
+    let mut omega = Vec::with_capacity(n);
+    for (k, &idx) in order.iter().enumerate() {
+        let w2 = eig.eigenvalues[idx];
+        if !(w2.is_finite() && w2 > 0.0) {
+            return Err(ModelError::Numerical(format!(
+                "flexible mode {} has eigenvalue {w2}",
+                k + 1
+            )));
+        }
+        omega.push(w2.sqrt());
+        let mut v = l_inv.tr_mul(&eig.eigenvectors.column(idx));
+        // Deterministic sign: the largest component positive.
+        let imax = v.iamax();
+        if v[imax] < 0.0 {
+            v = -v;
+        }
+        let theta = -(m_ft.column(0).dot(&v)) / m_tt;
+        modes.view_mut((0, k + 1), (n, 1)).copy_from(&v);
+        modes[(n, k + 1)] = theta;
+    }
+    Ok((omega, modes))
+}

@@ -1,0 +1,106 @@
+//! The flexible slewing beam of the thesis "System modeling and vibration
+//! reduction of a flexible beam under rotary motion": an Euler-Bernoulli beam
+//! with tip mass on a rotating hub, modelled by N clamped-free assumed modes and
+//! Lagrange's equations, with pole-placement state feedback.
+//!
+//! This crate is the physics and control core; it knows nothing of FMI.
+//! Start with [`BeamSystem::new`].
+
+pub mod assumed_modes;
+pub mod control;
+pub mod exact;
+pub mod params;
+pub mod shapes;
+pub mod simulation;
+pub mod state_space;
+pub mod transfer;
+
+pub use assumed_modes::AssumedModesModel;
+pub use control::{place_poles, PolePlacement};
+pub use exact::{exact_frequencies, FidelityReport};
+pub use params::{ParameterError, Parameters, MAX_MODES};
+pub use simulation::{Discretization, Simulator};
+pub use state_space::{Output, StateSpace};
+pub use transfer::{transfer_function, Polynomial, TransferFunction};
+
+/// Why a model could not be built or stepped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A parameter outside its range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// A step size that is not finite and positive.
+    #[error("step size h = {0} is invalid: allowed finite and > 0")]
+    InvalidStep(f64),
+    /// An input that is not finite.
+    #[error("input tau_in = {0} is invalid: allowed finite values")]
+    InvalidInput(f64),
+    /// A flexible mode the torque cannot reach, so its poles cannot be moved.
+    #[error("flexible mode {mode} is not controllable from the hub torque")]
+    Uncontrollable {
+        /// Mode number, from 1.
+        mode: usize,
+    },
+    /// A question the model cannot answer.
+    #[error("{0}")]
+    Unsupported(String),
+    /// A numerical failure (should not happen for valid parameters).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+/// A configured beam, ready to simulate: the model, its open loop, the
+/// feedback law when control is enabled, and the system that is stepped.
+#[derive(Debug, Clone)]
+pub struct BeamSystem {
+    model: AssumedModesModel,
+    open_loop: StateSpace,
+    control: Option<PolePlacement>,
+    system: StateSpace,
+}
+
+impl BeamSystem {
+    /// Validates the parameters and builds everything needed to step.
+    pub fn new(params: &Parameters) -> Result<Self, ModelError> {
+        let model = AssumedModesModel::new(params)?;
+        let open_loop = StateSpace::open_loop(&model);
+        let (control, system) = if params.control_enabled {
+            let placement = place_poles(&model, &open_loop)?;
+            let closed = open_loop.with_feedback(&placement.modal_gains);
+            (Some(placement), closed)
+        } else {
+            (None, open_loop.clone())
+        };
+        Ok(BeamSystem {
+            model,
+            open_loop,
+            control,
+            system,
+        })
+    }
+
+    /// The assumed-modes model.
+    pub fn model(&self) -> &AssumedModesModel {
+        &self.model
+    }
+
+    /// The open-loop state space.
+    pub fn open_loop(&self) -> &StateSpace {
+        &self.open_loop
+    }
+
+    /// The feedback law, when control is enabled.
+    pub fn control(&self) -> Option<&PolePlacement> {
+        self.control.as_ref()
+    }
+
+    /// The system that is simulated: open or closed loop.
+    pub fn system(&self) -> &StateSpace {
+        &self.system
+    }
+
+    /// A simulator of [`BeamSystem::system`] at rest at t = 0.
+    pub fn simulator(&self) -> Simulator {
+        Simulator::new(self.system.clone())
+    }
+}

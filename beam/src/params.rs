@@ -1,0 +1,160 @@
+//! Physical and control parameters of the slewing beam, with their ranges.
+
+use std::fmt;
+
+/// Largest number of assumed modes the model supports.
+pub const MAX_MODES: usize = 20;
+
+/// Everything that defines one configuration of the beam and its controller.
+///
+/// Field names follow `shared/spec/fmu-interface.md`; the defaults are the
+/// thesis beam (Table II) with the thesis controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Parameters {
+    /// Beam length `L` (m), > 0.
+    pub length: f64,
+    /// Bending stiffness `EI` (N·m²), > 0.
+    pub ei: f64,
+    /// Mass per unit length `rho` (kg/m), > 0.
+    pub rho: f64,
+    /// Point mass at the free end (kg), ≥ 0.
+    pub tip_mass: f64,
+    /// Hub and rotor inertia about the axis (kg·m²), ≥ 0.
+    pub hub_inertia: f64,
+    /// Number of assumed clamped-free modes, 1 ..= [`MAX_MODES`].
+    pub n_modes: usize,
+    /// Structural damping ratio of every flexible mode, 0 ≤ zeta < 1.
+    pub zeta: f64,
+    /// Whether the pole-placement state feedback is applied.
+    pub control_enabled: bool,
+    /// Closed-loop damping ratio of every pole pair, 0 < zeta_c < 1.
+    pub zeta_c: f64,
+    /// Closed-loop natural frequency of the rigid-body pair (rad/s), > 0.
+    pub omega_r: f64,
+}
+
+impl Default for Parameters {
+    fn default() -> Self {
+        Parameters {
+            length: 5.0,
+            ei: 14.7917,
+            rho: 0.27126,
+            tip_mass: 0.0,
+            hub_inertia: 0.0,
+            n_modes: 2,
+            zeta: 0.01,
+            control_enabled: false,
+            zeta_c: 0.5,
+            omega_r: 2.0,
+        }
+    }
+}
+
+/// A parameter value outside its allowed range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterError {
+    /// Interface name of the parameter (`L`, `EI`, `n_modes`, ...).
+    pub name: &'static str,
+    /// The offending value, as text.
+    pub value: String,
+    /// The allowed range, as text.
+    pub allowed: &'static str,
+}
+
+impl fmt::Display for ParameterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "parameter {} = {} is out of range: allowed {}",
+            self.name, self.value, self.allowed
+        )
+    }
+}
+
+impl std::error::Error for ParameterError {}
+
+/// The range a real parameter must lie in.
+#[derive(Debug, Clone, Copy)]
+enum Range {
+    /// 0 < x < ∞
+    Positive,
+    /// 0 ≤ x < ∞
+    NonNegative,
+    /// 0 ≤ x < 1
+    HalfOpenUnit,
+    /// 0 < x < 1
+    OpenUnit,
+}
+
+impl Range {
+    fn contains(self, x: f64) -> bool {
+        x.is_finite()
+            && match self {
+                Range::Positive => x > 0.0,
+                Range::NonNegative => x >= 0.0,
+                Range::HalfOpenUnit => (0.0..1.0).contains(&x),
+                Range::OpenUnit => x > 0.0 && x < 1.0,
+            }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Range::Positive => "finite and > 0",
+            Range::NonNegative => "finite and >= 0",
+            Range::HalfOpenUnit => "0 <= value < 1",
+            Range::OpenUnit => "0 < value < 1",
+        }
+    }
+}
+
+fn check(name: &'static str, value: f64, range: Range) -> Result<(), ParameterError> {
+    if range.contains(value) {
+        Ok(())
+    } else {
+        Err(ParameterError {
+            name,
+            value: format!("{value}"),
+            allowed: range.text(),
+        })
+    }
+}
+
+impl Parameters {
+    /// Checks every parameter against its range; the first violation is returned.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        check("L", self.length, Range::Positive)?;
+        check("EI", self.ei, Range::Positive)?;
+        check("rho", self.rho, Range::Positive)?;
+        check("tip_mass", self.tip_mass, Range::NonNegative)?;
+        check("hub_inertia", self.hub_inertia, Range::NonNegative)?;
+        if !(1..=MAX_MODES).contains(&self.n_modes) {
+            return Err(ParameterError {
+                name: "n_modes",
+                value: self.n_modes.to_string(),
+                allowed: "1 <= n_modes <= 20",
+            });
+        }
+        check("zeta", self.zeta, Range::HalfOpenUnit)?;
+        check("zeta_c", self.zeta_c, Range::OpenUnit)?;
+        check("omega_r", self.omega_r, Range::Positive)?;
+        Ok(())
+    }
+
+    /// Checks an `n_modes` value given as a signed integer (as an importer sets it).
+    pub fn n_modes_from_i64(value: i64) -> Result<usize, ParameterError> {
+        match usize::try_from(value) {
+            Ok(n) if (1..=MAX_MODES).contains(&n) => Ok(n),
+            _ => Err(ParameterError {
+                name: "n_modes",
+                value: value.to_string(),
+                allowed: "1 <= n_modes <= 20",
+            }),
+        }
+    }
+
+    /// Inertia of the equivalent rigid link about the axis: rho L³/3 + tip_mass L² + hub_inertia.
+    pub fn rigid_inertia(&self) -> f64 {
+        let l = self.length;
+        self.rho * l.powi(3) / 3.0 + self.tip_mass * l * l + self.hub_inertia
+    }
+}

@@ -1,0 +1,187 @@
+//! Exact stepping over a held input: x(t + h) = Φ(h) x(t) + Γ(h) u, with
+//! [[Φ, Γ], [0, 1]] = exp([[A, B], [0, 0]] h).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::state_space::{Output, StateSpace};
+use crate::ModelError;
+
+/// How many step sizes a [`Simulator`] keeps transitions for (a fixed-step run
+/// with a shorter last step, or a master alternating two sizes, pays once each).
+const CACHE_SIZE: usize = 4;
+
+/// The exact state transition of a system over one step size.
+#[derive(Debug, Clone)]
+pub struct Discretization {
+    /// The step size h (s).
+    pub h: f64,
+    /// Φ = e^{A h}.
+    pub phi: DMatrix<f64>,
+    /// Γ = ∫₀ʰ e^{A s} ds B.
+    pub gamma: DVector<f64>,
+}
+
+impl Discretization {
+    /// Exponential of the augmented matrix (Padé approximant with scaling and squaring).
+    pub fn new(system: &StateSpace, h: f64) -> Result<Self, ModelError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError::InvalidStep(h));
+        }
+        let n = system.order();
+        let mut aug = DMatrix::zeros(n + 1, n + 1);
+        aug.view_mut((0, 0), (n, n)).copy_from(&(&system.a * h));
+        aug.view_mut((0, n), (n, 1)).copy_from(&(&system.b * h));
+        // exp(D⁻¹ M D) = D⁻¹ exp(M) D. The closed loop A − B K is badly scaled
+        // (‖A − BK‖ ≈ 10³ ‖A‖ at N = 20); balancing first keeps the number of
+        // squarings, and so the round-off, that of the open loop.
+        let d = balance(&mut aug);
+        let mut e = aug.exp();
+        for j in 0..=n {
+            for i in 0..=n {
+                e[(i, j)] *= d[i] / d[j];
+            }
+        }
+        if e.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::Numerical(format!(
+                "state transition over h = {h} s is not finite"
+            )));
+        }
+        Ok(Discretization {
+            h,
+            phi: e.view((0, 0), (n, n)).clone_owned(),
+            gamma: e.view((0, n), (n, 1)).column(0).clone_owned(),
+        })
+    }
+}
+
+/// Parlett–Reinsch balancing: replaces `a` by D⁻¹ a D, with D diagonal (powers
+/// of two, so exact) chosen so that each row and column have comparable norms.
+/// Returns the diagonal of D.
+fn balance(a: &mut DMatrix<f64>) -> DVector<f64> {
+    const RADIX: f64 = 2.0;
+    let n = a.nrows();
+    let mut d = DVector::from_element(n, 1.0);
+    for _sweep in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let col: f64 = (0..n).filter(|&j| j != i).map(|j| a[(j, i)].abs()).sum();
+            let row: f64 = (0..n).filter(|&j| j != i).map(|j| a[(i, j)].abs()).sum();
+            if col == 0.0 || row == 0.0 {
+                continue;
+            }
+            let (mut c, mut r, mut f) = (col, row, 1.0);
+            while c < r / RADIX {
+                c *= RADIX;
+                r /= RADIX;
+                f *= RADIX;
+            }
+            while c >= r * RADIX {
+                c /= RADIX;
+                r *= RADIX;
+                f /= RADIX;
+            }
+            if c + r < 0.95 * (col + row) {
+                changed = true;
+                d[i] *= f;
+                for j in 0..n {
+                    a[(j, i)] *= f;
+                    a[(i, j)] /= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
+/// A system, its state and time, stepped exactly.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    system: StateSpace,
+    state: DVector<f64>,
+    scratch: DVector<f64>,
+    time: f64,
+    cache: Vec<Discretization>,
+}
+
+impl Simulator {
+    /// At rest (x = 0) at t = 0.
+    pub fn new(system: StateSpace) -> Self {
+        let n = system.order();
+        Simulator {
+            system,
+            state: DVector::zeros(n),
+            scratch: DVector::zeros(n),
+            time: 0.0,
+            cache: Vec::with_capacity(CACHE_SIZE),
+        }
+    }
+
+    /// The system being simulated.
+    pub fn system(&self) -> &StateSpace {
+        &self.system
+    }
+
+    /// Current state (coordinates of [`StateSpace`]).
+    pub fn state(&self) -> &DVector<f64> {
+        &self.state
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Sets time and state (for restoring a snapshot).
+    pub fn set(&mut self, time: f64, state: &DVector<f64>) -> Result<(), ModelError> {
+        if state.len() != self.state.len() {
+            return Err(ModelError::Numerical(format!(
+                "state has {} entries, the system {}",
+                state.len(),
+                self.state.len()
+            )));
+        }
+        self.time = time;
+        self.state.copy_from(state);
+        Ok(())
+    }
+
+    /// Advances by `h` with the input held at `u`.
+    pub fn step(&mut self, u: f64, h: f64) -> Result<(), ModelError> {
+        if !u.is_finite() {
+            return Err(ModelError::InvalidInput(u));
+        }
+        let d = self.discretization(h)?;
+        let (phi, gamma) = (&self.cache[d].phi, &self.cache[d].gamma);
+        self.scratch.gemv(1.0, phi, &self.state, 0.0);
+        self.scratch.axpy(u, gamma, 1.0);
+        std::mem::swap(&mut self.scratch, &mut self.state);
+        self.time += h;
+        Ok(())
+    }
+
+    /// Index of the cached transition for `h`, computing it when new (most recent first).
+    fn discretization(&mut self, h: f64) -> Result<usize, ModelError> {
+        if let Some(i) = self.cache.iter().position(|d| d.h.to_bits() == h.to_bits()) {
+            return Ok(i);
+        }
+        let d = Discretization::new(&self.system, h)?;
+        if self.cache.len() == CACHE_SIZE {
+            self.cache.pop();
+        }
+        self.cache.insert(0, d);
+        Ok(0)
+    }
+
+    /// Number of transitions computed and cached.
+    pub fn cached_step_sizes(&self) -> Vec<f64> {
+        self.cache.iter().map(|d| d.h).collect()
+    }
+
+    /// An output at the current state under input `u`.
+    pub fn output(&self, which: Output, u: f64) -> f64 {
+        self.system.output(which, &self.state, u)
+    }
+}

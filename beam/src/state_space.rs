@@ -1,0 +1,163 @@
+//! First-order state-space form ẋ = A x + B u, y = C x + D u in scaled modal
+//! coordinates.
+//!
+//! State order: x = (p₀, ṗ₀, ω₁p₁, ṗ₁, …, ω_N p_N, ṗ_N), where q = V p and p₀ is
+//! the rigid-mode coordinate. Scaling the flexible positions by ω_k makes each
+//! flexible block [[0, ω], [−ω, −2ζω]] of norm ω rather than ω², which keeps the
+//! matrix exponential and the pole placement well conditioned, and makes
+//! ½|x_flex|² the elastic-plus-kinetic energy of the flexible modes.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::assumed_modes::AssumedModesModel;
+
+/// The outputs of the model, in the order of the interface contract.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Output {
+    /// L θ + u(L, t) (m).
+    TipPosition,
+    /// u(L, t) (m).
+    TipDeflection,
+    /// Hub angle θ (rad).
+    Theta,
+    /// Hub rate θ̇ (rad/s).
+    ThetaDot,
+    /// Applied joint torque τ (N·m).
+    Tau,
+    /// L θ_r of the equivalent rigid link under the same τ (m).
+    RigidTipPosition,
+}
+
+impl Output {
+    /// All outputs, in row order of [`StateSpace::c`].
+    pub const ALL: [Output; 6] = [
+        Output::TipPosition,
+        Output::TipDeflection,
+        Output::Theta,
+        Output::ThetaDot,
+        Output::Tau,
+        Output::RigidTipPosition,
+    ];
+
+    /// Row index in the output matrices.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// A linear time-invariant single-input system with the six outputs of [`Output`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    /// System matrix, n×n with n = 2N + 2.
+    pub a: DMatrix<f64>,
+    /// Input vector (torque, or reference input in closed loop).
+    pub b: DVector<f64>,
+    /// Output matrix, 6×n, rows in [`Output::ALL`] order.
+    pub c: DMatrix<f64>,
+    /// Feedthrough, one entry per output.
+    pub d: DVector<f64>,
+}
+
+impl StateSpace {
+    /// The open-loop system ẋ = A x + B τ of `model`.
+    pub fn open_loop(model: &AssumedModesModel) -> Self {
+        let n_modes = model.n_modes();
+        let n = 2 * n_modes + 2;
+        let v = model.modes();
+        let omega = model.frequencies();
+        let l = model.params().length;
+        let theta_row = n_modes;
+        let tip = model.tip_shape_values();
+        // u(L) = Σ_i φ_i(L) q_i = Σ_j t_j p_j with t_j = Σ_i φ_i(L) V_ij.
+        let tip_modal: Vec<f64> = (0..=n_modes)
+            .map(|j| (0..n_modes).map(|i| tip[i] * v[(i, j)]).sum())
+            .collect();
+
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        let mut c = DMatrix::zeros(Output::ALL.len(), n);
+        let mut d = DVector::zeros(Output::ALL.len());
+
+        a[(0, 1)] = 1.0;
+        b[1] = v[(theta_row, 0)];
+        let rows = |o: Output| o.index();
+        c[(rows(Output::Theta), 0)] = v[(theta_row, 0)];
+        c[(rows(Output::ThetaDot), 1)] = v[(theta_row, 0)];
+        c[(rows(Output::TipPosition), 0)] = l * v[(theta_row, 0)];
+        c[(rows(Output::RigidTipPosition), 0)] = l * v[(theta_row, 0)];
+        for k in 1..=n_modes {
+            let w = omega[k - 1];
+            let (ip, iv) = (2 * k, 2 * k + 1);
+            a[(ip, iv)] = w;
+            a[(iv, ip)] = -w;
+            a[(iv, iv)] = -2.0 * model.params().zeta * w;
+            b[iv] = v[(theta_row, k)];
+            c[(rows(Output::Theta), ip)] = v[(theta_row, k)] / w;
+            c[(rows(Output::ThetaDot), iv)] = v[(theta_row, k)];
+            c[(rows(Output::TipDeflection), ip)] = tip_modal[k] / w;
+            c[(rows(Output::TipPosition), ip)] = (l * v[(theta_row, k)] + tip_modal[k]) / w;
+        }
+        d[rows(Output::Tau)] = 1.0;
+        StateSpace { a, b, c, d }
+    }
+
+    /// The closed loop under τ = u − K x (K in the coordinates of this system).
+    pub fn with_feedback(&self, gains: &DVector<f64>) -> Self {
+        let mut closed = self.clone();
+        closed.a -= &self.b * gains.transpose();
+        let tau = Output::Tau.index();
+        // τ = u − K x: the torque row sees the feedback as well.
+        closed
+            .c
+            .row_mut(tau)
+            .copy_from(&(-gains.transpose() + self.c.row(tau)));
+        closed
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// y_o = C_o x + D_o u.
+    pub fn output(&self, which: Output, x: &DVector<f64>, u: f64) -> f64 {
+        let i = which.index();
+        self.c.row(i).transpose().dot(x) + self.d[i] * u
+    }
+}
+
+/// Matrix T with (q, q̇) = T x: maps the scaled modal state to physical coordinates.
+pub fn physical_from_modal(model: &AssumedModesModel) -> DMatrix<f64> {
+    let n_modes = model.n_modes();
+    let nq = n_modes + 1;
+    let v = model.modes();
+    let omega = model.frequencies();
+    let mut t = DMatrix::zeros(2 * nq, 2 * nq);
+    for i in 0..nq {
+        t[(i, 0)] = v[(i, 0)];
+        t[(nq + i, 1)] = v[(i, 0)];
+        for k in 1..=n_modes {
+            t[(i, 2 * k)] = v[(i, k)] / omega[k - 1];
+            t[(nq + i, 2 * k + 1)] = v[(i, k)];
+        }
+    }
+    t
+}
+
+/// Inverse of [`physical_from_modal`]: x = T⁻¹ (q, q̇), using p = Vᵀ M q.
+pub fn modal_from_physical(model: &AssumedModesModel) -> DMatrix<f64> {
+    let n_modes = model.n_modes();
+    let nq = n_modes + 1;
+    let vtm = model.modes().transpose() * model.mass();
+    let omega = model.frequencies();
+    let mut t = DMatrix::zeros(2 * nq, 2 * nq);
+    for i in 0..nq {
+        t[(0, i)] = vtm[(0, i)];
+        t[(1, nq + i)] = vtm[(0, i)];
+        for k in 1..=n_modes {
+            t[(2 * k, i)] = omega[k - 1] * vtm[(k, i)];
+            t[(2 * k + 1, nq + i)] = vtm[(k, i)];
+        }
+    }
+    t
+}
