@@ -150,6 +150,9 @@ impl Simulator {
 
     /// Advances by `h` with the input held at `u`.
     pub fn step(&mut self, u: f64, h: f64) -> Result<(), ModelError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError::InvalidStep(h));
+        }
         if !u.is_finite() {
             return Err(ModelError::InvalidInput(u));
         }
@@ -163,8 +166,15 @@ impl Simulator {
     }
 
     /// Index of the cached transition for `h`, computing it when new (most recent first).
+    ///
+    /// A master computes h = t_{k+1} − t_k from its time points, so a fixed
+    /// step arrives with a last-bits jitter of ~ulp(t). A cached h within
+    /// 4 ε (|t| + h) is reused: the difference is below the resolution of the
+    /// time points themselves (its effect on the state, ~ω_max·4ε|t|, is at
+    /// round-off level), and a fixed-step run pays for one transition.
     fn discretization(&mut self, h: f64) -> Result<usize, ModelError> {
-        if let Some(i) = self.cache.iter().position(|d| d.h.to_bits() == h.to_bits()) {
+        let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h.abs());
+        if let Some(i) = self.cache.iter().position(|d| (d.h - h).abs() <= tolerance) {
             return Ok(i);
         }
         let d = Discretization::new(&self.system, h)?;

@@ -241,3 +241,18 @@ fn bad_steps_and_inputs_are_refused_without_moving() {
     assert_eq!(sim.state(), &before);
     assert!((sim.time() - 0.01).abs() < 1e-16);
 }
+
+#[test]
+fn step_sizes_from_a_masters_time_grid_share_one_transition() {
+    // fmpy-style: h = t_{k+1} − t_k with t_k = k · 0.003 in floating point.
+    let sys = BeamSystem::new(&Parameters::default()).unwrap();
+    let mut sim = sys.simulator();
+    let mut distinct = std::collections::BTreeSet::new();
+    for k in 0..919u32 {
+        let h = f64::from(k + 1) * 0.003 - f64::from(k) * 0.003;
+        distinct.insert(h.to_bits());
+        sim.step(0.1, h).unwrap();
+    }
+    assert!(distinct.len() > 1, "the grid does jitter");
+    assert_eq!(sim.cached_step_sizes().len(), 1);
+}

@@ -1,0 +1,191 @@
+//! `documentation/index.html`: what the model is, its equations, every
+//! variable (from the variable table), reference values computed by the model
+//! core at packaging time, and its limits.
+
+use std::fmt::Write;
+
+use beam::{exact_frequencies, AssumedModesModel, FidelityReport, Parameters};
+use fmi2::{ModelInfo, Value};
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn start_text(v: &fmi2::Variable) -> String {
+    match v.start {
+        Some(Value::Real(x)) => format!("{x}"),
+        Some(Value::Integer(x)) => format!("{x}"),
+        Some(Value::Boolean(x)) => format!("{x}"),
+        None => "(calculated)".into(),
+    }
+}
+
+fn frequencies_row(label: &str, values: &[f64]) -> String {
+    let cells: String = values.iter().map(|w| format!("<td>{w:.5}</td>")).collect();
+    format!("<tr><th>{label}</th>{cells}</tr>\n")
+}
+
+/// The page, as UTF-8 HTML.
+pub fn index_html(info: &ModelInfo) -> Result<String, String> {
+    let e = |err: beam::ModelError| err.to_string();
+    let defaults = Parameters::default();
+    let exact = exact_frequencies(&defaults, 4).map_err(e)?;
+    let n2 = AssumedModesModel::new(&defaults).map_err(e)?;
+    let n8 = AssumedModesModel::new(&Parameters {
+        n_modes: 8,
+        ..defaults
+    })
+    .map_err(e)?;
+    let payload = Parameters {
+        tip_mass: 0.5,
+        hub_inertia: 2.0,
+        ..defaults
+    };
+    let payload_exact = exact_frequencies(&payload, 4).map_err(e)?;
+    let payload_report = FidelityReport::new(
+        &AssumedModesModel::new(&Parameters {
+            n_modes: 8,
+            ..payload
+        })
+        .map_err(e)?,
+    )
+    .map_err(e)?;
+
+    let mut vars = String::new();
+    for v in &info.variables {
+        let _ = writeln!(
+            vars,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&v.name),
+            v.value_reference,
+            v.causality,
+            v.variability,
+            v.scalar_type,
+            escape(v.unit.as_deref().unwrap_or("")),
+            start_text(v),
+            escape(&v.description)
+        );
+    }
+    let exp = info
+        .default_experiment
+        .ok_or("the model has no default experiment")?;
+    let mut fidelity = String::new();
+    for r in &payload_report.rows {
+        let _ = writeln!(
+            fidelity,
+            "<tr><td>{}</td><td>{:.5}</td><td>{:.5}</td><td>{:.2e}</td></tr>",
+            r.mode, r.assumed, r.exact, r.relative_error
+        );
+    }
+
+    Ok(format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{name}: flexible slewing beam (FMI 2.0 Co-Simulation)</title>
+<style>
+body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.4; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #aaa; padding: 0.2em 0.5em; text-align: left; }}
+code, pre {{ background: #f4f4f4; }}
+</style>
+</head>
+<body>
+<h1>{name}</h1>
+<p>{description}. FMI 2.0 Co-Simulation, version {version}, GUID <code>{guid}</code>.</p>
+
+<h2>The model</h2>
+<p>A uniform Euler-Bernoulli beam (length <code>L</code>, bending stiffness <code>EI</code>,
+mass per length <code>rho</code>) clamped to a hub that rotates in a horizontal plane, with a
+point mass <code>tip_mass</code> at its free end and hub inertia <code>hub_inertia</code>.
+The elastic deflection in the rotating frame is expanded in <code>n_modes</code> = N
+clamped-free beam shapes, u(&eta;, t) = &Sigma; &phi;<sub>i</sub>(&eta;) q<sub>i</sub>(t); the hub
+angle is &theta; = q<sub>N+1</sub>. Lagrange's equations give</p>
+<pre>M q'' + C q' + K q = e_(N+1) tau
+m_ij = rho L delta_ij + tip_mass phi_i(L) phi_j(L)          (i, j &lt;= N)
+m_i,N+1 = 2 rho / beta_i^2 + tip_mass L phi_i(L)
+m_N+1,N+1 = rho L^3/3 + tip_mass L^2 + hub_inertia
+k_ij = EI beta_i^4 L delta_ij,   k_i,N+1 = 0
+C = M V diag(2 zeta omega_k) V^T M   (modal damping, rigid mode undamped)</pre>
+<p>Outputs: <code>tip_position</code> = L &theta; + u(L, t), <code>tip_deflection</code> = u(L, t),
+<code>theta</code>, <code>theta_dot</code>, the applied torque <code>tau</code>, and
+<code>rigid_tip_position</code> = L &theta;<sub>r</sub> with
+(rho L&sup3;/3 + tip_mass L&sup2; + hub_inertia) &theta;<sub>r</sub>'' = &tau;, the tip of a rigid link
+under the same torque.</p>
+
+<h2>Control</h2>
+<p>With <code>control_enabled</code>, full state feedback &tau; = <code>tau_in</code> &minus; K x places
+the closed-loop poles: every flexible mode keeps its natural frequency &omega;<sub>k</sub> and gets damping
+<code>zeta_c</code>; the rigid-body pair goes to natural frequency <code>omega_r</code> with damping
+<code>zeta_c</code>. The gains are computed in modal coordinates (well conditioned up to N = 20);
+<code>tau_in</code> is then the reference input.</p>
+
+<h2>A step</h2>
+<p><code>fmi2DoStep(t, h)</code> holds <code>tau_in</code> constant over [t, t + h] and advances the state
+by the exact state transition of the linear system over h (matrix exponential), with the feedback acting
+continuously inside the step. Results at communication points do not depend on the step size; variable
+step sizes are allowed. The FMU starts at rest.</p>
+
+<h2>Variables</h2>
+<table>
+<tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
+{vars}</table>
+<p>Default experiment: start {start} s, stop {stop:.4} s (two periods of the first flexible mode), step {step} s.</p>
+
+<h2>Reference values (thesis beam, computed by this build)</h2>
+<p>L = 5 m, rho = 0.27126 kg/m, EI = 14.7917 N&middot;m&sup2;, no tip mass, no hub inertia.
+Flexible natural frequencies (rad/s):</p>
+<table>
+<tr><th></th><th>mode 1</th><th>mode 2</th><th>mode 3</th><th>mode 4</th></tr>
+{row_exact}{row_n2}{row_n8}</table>
+<p>With tip_mass = 0.5 kg and hub_inertia = 2 kg&middot;m&sup2; the exact frequencies are
+{p0:.5}, {p1:.5}, {p2:.5}, {p3:.5} rad/s; the assumed-modes model with N = 8 gives:</p>
+<table><tr><th>mode</th><th>assumed modes</th><th>exact</th><th>relative error</th></tr>
+{fidelity}</table>
+
+<h2>Limits</h2>
+<ul>
+<li>Linear, small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e).</li>
+<li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
+mass they converge fast (about N<sup>&minus;7</sup>), with a tip mass only about as N<sup>&minus;3</sup>
+(clamped-free shapes carry no tip shear). The highest modes of any N are far off (see the table above).</li>
+<li>The feedback uses the full state, which a real arm does not measure (no observer yet).
+For N above about 12 the closed loop is strongly non-normal (large gains on weakly controllable high
+modes): results stay exact to about 1e-10 relative rather than 1e-13.</li>
+<li>Parameters are <code>fixed</code>: they are set before <code>fmi2ExitInitializationMode</code>.</li>
+<li>Not provided (the functions exist and return fmi2Error with a message): FMU state get/set/serialize,
+directional derivatives, input interpolation, output derivatives, asynchronous steps.</li>
+</ul>
+
+<h2>Errors</h2>
+<p>Every refused call returns fmi2Error and logs a message naming the function and what was wrong:
+a parameter outside its range (named with its value and the allowed range, when the model is built:
+at the first get of an output or calculated parameter, or at <code>fmi2ExitInitializationMode</code>),
+a non-finite input, an unknown value reference or one of another type, NULL arrays, a step size that is not
+finite and positive, a communication point that does not match the FMU's time, and any call that the FMI 2.0
+state machine does not allow in the current state. After a model error the instance accepts only
+<code>fmi2Reset</code>, <code>fmi2FreeInstance</code> and getters for diagnostics.</p>
+</body>
+</html>
+"#,
+        name = escape(&info.model_name),
+        description = escape(&info.description),
+        version = escape(&info.version),
+        guid = info.guid(),
+        vars = vars,
+        start = exp.start_time,
+        stop = exp.stop_time,
+        step = exp.step_size,
+        row_exact = frequencies_row("exact (continuous beam)", &exact),
+        row_n2 = frequencies_row("assumed modes, N = 2", n2.frequencies()),
+        row_n8 = frequencies_row("assumed modes, N = 8", &n8.frequencies()[..4]),
+        p0 = payload_exact[0],
+        p1 = payload_exact[1],
+        p2 = payload_exact[2],
+        p3 = payload_exact[3],
+        fidelity = fidelity,
+    ))
+}

@@ -1,0 +1,881 @@
+//! The FMI 2.0 C ABI: the only `unsafe` code and the only `extern "C"` of the
+//! project. Each function checks its pointers, converts its arguments, catches
+//! any panic, and hands over to the safe [`Instance`].
+//!
+//! A model crate exports the 34 co-simulation entry points with
+//! [`export_fmi2!`](crate::export_fmi2), which expands to thin `extern "C"`
+//! wrappers around the generic functions here.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Instance, LogSink, Status};
+use crate::model::Model;
+use crate::variables::ValueReference;
+
+/// fmi2Component.
+pub type Component = *mut c_void;
+/// fmi2ComponentEnvironment.
+pub type ComponentEnvironment = *mut c_void;
+/// fmi2FMUstate.
+pub type FmuState = *mut c_void;
+/// fmi2String.
+pub type FmiString = *const c_char;
+
+/// fmi2CallbackLogger: `(env, instanceName, status, category, message, ...)`.
+pub type CallbackLogger =
+    unsafe extern "C" fn(ComponentEnvironment, FmiString, c_int, FmiString, FmiString, ...);
+
+/// fmi2CallbackFunctions, as the importer passes it.
+#[repr(C)]
+pub struct CallbackFunctions {
+    /// Logger (required).
+    pub logger: Option<CallbackLogger>,
+    /// allocateMemory (unused: Rust allocates).
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// freeMemory (unused).
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// stepFinished (unused: steps are synchronous).
+    pub step_finished: Option<unsafe extern "C" fn(ComponentEnvironment, c_int)>,
+    /// Passed back to the logger.
+    pub component_environment: ComponentEnvironment,
+}
+
+/// fmi2CoSimulation.
+const CO_SIMULATION: c_int = 1;
+/// Marks a live instance; cleared on free, so a stale or foreign pointer is
+/// (usually) recognised instead of used.
+const MAGIC: u64 = 0x4649_4d32_494e_5354; // "FIM2INST"
+
+#[repr(C)]
+struct Slot<M: Model> {
+    magic: u64,
+    instance: Instance<M>,
+}
+
+/// The importer's logger, with its environment and our copy of the instance name.
+struct ImporterLogger {
+    logger: CallbackLogger,
+    env: ComponentEnvironment,
+    name: CString,
+}
+
+// SAFETY: the environment pointer is only passed back to the importer's own
+// logger, which FMI requires to accept it from the thread that calls the FMU.
+unsafe impl Send for ImporterLogger {}
+
+impl ImporterLogger {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let category = to_cstring(category);
+        let message = to_cstring(message);
+        // SAFETY: a logger given by the importer; the message goes through "%s".
+        unsafe {
+            (self.logger)(
+                self.env,
+                self.name.as_ptr(),
+                status as c_int,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        }
+    }
+}
+
+fn to_cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_owned()
+    }
+}
+
+/// The instance behind `c`, if `c` is a live instance of this model.
+///
+/// # Safety
+/// `c` is NULL or a pointer returned by [`instantiate`] (checked by its magic).
+unsafe fn slot<'a, M: Model>(c: Component) -> Option<&'a mut Slot<M>> {
+    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Slot<M>>()) {
+        return None;
+    }
+    let slot = &mut *(c as *mut Slot<M>);
+    (slot.magic == MAGIC).then_some(slot)
+}
+
+/// Runs `f` on the instance behind `c`, catching panics.
+///
+/// # Safety
+/// As [`slot`].
+unsafe fn with<M: Model>(
+    c: Component,
+    func: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> c_int {
+    let Some(s) = slot::<M>(c) else {
+        return Status::Error as c_int;
+    };
+    let inst: *mut Instance<M> = &mut s.instance;
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+        Ok(status) => status as c_int,
+        Err(payload) => {
+            let text = panic_text(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| (*inst).panicked(func, &text)));
+            Status::Error as c_int
+        }
+    }
+}
+
+/// A slice from a C array, or an error when it is NULL with n > 0.
+///
+/// # Safety
+/// A non-NULL `p` points to `n` valid elements.
+unsafe fn input_slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts(p, n))
+    }
+}
+
+/// As [`input_slice`], mutable.
+///
+/// # Safety
+/// A non-NULL `p` points to `n` valid, writable elements.
+unsafe fn output_slice<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+/// fmi2GetTypesPlatform.
+pub fn get_types_platform() -> FmiString {
+    c"default".as_ptr()
+}
+
+/// fmi2GetVersion.
+pub fn get_version() -> FmiString {
+    c"2.0".as_ptr()
+}
+
+/// fmi2Instantiate: NULL (after logging why) for a wrong GUID, type or name.
+///
+/// # Safety
+/// The arguments are as FMI 2.0 defines them (strings NUL-terminated or NULL).
+pub unsafe fn instantiate<M: Model>(
+    instance_name: FmiString,
+    fmu_type: c_int,
+    guid: FmiString,
+    _resource_location: FmiString,
+    functions: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> Component {
+    if functions.is_null() {
+        return std::ptr::null_mut();
+    }
+    let functions = &*functions;
+    let Some(logger) = functions.logger else {
+        return std::ptr::null_mut();
+    };
+    let name = if instance_name.is_null() {
+        None
+    } else {
+        Some(CStr::from_ptr(instance_name).to_owned())
+    };
+    let sink = ImporterLogger {
+        logger,
+        env: functions.component_environment,
+        name: name.clone().unwrap_or_default(),
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| -> Result<Component, String> {
+        let info = M::info();
+        let name = match &name {
+            Some(n) if !n.is_empty() => n.to_string_lossy().into_owned(),
+            _ => return Err("instanceName is NULL or empty".into()),
+        };
+        if fmu_type != CO_SIMULATION {
+            return Err(format!(
+                "fmuType = {fmu_type}: {} is a Co-Simulation FMU (fmi2CoSimulation = 1) only",
+                info.model_identifier
+            ));
+        }
+        let expected = info.guid();
+        if guid.is_null() {
+            return Err(format!("fmuGUID is NULL; expected {expected}"));
+        }
+        let given = CStr::from_ptr(guid).to_string_lossy();
+        if given != expected {
+            return Err(format!(
+                "fmuGUID {given} does not match this FMU's {expected} (the modelDescription.xml belongs to another build)"
+            ));
+        }
+        let importer = ImporterLogger {
+            logger: sink.logger,
+            env: sink.env,
+            name: sink.name.clone(),
+        };
+        let log: LogSink = Box::new(move |s, c, m| importer.log(s, c, m));
+        let slot = Box::new(Slot {
+            magic: MAGIC,
+            instance: Instance::<M>::new(&name, log, logging_on != 0),
+        });
+        Ok(Box::into_raw(slot) as Component)
+    }));
+    match result {
+        Ok(Ok(c)) => c,
+        Ok(Err(message)) => {
+            sink.log(
+                Status::Error,
+                "logStatusError",
+                &format!("fmi2Instantiate: {message}"),
+            );
+            std::ptr::null_mut()
+        }
+        Err(payload) => {
+            let text = panic_text(payload.as_ref());
+            sink.log(
+                Status::Fatal,
+                "logStatusError",
+                &format!("fmi2Instantiate: internal error (panic): {text}"),
+            );
+            std::ptr::null_mut()
+        }
+    }
+}
+
+/// fmi2FreeInstance.
+///
+/// # Safety
+/// `c` is NULL or returned by [`instantiate`] and not yet freed.
+pub unsafe fn free_instance<M: Model>(c: Component) {
+    let Some(s) = slot::<M>(c) else { return };
+    s.magic = 0;
+    let boxed = Box::from_raw(c as *mut Slot<M>);
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+/// fmi2SetDebugLogging.
+///
+/// # Safety
+/// As FMI 2.0: `categories` points to `n` strings when n > 0.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: Component,
+    on: c_int,
+    n: usize,
+    categories: *const FmiString,
+) -> c_int {
+    const F: &str = "fmi2SetDebugLogging";
+    with::<M>(c, F, |inst| {
+        let Some(raw) = input_slice(categories, n) else {
+            return inst.refuse(F, &format!("categories is NULL with nCategories = {n}"));
+        };
+        let mut names = Vec::with_capacity(n);
+        for (i, &p) in raw.iter().enumerate() {
+            if p.is_null() {
+                return inst.refuse(F, &format!("categories[{i}] is NULL"));
+            }
+            match CStr::from_ptr(p).to_str() {
+                Ok(s) => names.push(s),
+                Err(_) => return inst.refuse(F, &format!("categories[{i}] is not UTF-8")),
+            }
+        }
+        inst.set_debug_logging(on != 0, &names)
+    })
+}
+
+/// fmi2SetupExperiment.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn setup_experiment<M: Model>(
+    c: Component,
+    tolerance_defined: c_int,
+    tolerance: f64,
+    start: f64,
+    stop_defined: c_int,
+    stop: f64,
+) -> c_int {
+    with::<M>(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start,
+            (stop_defined != 0).then_some(stop),
+        )
+    })
+}
+
+/// fmi2EnterInitializationMode.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> c_int {
+    with::<M>(c, "fmi2EnterInitializationMode", |i| {
+        i.enter_initialization_mode()
+    })
+}
+
+/// fmi2ExitInitializationMode.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> c_int {
+    with::<M>(c, "fmi2ExitInitializationMode", |i| {
+        i.exit_initialization_mode()
+    })
+}
+
+/// fmi2Terminate.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn terminate<M: Model>(c: Component) -> c_int {
+    with::<M>(c, "fmi2Terminate", |i| i.terminate())
+}
+
+/// fmi2Reset.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn reset<M: Model>(c: Component) -> c_int {
+    with::<M>(c, "fmi2Reset", |i| i.reset())
+}
+
+/// The getters: checks the arrays, then hands over.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+unsafe fn get_values<M: Model, T: Copy + Default>(
+    c: Component,
+    func: &'static str,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut T,
+    get: impl FnOnce(&mut Instance<M>, &[ValueReference], &mut [T]) -> Status,
+) -> c_int {
+    with::<M>(c, func, |inst| {
+        let (Some(vrs), Some(out)) = (input_slice(vr, n), output_slice(value, n)) else {
+            return inst.refuse(func, &format!("vr or value is NULL with nvr = {n}"));
+        };
+        get(inst, vrs, out)
+    })
+}
+
+/// fmi2GetReal.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn get_real<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut f64,
+) -> c_int {
+    get_values::<M, f64>(c, "fmi2GetReal", vr, n, value, |i, v, o| i.get_real(v, o))
+}
+
+/// fmi2GetInteger.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn get_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut c_int,
+) -> c_int {
+    get_values::<M, c_int>(c, "fmi2GetInteger", vr, n, value, |i, v, o| {
+        i.get_integer(v, o)
+    })
+}
+
+/// fmi2GetBoolean.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn get_boolean<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut c_int,
+) -> c_int {
+    get_values::<M, c_int>(c, "fmi2GetBoolean", vr, n, value, |inst, vrs, out| {
+        let mut b = vec![false; vrs.len()];
+        let s = inst.get_boolean(vrs, &mut b);
+        if s == Status::Ok {
+            for (o, x) in out.iter_mut().zip(b) {
+                *o = c_int::from(x);
+            }
+        }
+        s
+    })
+}
+
+/// fmi2GetString (no String variables).
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn get_string<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut FmiString,
+) -> c_int {
+    get_values::<M, FmiString>(c, "fmi2GetString", vr, n, value, |i, v, _| {
+        i.no_strings("fmi2GetString", v)
+    })
+}
+
+/// The setters: checks the arrays, then hands over.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+unsafe fn set_values<M: Model, T>(
+    c: Component,
+    func: &'static str,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const T,
+    set: impl FnOnce(&mut Instance<M>, &[ValueReference], &[T]) -> Status,
+) -> c_int {
+    with::<M>(c, func, |inst| {
+        let (Some(vrs), Some(vals)) = (input_slice(vr, n), input_slice(value, n)) else {
+            return inst.refuse(func, &format!("vr or value is NULL with nvr = {n}"));
+        };
+        set(inst, vrs, vals)
+    })
+}
+
+/// fmi2SetReal.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn set_real<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const f64,
+) -> c_int {
+    set_values::<M, f64>(c, "fmi2SetReal", vr, n, value, |i, v, x| i.set_real(v, x))
+}
+
+/// fmi2SetInteger.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn set_integer<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const c_int,
+) -> c_int {
+    set_values::<M, c_int>(c, "fmi2SetInteger", vr, n, value, |i, v, x| {
+        i.set_integer(v, x)
+    })
+}
+
+/// fmi2SetBoolean.
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn set_boolean<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const c_int,
+) -> c_int {
+    set_values::<M, c_int>(c, "fmi2SetBoolean", vr, n, value, |i, v, x| {
+        i.set_boolean(v, x)
+    })
+}
+
+/// fmi2SetString (no String variables).
+///
+/// # Safety
+/// `vr` and `value` point to `n` elements when n > 0.
+pub unsafe fn set_string<M: Model>(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const FmiString,
+) -> c_int {
+    set_values::<M, FmiString>(c, "fmi2SetString", vr, n, value, |i, v, _| {
+        i.no_strings("fmi2SetString", v)
+    })
+}
+
+/// An optional function this FMU does not provide: fmi2Error with a message.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn unsupported<M: Model>(
+    c: Component,
+    func: &'static str,
+    capability: &'static str,
+) -> c_int {
+    with::<M>(c, func, |i| i.unsupported(func, capability))
+}
+
+/// fmi2DoStep.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_state_prior: c_int) -> c_int {
+    with::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
+}
+
+/// fmi2GetStatus.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
+    with::<M>(c, "fmi2GetStatus", |i| i.get_status(kind))
+}
+
+/// fmi2GetRealStatus.
+///
+/// # Safety
+/// `value` is NULL or writable.
+pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
+    const F: &str = "fmi2GetRealStatus";
+    with::<M>(c, F, |i| {
+        if value.is_null() {
+            return i.refuse(F, "value is NULL");
+        }
+        match i.get_real_status(kind) {
+            Ok(t) => {
+                *value = t;
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+/// fmi2GetBooleanStatus.
+///
+/// # Safety
+/// `value` is NULL or writable.
+pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
+    const F: &str = "fmi2GetBooleanStatus";
+    with::<M>(c, F, |i| {
+        if value.is_null() {
+            return i.refuse(F, "value is NULL");
+        }
+        match i.get_boolean_status(kind) {
+            Ok(b) => {
+                *value = c_int::from(b);
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+/// fmi2GetIntegerStatus and fmi2GetStringStatus.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn no_status<M: Model>(c: Component, func: &'static str, kind: c_int) -> c_int {
+    with::<M>(c, func, |i| i.no_status(func, kind))
+}
+
+/// Exports the 34 FMI 2.0 co-simulation entry points for a [`Model`] type.
+/// Invoke once, in the crate that builds the `cdylib`.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        mod fmi2_entry_points {
+            #![allow(non_snake_case, clippy::missing_safety_doc)]
+            use super::*;
+            use ::std::ffi::{c_char, c_int, c_void};
+            use $crate::ffi::{self as f, CallbackFunctions, Component, FmiString, FmuState};
+            type M = $model;
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                f::get_types_platform()
+            }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                f::get_version()
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Component,
+                on: c_int,
+                n: usize,
+                cat: *const FmiString,
+            ) -> c_int {
+                f::set_debug_logging::<M>(c, on, n, cat)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: FmiString,
+                fmu_type: c_int,
+                guid: FmiString,
+                resources: FmiString,
+                functions: *const CallbackFunctions,
+                visible: c_int,
+                logging_on: c_int,
+            ) -> Component {
+                f::instantiate::<M>(
+                    name, fmu_type, guid, resources, functions, visible, logging_on,
+                )
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
+                f::free_instance::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Component,
+                tol_defined: c_int,
+                tol: f64,
+                start: f64,
+                stop_defined: c_int,
+                stop: f64,
+            ) -> c_int {
+                f::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> c_int {
+                f::enter_initialization_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> c_int {
+                f::exit_initialization_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> c_int {
+                f::terminate::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: Component) -> c_int {
+                f::reset::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut f64,
+            ) -> c_int {
+                f::get_real::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut c_int,
+            ) -> c_int {
+                f::get_integer::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut c_int,
+            ) -> c_int {
+                f::get_boolean::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *mut FmiString,
+            ) -> c_int {
+                f::get_string::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *const f64,
+            ) -> c_int {
+                f::set_real::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *const c_int,
+            ) -> c_int {
+                f::set_integer::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *const c_int,
+            ) -> c_int {
+                f::set_boolean::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Component,
+                vr: *const u32,
+                n: usize,
+                v: *const FmiString,
+            ) -> c_int {
+                f::set_string::<M>(c, vr, n, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, _s: *mut FmuState) -> c_int {
+                f::unsupported::<M>(c, "fmi2GetFMUstate", "canGetAndSetFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, _s: FmuState) -> c_int {
+                f::unsupported::<M>(c, "fmi2SetFMUstate", "canGetAndSetFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, _s: *mut FmuState) -> c_int {
+                f::unsupported::<M>(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Component,
+                _s: FmuState,
+                _n: *mut usize,
+            ) -> c_int {
+                f::unsupported::<M>(c, "fmi2SerializedFMUstateSize", "canSerializeFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Component,
+                _s: FmuState,
+                _b: *mut c_char,
+                _n: usize,
+            ) -> c_int {
+                f::unsupported::<M>(c, "fmi2SerializeFMUstate", "canSerializeFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Component,
+                _b: *const c_char,
+                _n: usize,
+                _s: *mut FmuState,
+            ) -> c_int {
+                f::unsupported::<M>(c, "fmi2DeSerializeFMUstate", "canSerializeFMUstate")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Component,
+                _unknown: *const u32,
+                _nu: usize,
+                _known: *const u32,
+                _nk: usize,
+                _dv_known: *const f64,
+                _dv_unknown: *mut f64,
+            ) -> c_int {
+                f::unsupported::<M>(
+                    c,
+                    "fmi2GetDirectionalDerivative",
+                    "providesDirectionalDerivative",
+                )
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Component,
+                _vr: *const u32,
+                _n: usize,
+                _order: *const c_int,
+                _v: *const f64,
+            ) -> c_int {
+                f::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Component,
+                _vr: *const u32,
+                _n: usize,
+                _order: *const c_int,
+                _v: *mut f64,
+            ) -> c_int {
+                f::unsupported::<M>(
+                    c,
+                    "fmi2GetRealOutputDerivatives",
+                    "maxOutputDerivativeOrder > 0",
+                )
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Component,
+                t: f64,
+                h: f64,
+                no_prior: c_int,
+            ) -> c_int {
+                f::do_step::<M>(c, t, h, no_prior)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> c_int {
+                f::unsupported::<M>(
+                    c,
+                    "fmi2CancelStep",
+                    "asynchronous steps (fmi2DoStep never returns fmi2Pending)",
+                )
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut c_int,
+            ) -> c_int {
+                f::get_status::<M>(c, kind, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut f64,
+            ) -> c_int {
+                f::get_real_status::<M>(c, kind, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Component,
+                kind: c_int,
+                _v: *mut c_int,
+            ) -> c_int {
+                f::no_status::<M>(c, "fmi2GetIntegerStatus", kind)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut c_int,
+            ) -> c_int {
+                f::get_boolean_status::<M>(c, kind, v)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Component,
+                kind: c_int,
+                _v: *mut FmiString,
+            ) -> c_int {
+                f::no_status::<M>(c, "fmi2GetStringStatus", kind)
+            }
+
+            /// Keeps `c_void` in use for the signatures above.
+            #[allow(dead_code)]
+            type Unused = *mut c_void;
+        }
+    };
+}

@@ -1,0 +1,649 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine around a [`Model`],
+//! in safe Rust. The C ABI in [`crate::ffi`] only converts arguments.
+
+use std::fmt;
+
+use crate::model::{type_name, Model, Values};
+use crate::variables::{
+    Causality, Initial, ScalarType, Value, ValueReference, Variability, LOG_CATEGORIES,
+};
+
+/// fmi2Status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Status {
+    /// fmi2OK.
+    Ok = 0,
+    /// fmi2Warning.
+    Warning = 1,
+    /// fmi2Discard.
+    Discard = 2,
+    /// fmi2Error.
+    Error = 3,
+    /// fmi2Fatal.
+    Fatal = 4,
+    /// fmi2Pending.
+    Pending = 5,
+}
+
+/// States of the FMI 2.0 co-simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// A step failed (never entered: steps either succeed or error).
+    StepFailed,
+    /// A step was cancelled (never entered: steps are synchronous).
+    StepCanceled,
+    /// After fmi2Terminate.
+    Terminated,
+    /// After a call returned fmi2Error because of the model.
+    Error,
+}
+
+impl fmt::Display for State {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            State::Instantiated => "instantiated",
+            State::InitializationMode => "initializationMode",
+            State::StepComplete => "stepComplete",
+            State::StepFailed => "stepFailed",
+            State::StepCanceled => "stepCanceled",
+            State::Terminated => "terminated",
+            State::Error => "error",
+        })
+    }
+}
+
+use State as S;
+
+/// States in which the getters (and other diagnostics) may be called.
+const GET_STATES: &[State] = &[
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+/// States in which a setter may be called (the variable decides further).
+const SET_STATES: &[State] = &[S::Instantiated, S::InitializationMode, S::StepComplete];
+/// States from which fmi2Reset and fmi2FreeInstance are allowed.
+const RESET_STATES: &[State] = &[
+    S::Instantiated,
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+/// States in which the co-simulation status queries may be called.
+const STATUS_STATES: &[State] = &[
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+    S::Error,
+];
+
+/// fmi2StatusKind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatusKind {
+    /// fmi2DoStepStatus.
+    DoStepStatus,
+    /// fmi2PendingStatus.
+    PendingStatus,
+    /// fmi2LastSuccessfulTime.
+    LastSuccessfulTime,
+    /// fmi2Terminated.
+    Terminated,
+}
+
+impl StatusKind {
+    /// From the C enumeration value.
+    pub fn from_raw(raw: i32) -> Option<Self> {
+        match raw {
+            0 => Some(StatusKind::DoStepStatus),
+            1 => Some(StatusKind::PendingStatus),
+            2 => Some(StatusKind::LastSuccessfulTime),
+            3 => Some(StatusKind::Terminated),
+            _ => None,
+        }
+    }
+}
+
+/// Receives (status, category, message) for the importer's logger.
+pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// A model instance with its state machine, values and logger.
+pub struct Instance<M: Model> {
+    name: String,
+    log: LogSink,
+    debug_logging: bool,
+    state: State,
+    values: Values,
+    model: Option<M>,
+    start_time: f64,
+    time: f64,
+    last_successful_time: f64,
+}
+
+/// The communication point a master passes may differ from the instance's
+/// time by the rounding of t + h: allow 1e-12 relative (thousands of ulps,
+/// far below any meaningful time difference).
+const TIME_MATCH: f64 = 1e-12;
+
+impl<M: Model> Instance<M> {
+    /// A new instance in state `instantiated`, with the default values.
+    pub fn new(name: &str, log: LogSink, debug_logging: bool) -> Self {
+        Instance {
+            name: name.to_owned(),
+            log,
+            debug_logging,
+            state: State::Instantiated,
+            values: Values::defaults(M::info()),
+            model: None,
+            start_time: 0.0,
+            time: 0.0,
+            last_successful_time: 0.0,
+        }
+    }
+
+    /// The instance name given at instantiation.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Current state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Logs an error and returns fmi2Error, leaving the state as it is.
+    pub fn refuse(&self, func: &str, message: &str) -> Status {
+        (self.log)(
+            Status::Error,
+            "logStatusError",
+            &format!("{func}: {message}"),
+        );
+        Status::Error
+    }
+
+    /// Logs an error, moves to state `error` and returns fmi2Error.
+    fn fail(&mut self, func: &str, message: &str) -> Status {
+        self.state = State::Error;
+        self.refuse(func, message)
+    }
+
+    /// Reports a Rust panic caught at the C boundary: state `error`.
+    pub fn panicked(&mut self, func: &str, message: &str) -> Status {
+        self.fail(func, &format!("internal error (panic): {message}"))
+    }
+
+    fn trace(&self, func: &str, message: impl FnOnce() -> String) {
+        if self.debug_logging {
+            (self.log)(Status::Ok, "logCalls", &format!("{func}: {}", message()));
+        }
+    }
+
+    /// fmi2Error, unless the call is allowed in the current state.
+    fn expect_state(&self, func: &str, allowed: &[State]) -> Result<(), Status> {
+        if allowed.contains(&self.state) {
+            Ok(())
+        } else {
+            let list: Vec<String> = allowed.iter().map(|s| s.to_string()).collect();
+            Err(self.refuse(
+                func,
+                &format!(
+                    "illegal call sequence: not allowed in state {} (allowed in: {})",
+                    self.state,
+                    list.join(", ")
+                ),
+            ))
+        }
+    }
+
+    /// An optional function this FMU does not provide.
+    pub fn unsupported(&self, func: &str, capability: &str) -> Status {
+        self.refuse(
+            func,
+            &format!("not supported: the model description declares {capability}=\"false\""),
+        )
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        for c in categories {
+            if !LOG_CATEGORIES.iter().any(|(name, _)| name == c) {
+                let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                return self.refuse(
+                    "fmi2SetDebugLogging",
+                    &format!("unknown log category \"{c}\" (known: {})", known.join(", ")),
+                );
+            }
+        }
+        self.debug_logging = on;
+        Status::Ok
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.expect_state(F, &[S::Instantiated]) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.refuse(F, &format!("startTime = {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.refuse(
+                    F,
+                    &format!("stopTime = {stop} must be finite and >= startTime = {start}"),
+                );
+            }
+        }
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t > 0.0) {
+                return self.refuse(F, &format!("tolerance = {t} must be finite and > 0"));
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        self.last_successful_time = start;
+        self.trace(F, || {
+            format!("start {start}, stop {stop:?} (steps are exact; tolerance unused)")
+        });
+        Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.expect_state("fmi2EnterInitializationMode", &[S::Instantiated]) {
+            return s;
+        }
+        self.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    /// Builds the model from the current parameters unless it is built.
+    fn ensure_model(&mut self, func: &str) -> Result<(), Status> {
+        if self.model.is_none() {
+            match M::build(&self.values) {
+                Ok(m) => self.model = Some(m),
+                Err(e) => return Err(self.fail(func, &e)),
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode: the model is built here at the latest.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.expect_state(F, &[S::InitializationMode]) {
+            return s;
+        }
+        if let Err(s) = self.ensure_model(F) {
+            return s;
+        }
+        self.state = State::StepComplete;
+        Status::Ok
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.expect_state("fmi2Terminate", &[S::StepComplete, S::StepFailed]) {
+            return s;
+        }
+        self.state = State::Terminated;
+        Status::Ok
+    }
+
+    /// fmi2Reset: back to the state right after instantiation, default values.
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.expect_state("fmi2Reset", RESET_STATES) {
+            return s;
+        }
+        self.state = State::Instantiated;
+        self.values = Values::defaults(M::info());
+        self.model = None;
+        self.start_time = 0.0;
+        self.time = 0.0;
+        self.last_successful_time = 0.0;
+        Status::Ok
+    }
+
+    /// Checks every value reference before any value is written.
+    fn lookup(
+        &self,
+        func: &str,
+        vrs: &[ValueReference],
+        want: ScalarType,
+    ) -> Result<Vec<usize>, Status> {
+        let info = M::info();
+        vrs.iter()
+            .map(|&vr| match self.values.position(vr) {
+                Some(i) if info.variables[i].scalar_type == want => Ok(i),
+                Some(i) => {
+                    let v = &info.variables[i];
+                    Err(self.refuse(
+                        func,
+                        &format!(
+                            "value reference {vr} is {} of type {}, not {}",
+                            v.name,
+                            type_name(v.scalar_type),
+                            type_name(want)
+                        ),
+                    ))
+                }
+                None => Err(self.refuse(func, &format!("unknown value reference {vr}"))),
+            })
+            .collect()
+    }
+
+    /// Reads the values of `vrs` (all of type `want`) into `out` via `convert`.
+    fn get<T>(
+        &mut self,
+        func: &str,
+        vrs: &[ValueReference],
+        out: &mut [T],
+        want: ScalarType,
+        convert: impl Fn(Value) -> T,
+    ) -> Status {
+        if let Err(s) = self.expect_state(func, GET_STATES) {
+            return s;
+        }
+        let positions = match self.lookup(func, vrs, want) {
+            Ok(p) => p,
+            Err(s) => return s,
+        };
+        let info = M::info();
+        let computed = positions.iter().any(|&i| {
+            matches!(
+                info.variables[i].causality,
+                Causality::Output | Causality::CalculatedParameter
+            )
+        });
+        if computed {
+            if let Err(s) = self.ensure_model(func) {
+                return s;
+            }
+        }
+        for ((slot, &i), &vr) in out.iter_mut().zip(&positions).zip(vrs) {
+            let value = match info.variables[i].causality {
+                Causality::Output | Causality::CalculatedParameter => {
+                    let Some(m) = &self.model else {
+                        unreachable!("built above")
+                    };
+                    match m.compute(vr, &self.values) {
+                        Ok(v) => v,
+                        Err(e) => return self.refuse(func, &e),
+                    }
+                }
+                _ => match self.values.get(vr) {
+                    Some(v) => v,
+                    None => {
+                        return self
+                            .refuse(func, &format!("{} has no value", info.variables[i].name))
+                    }
+                },
+            };
+            *slot = convert(value);
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
+        self.get("fmi2GetReal", vrs, out, ScalarType::Real, |v| match v {
+            Value::Real(x) => x,
+            _ => f64::NAN,
+        })
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Status {
+        self.get(
+            "fmi2GetInteger",
+            vrs,
+            out,
+            ScalarType::Integer,
+            |v| match v {
+                Value::Integer(x) => x,
+                _ => 0,
+            },
+        )
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [bool]) -> Status {
+        self.get("fmi2GetBoolean", vrs, out, ScalarType::Boolean, |v| {
+            matches!(v, Value::Boolean(true))
+        })
+    }
+
+    /// Why the variable at table position `i` cannot be set now, if it cannot.
+    fn settable(&self, i: usize) -> Result<(), String> {
+        let v = &M::info().variables[i];
+        let allowed = match (self.state, v.causality) {
+            (
+                _,
+                Causality::Output
+                | Causality::CalculatedParameter
+                | Causality::Local
+                | Causality::Independent,
+            ) => false,
+            (S::Instantiated, Causality::Input) => true,
+            (S::Instantiated, _) => {
+                v.variability != Variability::Constant
+                    && matches!(v.initial, Some(Initial::Exact | Initial::Approx))
+            }
+            (S::InitializationMode, Causality::Input) => true,
+            (S::InitializationMode, _) => {
+                v.variability != Variability::Constant && v.initial == Some(Initial::Exact)
+            }
+            (S::StepComplete, Causality::Input) => true,
+            (S::StepComplete, Causality::Parameter) => v.variability == Variability::Tunable,
+            _ => false,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            Err(format!(
+                "{} ({:?}, {:?}) cannot be set in state {}",
+                v.name, v.causality, v.variability, self.state
+            ))
+        }
+    }
+
+    /// Checks every value first, then stores them all (a refused call changes nothing).
+    fn set(
+        &mut self,
+        func: &str,
+        vrs: &[ValueReference],
+        values: &[Value],
+        want: ScalarType,
+    ) -> Status {
+        if let Err(s) = self.expect_state(func, SET_STATES) {
+            return s;
+        }
+        let positions = match self.lookup(func, vrs, want) {
+            Ok(p) => p,
+            Err(s) => return s,
+        };
+        let info = M::info();
+        for (&i, v) in positions.iter().zip(values) {
+            if let Err(e) = self.settable(i) {
+                return self.refuse(func, &e);
+            }
+            let var = &info.variables[i];
+            if let (Causality::Input, Value::Real(x)) = (var.causality, v) {
+                if !x.is_finite() {
+                    return self.refuse(
+                        func,
+                        &format!("input {} = {x} is invalid: allowed finite values", var.name),
+                    );
+                }
+            }
+        }
+        let mut parameters_changed = false;
+        for (&i, v) in positions.iter().zip(values) {
+            parameters_changed |= info.variables[i].causality == Causality::Parameter;
+            self.values.store(i, *v);
+        }
+        if parameters_changed {
+            // Rebuilt from the new values when next needed.
+            self.model = None;
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
+        let v: Vec<Value> = values.iter().map(|&x| Value::Real(x)).collect();
+        self.set("fmi2SetReal", vrs, &v, ScalarType::Real)
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
+        let v: Vec<Value> = values.iter().map(|&x| Value::Integer(x)).collect();
+        self.set("fmi2SetInteger", vrs, &v, ScalarType::Integer)
+    }
+
+    /// fmi2SetBoolean: values other than fmi2False (0) and fmi2True (1) are refused.
+    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
+        const F: &str = "fmi2SetBoolean";
+        let mut v = Vec::with_capacity(values.len());
+        for (&x, vr) in values.iter().zip(vrs) {
+            match x {
+                0 => v.push(Value::Boolean(false)),
+                1 => v.push(Value::Boolean(true)),
+                other => {
+                    return self.refuse(
+                        F,
+                        &format!("value {other} for value reference {vr} is not fmi2True (1) or fmi2False (0)"),
+                    )
+                }
+            }
+        }
+        self.set(F, vrs, &v, ScalarType::Boolean)
+    }
+
+    /// fmi2GetString / fmi2SetString: the layer serves no String variables.
+    pub fn no_strings(&self, func: &str, vrs: &[ValueReference]) -> Status {
+        let allowed = if func == "fmi2GetString" {
+            GET_STATES
+        } else {
+            SET_STATES
+        };
+        if let Err(s) = self.expect_state(func, allowed) {
+            return s;
+        }
+        match vrs.first() {
+            None => Status::Ok,
+            Some(vr) => match M::info().variable(*vr) {
+                Some(v) => self.refuse(
+                    func,
+                    &format!(
+                        "value reference {vr} is {} of type {}, not String",
+                        v.name,
+                        type_name(v.scalar_type)
+                    ),
+                ),
+                None => self.refuse(func, &format!("unknown value reference {vr}")),
+            },
+        }
+    }
+
+    /// fmi2DoStep: exact step over [t, t + h] with the inputs held.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.expect_state(F, &[S::StepComplete]) {
+            return s;
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.refuse(
+                F,
+                &format!("communicationStepSize = {h} is invalid: allowed finite and > 0"),
+            );
+        }
+        if !t.is_finite() || (t - self.time).abs() > TIME_MATCH * t.abs().max(self.time.abs()) {
+            return self.refuse(
+                F,
+                &format!(
+                    "currentCommunicationPoint = {t} does not match the instance time {}",
+                    self.time
+                ),
+            );
+        }
+        let Some(model) = self.model.as_mut() else {
+            unreachable!("stepComplete implies a built model")
+        };
+        match model.do_step(&self.values, h) {
+            Ok(()) => {
+                self.time = t + h;
+                self.last_successful_time = self.time;
+                Status::Ok
+            }
+            Err(e) => self.fail(F, &e),
+        }
+    }
+
+    /// fmi2GetStatus: steps are synchronous, so there is never a pending status.
+    pub fn get_status(&self, kind: i32) -> Status {
+        const F: &str = "fmi2GetStatus";
+        if let Err(s) = self.expect_state(F, STATUS_STATES) {
+            return s;
+        }
+        self.refuse(
+            F,
+            &format!("no status of kind {kind}: fmi2DoStep never returns fmi2Pending"),
+        )
+    }
+
+    /// fmi2GetRealStatus: fmi2LastSuccessfulTime.
+    pub fn get_real_status(&self, kind: i32) -> Result<f64, Status> {
+        const F: &str = "fmi2GetRealStatus";
+        self.expect_state(F, STATUS_STATES)?;
+        match StatusKind::from_raw(kind) {
+            Some(StatusKind::LastSuccessfulTime) => Ok(self.last_successful_time),
+            _ => Err(self.refuse(
+                F,
+                &format!("status kind {kind} is not fmi2LastSuccessfulTime (2)"),
+            )),
+        }
+    }
+
+    /// fmi2GetBooleanStatus: fmi2Terminated (the model never asks to stop).
+    pub fn get_boolean_status(&self, kind: i32) -> Result<bool, Status> {
+        const F: &str = "fmi2GetBooleanStatus";
+        self.expect_state(F, STATUS_STATES)?;
+        match StatusKind::from_raw(kind) {
+            Some(StatusKind::Terminated) => Ok(false),
+            _ => Err(self.refuse(F, &format!("status kind {kind} is not fmi2Terminated (3)"))),
+        }
+    }
+
+    /// fmi2GetIntegerStatus / fmi2GetStringStatus: no such status is defined for this FMU.
+    pub fn no_status(&self, func: &str, kind: i32) -> Status {
+        if let Err(s) = self.expect_state(func, STATUS_STATES) {
+            return s;
+        }
+        self.refuse(func, &format!("no status of kind {kind} is provided"))
+    }
+}

@@ -1,0 +1,19 @@
+//! A generic FMI 2.0 Co-Simulation export layer.
+//!
+//! A model provides a [`ModelInfo`] (identity and variable table) and
+//! implements [`Model`] (build from parameters, compute outputs, step); the
+//! layer serves it through the FMI 2.0 C ABI with the full state machine,
+//! argument checks and logging. [`export_fmi2!`] exports the entry points.
+//! Nothing here knows which model it serves.
+
+pub mod ffi;
+pub mod instance;
+pub mod model;
+pub mod variables;
+
+pub use instance::{Instance, LogSink, State, Status};
+pub use model::{Model, Values};
+pub use variables::{
+    Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ScalarType, Unit, Value,
+    ValueReference, Variability, Variable, BASE_UNITS, LOG_CATEGORIES,
+};

@@ -1,0 +1,310 @@
+//! The variable table and model identity: the one source of truth from which
+//! both `modelDescription.xml` and the runtime's get/set are served.
+
+use std::fmt::Write;
+
+/// An FMI value reference.
+pub type ValueReference = u32;
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the user before initialization (or between steps when tunable).
+    Parameter,
+    /// Computed from parameters.
+    CalculatedParameter,
+    /// Set by the master at communication points.
+    Input,
+    /// Computed by the model.
+    Output,
+    /// Internal.
+    Local,
+    /// Time.
+    Independent,
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Never changes.
+    Constant,
+    /// Fixed after initialization.
+    Fixed,
+    /// May change at communication points (parameters).
+    Tunable,
+    /// Changes only at events or communication points.
+    Discrete,
+    /// Changes continuously in time (Real only).
+    Continuous,
+}
+
+/// FMI 2.0 initial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    /// The start value is the value.
+    Exact,
+    /// The start value is a guess.
+    Approx,
+    /// Computed by the model.
+    Calculated,
+}
+
+/// The type of a scalar variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScalarType {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+}
+
+/// A value of one of the scalar types.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// fmi2Real.
+    Real(f64),
+    /// fmi2Integer.
+    Integer(i32),
+    /// fmi2Boolean.
+    Boolean(bool),
+}
+
+impl Value {
+    /// The type of this value.
+    pub fn scalar_type(&self) -> ScalarType {
+        match self {
+            Value::Real(_) => ScalarType::Real,
+            Value::Integer(_) => ScalarType::Integer,
+            Value::Boolean(_) => ScalarType::Boolean,
+        }
+    }
+}
+
+/// One row of the variable table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Name, unique in the model.
+    pub name: String,
+    /// Value reference, unique in the model.
+    pub value_reference: ValueReference,
+    /// What the variable means.
+    pub description: String,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Initial, where the FMI table allows one to be stated.
+    pub initial: Option<Initial>,
+    /// Type.
+    pub scalar_type: ScalarType,
+    /// Start value (of `scalar_type`), where one is required or allowed.
+    pub start: Option<Value>,
+    /// Unit name (Real only), declared in [`ModelInfo::units`].
+    pub unit: Option<String>,
+    /// Inclusive lower bound declared in the model description.
+    pub min: Option<f64>,
+    /// Inclusive upper bound declared in the model description.
+    pub max: Option<f64>,
+    /// For outputs: the inputs this one depends on directly (at a communication point).
+    pub output_dependencies: Vec<ValueReference>,
+    /// For initial unknowns: the parameters and inputs it depends on at initialization.
+    pub initial_dependencies: Vec<ValueReference>,
+}
+
+/// A unit with its SI base-unit exponents: value in SI = factor · value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unit {
+    /// Unit name as used by variables (`N.m`, `kg.m2`, ...).
+    pub name: String,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub exponents: [i32; 8],
+    /// Factor to SI.
+    pub factor: f64,
+}
+
+/// Names of the SI base units in the order of [`Unit::exponents`].
+pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+
+/// The model's suggested experiment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    /// Start time (s).
+    pub start_time: f64,
+    /// Stop time (s).
+    pub stop_time: f64,
+    /// Communication step (s).
+    pub step_size: f64,
+}
+
+/// Optional co-simulation capabilities the layer implements for this model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Capabilities {
+    /// `canHandleVariableCommunicationStepSize`.
+    pub variable_step_size: bool,
+}
+
+/// Identity, units, capabilities and the variable table of a model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    /// `modelName`.
+    pub model_name: String,
+    /// `modelIdentifier`: the shared library's file name without extension.
+    pub model_identifier: String,
+    /// Human description.
+    pub description: String,
+    /// Model version.
+    pub version: String,
+    /// `generationTool`.
+    pub generation_tool: String,
+    /// Units used by the variables.
+    pub units: Vec<Unit>,
+    /// Suggested experiment.
+    pub default_experiment: Option<DefaultExperiment>,
+    /// Optional capabilities.
+    pub capabilities: Capabilities,
+    /// The variable table, in `ModelVariables` order.
+    pub variables: Vec<Variable>,
+}
+
+/// Log categories the layer knows, with their descriptions.
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    (
+        "logStatusError",
+        "Calls that return fmi2Error or fmi2Fatal (always logged)",
+    ),
+    (
+        "logStatusWarning",
+        "Calls that return fmi2Warning (always logged)",
+    ),
+    (
+        "logCalls",
+        "Every call into the FMU (when debug logging is on)",
+    ),
+];
+
+impl ModelInfo {
+    /// The variable with value reference `vr`.
+    pub fn variable(&self, vr: ValueReference) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.value_reference == vr)
+    }
+
+    /// Position of the variable named `name` in the table.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.variables.iter().position(|v| v.name == name)
+    }
+
+    /// A GUID derived from the content of the model description: a name-based
+    /// (SHA-1, version 5) UUID of a canonical text of identity, units,
+    /// capabilities, default experiment and every variable. The same table
+    /// gives the same GUID; any change to the interface gives another.
+    pub fn guid(&self) -> String {
+        let mut text = String::new();
+        let _ = write!(
+            text,
+            "fmi2|{}|{}|{}|{}|{:?}|",
+            self.model_name,
+            self.model_identifier,
+            self.description,
+            self.version,
+            self.capabilities
+        );
+        if let Some(e) = &self.default_experiment {
+            let _ = write!(
+                text,
+                "exp:{:e}:{:e}:{:e}|",
+                e.start_time, e.stop_time, e.step_size
+            );
+        }
+        for u in &self.units {
+            let _ = write!(text, "unit:{}:{:?}:{:e}|", u.name, u.exponents, u.factor);
+        }
+        for v in &self.variables {
+            let _ = write!(
+                text,
+                "var:{}:{}:{}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}|",
+                v.name,
+                v.value_reference,
+                v.description,
+                v.causality,
+                v.variability,
+                v.initial,
+                v.scalar_type,
+                v.start,
+                v.unit,
+                v.min,
+                v.max,
+                v.output_dependencies,
+                v.initial_dependencies
+            );
+        }
+        let id = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, text.as_bytes());
+        format!("{{{id}}}")
+    }
+
+    /// Checks the table against the FMI 2.0 rules the layer relies on: unique
+    /// names and value references, legal causality/variability/initial
+    /// combinations, start values where required, declared units, and
+    /// dependencies that name existing variables.
+    pub fn check(&self) -> Result<(), String> {
+        for (i, v) in self.variables.iter().enumerate() {
+            let ctx = |msg: &str| format!("variable {} ({}): {msg}", v.name, v.value_reference);
+            if self.variables[..i].iter().any(|w| w.name == v.name) {
+                return Err(ctx("duplicate name"));
+            }
+            if self.variables[..i]
+                .iter()
+                .any(|w| w.value_reference == v.value_reference)
+            {
+                return Err(ctx("duplicate value reference"));
+            }
+            if v.scalar_type != ScalarType::Real && v.variability == Variability::Continuous {
+                return Err(ctx("only Real variables can be continuous"));
+            }
+            if let Some(s) = v.start {
+                if s.scalar_type() != v.scalar_type {
+                    return Err(ctx("start value of the wrong type"));
+                }
+            }
+            use Causality as C;
+            use Initial as I;
+            use Variability as V;
+            let ok = match (v.causality, v.variability, v.initial) {
+                (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact)) => v.start.is_some(),
+                (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Calculated)) => {
+                    v.start.is_none()
+                }
+                (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Approx)) => {
+                    v.start.is_some()
+                }
+                (C::Input, V::Discrete | V::Continuous, None) => v.start.is_some(),
+                (C::Output, V::Discrete | V::Continuous, Some(I::Calculated)) => v.start.is_none(),
+                (C::Output, V::Discrete | V::Continuous, Some(I::Exact | I::Approx)) => {
+                    v.start.is_some()
+                }
+                _ => false,
+            };
+            if !ok {
+                return Err(ctx(&format!(
+                    "causality {:?}, variability {:?}, initial {:?}, start {:?} is not a combination this layer serves",
+                    v.causality, v.variability, v.initial, v.start
+                )));
+            }
+            if let Some(u) = &v.unit {
+                if v.scalar_type != ScalarType::Real {
+                    return Err(ctx("only Real variables have units"));
+                }
+                if !self.units.iter().any(|d| &d.name == u) {
+                    return Err(ctx(&format!("unit {u} is not declared")));
+                }
+            }
+            for d in v.output_dependencies.iter().chain(&v.initial_dependencies) {
+                if self.variable(*d).is_none() {
+                    return Err(ctx(&format!("depends on unknown value reference {d}")));
+                }
+            }
+        }
+        Ok(())
+    }
+}
