@@ -3,37 +3,12 @@
 //! against a bare dense matrix-vector product of the same size, measured in
 //! the same run. Run with `cargo bench -p beam`.
 
+mod timer;
+
 use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 use beam::{BeamSystem, Parameters};
 use nalgebra::{DMatrix, DVector};
-
-/// Median time per call over batches that each run ~20 ms.
-fn time_per_call(mut f: impl FnMut()) -> Duration {
-    let mut per_batch = 1u32;
-    loop {
-        let t = Instant::now();
-        for _ in 0..per_batch {
-            f();
-        }
-        if t.elapsed() > Duration::from_millis(20) {
-            break;
-        }
-        per_batch *= 2;
-    }
-    let mut samples: Vec<Duration> = (0..15)
-        .map(|_| {
-            let t = Instant::now();
-            for _ in 0..per_batch {
-                f();
-            }
-            t.elapsed() / per_batch
-        })
-        .collect();
-    samples.sort();
-    samples[samples.len() / 2]
-}
 
 fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` passes nothing: both just run.
@@ -48,7 +23,7 @@ fn main() {
                 control_enabled,
                 ..Default::default()
             };
-            let build = time_per_call(|| {
+            let build = timer::time_per_call(|| {
                 let sys = BeamSystem::new(black_box(&p)).unwrap();
                 let mut sim = sys.simulator();
                 sim.step(0.0, 0.003).unwrap();
@@ -57,14 +32,14 @@ fn main() {
             let sys = BeamSystem::new(&p).unwrap();
             let mut sim = sys.simulator();
             sim.step(0.1, 0.003).unwrap();
-            let step = time_per_call(|| {
+            let step = timer::time_per_call(|| {
                 sim.step(black_box(0.1), 0.003).unwrap();
             });
             let dim = sys.system().order();
             let a = DMatrix::from_fn(dim, dim, |i, j| ((i * dim + j) as f64).sin() * 1e-3);
             let x = DVector::from_fn(dim, |i, _| (i as f64).cos());
             let mut y = DVector::zeros(dim);
-            let bare = time_per_call(|| {
+            let bare = timer::time_per_call(|| {
                 y.gemv(1.0, black_box(&a), black_box(&x), 0.0);
                 black_box(&y);
             });

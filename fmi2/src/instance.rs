@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::model::{type_name, Model, Values};
+use crate::model::{type_name, Model, Slot, Values};
 use crate::variables::{
     Causality, Initial, ScalarType, Value, ValueReference, Variability, LOG_CATEGORIES,
 };
@@ -328,35 +328,28 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// Checks every value reference before any value is written.
-    fn lookup(
-        &self,
-        func: &str,
-        vrs: &[ValueReference],
-        want: ScalarType,
-    ) -> Result<Vec<usize>, Status> {
-        let info = M::info();
-        vrs.iter()
-            .map(|&vr| match self.values.position(vr) {
-                Some(i) if info.variables[i].scalar_type == want => Ok(i),
-                Some(i) => {
-                    let v = &info.variables[i];
-                    Err(self.refuse(
-                        func,
-                        &format!(
-                            "value reference {vr} is {} of type {}, not {}",
-                            v.name,
-                            type_name(v.scalar_type),
-                            type_name(want)
-                        ),
-                    ))
-                }
-                None => Err(self.refuse(func, &format!("unknown value reference {vr}"))),
-            })
-            .collect()
+    /// Where `vr` is, checked to be of type `want`.
+    fn slot(&self, func: &str, vr: ValueReference, want: ScalarType) -> Result<Slot, Status> {
+        match self.values.slot(vr) {
+            Some(s) if s.scalar_type == want => Ok(s),
+            Some(s) => {
+                let v = &M::info().variables[s.position];
+                Err(self.refuse(
+                    func,
+                    &format!(
+                        "value reference {vr} is {} of type {}, not {}",
+                        v.name,
+                        type_name(v.scalar_type),
+                        type_name(want)
+                    ),
+                ))
+            }
+            None => Err(self.refuse(func, &format!("unknown value reference {vr}"))),
+        }
     }
 
     /// Reads the values of `vrs` (all of type `want`) into `out` via `convert`.
+    /// On an error the contents of `out` are unspecified, as FMI allows.
     fn get<T>(
         &mut self,
         func: &str,
@@ -368,25 +361,16 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.expect_state(func, GET_STATES) {
             return s;
         }
-        let positions = match self.lookup(func, vrs, want) {
-            Ok(p) => p,
-            Err(s) => return s,
-        };
-        let info = M::info();
-        let computed = positions.iter().any(|&i| {
-            matches!(
-                info.variables[i].causality,
-                Causality::Output | Causality::CalculatedParameter
-            )
-        });
-        if computed {
-            if let Err(s) = self.ensure_model(func) {
-                return s;
-            }
-        }
-        for ((slot, &i), &vr) in out.iter_mut().zip(&positions).zip(vrs) {
-            let value = match info.variables[i].causality {
+        for (out, &vr) in out.iter_mut().zip(vrs) {
+            let slot = match self.slot(func, vr, want) {
+                Ok(s) => s,
+                Err(s) => return s,
+            };
+            let value = match slot.causality {
                 Causality::Output | Causality::CalculatedParameter => {
+                    if let Err(s) = self.ensure_model(func) {
+                        return s;
+                    }
                     let Some(m) = &self.model else {
                         unreachable!("built above")
                     };
@@ -398,12 +382,12 @@ impl<M: Model> Instance<M> {
                 _ => match self.values.get(vr) {
                     Some(v) => v,
                     None => {
-                        return self
-                            .refuse(func, &format!("{} has no value", info.variables[i].name))
+                        let name = &M::info().variables[slot.position].name;
+                        return self.refuse(func, &format!("{name} has no value"));
                     }
                 },
             };
-            *slot = convert(value);
+            *out = convert(value);
         }
         Status::Ok
     }
@@ -472,39 +456,47 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks every value first, then stores them all (a refused call changes nothing).
-    fn set(
+    fn set<T: Copy>(
         &mut self,
         func: &str,
         vrs: &[ValueReference],
-        values: &[Value],
+        values: &[T],
         want: ScalarType,
+        to_value: impl Fn(T) -> Result<Value, String>,
     ) -> Status {
         if let Err(s) = self.expect_state(func, SET_STATES) {
             return s;
         }
-        let positions = match self.lookup(func, vrs, want) {
-            Ok(p) => p,
-            Err(s) => return s,
-        };
         let info = M::info();
-        for (&i, v) in positions.iter().zip(values) {
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let i = match self.slot(func, vr, want) {
+                Ok(s) => s.position,
+                Err(s) => return s,
+            };
+            let var = &info.variables[i];
+            match to_value(x) {
+                Err(e) => {
+                    return self.refuse(func, &format!("{} (value reference {vr}): {e}", var.name))
+                }
+                Ok(Value::Real(r)) if var.causality == Causality::Input && !r.is_finite() => {
+                    return self.refuse(
+                        func,
+                        &format!("input {} = {r} is invalid: allowed finite values", var.name),
+                    );
+                }
+                Ok(_) => {}
+            }
             if let Err(e) = self.settable(i) {
                 return self.refuse(func, &e);
             }
-            let var = &info.variables[i];
-            if let (Causality::Input, Value::Real(x)) = (var.causality, v) {
-                if !x.is_finite() {
-                    return self.refuse(
-                        func,
-                        &format!("input {} = {x} is invalid: allowed finite values", var.name),
-                    );
-                }
-            }
         }
         let mut parameters_changed = false;
-        for (&i, v) in positions.iter().zip(values) {
-            parameters_changed |= info.variables[i].causality == Causality::Parameter;
-            self.values.store(i, *v);
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let (Some(slot), Ok(v)) = (self.values.slot(vr), to_value(x)) else {
+                unreachable!("checked above")
+            };
+            parameters_changed |= slot.causality == Causality::Parameter;
+            self.values.store(slot.position, v);
         }
         if parameters_changed {
             // Rebuilt from the new values when next needed.
@@ -515,33 +507,33 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
-        let v: Vec<Value> = values.iter().map(|&x| Value::Real(x)).collect();
-        self.set("fmi2SetReal", vrs, &v, ScalarType::Real)
+        self.set("fmi2SetReal", vrs, values, ScalarType::Real, |x| {
+            Ok(Value::Real(x))
+        })
     }
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        let v: Vec<Value> = values.iter().map(|&x| Value::Integer(x)).collect();
-        self.set("fmi2SetInteger", vrs, &v, ScalarType::Integer)
+        self.set("fmi2SetInteger", vrs, values, ScalarType::Integer, |x| {
+            Ok(Value::Integer(x))
+        })
     }
 
     /// fmi2SetBoolean: values other than fmi2False (0) and fmi2True (1) are refused.
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        const F: &str = "fmi2SetBoolean";
-        let mut v = Vec::with_capacity(values.len());
-        for (&x, vr) in values.iter().zip(vrs) {
-            match x {
-                0 => v.push(Value::Boolean(false)),
-                1 => v.push(Value::Boolean(true)),
-                other => {
-                    return self.refuse(
-                        F,
-                        &format!("value {other} for value reference {vr} is not fmi2True (1) or fmi2False (0)"),
-                    )
-                }
-            }
-        }
-        self.set(F, vrs, &v, ScalarType::Boolean)
+        self.set(
+            "fmi2SetBoolean",
+            vrs,
+            values,
+            ScalarType::Boolean,
+            |x| match x {
+                0 => Ok(Value::Boolean(false)),
+                1 => Ok(Value::Boolean(true)),
+                other => Err(format!(
+                    "value {other} is not fmi2True (1) or fmi2False (0)"
+                )),
+            },
+        )
     }
 
     /// fmi2GetString / fmi2SetString: the layer serves no String variables.

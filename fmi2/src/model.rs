@@ -28,9 +28,10 @@ pub trait Model: Sized + Send + 'static {
 /// The current value of every parameter and input, indexed by value reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Values {
-    /// Position in the variable table, per value reference (dense: value
-    /// references are small integers).
-    index: Vec<Option<usize>>,
+    /// Position in the variable table with its type and causality, per value
+    /// reference (dense: value references are small integers). Kept compact so
+    /// that get and set do not touch the full table on the hot path.
+    index: Vec<Option<Slot>>,
     /// Stored values, per table position (`None` for computed variables).
     values: Vec<Option<Value>>,
 }
@@ -46,7 +47,11 @@ impl Values {
             .unwrap_or(0);
         let mut index = vec![None; size];
         for (i, v) in info.variables.iter().enumerate() {
-            index[v.value_reference as usize] = Some(i);
+            index[v.value_reference as usize] = Some(Slot {
+                position: i,
+                scalar_type: v.scalar_type,
+                causality: v.causality,
+            });
         }
         let values = info
             .variables
@@ -59,9 +64,14 @@ impl Values {
         Values { index, values }
     }
 
+    /// Where `vr` is in the variable table, with its type and causality.
+    pub fn slot(&self, vr: ValueReference) -> Option<Slot> {
+        self.index.get(vr as usize).copied().flatten()
+    }
+
     /// Position of `vr` in the variable table.
     pub fn position(&self, vr: ValueReference) -> Option<usize> {
-        self.index.get(vr as usize).copied().flatten()
+        self.slot(vr).map(|s| s.position)
     }
 
     /// The stored value of `vr`, if it is a parameter or input.
@@ -97,6 +107,17 @@ impl Values {
             other => panic!("value reference {vr} is not a stored Boolean: {other:?}"),
         }
     }
+}
+
+/// Where a value reference lives in the table, and what it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slot {
+    /// Position in the variable table.
+    pub position: usize,
+    /// Its type.
+    pub scalar_type: ScalarType,
+    /// Its causality.
+    pub causality: Causality,
 }
 
 /// The type name FMI uses in function names (`fmi2GetReal`, ...).

@@ -6,16 +6,17 @@ pub mod variables;
 
 use beam::{BeamSystem, Output, Parameters, Simulator};
 use fmi2::{Model, ModelInfo, Value, ValueReference, Values};
-use nalgebra::DVector;
+use nalgebra::DMatrix;
 
 use variables::*;
 
-/// One configured beam with its simulator and the output part C x at the current state.
+/// One configured beam with its simulator.
 pub struct FlexibleBeam {
     system: BeamSystem,
     simulator: Simulator,
-    /// C x, refreshed after every step; an output is C_i x + D_i u.
-    cx: DVector<f64>,
+    /// Cᵀ, so that each output's row is contiguous: y_i = (Cᵀ)_{·i} · x + D_i u,
+    /// formed only for the outputs the importer asks for.
+    c_transposed: DMatrix<f64>,
 }
 
 impl FlexibleBeam {
@@ -36,11 +37,6 @@ impl FlexibleBeam {
             omega_r: values.real(OMEGA_R),
         })
     }
-
-    fn refresh_outputs(&mut self) {
-        self.cx
-            .gemv(1.0, &self.system.system().c, self.simulator.state(), 0.0);
-    }
 }
 
 impl Model for FlexibleBeam {
@@ -52,13 +48,11 @@ impl Model for FlexibleBeam {
         let params = Self::parameters(values)?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
         let simulator = system.simulator();
-        let mut model = FlexibleBeam {
-            cx: DVector::zeros(Output::ALL.len()),
+        Ok(FlexibleBeam {
+            c_transposed: system.system().c.transpose(),
             system,
             simulator,
-        };
-        model.refresh_outputs();
-        Ok(model)
+        })
     }
 
     fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String> {
@@ -68,8 +62,16 @@ impl Model for FlexibleBeam {
                 .contains(&i) =>
             {
                 let row = i - FIRST_OUTPUT as usize;
-                let u = values.real(TAU_IN);
-                Ok(Value::Real(self.cx[row] + self.system.system().d[row] * u))
+                let d = self.system.system().d[row];
+                let feedthrough = if d == 0.0 {
+                    0.0
+                } else {
+                    d * values.real(TAU_IN)
+                };
+                let n = self.c_transposed.nrows();
+                let c = &self.c_transposed.as_slice()[row * n..(row + 1) * n];
+                let cx = dot(c, self.simulator.state().as_slice());
+                Ok(Value::Real(cx + feedthrough))
             }
             i if (first_omega..first_omega + OMEGA_COUNT).contains(&i) => {
                 let k = i - first_omega;
@@ -89,10 +91,26 @@ impl Model for FlexibleBeam {
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String> {
         self.simulator
             .step(values.real(TAU_IN), h)
-            .map_err(|e| e.to_string())?;
-        self.refresh_outputs();
-        Ok(())
+            .map_err(|e| e.to_string())
     }
+}
+
+/// Dot product with four independent partial sums (short vectors, hot path).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 fmi2::export_fmi2!(crate::FlexibleBeam);

@@ -1,0 +1,72 @@
+"""The thesis experiment (ch. VII) through the FMU: a 0.1 N.m step torque from
+rest for two periods of the first flexible mode, sampled every 3 ms, open loop
+(thesis Fig. 8) and with pole placement to damping 0.5 (Fig. 9 and 11).
+
+Writes <out>/step_response.csv and <out>/step_response.png.
+Usage: python examples/thesis_step_response.py [path/to/FlexibleBeam.fmu] [out_dir]
+"""
+
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from fmpy import read_model_description, simulate_fmu  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+OUTPUTS = ["tip_position", "tip_deflection", "theta", "tau", "rigid_tip_position"]
+
+
+def main():
+    fmu = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "target" / "fmu" / "FlexibleBeam.fmu"
+    out = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else ROOT / "target" / "thesis"
+    out.mkdir(parents=True, exist_ok=True)
+    exp = read_model_description(str(fmu)).defaultExperiment
+    stop, step = float(exp.stopTime), float(exp.stepSize)
+
+    runs = {}
+    for label, control in (("open", False), ("closed", True)):
+        runs[label] = simulate_fmu(str(fmu), stop_time=stop, output_interval=step, output=OUTPUTS,
+                                   start_values={"tau_in": 0.1, "control_enabled": control})
+    t = runs["open"]["time"]
+    assert np.array_equal(t, runs["closed"]["time"])
+
+    columns = ["time"] + [f"{label}_{name}" for label in runs for name in OUTPUTS]
+    table = np.column_stack([t] + [runs[label][name] for label in runs for name in OUTPUTS])
+    csv = out / "step_response.csv"
+    np.savetxt(csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g")
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 10), sharex=True)
+    for ax, label, title in ((axes[0], "open", "Open loop (thesis Fig. 8)"),
+                             (axes[1], "closed", "Pole placement, damping 0.5 (thesis Fig. 9)")):
+        r = runs[label]
+        ax.plot(t, r["rigid_tip_position"], "k--", label="rigid-link trajectory")
+        ax.plot(t, r["tip_position"], "C0", label="tip position")
+        ax.set_ylabel("tip position (m)")
+        ax.set_title(title)
+        ax.legend(loc="upper left")
+        ax.grid(True, alpha=0.3)
+    axes[2].plot(t, runs["open"]["tau"], "C1", label="open loop")
+    axes[2].plot(t, runs["closed"]["tau"], "C2", label="closed loop")
+    axes[2].set_ylabel("applied torque (N.m)")
+    axes[2].set_title("Control effort (thesis Fig. 11)")
+    axes[2].set_xlabel("time (s)")
+    axes[2].legend()
+    axes[2].grid(True, alpha=0.3)
+    fig.suptitle("FlexibleBeam.fmu: 0.1 N.m step, thesis beam (L = 5 m, N = 2 modes)")
+    fig.tight_layout()
+    png = out / "step_response.png"
+    fig.savefig(png, dpi=110)
+
+    for label, r in runs.items():
+        lag = r["tip_position"] - r["rigid_tip_position"]
+        print(f"{label:>6} loop: tip {r['tip_position'][-1]:.5f} m at t = {t[-1]:.4f} s, "
+              f"rigid link {r['rigid_tip_position'][-1]:.5f} m, largest lag {-lag.min():.5f} m")
+    print(f"wrote {csv}\nwrote {png}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,459 @@
+//! A minimal FMI 2.0 co-simulation importer over libloading, for the tests and
+//! the benchmark: it loads the built FlexibleBeam library and calls its C ABI
+//! exactly as an importer does, collecting everything the FMU logs.
+//!
+//! The library is found at `$FLEXIBLE_BEAM_LIB` when set (for example the
+//! binary unpacked from the `.fmu`), else beside the test executable, where
+//! cargo puts the cdylib of the `flexible-beam-fmu` dependency.
+
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+/// fmi2Status values.
+pub const OK: c_int = 0;
+/// fmi2Error.
+pub const ERROR: c_int = 3;
+/// fmi2CoSimulation.
+pub const CO_SIMULATION: c_int = 1;
+
+/// One call of the logger.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRecord {
+    /// The componentEnvironment pointer passed back, as an address.
+    pub env: usize,
+    /// instanceName as passed.
+    pub instance: String,
+    /// fmi2Status.
+    pub status: c_int,
+    /// Category.
+    pub category: String,
+    /// The format string (must be "%s").
+    pub format: String,
+    /// The message (the "%s" argument).
+    pub message: String,
+}
+
+/// What the logger writes into (the componentEnvironment points at it).
+#[derive(Default)]
+pub struct LogStore {
+    records: Mutex<Vec<LogRecord>>,
+}
+
+/// The FMU always logs with the format "%s" and exactly one string argument,
+/// so the variadic logger is received as a function of six arguments: on the
+/// x86_64 System V ABI a variadic call with these argument types passes them
+/// exactly as a non-variadic one. The test checks that the format is "%s".
+unsafe extern "C" fn logger(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    arg: *const c_char,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            String::from("<NULL>")
+        } else {
+            CStr::from_ptr(p).to_string_lossy().into_owned()
+        }
+    };
+    let format = text(format);
+    let message = if format == "%s" {
+        text(arg)
+    } else {
+        format.clone()
+    };
+    let record = LogRecord {
+        env: env as usize,
+        instance: text(instance),
+        status,
+        category: text(category),
+        format,
+        message,
+    };
+    if let Some(store) = (env as *const LogStore).as_ref() {
+        store.records.lock().unwrap().push(record);
+    }
+}
+
+type LoggerFn = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
+
+/// fmi2CallbackFunctions.
+#[repr(C)]
+pub struct CallbackFunctions {
+    /// Logger.
+    pub logger: Option<LoggerFn>,
+    /// allocateMemory.
+    pub allocate: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// freeMemory.
+    pub free: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// stepFinished.
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    /// componentEnvironment.
+    pub env: *mut c_void,
+}
+
+unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
+    extern "C" {
+        fn calloc(n: usize, size: usize) -> *mut c_void;
+    }
+    calloc(n, size)
+}
+
+unsafe extern "C" fn free(p: *mut c_void) {
+    extern "C" {
+        #[link_name = "free"]
+        fn c_free(p: *mut c_void);
+    }
+    c_free(p)
+}
+
+type C = *mut c_void;
+type Vr = *const u32;
+
+/// Every entry point, resolved once.
+#[allow(non_snake_case, missing_docs)]
+pub struct Api {
+    pub fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    pub fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+    pub fmi2SetDebugLogging: unsafe extern "C" fn(C, c_int, usize, *const *const c_char) -> c_int,
+    pub fmi2Instantiate: unsafe extern "C" fn(
+        *const c_char,
+        c_int,
+        *const c_char,
+        *const c_char,
+        *const CallbackFunctions,
+        c_int,
+        c_int,
+    ) -> C,
+    pub fmi2FreeInstance: unsafe extern "C" fn(C),
+    pub fmi2SetupExperiment: unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> c_int,
+    pub fmi2EnterInitializationMode: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2ExitInitializationMode: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2Terminate: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2Reset: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2GetReal: unsafe extern "C" fn(C, Vr, usize, *mut f64) -> c_int,
+    pub fmi2GetInteger: unsafe extern "C" fn(C, Vr, usize, *mut c_int) -> c_int,
+    pub fmi2GetBoolean: unsafe extern "C" fn(C, Vr, usize, *mut c_int) -> c_int,
+    pub fmi2GetString: unsafe extern "C" fn(C, Vr, usize, *mut *const c_char) -> c_int,
+    pub fmi2SetReal: unsafe extern "C" fn(C, Vr, usize, *const f64) -> c_int,
+    pub fmi2SetInteger: unsafe extern "C" fn(C, Vr, usize, *const c_int) -> c_int,
+    pub fmi2SetBoolean: unsafe extern "C" fn(C, Vr, usize, *const c_int) -> c_int,
+    pub fmi2SetString: unsafe extern "C" fn(C, Vr, usize, *const *const c_char) -> c_int,
+    pub fmi2GetFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> c_int,
+    pub fmi2SetFMUstate: unsafe extern "C" fn(C, *mut c_void) -> c_int,
+    pub fmi2FreeFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> c_int,
+    pub fmi2SerializedFMUstateSize: unsafe extern "C" fn(C, *mut c_void, *mut usize) -> c_int,
+    pub fmi2SerializeFMUstate: unsafe extern "C" fn(C, *mut c_void, *mut c_char, usize) -> c_int,
+    pub fmi2DeSerializeFMUstate:
+        unsafe extern "C" fn(C, *const c_char, usize, *mut *mut c_void) -> c_int,
+    pub fmi2GetDirectionalDerivative:
+        unsafe extern "C" fn(C, Vr, usize, Vr, usize, *const f64, *mut f64) -> c_int,
+    pub fmi2SetRealInputDerivatives:
+        unsafe extern "C" fn(C, Vr, usize, *const c_int, *const f64) -> c_int,
+    pub fmi2GetRealOutputDerivatives:
+        unsafe extern "C" fn(C, Vr, usize, *const c_int, *mut f64) -> c_int,
+    pub fmi2DoStep: unsafe extern "C" fn(C, f64, f64, c_int) -> c_int,
+    pub fmi2CancelStep: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2GetStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    pub fmi2GetRealStatus: unsafe extern "C" fn(C, c_int, *mut f64) -> c_int,
+    pub fmi2GetIntegerStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    pub fmi2GetBooleanStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
+    pub fmi2GetStringStatus: unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
+}
+
+/// The names of all 34 co-simulation entry points.
+pub const ENTRY_POINTS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// A loaded FlexibleBeam library.
+pub struct Library {
+    /// Keeps the library mapped while the function pointers are used.
+    pub lib: libloading::Library,
+    /// The entry points.
+    pub api: Api,
+}
+
+/// Where the library under test is.
+pub fn library_path() -> PathBuf {
+    if let Some(p) = std::env::var_os("FLEXIBLE_BEAM_LIB") {
+        return PathBuf::from(p);
+    }
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe.parent().expect("executable directory");
+    for candidate in [
+        dir.join("libflexible_beam.so"),
+        dir.join("deps/libflexible_beam.so"),
+    ] {
+        if candidate.exists() {
+            return candidate;
+        }
+    }
+    panic!(
+        "libflexible_beam.so not found beside {} (set FLEXIBLE_BEAM_LIB)",
+        exe.display()
+    );
+}
+
+macro_rules! resolve {
+    ($lib:expr, $($name:ident),* $(,)?) => {
+        Api { $($name: *$lib.get(concat!(stringify!($name), "\0").as_bytes()).unwrap_or_else(|e| panic!("missing {}: {e}", stringify!($name))),)* }
+    };
+}
+
+impl Library {
+    /// Loads the library and resolves all 34 entry points.
+    pub fn load() -> Library {
+        let path = library_path();
+        // SAFETY: loading our own FMU library; its initialisers are Rust's.
+        unsafe {
+            let lib = libloading::Library::new(&path)
+                .unwrap_or_else(|e| panic!("loading {}: {e}", path.display()));
+            let api = resolve!(
+                lib,
+                fmi2GetTypesPlatform,
+                fmi2GetVersion,
+                fmi2SetDebugLogging,
+                fmi2Instantiate,
+                fmi2FreeInstance,
+                fmi2SetupExperiment,
+                fmi2EnterInitializationMode,
+                fmi2ExitInitializationMode,
+                fmi2Terminate,
+                fmi2Reset,
+                fmi2GetReal,
+                fmi2GetInteger,
+                fmi2GetBoolean,
+                fmi2GetString,
+                fmi2SetReal,
+                fmi2SetInteger,
+                fmi2SetBoolean,
+                fmi2SetString,
+                fmi2GetFMUstate,
+                fmi2SetFMUstate,
+                fmi2FreeFMUstate,
+                fmi2SerializedFMUstateSize,
+                fmi2SerializeFMUstate,
+                fmi2DeSerializeFMUstate,
+                fmi2GetDirectionalDerivative,
+                fmi2SetRealInputDerivatives,
+                fmi2GetRealOutputDerivatives,
+                fmi2DoStep,
+                fmi2CancelStep,
+                fmi2GetStatus,
+                fmi2GetRealStatus,
+                fmi2GetIntegerStatus,
+                fmi2GetBooleanStatus,
+                fmi2GetStringStatus,
+            );
+            Library { lib, api }
+        }
+    }
+
+    /// fmi2Instantiate with our logger; `None` when the FMU returns NULL.
+    /// The log store outlives the attempt either way.
+    pub fn instantiate_with(
+        &self,
+        name: Option<&str>,
+        fmu_type: c_int,
+        guid: Option<&str>,
+    ) -> (Option<Instance<'_>>, Box<LogStore>) {
+        let store = Box::<LogStore>::default();
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(logger),
+            allocate: Some(allocate),
+            free: Some(free),
+            step_finished: None,
+            env: &*store as *const LogStore as *mut c_void,
+        });
+        let name_c = name.map(|n| CString::new(n).unwrap());
+        let guid_c = guid.map(|g| CString::new(g).unwrap());
+        let ptr = |s: &Option<CString>| s.as_ref().map_or(std::ptr::null(), |c| c.as_ptr());
+        // SAFETY: valid strings or NULL, a callbacks struct that outlives the instance.
+        let c = unsafe {
+            (self.api.fmi2Instantiate)(
+                ptr(&name_c),
+                fmu_type,
+                ptr(&guid_c),
+                c"file:///nonexistent".as_ptr(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
+        if c.is_null() {
+            (None, store)
+        } else {
+            let log = &*store as *const LogStore;
+            (
+                Some(Instance {
+                    lib: self,
+                    c,
+                    _callbacks: callbacks,
+                    log,
+                }),
+                store,
+            )
+        }
+    }
+
+    /// A co-simulation instance with the right GUID.
+    pub fn instantiate(&self, name: &str) -> (Instance<'_>, Box<LogStore>) {
+        let guid = flexible_beam::variables::info().guid();
+        let (i, store) = self.instantiate_with(Some(name), CO_SIMULATION, Some(&guid));
+        (
+            i.expect("instantiation with the right GUID succeeds"),
+            store,
+        )
+    }
+}
+
+impl LogStore {
+    /// Everything logged so far.
+    pub fn records(&self) -> Vec<LogRecord> {
+        self.records.lock().unwrap().clone()
+    }
+
+    /// The last message logged.
+    pub fn last(&self) -> Option<LogRecord> {
+        self.records.lock().unwrap().last().cloned()
+    }
+
+    /// Forgets what was logged.
+    pub fn clear(&self) {
+        self.records.lock().unwrap().clear();
+    }
+}
+
+/// A live instance; freed on drop.
+pub struct Instance<'a> {
+    lib: &'a Library,
+    /// The fmi2Component.
+    pub c: *mut c_void,
+    _callbacks: Box<CallbackFunctions>,
+    log: *const LogStore,
+}
+
+impl Instance<'_> {
+    /// The entry points.
+    pub fn api(&self) -> &Api {
+        &self.lib.api
+    }
+
+    /// The last logged record.
+    pub fn last_log(&self) -> Option<LogRecord> {
+        // SAFETY: the store is boxed by the caller and outlives the instance.
+        unsafe { (*self.log).last() }
+    }
+
+    /// setupExperiment(start 0, no stop), enter and exit initialization.
+    pub fn initialize(&self) -> c_int {
+        unsafe {
+            let s = (self.api().fmi2SetupExperiment)(self.c, 0, 0.0, 0.0, 0, 0.0);
+            if s != OK {
+                return s;
+            }
+            let s = (self.api().fmi2EnterInitializationMode)(self.c);
+            if s != OK {
+                return s;
+            }
+            (self.api().fmi2ExitInitializationMode)(self.c)
+        }
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&self, vr: &[u32], v: &[f64]) -> c_int {
+        assert_eq!(vr.len(), v.len());
+        unsafe { (self.api().fmi2SetReal)(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&self, vr: &[u32], v: &[c_int]) -> c_int {
+        unsafe { (self.api().fmi2SetInteger)(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&self, vr: &[u32], v: &[c_int]) -> c_int {
+        unsafe { (self.api().fmi2SetBoolean)(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&self, vr: &[u32]) -> (c_int, Vec<f64>) {
+        let mut out = vec![f64::NAN; vr.len()];
+        let s =
+            unsafe { (self.api().fmi2GetReal)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&self, vr: &[u32]) -> (c_int, Vec<c_int>) {
+        let mut out = vec![-1; vr.len()];
+        let s =
+            unsafe { (self.api().fmi2GetInteger)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&self, vr: &[u32]) -> (c_int, Vec<c_int>) {
+        let mut out = vec![-1; vr.len()];
+        let s =
+            unsafe { (self.api().fmi2GetBoolean)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&self, t: f64, h: f64) -> c_int {
+        unsafe { (self.api().fmi2DoStep)(self.c, t, h, 1) }
+    }
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        unsafe { (self.lib.api.fmi2FreeInstance)(self.c) }
+    }
+}

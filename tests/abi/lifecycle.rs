@@ -1,0 +1,500 @@
+//! The built library driven through its C ABI as an importer drives it: the
+//! full lifecycle, get/set by value reference, refused instantiations, calls
+//! in the wrong state, bad arguments, and what reaches the logger.
+
+use std::ffi::{c_int, CStr};
+
+use beam::{BeamSystem, Output, Parameters};
+use flexible_beam::variables::*;
+use fmu_tests::{Library, CO_SIMULATION, ENTRY_POINTS, ERROR, OK};
+
+const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
+
+#[test]
+fn exports_all_entry_points_and_identifies_itself() {
+    let lib = Library::load();
+    for name in ENTRY_POINTS {
+        let sym = format!("{name}\0");
+        // SAFETY: only checks that the symbol exists.
+        assert!(
+            unsafe { lib.lib.get::<*const ()>(sym.as_bytes()) }.is_ok(),
+            "{name} exported"
+        );
+    }
+    unsafe {
+        assert_eq!(
+            CStr::from_ptr((lib.api.fmi2GetTypesPlatform)())
+                .to_str()
+                .unwrap(),
+            "default"
+        );
+        assert_eq!(
+            CStr::from_ptr((lib.api.fmi2GetVersion)()).to_str().unwrap(),
+            "2.0"
+        );
+    }
+}
+
+#[test]
+fn full_lifecycle_reproduces_the_model_core() {
+    let lib = Library::load();
+    for control in [false, true] {
+        let (inst, log) = lib.instantiate("beam");
+        assert_eq!(
+            inst.set_boolean(&[CONTROL_ENABLED], &[c_int::from(control)]),
+            OK
+        );
+        assert_eq!(inst.set_real(&[TIP_MASS, HUB_INERTIA], &[0.3, 0.1]), OK);
+        assert_eq!(inst.set_integer(&[N_MODES], &[4]), OK);
+        assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+        assert_eq!(inst.initialize(), OK, "{:?}", inst.last_log());
+
+        let params = Parameters {
+            tip_mass: 0.3,
+            hub_inertia: 0.1,
+            n_modes: 4,
+            control_enabled: control,
+            ..Default::default()
+        };
+        let sys = BeamSystem::new(&params).unwrap();
+        let mut sim = sys.simulator();
+        let h = 0.003;
+        let mut peaks = [0.0f64; 6];
+        for k in 0..500 {
+            let t = f64::from(k) * h;
+            // An input that changes at every communication point.
+            let u = 0.1 * (1.0 + (t * 3.0).sin());
+            assert_eq!(inst.set_real(&[TAU_IN], &[u]), OK);
+            assert_eq!(inst.do_step(t, h), OK, "{:?}", inst.last_log());
+            sim.step(u, h).unwrap();
+            let (s, y) = inst.get_real(&OUTPUTS);
+            assert_eq!(s, OK);
+            for ((o, got), peak) in Output::ALL.iter().zip(&y).zip(peaks.iter_mut()) {
+                // Same state, same transition; the FMU forms all outputs with one
+                // matrix-vector product, the core one dot product each. The sums
+                // differ in order, so they agree to their round-off: 1e-13 of the
+                // output's peak so far (terms cancel near zero crossings).
+                let want = sim.output(*o, u);
+                *peak = peak.max(want.abs());
+                assert!(
+                    (got - want).abs() <= 1e-13 * *peak,
+                    "{o:?} at step {k}, control {control}: {got} vs {want}"
+                );
+            }
+        }
+        unsafe {
+            assert_eq!((inst.api().fmi2Terminate)(inst.c), OK);
+        }
+        assert!(
+            log.records().iter().all(|r| r.status == OK),
+            "{:?}",
+            log.records()
+        );
+    }
+}
+
+#[test]
+fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
+    let lib = Library::load();
+    let (inst, _log) = lib.instantiate("values");
+    unsafe {
+        assert_eq!(
+            (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
+            OK
+        );
+        assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
+    }
+    // Defaults read back by value reference.
+    let (s, v) = inst.get_real(&[
+        L,
+        EI,
+        RHO,
+        TIP_MASS,
+        HUB_INERTIA,
+        ZETA,
+        ZETA_C,
+        OMEGA_R,
+        TAU_IN,
+    ]);
+    assert_eq!(s, OK);
+    assert_eq!(
+        v,
+        vec![5.0, 14.7917, 0.27126, 0.0, 0.0, 0.01, 0.5, 2.0, 0.0]
+    );
+    assert_eq!(inst.get_integer(&[N_MODES]), (OK, vec![2]));
+    assert_eq!(inst.get_boolean(&[CONTROL_ENABLED]), (OK, vec![0]));
+
+    // Calculated parameters are InitialUnknowns: available in initialization mode.
+    let (s, w) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    assert_eq!(s, OK);
+    assert!(
+        (w[0] - 4.55919).abs() < 1e-5 && (w[1] - 21.869).abs() < 1e-3,
+        "{w:?}"
+    );
+
+    // A parameter set in initialization mode is taken into account (rebuild).
+    assert_eq!(inst.set_integer(&[N_MODES], &[8]), OK);
+    let (_, w8) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    assert!(
+        (w8[0] - 4.55418).abs() < 1e-5 && (w8[1] - 14.7585).abs() < 1e-4,
+        "{w8:?}"
+    );
+    // Outputs at rest: zero, and tau = tau_in.
+    assert_eq!(inst.set_real(&[TAU_IN], &[0.25]), OK);
+    let (_, y) = inst.get_real(&OUTPUTS);
+    assert_eq!(y, vec![0.0, 0.0, 0.0, 0.0, 0.25, 0.0]);
+    unsafe {
+        assert_eq!((inst.api().fmi2ExitInitializationMode)(inst.c), OK);
+    }
+}
+
+#[test]
+fn instantiation_is_refused_with_a_reason() {
+    let lib = Library::load();
+    let guid = flexible_beam::variables::info().guid();
+    let wrong = "{00000000-0000-0000-0000-000000000000}";
+    let (i, log) = lib.instantiate_with(Some("x"), CO_SIMULATION, Some(wrong));
+    assert!(i.is_none());
+    let r = log.last().expect("the refusal is logged");
+    assert_eq!(r.status, ERROR);
+    assert!(
+        r.message.contains(wrong) && r.message.contains(&guid),
+        "{}",
+        r.message
+    );
+    assert_eq!(r.instance, "x");
+
+    let (i, log) = lib.instantiate_with(Some("me"), 0, Some(&guid));
+    assert!(i.is_none());
+    assert!(log.last().unwrap().message.contains("Co-Simulation"));
+
+    let (i, log) = lib.instantiate_with(None, CO_SIMULATION, Some(&guid));
+    assert!(i.is_none());
+    assert!(log.last().unwrap().message.contains("instanceName"));
+
+    let (i, log) = lib.instantiate_with(Some("g"), CO_SIMULATION, None);
+    assert!(i.is_none());
+    assert!(log.last().unwrap().message.contains("fmuGUID is NULL"));
+
+    // NULL callbacks: refused without a way to log.
+    let c = unsafe {
+        (lib.api.fmi2Instantiate)(
+            c"n".as_ptr(),
+            CO_SIMULATION,
+            c"g".as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        )
+    };
+    assert!(c.is_null());
+}
+
+#[test]
+fn calls_in_the_wrong_state_are_refused_without_touching_the_instance() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("order");
+    let a = inst.api();
+    let expect_refused = |status: c_int, func: &str, state: &str| {
+        assert_eq!(status, ERROR, "{func} in {state}");
+        let r = log.last().unwrap();
+        assert!(
+            r.message.contains(func)
+                && r.message.contains("illegal call sequence")
+                && r.message.contains(state),
+            "{}",
+            r.message
+        );
+    };
+    unsafe {
+        // In instantiated.
+        expect_refused(inst.do_step(0.0, 0.1), "fmi2DoStep", "instantiated");
+        expect_refused(inst.get_real(&[L]).0, "fmi2GetReal", "instantiated");
+        expect_refused(
+            (a.fmi2ExitInitializationMode)(inst.c),
+            "fmi2ExitInitializationMode",
+            "instantiated",
+        );
+        expect_refused((a.fmi2Terminate)(inst.c), "fmi2Terminate", "instantiated");
+        // Into initialization mode.
+        assert_eq!((a.fmi2EnterInitializationMode)(inst.c), OK);
+        expect_refused(
+            (a.fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
+            "fmi2SetupExperiment",
+            "initializationMode",
+        );
+        expect_refused(
+            (a.fmi2EnterInitializationMode)(inst.c),
+            "fmi2EnterInitializationMode",
+            "initializationMode",
+        );
+        expect_refused(inst.do_step(0.0, 0.1), "fmi2DoStep", "initializationMode");
+        assert_eq!((a.fmi2ExitInitializationMode)(inst.c), OK);
+        // In stepComplete: fixed parameters can no longer be set.
+        assert_eq!(inst.set_real(&[L], &[4.0]), ERROR);
+        assert!(log
+            .last()
+            .unwrap()
+            .message
+            .contains("L (Parameter, Fixed) cannot be set in state stepComplete"));
+        expect_refused(
+            (a.fmi2EnterInitializationMode)(inst.c),
+            "fmi2EnterInitializationMode",
+            "stepComplete",
+        );
+        assert_eq!(
+            inst.get_real(&[L]),
+            (OK, vec![5.0]),
+            "the refused set changed nothing"
+        );
+        assert_eq!(inst.do_step(0.0, 0.1), OK, "still usable");
+        assert_eq!((a.fmi2Terminate)(inst.c), OK);
+        expect_refused(inst.do_step(0.1, 0.1), "fmi2DoStep", "terminated");
+        expect_refused(
+            inst.set_real(&[TAU_IN], &[1.0]),
+            "fmi2SetReal",
+            "terminated",
+        );
+        // Getters stay available for diagnostics, reset brings it back.
+        assert_eq!(inst.get_real(&[FIRST_OUTPUT]).0, OK);
+        assert_eq!((a.fmi2Reset)(inst.c), OK);
+        assert_eq!(inst.initialize(), OK);
+    }
+}
+
+#[test]
+fn bad_arguments_are_refused_with_a_message() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("args");
+    assert_eq!(inst.initialize(), OK);
+    let msg = || log.last().unwrap().message;
+    assert_eq!(inst.get_real(&[999]).0, ERROR);
+    assert!(msg().contains("unknown value reference 999"), "{}", msg());
+    assert_eq!(inst.get_integer(&[L]).0, ERROR);
+    assert!(msg().contains("L of type Real, not Integer"), "{}", msg());
+    assert_eq!(inst.set_boolean(&[TAU_IN], &[1]), ERROR);
+    assert!(
+        msg().contains("tau_in of type Real, not Boolean"),
+        "{}",
+        msg()
+    );
+    assert_eq!(inst.set_real(&[TAU_IN], &[f64::NAN]), ERROR);
+    assert!(
+        msg().contains("tau_in") && msg().contains("NaN"),
+        "{}",
+        msg()
+    );
+    assert_eq!(inst.set_real(&[TAU_IN], &[f64::INFINITY]), ERROR);
+    unsafe {
+        let a = inst.api();
+        assert_eq!(
+            (a.fmi2GetReal)(inst.c, std::ptr::null(), 2, std::ptr::null_mut()),
+            ERROR
+        );
+        assert!(msg().contains("NULL"), "{}", msg());
+        assert_eq!(
+            (a.fmi2GetReal)(inst.c, std::ptr::null(), 0, std::ptr::null_mut()),
+            OK,
+            "n = 0 needs no arrays"
+        );
+        assert_eq!(
+            (a.fmi2GetReal)(std::ptr::null_mut(), [L].as_ptr(), 1, [0.0].as_mut_ptr()),
+            ERROR
+        );
+        let vr = [N_MODES];
+        let mut s = [std::ptr::null::<std::ffi::c_char>()];
+        assert_eq!(
+            (a.fmi2GetString)(inst.c, vr.as_ptr(), 1, s.as_mut_ptr()),
+            ERROR
+        );
+        assert!(msg().contains("not String"), "{}", msg());
+    }
+    for h in [0.0, -0.003, f64::NAN, f64::INFINITY] {
+        assert_eq!(inst.do_step(0.0, h), ERROR);
+        assert!(msg().contains("communicationStepSize"), "{}", msg());
+    }
+    assert_eq!(inst.do_step(0.5, 0.003), ERROR);
+    assert!(
+        msg().contains("does not match the instance time 0"),
+        "{}",
+        msg()
+    );
+    // None of that moved the instance.
+    assert_eq!(inst.do_step(0.0, 0.003), OK);
+    assert_eq!(inst.set_boolean(&[CONTROL_ENABLED], &[2]), ERROR);
+    assert!(msg().contains("not fmi2True"), "{}", msg());
+}
+
+#[test]
+fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
+    let lib = Library::load();
+    let cases: [(u32, f64, &str); 6] = [
+        (L, -1.0, "parameter L = -1"),
+        (EI, 0.0, "parameter EI = 0"),
+        (RHO, f64::NAN, "parameter rho = NaN"),
+        (TIP_MASS, -0.1, "parameter tip_mass = -0.1"),
+        (ZETA_C, 1.0, "parameter zeta_c = 1"),
+        (OMEGA_R, f64::INFINITY, "parameter omega_r = inf"),
+    ];
+    for (vr, value, text) in cases {
+        let (inst, log) = lib.instantiate("params");
+        assert_eq!(inst.set_real(&[vr], &[value]), OK, "accepted when set");
+        let status = inst.initialize();
+        assert_eq!(status, ERROR);
+        let r = log.last().unwrap();
+        assert!(
+            r.message.contains(text) && r.message.contains("allowed"),
+            "{}",
+            r.message
+        );
+        assert!(r.message.contains("fmi2ExitInitializationMode"));
+        // Error state: only reset, free and getters.
+        assert_eq!(inst.do_step(0.0, 0.1), ERROR);
+        assert!(inst.last_log().unwrap().message.contains("state error"));
+        assert_eq!(inst.get_real(&[vr]).0, OK, "getters for diagnostics");
+        unsafe {
+            assert_eq!((inst.api().fmi2Reset)(inst.c), OK);
+        }
+        assert_eq!(
+            inst.get_real(&[vr]).0,
+            ERROR,
+            "instantiated again: no getters"
+        );
+        assert_eq!(inst.initialize(), OK, "defaults after reset");
+    }
+    let (inst, log) = lib.instantiate("modes");
+    assert_eq!(inst.set_integer(&[N_MODES], &[21]), OK);
+    assert_eq!(inst.initialize(), ERROR);
+    assert!(log.last().unwrap().message.contains("n_modes = 21"));
+    let (inst, log) = lib.instantiate("omega2");
+    assert_eq!(inst.set_integer(&[N_MODES], &[1]), OK);
+    assert_eq!(inst.initialize(), OK);
+    assert_eq!(inst.get_real(&[FIRST_OMEGA + 1]).0, ERROR);
+    assert!(log
+        .last()
+        .unwrap()
+        .message
+        .contains("omega[2] is not defined"));
+}
+
+#[test]
+fn the_logger_gets_the_environment_the_instance_name_and_a_percent_s_format() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("logged instance");
+    assert_eq!(inst.get_real(&[L]).0, ERROR);
+    let r = log.last().unwrap();
+    assert_eq!(r.format, "%s");
+    assert_eq!(r.instance, "logged instance");
+    assert_eq!(r.env, &*log as *const _ as usize);
+    assert_eq!(r.category, "logStatusError");
+    // A message with printf directives arrives verbatim.
+    assert_eq!(inst.set_real(&[TAU_IN], &[f64::NAN]), ERROR);
+    let (inst2, log2) = lib.instantiate("%s%n%d");
+    assert_eq!(inst2.get_real(&[L]).0, ERROR);
+    assert_eq!(log2.last().unwrap().instance, "%s%n%d");
+    // Debug logging: unknown categories refused, known ones switch tracing on.
+    unsafe {
+        let bad = [c"noSuchCategory".as_ptr()];
+        assert_eq!(
+            (inst.api().fmi2SetDebugLogging)(inst.c, 1, 1, bad.as_ptr()),
+            ERROR
+        );
+        assert!(log.last().unwrap().message.contains("noSuchCategory"));
+        let good = [c"logCalls".as_ptr()];
+        assert_eq!(
+            (inst.api().fmi2SetDebugLogging)(inst.c, 1, 1, good.as_ptr()),
+            OK
+        );
+        assert_eq!(
+            (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
+            OK
+        );
+        assert_eq!(log.last().unwrap().category, "logCalls");
+    }
+}
+
+#[test]
+fn instances_are_independent() {
+    let lib = Library::load();
+    let (a, _la) = lib.instantiate("a");
+    let (b, _lb) = lib.instantiate("b");
+    assert_eq!(b.set_real(&[TIP_MASS], &[1.0]), OK);
+    assert_eq!(a.initialize(), OK);
+    assert_eq!(b.initialize(), OK);
+    assert_eq!(a.set_real(&[TAU_IN], &[0.1]), OK);
+    assert_eq!(b.set_real(&[TAU_IN], &[0.1]), OK);
+    for k in 0..10 {
+        assert_eq!(a.do_step(f64::from(k) * 0.01, 0.01), OK);
+    }
+    assert_eq!(b.do_step(0.0, 0.1), OK);
+    let (_, wa) = a.get_real(&[FIRST_OMEGA]);
+    let (_, wb) = b.get_real(&[FIRST_OMEGA]);
+    assert!(wb[0] < wa[0], "the tip mass lowers only b's frequency");
+    let (_, ya) = a.get_real(&[FIRST_OUTPUT]);
+    let (_, yb) = b.get_real(&[FIRST_OUTPUT]);
+    assert_ne!(ya, yb);
+}
+
+#[test]
+fn optional_functions_and_status_queries() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("optional");
+    assert_eq!(inst.initialize(), OK);
+    let a = inst.api();
+    unsafe {
+        let mut state = std::ptr::null_mut();
+        assert_eq!((a.fmi2GetFMUstate)(inst.c, &mut state), ERROR);
+        assert!(log.last().unwrap().message.contains("canGetAndSetFMUstate"));
+        assert_eq!(
+            (a.fmi2GetDirectionalDerivative)(
+                inst.c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            ERROR
+        );
+        assert!(log
+            .last()
+            .unwrap()
+            .message
+            .contains("providesDirectionalDerivative"));
+        assert_eq!((a.fmi2CancelStep)(inst.c), ERROR);
+        assert_eq!(
+            (a.fmi2SetRealInputDerivatives)(
+                inst.c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null()
+            ),
+            ERROR
+        );
+        assert_eq!(
+            (a.fmi2GetRealOutputDerivatives)(
+                inst.c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            ERROR
+        );
+
+        assert_eq!(inst.do_step(0.0, 0.25), OK);
+        let mut t = 0.0;
+        assert_eq!((a.fmi2GetRealStatus)(inst.c, 2, &mut t), OK);
+        assert_eq!(t, 0.25, "fmi2LastSuccessfulTime");
+        let mut b = -1;
+        assert_eq!((a.fmi2GetBooleanStatus)(inst.c, 3, &mut b), OK);
+        assert_eq!(b, 0, "fmi2Terminated: the model never asks to stop");
+        assert_eq!((a.fmi2GetRealStatus)(inst.c, 0, &mut t), ERROR);
+        let mut s = 0;
+        assert_eq!((a.fmi2GetStatus)(inst.c, 0, &mut s), ERROR);
+        assert_eq!((a.fmi2GetIntegerStatus)(inst.c, 0, &mut s), ERROR);
+    }
+}

@@ -1,0 +1,155 @@
+"""Independent reference for the FlexibleBeam FMU, from shared/spec/beam-model.md.
+
+Written from the specification only: physical coordinates (q, q'), mass and
+stiffness by numerical quadrature of the shape functions, scipy.linalg.eigh
+for the modes, scipy.signal.place_poles for the feedback, scipy.linalg.expm
+for the held-input transition. Shares no code with the Rust implementation.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import integrate, linalg, optimize, signal
+
+
+@dataclass
+class Params:
+    L: float = 5.0
+    EI: float = 14.7917
+    rho: float = 0.27126
+    tip_mass: float = 0.0
+    hub_inertia: float = 0.0
+    n_modes: int = 2
+    zeta: float = 0.01
+    control_enabled: bool = False
+    zeta_c: float = 0.5
+    omega_r: float = 2.0
+
+    def start_values(self):
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+def clamped_free_roots(n):
+    """First n roots of cos x cosh x = -1, by brentq in [(i-1)pi, i pi]."""
+    f = lambda x: np.cos(x) + 1.0 / np.cosh(x)
+    return np.array([optimize.brentq(f, max((i - 1) * np.pi, 1e-9), i * np.pi, xtol=1e-15, rtol=1e-15)
+                     for i in range(1, n + 1)])
+
+
+def shape(beta, L):
+    """phi(x) and phi''(x) of one clamped-free mode.
+
+    cosh(bx) - sigma sinh(bx) is evaluated as
+    [sinh(b(L - x)) + sin(bL) cosh(bx) - cos(bL) sinh(bx)] / (sinh(bL) + sin(bL)),
+    which avoids the cancellation of the textbook form for large bL.
+    """
+    bl = beta * L
+    sigma = (np.cosh(bl) + np.cos(bl)) / (np.sinh(bl) + np.sin(bl))
+    hyper = lambda x: (np.sinh(beta * (L - x)) + np.sin(bl) * np.cosh(beta * x)
+                       - np.cos(bl) * np.sinh(beta * x)) / (np.sinh(bl) + np.sin(bl))
+    phi = lambda x: hyper(x) - np.cos(beta * x) + sigma * np.sin(beta * x)
+    ddphi = lambda x: beta**2 * (hyper(x) + np.cos(beta * x) - sigma * np.sin(beta * x))
+    return phi, ddphi
+
+
+def quad(f, L, scale=1.0):
+    """Adaptive quadrature to 1e-12 of `scale`, the size of the integrand times L
+    (off-diagonal integrals are zero, so a relative tolerance alone cannot be met)."""
+    value, _ = integrate.quad(f, 0.0, L, limit=200, epsabs=1e-12 * scale, epsrel=1e-12)
+    return value
+
+
+@dataclass
+class Reference:
+    p: Params
+    M: np.ndarray = field(init=False)
+    K: np.ndarray = field(init=False)
+    C: np.ndarray = field(init=False)
+    omega: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        p, n = self.p, self.p.n_modes
+        betas = clamped_free_roots(n) / p.L
+        shapes = [shape(b, p.L) for b in betas]
+        tip = np.array([phi(p.L) for phi, _ in shapes])
+        M = np.zeros((n + 1, n + 1))
+        K = np.zeros((n + 1, n + 1))
+        for i, (phi_i, dd_i) in enumerate(shapes):
+            for j, (phi_j, dd_j) in enumerate(shapes):
+                M[i, j] = p.rho * quad(lambda x: phi_i(x) * phi_j(x), p.L, 4 * p.L) + p.tip_mass * tip[i] * tip[j]
+                curvature_scale = 4 * p.L * (betas[i] * betas[j]) ** 2
+                K[i, j] = p.EI * quad(lambda x: dd_i(x) * dd_j(x), p.L, curvature_scale)
+            M[i, n] = M[n, i] = p.rho * quad(lambda x: x * phi_i(x), p.L, 2 * p.L**2) + p.tip_mass * p.L * tip[i]
+        M[n, n] = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
+        w2, V = linalg.eigh(K, M)           # V^T M V = I, ascending
+        w2[0] = 0.0                          # the rigid mode (round-off ~1e-12)
+        omega = np.sqrt(w2)
+        damping = 2.0 * p.zeta * omega
+        damping[0] = 0.0
+        self.C = M @ V @ np.diag(damping) @ V.T @ M
+        self.M, self.K, self.omega = M, K, omega[1:]
+        self.tip = tip
+
+    def state_space(self):
+        """x = (q, q'), inputs tau; outputs in the FMU's order."""
+        n = self.p.n_modes + 1
+        Minv = linalg.inv(self.M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ self.C]])
+        e = np.zeros(n)
+        e[-1] = 1.0
+        B = np.concatenate([np.zeros(n), Minv @ e])
+        return A, B
+
+    def gains(self, A, B):
+        p = self.p
+        wd = lambda w: w * np.sqrt(1 - p.zeta_c**2)
+        poles = [complex(-p.zeta_c * p.omega_r, s * wd(p.omega_r)) for s in (1, -1)]
+        for w in self.omega:
+            poles += [complex(-p.zeta_c * w, s * wd(w)) for s in (1, -1)]
+        result = signal.place_poles(A, B.reshape(-1, 1), np.array(poles))
+        return result.gain_matrix.ravel(), np.array(poles)
+
+    def simulate(self, tau, times):
+        """Outputs at the given times (from rest at times[0]) under a held input tau."""
+        p = self.p
+        n = p.n_modes + 1
+        A, B = self.state_space()
+        K = np.zeros(2 * n)
+        if p.control_enabled:
+            K, _ = self.gains(A, B)
+        J = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
+        # Extended state (x, theta_r, theta_r'), input u: tau = u - K x.
+        m = 2 * n + 2
+        Az = np.zeros((m, m))
+        Az[:2 * n, :2 * n] = A - np.outer(B, K)
+        Az[2 * n, 2 * n + 1] = 1.0
+        Az[2 * n + 1, :2 * n] = -K / J
+        Bz = np.zeros(m)
+        Bz[:2 * n] = B
+        Bz[2 * n + 1] = 1.0 / J
+        transitions = {}
+
+        def transition(h):
+            key = round(h, 12)
+            if key not in transitions:
+                aug = np.zeros((m + 1, m + 1))
+                aug[:m, :m] = Az * h
+                aug[:m, m] = Bz * h
+                E = linalg.expm(aug)
+                transitions[key] = (E[:m, :m], E[:m, m])
+            return transitions[key]
+
+        z = np.zeros(m)
+        rows = []
+        for k, t in enumerate(times):
+            if k > 0:
+                Phi, Gamma = transition(t - times[k - 1])
+                z = Phi @ z + Gamma * tau
+            q, qd = z[:n], z[n:2 * n]
+            deflection = self.tip @ q[:-1]
+            rows.append((t, p.L * q[-1] + deflection, deflection, q[-1], qd[-1],
+                         tau - K @ z[:2 * n], p.L * z[2 * n]))
+        return np.array(rows)
+
+
+OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position"]

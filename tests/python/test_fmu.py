@@ -1,0 +1,214 @@
+"""The FlexibleBeam FMU through fmpy: validation, the interface contract, the
+thesis experiment against the independent reference, step-size independence,
+and refused calls."""
+
+import zipfile
+from xml.etree import ElementTree
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from reference import OUTPUTS, Params, Reference
+
+# The interface contract (shared/spec/fmu-interface.md): name -> (type, causality, variability, unit, start).
+CONTRACT = {
+    "L": ("Real", "parameter", "fixed", "m", 5.0),
+    "EI": ("Real", "parameter", "fixed", "N.m2", 14.7917),
+    "rho": ("Real", "parameter", "fixed", "kg/m", 0.27126),
+    "tip_mass": ("Real", "parameter", "fixed", "kg", 0.0),
+    "hub_inertia": ("Real", "parameter", "fixed", "kg.m2", 0.0),
+    "n_modes": ("Integer", "parameter", "fixed", None, 2),
+    "zeta": ("Real", "parameter", "fixed", "1", 0.01),
+    "control_enabled": ("Boolean", "parameter", "fixed", None, False),
+    "zeta_c": ("Real", "parameter", "fixed", "1", 0.5),
+    "omega_r": ("Real", "parameter", "fixed", "rad/s", 2.0),
+    "tau_in": ("Real", "input", "continuous", "N.m", 0.0),
+    "tip_position": ("Real", "output", "continuous", "m", None),
+    "tip_deflection": ("Real", "output", "continuous", "m", None),
+    "theta": ("Real", "output", "continuous", "rad", None),
+    "theta_dot": ("Real", "output", "continuous", "rad/s", None),
+    "tau": ("Real", "output", "continuous", "N.m", None),
+    "rigid_tip_position": ("Real", "output", "continuous", "m", None),
+    "omega[1]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
+    "omega[2]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
+}
+
+# SI exponents (kg, m, s, rad) of the units the contract uses.
+UNITS = {"m": (0, 1, 0, 0), "kg": (1, 0, 0, 0), "kg/m": (1, -1, 0, 0), "kg.m2": (1, 2, 0, 0),
+         "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "rad": (0, 0, 0, 1), "rad/s": (0, 0, -1, 1),
+         "1": (0, 0, 0, 0)}
+
+STEP = 0.003
+TAU = 0.1
+
+
+def test_validate_fmu_reports_no_problem(fmu_path):
+    assert validate_fmu(fmu_path) == []
+
+
+def test_every_contract_variable_is_declared_as_specified(fmu_path):
+    md = read_model_description(fmu_path)
+    assert md.fmiVersion == "2.0"
+    assert md.modelName == "FlexibleBeam"
+    assert md.coSimulation.modelIdentifier == "FlexibleBeam"
+    variables = {v.name: v for v in md.modelVariables}
+    assert set(CONTRACT) <= set(variables)
+    for name, (type_, causality, variability, unit, start) in CONTRACT.items():
+        v = variables[name]
+        assert (v.type, v.causality, v.variability, v.unit) == (type_, causality, variability, unit), name
+        if start is None:
+            assert v.start is None and v.initial == "calculated", name
+        else:
+            assert v.start is not None and type(start)(v.start if type_ != "Boolean" else v.start in ("true", True)) == start, name
+        if causality == "parameter":
+            assert v.initial == "exact", name
+    # fmpy fills in the default `initial`; the XML itself must not state one for the input.
+    with zipfile.ZipFile(fmu_path) as z:
+        root = ElementTree.fromstring(z.read("modelDescription.xml"))
+    for sv in root.iter("ScalarVariable"):
+        if sv.get("causality") == "input":
+            assert "initial" not in sv.attrib and sv[0].get("start") is not None, sv.get("name")
+    units = {u.name: u for u in md.unitDefinitions}
+    for name, (kg, m, s, rad) in UNITS.items():
+        bu = units[name].baseUnit
+        assert (bu.kg, bu.m, bu.s, bu.rad, bu.factor) == (kg, m, s, rad, 1.0), name
+    outputs = [u.variable.name for u in md.outputs]
+    assert outputs == ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position"]
+    initial = [u.variable.name for u in md.initialUnknowns]
+    assert initial == outputs + ["omega[1]", "omega[2]"]
+    w1 = Reference(Params()).omega[0]
+    # The thesis run: two periods of the first flexible mode, sampled every 3 ms.
+    assert float(md.defaultExperiment.stopTime) == pytest.approx(4 * np.pi / w1, rel=1e-12)
+    assert float(md.defaultExperiment.stepSize) == STEP
+
+
+def run_fmu(fmu_path, params, step=STEP, stop=None):
+    stop = stop if stop is not None else 4 * np.pi / Reference(params).omega[0]
+    start = params.start_values()
+    start["tau_in"] = TAU
+    return simulate_fmu(fmu_path, start_values=start, stop_time=stop, output_interval=step, output=OUTPUTS)
+
+
+CASES = [
+    Params(n_modes=2),
+    Params(n_modes=2, control_enabled=True),
+    Params(n_modes=6),
+    Params(n_modes=6, control_enabled=True),
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0),
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True),
+]
+
+
+@pytest.mark.parametrize("params", CASES, ids=lambda p: f"N{p.n_modes}-tip{p.tip_mass}-hub{p.hub_inertia}-{'closed' if p.control_enabled else 'open'}")
+def test_thesis_experiment_matches_the_independent_reference(fmu_path, params):
+    result = run_fmu(fmu_path, params)
+    ref = Reference(params)
+    assert np.allclose(np.diff(result["time"][:-1]), STEP, rtol=0, atol=1e-12)
+    expected = ref.simulate(TAU, result["time"])
+    for j, name in enumerate(OUTPUTS, start=1):
+        peak = np.max(np.abs(expected[:, j]))
+        err = np.max(np.abs(result[name] - expected[:, j]))
+        # The issue's bound: 1e-6 of the response's peak. The two sides share no
+        # code (quadrature vs closed forms, physical vs modal coordinates,
+        # place_poles vs residues); they agree to ~1e-9 in practice.
+        assert err <= 1e-6 * peak, f"{name}: {err:.3e} of peak {peak:.3e}"
+
+
+def test_open_loop_tip_oscillates_about_the_rigid_trajectory_and_closed_loop_damps_it(fmu_path):
+    open_ = run_fmu(fmu_path, Params())
+    closed = run_fmu(fmu_path, Params(control_enabled=True))
+    lag_open = open_["tip_position"] - open_["rigid_tip_position"]
+    lag_closed = closed["tip_position"] - closed["rigid_tip_position"]
+    assert np.mean(lag_open) < 0, "Fig. 8: the tip lags the rigid-link trajectory"
+    crossings = np.sum(np.diff(np.sign(lag_open - np.mean(lag_open))) != 0)
+    assert crossings >= 3, "and oscillates about it"
+    # Fig. 9: with zeta_c = 0.5 the vibration dies out. The closed-loop deflection
+    # still follows the slow rigid-body acceleration, so compare what oscillates:
+    # the residual about a quadratic trend over the second period (measured:
+    # 0.003 closed against 0.021 open), and the number of turning points (4 against 19).
+    def vibration(r):
+        half = len(r) // 2
+        t, d = r["time"][half:], r["tip_deflection"][half:]
+        return np.max(np.abs(d - np.polyval(np.polyfit(t, d, 2), t)))
+
+    def turning_points(r):
+        return int(np.sum(np.diff(np.sign(np.diff(r["tip_deflection"]))) != 0))
+
+    assert vibration(closed) < 0.25 * vibration(open_)
+    assert turning_points(closed) * 3 < turning_points(open_)
+
+
+def test_result_does_not_depend_on_the_communication_step(fmu_path):
+    for params in (Params(n_modes=6), Params(n_modes=6, control_enabled=True)):
+        fine = run_fmu(fmu_path, params, step=0.003, stop=3.0)
+        coarse = run_fmu(fmu_path, params, step=0.1, stop=3.0)
+        # Common communication points of the two grids: every 0.3 s.
+        common = [(100 * k, 3 * k) for k in range(11)]
+        for i_fine, i_coarse in common:
+            assert fine["time"][i_fine] == pytest.approx(coarse["time"][i_coarse], abs=1e-12)
+        for name in OUTPUTS:
+            peak = np.max(np.abs(fine[name]))
+            err = max(abs(fine[name][i] - coarse[name][j]) for i, j in common)
+            # The issue's bound 1e-9 of the peak; the transition is exact for any h.
+            assert err <= 1e-9 * peak, f"{name}: {err:.3e} of {peak:.3e}"
+
+
+def instantiate(fmu_path, **start):
+    md = read_model_description(fmu_path)
+    from fmpy import extract
+    unzipdir = extract(fmu_path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier="FlexibleBeam", instanceName="pytest")
+    fmu.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    return fmu, vr
+
+
+@pytest.mark.parametrize("params", [Params(), Params(n_modes=6, tip_mass=0.5, hub_inertia=2.0)])
+def test_natural_frequencies_match_the_reference(fmu_path, params):
+    fmu, vr = instantiate(fmu_path)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.setReal([vr["L"], vr["EI"], vr["rho"], vr["tip_mass"], vr["hub_inertia"]],
+                [params.L, params.EI, params.rho, params.tip_mass, params.hub_inertia])
+    fmu.setInteger([vr["n_modes"]], [params.n_modes])
+    fmu.enterInitializationMode()
+    w = fmu.getReal([vr["omega[1]"], vr["omega[2]"]])
+    # Closed forms against quadrature + eigh: agreement to ~1e-12; 1e-9 relative.
+    assert w == pytest.approx(list(Reference(params).omega[:2]), rel=1e-9)
+    fmu.exitInitializationMode()
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_refused_calls_raise_fmpy_errors_and_leave_python_running(fmu_path):
+    fmu, vr = instantiate(fmu_path)
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.0, 0.1)  # before initialization
+    fmu.setupExperiment(startTime=0.0)
+    fmu.setReal([vr["L"]], [-5.0])
+    fmu.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        fmu.exitInitializationMode()  # L = -5 takes effect here
+    fmu.reset()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        fmu.setReal([vr["tau_in"]], [float("nan")])
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.0, -1.0)
+    with pytest.raises(FMICallException):
+        fmu.getReal([12345])
+    fmu.doStep(0.0, 0.1)
+    assert fmu.getReal([vr["tau"]]) == [0.0]
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_simulate_fmu_reports_a_bad_parameter(fmu_path, capfd):
+    with pytest.raises(FMICallException):
+        simulate_fmu(fmu_path, start_values={"n_modes": 0})
+    assert "n_modes = 0" in capfd.readouterr().out
