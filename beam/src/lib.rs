@@ -29,8 +29,9 @@ pub enum ModelError {
     /// A parameter outside its range.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
-    /// A step size that is not finite and positive.
-    #[error("step size h = {0} is invalid: allowed finite and > 0")]
+    /// A step size that is not finite and positive, or so long that the
+    /// exponential overflows (largest entry of A h above 1e19).
+    #[error("step size h = {0} is invalid: allowed finite, > 0 and short enough that A h stays below 1e19 (about 1e16 s)")]
     InvalidStep(f64),
     /// An input that is not finite.
     #[error("input tau_in = {0} is invalid: allowed finite values")]

@@ -10,6 +10,9 @@ use crate::ModelError;
 /// with a shorter last step, or a master alternating two sizes, pays once each).
 const CACHE_SIZE: usize = 4;
 
+/// Largest entry of A h accepted for one exact step.
+pub const MAX_SCALED_NORM: f64 = 1e19;
+
 /// The exact state transition of a system over one step size.
 #[derive(Debug, Clone)]
 pub struct Discretization {
@@ -31,6 +34,17 @@ impl Discretization {
         let mut aug = DMatrix::zeros(n + 1, n + 1);
         aug.view_mut((0, 0), (n, n)).copy_from(&(&system.a * h));
         aug.view_mut((0, n), (n, 1)).copy_from(&(&system.b * h));
+        // A step so long that A h overflows would make the scaling-and-squaring
+        // loop unbounded: refuse it.
+        if aug.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::InvalidStep(h));
+        }
+        // Scaling and squaring takes about log2(‖A h‖) squarings and loses
+        // about that many bits; bound it (‖A h‖ ≤ 1e19 allows steps of ~1e16 s
+        // even at N = 20, far beyond any use).
+        if aug.amax() > MAX_SCALED_NORM {
+            return Err(ModelError::InvalidStep(h));
+        }
         // exp(D⁻¹ M D) = D⁻¹ exp(M) D. The closed loop A − B K is badly scaled
         // (‖A − BK‖ ≈ 10³ ‖A‖ at N = 20); balancing first keeps the number of
         // squarings, and so the round-off, that of the open loop.

@@ -256,3 +256,24 @@ fn step_sizes_from_a_masters_time_grid_share_one_transition() {
     assert!(distinct.len() > 1, "the grid does jitter");
     assert_eq!(sim.cached_step_sizes().len(), 1);
 }
+
+#[test]
+fn absurdly_long_steps_are_refused_not_looped_on() {
+    // A h overflowing (or beyond 1e19) would make scaling and squaring take
+    // ~2^64 squarings; such steps are refused at once.
+    for control_enabled in [false, true] {
+        let sys = BeamSystem::new(&Parameters {
+            control_enabled,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut sim = sys.simulator();
+        for h in [f64::MAX, 1e300, 1e30] {
+            let err = sim.step(0.1, h).unwrap_err();
+            assert!(matches!(err, ModelError::InvalidStep(_)), "{err}");
+        }
+        // Long but sane steps still work.
+        sim.step(0.1, 1e6).unwrap();
+        assert!(sim.state().iter().all(|v| v.is_finite()));
+    }
+}
