@@ -8,10 +8,12 @@
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicPtr, Ordering};
 
 use crate::instance::{Instance, LogSink, Status};
 use crate::model::Model;
-use crate::variables::ValueReference;
+use crate::snapshot::Snapshot;
+use crate::variables::{ModelInfo, ValueReference};
 
 /// fmi2Component.
 pub type Component = *mut c_void;
@@ -39,6 +41,74 @@ pub struct CallbackFunctions {
     pub step_finished: Option<unsafe extern "C" fn(ComponentEnvironment, c_int)>,
     /// Passed back to the logger.
     pub component_environment: ComponentEnvironment,
+}
+
+/// A model's [`ModelInfo`], built on first use and freed when the shared
+/// library is unloaded (importers such as fmpy unload it after every run, and
+/// a static that is never freed would leak at each unload).
+pub struct InfoCell {
+    ptr: AtomicPtr<ModelInfo>,
+}
+
+impl InfoCell {
+    /// An empty cell, for a `static`.
+    pub const fn new() -> Self {
+        InfoCell {
+            ptr: AtomicPtr::new(std::ptr::null_mut()),
+        }
+    }
+
+    /// The info, built by `build` on first use (once, also under contention).
+    pub fn get_or_init(&'static self, build: impl FnOnce() -> ModelInfo) -> &'static ModelInfo {
+        let p = self.ptr.load(Ordering::Acquire);
+        if !p.is_null() {
+            // SAFETY: set below from a leaked Box, freed only by `release`.
+            return unsafe { &*p };
+        }
+        let fresh = Box::into_raw(Box::new(build()));
+        match self.ptr.compare_exchange(
+            std::ptr::null_mut(),
+            fresh,
+            Ordering::AcqRel,
+            Ordering::Acquire,
+        ) {
+            // SAFETY: `fresh` is the live Box just stored.
+            Ok(_) => unsafe { &*fresh },
+            Err(existing) => {
+                // SAFETY: `fresh` was never shared; `existing` is the stored Box.
+                unsafe {
+                    drop(Box::from_raw(fresh));
+                    &*existing
+                }
+            }
+        }
+    }
+
+    /// Frees the info.
+    ///
+    /// # Safety
+    /// No reference from [`InfoCell::get_or_init`] may be used afterwards: call
+    /// only from the library's finalizer (unload or process exit).
+    pub unsafe fn release(&self) {
+        let p = self.ptr.swap(std::ptr::null_mut(), Ordering::AcqRel);
+        if !p.is_null() {
+            drop(Box::from_raw(p));
+        }
+    }
+}
+
+impl Default for InfoCell {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Releases the model's info; run by the ELF finalizer that [`export_fmi2!`](crate::export_fmi2) registers.
+///
+/// # Safety
+/// Only from that finalizer, when no instance is alive.
+pub unsafe fn release<M: Model>() {
+    M::info_cell().release();
 }
 
 /// fmi2CoSimulation.
@@ -527,6 +597,242 @@ pub unsafe fn unsupported<M: Model>(
     with::<M>(c, func, |i| i.unsupported(func, capability))
 }
 
+/// Marks a live FMU state; cleared on free.
+const STATE_MAGIC: u64 = 0x4649_4d32_534e_4150; // "FIM2SNAP"
+
+#[repr(C)]
+struct StateSlot<M: Model> {
+    magic: u64,
+    /// Which model the state belongs to (a hash of its GUID).
+    model_tag: u64,
+    snapshot: Snapshot<M>,
+}
+
+fn model_tag<M: Model>() -> u64 {
+    // FNV-1a of the GUID: tells states of different FMUs built on this layer apart.
+    M::info()
+        .guid()
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+/// The FMU state behind `s`, if it is a live state of this model.
+///
+/// # Safety
+/// `s` is NULL or a pointer this library returned as an FMU state.
+unsafe fn state_slot<'a, M: Model>(s: FmuState) -> Option<&'a mut StateSlot<M>> {
+    if s.is_null() || !(s as usize).is_multiple_of(std::mem::align_of::<StateSlot<M>>()) {
+        return None;
+    }
+    let slot = &mut *(s as *mut StateSlot<M>);
+    (slot.magic == STATE_MAGIC && slot.model_tag == model_tag::<M>()).then_some(slot)
+}
+
+/// Stores `snapshot` in `*target`: a new state when `*target` is NULL, else
+/// overwriting the existing state (as fmi2GetFMUstate and fmi2DeSerializeFMUstate do).
+///
+/// # Safety
+/// `target` is writable; `*target` is NULL or an FMU state of this library.
+unsafe fn store_state<M: Model>(
+    inst: &Instance<M>,
+    func: &str,
+    target: *mut FmuState,
+    snapshot: Snapshot<M>,
+) -> Status {
+    if (*target).is_null() {
+        let slot = Box::new(StateSlot {
+            magic: STATE_MAGIC,
+            model_tag: model_tag::<M>(),
+            snapshot,
+        });
+        *target = Box::into_raw(slot) as FmuState;
+        Status::Ok
+    } else if let Some(slot) = state_slot::<M>(*target) {
+        slot.snapshot = snapshot;
+        Status::Ok
+    } else {
+        inst.refuse(
+            func,
+            "*FMUstate is neither NULL nor an FMU state of this FMU",
+        )
+    }
+}
+
+/// fmi2GetFMUstate.
+///
+/// # Safety
+/// `state` is NULL or writable; `*state` is NULL or an FMU state of this library.
+pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    const F: &str = "fmi2GetFMUstate";
+    with::<M>(c, F, |inst| {
+        if state.is_null() {
+            return inst.refuse(F, "FMUstate is NULL");
+        }
+        match inst.snapshot(F) {
+            Ok(snapshot) => store_state(inst, F, state, snapshot),
+            Err(s) => s,
+        }
+    })
+}
+
+/// fmi2SetFMUstate.
+///
+/// # Safety
+/// `state` is NULL or an FMU state of this library.
+pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
+    const F: &str = "fmi2SetFMUstate";
+    with::<M>(c, F, |inst| match state_slot::<M>(state) {
+        Some(slot) => inst.restore(&slot.snapshot),
+        None => inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU"),
+    })
+}
+
+/// fmi2FreeFMUstate: frees `*state` and sets it to NULL (NULL: nothing to do).
+///
+/// # Safety
+/// `state` is NULL or writable; `*state` is NULL or an FMU state of this library.
+pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    const F: &str = "fmi2FreeFMUstate";
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.allow_snapshot_call(F) {
+            return s;
+        }
+        if state.is_null() {
+            return inst.refuse(F, "FMUstate is NULL");
+        }
+        if (*state).is_null() {
+            return Status::Ok;
+        }
+        let Some(slot) = state_slot::<M>(*state) else {
+            return inst.refuse(F, "*FMUstate is not an FMU state of this FMU");
+        };
+        slot.magic = 0;
+        drop(Box::from_raw(*state as *mut StateSlot<M>));
+        *state = std::ptr::null_mut();
+        Status::Ok
+    })
+}
+
+/// fmi2SerializedFMUstateSize.
+///
+/// # Safety
+/// `state` is NULL or an FMU state of this library; `size` is NULL or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+) -> c_int {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.allow_snapshot_call(F) {
+            return s;
+        }
+        let Some(slot) = state_slot::<M>(state) else {
+            return inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU");
+        };
+        if size.is_null() {
+            return inst.refuse(F, "size is NULL");
+        }
+        *size = slot.snapshot.serialize().len();
+        Status::Ok
+    })
+}
+
+/// fmi2SerializeFMUstate.
+///
+/// # Safety
+/// `state` is NULL or an FMU state of this library; `bytes` is NULL or has `size` writable bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Component,
+    state: FmuState,
+    bytes: *mut c_char,
+    size: usize,
+) -> c_int {
+    const F: &str = "fmi2SerializeFMUstate";
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.allow_snapshot_call(F) {
+            return s;
+        }
+        let Some(slot) = state_slot::<M>(state) else {
+            return inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU");
+        };
+        let data = slot.snapshot.serialize();
+        let Some(out) = output_slice(bytes as *mut u8, size) else {
+            return inst.refuse(F, &format!("serializedState is NULL with size = {size}"));
+        };
+        if out.len() < data.len() {
+            return inst.refuse(
+                F,
+                &format!("buffer of {size} bytes, the state needs {}", data.len()),
+            );
+        }
+        out[..data.len()].copy_from_slice(&data);
+        Status::Ok
+    })
+}
+
+/// fmi2DeSerializeFMUstate: bytes that are truncated, corrupt, of another
+/// FMU or of another format version are refused with the reason.
+///
+/// # Safety
+/// `bytes` is NULL or has `size` readable bytes; `state` is NULL or writable,
+/// `*state` NULL or an FMU state of this library.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut FmuState,
+) -> c_int {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.allow_snapshot_call(F) {
+            return s;
+        }
+        if state.is_null() {
+            return inst.refuse(F, "FMUstate is NULL");
+        }
+        let Some(data) = input_slice(bytes as *const u8, size) else {
+            return inst.refuse(F, &format!("serializedState is NULL with size = {size}"));
+        };
+        match Snapshot::<M>::deserialize(data) {
+            Ok(snapshot) => store_state(inst, F, state, snapshot),
+            Err(e) => inst.refuse(F, &format!("refused: {e}")),
+        }
+    })
+}
+
+/// fmi2GetDirectionalDerivative.
+///
+/// # Safety
+/// The arrays have `n_unknown` and `n_known` elements when those are > 0.
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: Component,
+    unknown: *const ValueReference,
+    n_unknown: usize,
+    known: *const ValueReference,
+    n_known: usize,
+    dv_known: *const f64,
+    dv_unknown: *mut f64,
+) -> c_int {
+    const F: &str = "fmi2GetDirectionalDerivative";
+    with::<M>(c, F, |inst| {
+        let (Some(u), Some(k), Some(dk), Some(du)) = (
+            input_slice(unknown, n_unknown),
+            input_slice(known, n_known),
+            input_slice(dv_known, n_known),
+            output_slice(dv_unknown, n_unknown),
+        ) else {
+            return inst.refuse(
+                F,
+                &format!("an array is NULL (nUnknown = {n_unknown}, nKnown = {n_known})"),
+            );
+        };
+        inst.directional_derivative(u, k, dk, du)
+    })
+}
+
 /// fmi2DoStep.
 ///
 /// # Safety
@@ -602,6 +908,18 @@ macro_rules! export_fmi2 {
             use ::std::ffi::{c_char, c_int, c_void};
             use $crate::ffi::{self as f, CallbackFunctions, Component, FmiString, FmuState};
             type M = $model;
+
+            /// Frees the model's static info when the library is unloaded
+            /// (dlclose) or the process exits.
+            #[used]
+            #[link_section = ".fini_array"]
+            static FMI2_RELEASE_INFO: extern "C" fn() = {
+                extern "C" fn release_info() {
+                    // SAFETY: finalizers run after the importer is done with the library.
+                    unsafe { f::release::<M>() }
+                }
+                release_info
+            };
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -738,58 +1056,54 @@ macro_rules! export_fmi2 {
                 f::set_string::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, _s: *mut FmuState) -> c_int {
-                f::unsupported::<M>(c, "fmi2GetFMUstate", "canGetAndSetFMUstate")
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> c_int {
+                f::get_fmu_state::<M>(c, s)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, _s: FmuState) -> c_int {
-                f::unsupported::<M>(c, "fmi2SetFMUstate", "canGetAndSetFMUstate")
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> c_int {
+                f::set_fmu_state::<M>(c, s)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, _s: *mut FmuState) -> c_int {
-                f::unsupported::<M>(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate")
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> c_int {
+                f::free_fmu_state::<M>(c, s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
                 c: Component,
-                _s: FmuState,
-                _n: *mut usize,
+                s: FmuState,
+                n: *mut usize,
             ) -> c_int {
-                f::unsupported::<M>(c, "fmi2SerializedFMUstateSize", "canSerializeFMUstate")
+                f::serialized_fmu_state_size::<M>(c, s, n)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 c: Component,
-                _s: FmuState,
-                _b: *mut c_char,
-                _n: usize,
+                s: FmuState,
+                b: *mut c_char,
+                n: usize,
             ) -> c_int {
-                f::unsupported::<M>(c, "fmi2SerializeFMUstate", "canSerializeFMUstate")
+                f::serialize_fmu_state::<M>(c, s, b, n)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 c: Component,
-                _b: *const c_char,
-                _n: usize,
-                _s: *mut FmuState,
+                b: *const c_char,
+                n: usize,
+                s: *mut FmuState,
             ) -> c_int {
-                f::unsupported::<M>(c, "fmi2DeSerializeFMUstate", "canSerializeFMUstate")
+                f::deserialize_fmu_state::<M>(c, b, n, s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: Component,
-                _unknown: *const u32,
-                _nu: usize,
-                _known: *const u32,
-                _nk: usize,
-                _dv_known: *const f64,
-                _dv_unknown: *mut f64,
+                unknown: *const u32,
+                nu: usize,
+                known: *const u32,
+                nk: usize,
+                dv_known: *const f64,
+                dv_unknown: *mut f64,
             ) -> c_int {
-                f::unsupported::<M>(
-                    c,
-                    "fmi2GetDirectionalDerivative",
-                    "providesDirectionalDerivative",
-                )
+                f::get_directional_derivative::<M>(c, unknown, nu, known, nk, dv_known, dv_unknown)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(

@@ -4,6 +4,7 @@
 use std::fmt;
 
 use crate::model::{type_name, Model, Slot, Values};
+use crate::snapshot::Snapshot;
 use crate::variables::{
     Causality, Initial, ScalarType, Value, ValueReference, Variability, LOG_CATEGORIES,
 };
@@ -82,6 +83,27 @@ const RESET_STATES: &[State] = &[
     S::Terminated,
     S::Error,
 ];
+/// States in which an FMU state may be taken, freed or serialized (all).
+const SNAPSHOT_STATES: &[State] = RESET_STATES;
+/// States into which an FMU state may be restored (not after an error).
+const RESTORE_STATES: &[State] = &[
+    S::Instantiated,
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+];
+/// States in which directional derivatives may be asked for (they need the
+/// model, which an instance in the error state may not have).
+const DERIVATIVE_STATES: &[State] = &[
+    S::InitializationMode,
+    S::StepComplete,
+    S::StepFailed,
+    S::StepCanceled,
+    S::Terminated,
+];
+
 /// States in which the co-simulation status queries may be called.
 const STATUS_STATES: &[State] = &[
     S::StepComplete,
@@ -594,6 +616,112 @@ impl<M: Model> Instance<M> {
             }
             Err(e) => self.fail(F, &e),
         }
+    }
+
+    /// A copy of everything needed to continue bit-identically (fmi2GetFMUstate).
+    pub fn snapshot(&self, func: &str) -> Result<Snapshot<M>, Status> {
+        self.expect_state(func, SNAPSHOT_STATES)?;
+        Ok(Snapshot {
+            state: self.state,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            start_time: self.start_time,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+        })
+    }
+
+    /// Checks that an FMU state function may be called now.
+    pub fn allow_snapshot_call(&self, func: &str) -> Result<(), Status> {
+        self.expect_state(func, SNAPSHOT_STATES)
+    }
+
+    /// fmi2SetFMUstate: the instance continues from `snapshot`, in its mode.
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) -> Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(s) = self.expect_state(F, RESTORE_STATES) {
+            return s;
+        }
+        let Snapshot {
+            state,
+            values,
+            model,
+            start_time,
+            time,
+            last_successful_time,
+        } = snapshot.clone();
+        self.state = state;
+        self.values = values;
+        self.model = model;
+        self.start_time = start_time;
+        self.time = time;
+        self.last_successful_time = last_successful_time;
+        self.trace(F, || format!("restored to t = {time} in state {state}"));
+        Status::Ok
+    }
+
+    /// fmi2GetDirectionalDerivative: dv_unknown = J dv_known with
+    /// J_ij = ∂unknown_i/∂known_j, unknowns outputs and knowns inputs.
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        if let Err(s) = self.expect_state(F, DERIVATIVE_STATES) {
+            return s;
+        }
+        let info = M::info();
+        let check = |vr: ValueReference, want: Causality, role: &str| -> Result<(), String> {
+            match self.values.slot(vr) {
+                None => Err(format!("unknown value reference {vr}")),
+                Some(s) if s.causality == want && s.scalar_type == ScalarType::Real => Ok(()),
+                Some(s) => Err(format!(
+                    "{} (value reference {vr}) cannot be {role}: {role}s must be Real {}s",
+                    info.variables[s.position].name,
+                    if want == Causality::Output {
+                        "output"
+                    } else {
+                        "input"
+                    }
+                )),
+            }
+        };
+        for &vr in unknowns {
+            if let Err(e) = check(vr, Causality::Output, "unknown") {
+                return self.refuse(F, &e);
+            }
+        }
+        for (&vr, dv) in knowns.iter().zip(dv_known) {
+            if let Err(e) = check(vr, Causality::Input, "known") {
+                return self.refuse(F, &e);
+            }
+            if !dv.is_finite() {
+                return self.refuse(
+                    F,
+                    &format!("seed {dv} for value reference {vr} is not finite"),
+                );
+            }
+        }
+        if let Err(s) = self.ensure_model(F) {
+            return s;
+        }
+        let Some(model) = &self.model else {
+            unreachable!("built above")
+        };
+        for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
+            let mut sum = 0.0;
+            for (&k, &dv) in knowns.iter().zip(dv_known) {
+                match model.partial_derivative(u, k) {
+                    Ok(j) => sum += j * dv,
+                    Err(e) => return self.refuse(F, &e),
+                }
+            }
+            *out = sum;
+        }
+        Status::Ok
     }
 
     /// fmi2GetStatus: steps are synchronous, so there is never a pending status.

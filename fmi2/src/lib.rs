@@ -9,10 +9,13 @@
 pub mod ffi;
 pub mod instance;
 pub mod model;
+pub mod snapshot;
 pub mod variables;
 
+pub use ffi::InfoCell;
 pub use instance::{Instance, LogSink, State, Status};
 pub use model::{Model, Values};
+pub use snapshot::Snapshot;
 pub use variables::{
     Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ScalarType, Unit, Value,
     ValueReference, Variability, Variable, BASE_UNITS, LOG_CATEGORIES,

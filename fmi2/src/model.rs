@@ -1,5 +1,6 @@
 //! What a model provides to be served as an FMU, and the values the layer keeps for it.
 
+use crate::ffi::InfoCell;
 use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
 
 /// A co-simulation model: a variable table, a constructor from parameter
@@ -7,9 +8,17 @@ use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
 ///
 /// The layer owns all parameter and input values (set and get by the
 /// importer) and the FMI state machine; the model only computes.
-pub trait Model: Sized + Send + 'static {
-    /// Identity and variable table, built once.
-    fn info() -> &'static ModelInfo;
+pub trait Model: Sized + Send + Clone + 'static {
+    /// Where the model's info is kept (a `static InfoCell` of the model crate).
+    fn info_cell() -> &'static InfoCell;
+
+    /// Builds the model's identity and variable table (called once per load).
+    fn build_info() -> ModelInfo;
+
+    /// Identity and variable table, built on first use.
+    fn info() -> &'static ModelInfo {
+        Self::info_cell().get_or_init(Self::build_info)
+    }
 
     /// Builds the model from the current parameter values, at rest at the
     /// start time. The error text names the offending parameter, its value and
@@ -23,6 +32,22 @@ pub trait Model: Sized + Send + 'static {
 
     /// Advances by `h` > 0 with the inputs in `values` held constant.
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String>;
+
+    /// Everything that evolves in time (the model's own time and state), for
+    /// serialized FMU states; the rest is rebuilt from the parameters.
+    fn export_state(&self) -> Vec<f64>;
+
+    /// Restores what [`Model::export_state`] gave, into a model freshly built
+    /// from the same parameters. The error says what does not fit.
+    fn import_state(&mut self, state: &[f64]) -> Result<(), String>;
+
+    /// ∂unknown/∂known at the current state: `unknown` an output, `known` an
+    /// input. The error says why a pair is not provided.
+    fn partial_derivative(
+        &self,
+        unknown: ValueReference,
+        known: ValueReference,
+    ) -> Result<f64, String>;
 }
 
 /// The current value of every parameter and input, indexed by value reference.
@@ -77,6 +102,11 @@ impl Values {
     /// The stored value of `vr`, if it is a parameter or input.
     pub fn get(&self, vr: ValueReference) -> Option<Value> {
         self.position(vr).and_then(|i| self.values[i])
+    }
+
+    /// The stored value per table position (`None` for computed variables).
+    pub fn stored(&self) -> &[Option<Value>] {
+        &self.values
     }
 
     /// Stores a value for the variable at table position `i`.

@@ -143,6 +143,12 @@ pub struct DefaultExperiment {
 pub struct Capabilities {
     /// `canHandleVariableCommunicationStepSize`.
     pub variable_step_size: bool,
+    /// `canGetAndSetFMUstate`.
+    pub fmu_state: bool,
+    /// `canSerializeFMUstate`.
+    pub serialize_fmu_state: bool,
+    /// `providesDirectionalDerivative`.
+    pub directional_derivative: bool,
 }
 
 /// Identity, units, capabilities and the variable table of a model.

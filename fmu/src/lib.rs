@@ -5,12 +5,13 @@
 pub mod variables;
 
 use beam::{BeamSystem, Output, Parameters, Simulator};
-use fmi2::{Model, ModelInfo, Value, ValueReference, Values};
-use nalgebra::DMatrix;
+use fmi2::{InfoCell, Model, ModelInfo, Value, ValueReference, Values};
+use nalgebra::{DMatrix, DVector};
 
 use variables::*;
 
 /// One configured beam with its simulator.
+#[derive(Clone)]
 pub struct FlexibleBeam {
     system: BeamSystem,
     simulator: Simulator,
@@ -40,8 +41,12 @@ impl FlexibleBeam {
 }
 
 impl Model for FlexibleBeam {
-    fn info() -> &'static ModelInfo {
-        variables::info()
+    fn info_cell() -> &'static InfoCell {
+        &variables::INFO
+    }
+
+    fn build_info() -> ModelInfo {
+        variables::build_info()
     }
 
     fn build(values: &Values) -> Result<Self, String> {
@@ -86,6 +91,48 @@ impl Model for FlexibleBeam {
             }
             _ => Err(format!("value reference {vr} is not computed by the model")),
         }
+    }
+
+    fn export_state(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(1 + self.simulator.state().len());
+        v.push(self.simulator.time());
+        v.extend(self.simulator.state().iter());
+        v
+    }
+
+    fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
+        let n = self.simulator.state().len();
+        if state.len() != 1 + n {
+            return Err(format!(
+                "model state has {} entries; n_modes = {} needs {}",
+                state.len(),
+                self.system.model().n_modes(),
+                1 + n
+            ));
+        }
+        if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
+            return Err(format!("model state holds a non-finite value {bad}"));
+        }
+        self.simulator
+            .set(state[0], &DVector::from_column_slice(&state[1..]))
+            .map_err(|e| e.to_string())
+    }
+
+    fn partial_derivative(
+        &self,
+        unknown: ValueReference,
+        known: ValueReference,
+    ) -> Result<f64, String> {
+        let first = FIRST_OUTPUT as usize;
+        let row = (unknown as usize)
+            .checked_sub(first)
+            .filter(|&r| r < Output::ALL.len())
+            .ok_or_else(|| format!("value reference {unknown} is not an output"))?;
+        if known != TAU_IN {
+            return Err(format!("value reference {known} is not the input tau_in"));
+        }
+        // y = C x + D u: at a communication point only the feedthrough D acts.
+        Ok(self.system.system().d[row])
     }
 
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String> {

@@ -1,12 +1,10 @@
 //! The FlexibleBeam variable table (`shared/spec/fmu-interface.md`): the one
 //! source of truth for `modelDescription.xml` and for get/set at run time.
 
-use std::sync::OnceLock;
-
 use beam::{BeamSystem, Parameters};
 use fmi2::{
-    Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ScalarType, Unit, Value,
-    ValueReference, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, InfoCell, Initial, ModelInfo, ScalarType, Unit,
+    Value, ValueReference, Variability, Variable,
 };
 
 /// `L` (m).
@@ -103,7 +101,8 @@ fn unit(name: &str, exponents: [i32; 8]) -> Unit {
     }
 }
 
-fn build_info() -> ModelInfo {
+/// Builds the FlexibleBeam model description (see [`info`]).
+pub fn build_info() -> ModelInfo {
     let d = Parameters::default();
     let w1 = BeamSystem::new(&d)
         .expect("the default parameters are valid")
@@ -275,13 +274,18 @@ fn build_info() -> ModelInfo {
         }),
         capabilities: Capabilities {
             variable_step_size: true,
+            fmu_state: true,
+            serialize_fmu_state: true,
+            directional_derivative: true,
         },
         variables,
     }
 }
 
-/// The FlexibleBeam model description (built once per process).
+/// Where the model description is kept; freed when the library is unloaded.
+pub static INFO: InfoCell = InfoCell::new();
+
+/// The FlexibleBeam model description (built on first use).
 pub fn info() -> &'static ModelInfo {
-    static INFO: OnceLock<ModelInfo> = OnceLock::new();
     INFO.get_or_init(build_info)
 }

@@ -174,9 +174,9 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
             can_run_asynchronuously: false,
             can_be_instantiated_only_once_per_process: false,
             can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: false,
-            can_serialize_fmu_state: false,
-            provides_directional_derivative: false,
+            can_get_and_set_fmu_state: info.capabilities.fmu_state,
+            can_serialize_fmu_state: info.capabilities.serialize_fmu_state,
+            provides_directional_derivative: info.capabilities.directional_derivative,
         },
         unit_definitions: Some(UnitDefinitions { units }),
         log_categories: Some(LogCategories {

@@ -1,0 +1,268 @@
+//! FMU state: a snapshot of everything an instance needs to continue
+//! bit-identically (state-machine mode, times, parameter and input values,
+//! the built model with its state), and its serialized form.
+//!
+//! Byte format, version 1, little-endian:
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 8 | magic `FMI2SNAP` |
+//! | 4 | format version |
+//! | 4 + n | GUID length and UTF-8 bytes |
+//! | 1 | state-machine mode |
+//! | 3 × 8 | start time, time, last successful time |
+//! | 4 + 9 per value | value count (one per table row), then a tag (0 none, 1 Real, 2 Integer, 3 Boolean) and 8 payload bytes |
+//! | 1 + 4 + 8 per entry | whether a model is built, then its state vector |
+//! | 4 | CRC-32 of all the bytes before |
+//!
+//! Deserializing checks the checksum, the version, the GUID and every field
+//! against the variable table, then rebuilds the model from the stored
+//! parameters (deterministically) and restores its state.
+
+use crate::instance::State;
+use crate::model::{Model, Values};
+use crate::variables::{Causality, ScalarType, Value};
+
+/// The magic bytes that open a serialized FMU state.
+pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
+/// The serialization format this layer writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A copy of an instance's state.
+#[derive(Clone)]
+pub struct Snapshot<M: Model> {
+    pub(crate) state: State,
+    pub(crate) values: Values,
+    pub(crate) model: Option<M>,
+    pub(crate) start_time: f64,
+    pub(crate) time: f64,
+    pub(crate) last_successful_time: f64,
+}
+
+fn state_code(s: State) -> u8 {
+    match s {
+        State::Instantiated => 0,
+        State::InitializationMode => 1,
+        State::StepComplete => 2,
+        State::StepFailed => 3,
+        State::StepCanceled => 4,
+        State::Terminated => 5,
+        State::Error => 6,
+    }
+}
+
+fn state_from_code(c: u8) -> Option<State> {
+    Some(match c {
+        0 => State::Instantiated,
+        1 => State::InitializationMode,
+        2 => State::StepComplete,
+        3 => State::StepFailed,
+        4 => State::StepCanceled,
+        5 => State::Terminated,
+        6 => State::Error,
+        _ => return None,
+    })
+}
+
+impl<M: Model> Snapshot<M> {
+    /// The serialized bytes.
+    pub fn serialize(&self) -> Vec<u8> {
+        let guid = M::info().guid();
+        let mut b = Vec::with_capacity(256);
+        b.extend_from_slice(MAGIC);
+        b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        b.extend_from_slice(&(guid.len() as u32).to_le_bytes());
+        b.extend_from_slice(guid.as_bytes());
+        b.push(state_code(self.state));
+        for t in [self.start_time, self.time, self.last_successful_time] {
+            b.extend_from_slice(&t.to_le_bytes());
+        }
+        let stored = self.values.stored();
+        b.extend_from_slice(&(stored.len() as u32).to_le_bytes());
+        for v in stored {
+            let (tag, payload) = match v {
+                None => (0u8, 0u64),
+                Some(Value::Real(x)) => (1, x.to_bits()),
+                Some(Value::Integer(x)) => (2, i64::from(*x) as u64),
+                Some(Value::Boolean(x)) => (3, u64::from(*x)),
+            };
+            b.push(tag);
+            b.extend_from_slice(&payload.to_le_bytes());
+        }
+        match &self.model {
+            None => {
+                b.push(0);
+                b.extend_from_slice(&0u32.to_le_bytes());
+            }
+            Some(m) => {
+                let state = m.export_state();
+                b.push(1);
+                b.extend_from_slice(&(state.len() as u32).to_le_bytes());
+                for x in state {
+                    b.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+        }
+        let crc = crc32fast::hash(&b);
+        b.extend_from_slice(&crc.to_le_bytes());
+        b
+    }
+
+    /// Parses and checks serialized bytes; the error says what was wrong.
+    pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        let info = M::info();
+        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(format!(
+                "not a serialized FMU state of this layer ({} bytes, no {} header)",
+                bytes.len(),
+                String::from_utf8_lossy(MAGIC)
+            ));
+        }
+        let (body, crc) = bytes.split_at(bytes.len() - 4);
+        let crc = u32::from_le_bytes(crc.try_into().map_err(|_| "truncated")?);
+        if crc32fast::hash(body) != crc {
+            return Err(format!(
+                "checksum mismatch: the {} bytes are truncated or corrupt",
+                bytes.len()
+            ));
+        }
+        let mut r = Reader {
+            bytes: body,
+            at: MAGIC.len(),
+        };
+        let version = r.u32()?;
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "format version {version}; this FMU reads version {FORMAT_VERSION}"
+            ));
+        }
+        let guid_len = r.u32()? as usize;
+        let guid =
+            String::from_utf8(r.take(guid_len)?.to_vec()).map_err(|_| "GUID is not UTF-8")?;
+        let expected = info.guid();
+        if guid != expected {
+            return Err(format!("state of FMU {guid}, not of this FMU {expected}"));
+        }
+        let state = state_from_code(r.u8()?).ok_or("invalid state-machine mode")?;
+        let start_time = r.f64()?;
+        let time = r.f64()?;
+        let last_successful_time = r.f64()?;
+        if ![start_time, time, last_successful_time]
+            .iter()
+            .all(|t| t.is_finite())
+        {
+            return Err("times are not finite".into());
+        }
+        let count = r.u32()? as usize;
+        if count != info.variables.len() {
+            return Err(format!(
+                "{count} values for a table of {}",
+                info.variables.len()
+            ));
+        }
+        let mut values = Values::defaults(info);
+        for (i, var) in info.variables.iter().enumerate() {
+            let tag = r.u8()?;
+            let payload = r.u64()?;
+            let stored = matches!(var.causality, Causality::Parameter | Causality::Input);
+            let value = match (tag, var.scalar_type, stored) {
+                (0, _, false) => None,
+                (1, ScalarType::Real, true) => Some(Value::Real(f64::from_bits(payload))),
+                (2, ScalarType::Integer, true) => Some(Value::Integer(
+                    i32::try_from(payload as i64)
+                        .map_err(|_| format!("{}: Integer out of range", var.name))?,
+                )),
+                (3, ScalarType::Boolean, true) if payload <= 1 => {
+                    Some(Value::Boolean(payload == 1))
+                }
+                _ => {
+                    return Err(format!(
+                        "value of {} does not fit the variable table",
+                        var.name
+                    ))
+                }
+            };
+            if let Some(v) = value {
+                values.store(i, v);
+            }
+        }
+        let has_model = r.u8()?;
+        let len = r.u32()? as usize;
+        let mut model_state = Vec::with_capacity(len.min(body.len() / 8));
+        for _ in 0..len {
+            model_state.push(r.f64()?);
+        }
+        if r.at != body.len() {
+            return Err(format!(
+                "{} unexpected bytes after the state",
+                body.len() - r.at
+            ));
+        }
+        let model = match has_model {
+            0 if len == 0 => None,
+            1 => {
+                let mut m = M::build(&values)
+                    .map_err(|e| format!("the stored parameters do not build: {e}"))?;
+                m.import_state(&model_state)?;
+                Some(m)
+            }
+            _ => return Err("invalid model flag".into()),
+        };
+        let needs_model = matches!(
+            state,
+            State::StepComplete | State::StepFailed | State::StepCanceled | State::Terminated
+        );
+        if needs_model && model.is_none() {
+            return Err(format!("mode {state} without a built model"));
+        }
+        Ok(Snapshot {
+            state,
+            values,
+            model,
+            start_time,
+            time,
+            last_successful_time,
+        })
+    }
+}
+
+/// Bounds-checked little-endian reads.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let Some(end) = end else {
+            return Err(format!(
+                "truncated: {n} more bytes needed at offset {}",
+                self.at
+            ));
+        };
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.take(1)?[0])
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(
+            self.take(4)?.try_into().expect("4 bytes"),
+        ))
+    }
+
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(
+            self.take(8)?.try_into().expect("8 bytes"),
+        ))
+    }
+
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
