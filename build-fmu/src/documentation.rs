@@ -156,8 +156,12 @@ mass they converge fast (about N<sup>&minus;7</sup>), with a tip mass only about
 For N above about 12 the closed loop is strongly non-normal (large gains on weakly controllable high
 modes): results stay exact to about 1e-10 relative rather than 1e-13.</li>
 <li>Parameters are <code>fixed</code>: they are set before <code>fmi2ExitInitializationMode</code>.</li>
-<li>Not provided (the functions exist and return fmi2Error with a message): FMU state get/set/serialize,
-directional derivatives, input interpolation, output derivatives, asynchronous steps.</li>
+<li>Provided: variable communication step sizes, FMU state get/set and serialization (a checksummed
+byte format carrying its version and the GUID; bytes that are truncated, corrupt, of another FMU or of
+another version are refused), directional derivatives of the outputs with respect to the input.
+Not provided (the functions exist and return fmi2Error with a message): input interpolation, output
+derivatives, asynchronous steps (fmi2CancelStep).</li>
+<li>Steps so long that the largest entry of A&middot;h exceeds 1e19 (about 1e16 s) are refused.</li>
 </ul>
 
 <h2>Errors</h2>

@@ -457,3 +457,88 @@ impl Drop for Instance<'_> {
         unsafe { (self.lib.api.fmi2FreeInstance)(self.c) }
     }
 }
+
+/// An fmi2FMUstate owned by the test; freed through the FMU on drop.
+pub struct FmuState<'s> {
+    inst: &'s Instance<'s>,
+    /// The fmi2FMUstate pointer (NULL once freed).
+    pub ptr: *mut c_void,
+}
+
+// The state methods pass the caller's pointer on unchecked on purpose: the FMU
+// under test must recognise NULL and foreign state pointers itself.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
+impl Instance<'_> {
+    /// fmi2GetFMUstate into a new state.
+    pub fn get_state(&self) -> (c_int, FmuState<'_>) {
+        let mut ptr = std::ptr::null_mut();
+        let s = unsafe { (self.api().fmi2GetFMUstate)(self.c, &mut ptr) };
+        (s, FmuState { inst: self, ptr })
+    }
+
+    /// fmi2SetFMUstate.
+    pub fn set_state(&self, state: *mut c_void) -> c_int {
+        unsafe { (self.api().fmi2SetFMUstate)(self.c, state) }
+    }
+
+    /// fmi2SerializedFMUstateSize then fmi2SerializeFMUstate.
+    pub fn serialize(&self, state: *mut c_void) -> Result<Vec<u8>, c_int> {
+        let mut size = 0usize;
+        let s = unsafe { (self.api().fmi2SerializedFMUstateSize)(self.c, state, &mut size) };
+        if s != OK {
+            return Err(s);
+        }
+        let mut bytes = vec![0u8; size];
+        let s = unsafe {
+            (self.api().fmi2SerializeFMUstate)(self.c, state, bytes.as_mut_ptr().cast(), size)
+        };
+        if s != OK {
+            return Err(s);
+        }
+        Ok(bytes)
+    }
+
+    /// fmi2DeSerializeFMUstate into a new state.
+    pub fn deserialize(&self, bytes: &[u8]) -> (c_int, FmuState<'_>) {
+        let mut ptr = std::ptr::null_mut();
+        let s = unsafe {
+            (self.api().fmi2DeSerializeFMUstate)(
+                self.c,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                &mut ptr,
+            )
+        };
+        (s, FmuState { inst: self, ptr })
+    }
+
+    /// fmi2GetDirectionalDerivative.
+    pub fn directional_derivative(
+        &self,
+        unknown: &[u32],
+        known: &[u32],
+        seed: &[f64],
+    ) -> (c_int, Vec<f64>) {
+        let mut out = vec![f64::NAN; unknown.len()];
+        let s = unsafe {
+            (self.api().fmi2GetDirectionalDerivative)(
+                self.c,
+                unknown.as_ptr(),
+                unknown.len(),
+                known.as_ptr(),
+                known.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
+}
+
+impl Drop for FmuState<'_> {
+    fn drop(&mut self) {
+        if !self.ptr.is_null() {
+            unsafe { (self.inst.api().fmi2FreeFMUstate)(self.inst.c, &mut self.ptr) };
+        }
+    }
+}

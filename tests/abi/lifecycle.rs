@@ -443,27 +443,12 @@ fn optional_functions_and_status_queries() {
     assert_eq!(inst.initialize(), OK);
     let a = inst.api();
     unsafe {
-        let mut state = std::ptr::null_mut();
-        assert_eq!((a.fmi2GetFMUstate)(inst.c, &mut state), ERROR);
-        assert!(log.last().unwrap().message.contains("canGetAndSetFMUstate"));
-        assert_eq!(
-            (a.fmi2GetDirectionalDerivative)(
-                inst.c,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                0,
-                std::ptr::null(),
-                std::ptr::null_mut()
-            ),
-            ERROR
-        );
+        assert_eq!((a.fmi2CancelStep)(inst.c), ERROR);
         assert!(log
             .last()
             .unwrap()
             .message
-            .contains("providesDirectionalDerivative"));
-        assert_eq!((a.fmi2CancelStep)(inst.c), ERROR);
+            .contains("fmi2CancelStep: not supported"));
         assert_eq!(
             (a.fmi2SetRealInputDerivatives)(
                 inst.c,

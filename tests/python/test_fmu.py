@@ -212,3 +212,131 @@ def test_simulate_fmu_reports_a_bad_parameter(fmu_path, capfd):
     with pytest.raises(FMICallException):
         simulate_fmu(fmu_path, start_values={"n_modes": 0})
     assert "n_modes = 0" in capfd.readouterr().out
+
+
+def started(fmu_path, n_modes=4, control=True):
+    fmu, vr = instantiate(fmu_path)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.setInteger([vr["n_modes"]], [n_modes])
+    fmu.setBoolean([vr["control_enabled"]], [control])
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    return fmu, vr
+
+
+def advance(fmu, vr, k0, k1):
+    """Steps k0..k1 of 3 ms with a varying input; every output after each step."""
+    out = []
+    outputs = [vr[name] for name in OUTPUTS]
+    for k in range(k0, k1):
+        t = k * STEP
+        fmu.setReal([vr["tau_in"]], [0.1 * np.cos(2 * t)])
+        fmu.doStep(t, STEP)
+        out.append(fmu.getReal(outputs))
+    return out
+
+
+def test_capabilities_are_declared(fmu_path):
+    cs = read_model_description(fmu_path).coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.providesDirectionalDerivative
+    assert cs.canHandleVariableCommunicationStepSize
+
+
+def test_roll_back_with_get_and_set_fmu_state_reproduces_the_run(fmu_path):
+    fmu, vr = started(fmu_path)
+    advance(fmu, vr, 0, 100)
+    state = fmu.getFMUstate()
+    first = advance(fmu, vr, 100, 250)
+    fmu.setFMUstate(state)
+    assert advance(fmu, vr, 100, 250) == first  # bit-identical
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_serialized_state_continues_identically_in_a_fresh_instance(fmu_path):
+    a, vr = started(fmu_path, n_modes=6)
+    advance(a, vr, 0, 120)
+    state = a.getFMUstate()
+    data = a.serializeFMUstate(state)
+    a.freeFMUstate(state)
+    continued = advance(a, vr, 120, 300)
+    a.terminate()
+    a.freeInstance()
+
+    b, _ = instantiate(fmu_path)  # fresh: default parameters, never initialized
+    restored = b.deSerializeFMUstate(data)
+    b.setFMUstate(restored)
+    b.freeFMUstate(restored)
+    assert b.getInteger([vr["n_modes"]]) == [6]
+    assert advance(b, vr, 120, 300) == continued
+    b.terminate()
+    b.freeInstance()
+
+
+def test_bad_serialized_bytes_are_refused(fmu_path, capfd):
+    fmu, vr = started(fmu_path)
+    state = fmu.getFMUstate()
+    data = bytes(fmu.serializeFMUstate(state))
+    fmu.freeFMUstate(state)
+    corrupt = bytearray(data)
+    corrupt[len(corrupt) // 2] ^= 0x40
+    for bad in (data[:-1], data[: len(data) // 2], bytes(corrupt), b"", b"garbage" * 10):
+        with pytest.raises(FMICallException):
+            fmu.deSerializeFMUstate(bad)
+    assert "fmi2DeSerializeFMUstate: refused" in capfd.readouterr().out
+    advance(fmu, vr, 0, 5)  # the instance is untouched
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_directional_derivative_through_fmpy(fmu_path):
+    fmu, vr = started(fmu_path)
+    outputs = [vr[name] for name in OUTPUTS]
+    d = fmu.getDirectionalDerivative(outputs, [vr["tau_in"]], [1.0])
+    assert d == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+    with pytest.raises(FMICallException):
+        fmu.getDirectionalDerivative([vr["L"]], [vr["tau_in"]], [1.0])
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_every_refused_call_raises_instead_of_crashing(fmu_path):
+    fmu, vr = instantiate(fmu_path)
+    refused = [
+        lambda: fmu.exitInitializationMode(),
+        lambda: fmu.getReal([vr["L"]]),
+        lambda: fmu.terminate(),
+        lambda: fmu.getRealStatus(2),
+    ]
+    for call in refused:
+        with pytest.raises(FMICallException):
+            call()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    refused = [
+        lambda: fmu.setReal([vr["L"]], [1.0]),             # fixed after initialization
+        lambda: fmu.setInteger([vr["tau_in"]], [1]),        # a Real as Integer
+        lambda: fmu.setReal([vr["tau_in"]], [float("inf")]),
+        lambda: fmu.doStep(0.0, 0.0),
+        lambda: fmu.doStep(0.0, float("nan")),
+        lambda: fmu.doStep(1.0, 0.1),                       # not the FMU's time
+        lambda: fmu.getReal([999]),
+        lambda: fmu.enterInitializationMode(),
+        lambda: fmu.cancelStep(),
+        lambda: fmu.setRealInputDerivatives([vr["tau_in"]], [1], [0.0]),
+    ]
+    for call in refused:
+        with pytest.raises(FMICallException):
+            call()
+    fmu.doStep(0.0, 0.1)
+    assert fmu.getRealStatus(2) == pytest.approx(0.1)  # fmi2LastSuccessfulTime
+    assert not fmu.getBooleanStatus(3)  # fmi2Terminated: the model never asks to stop
+    fmu.reset()  # back to instantiated, defaults restored
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    assert fmu.getReal([vr["L"], vr["tau_in"]]) == [5.0, 0.0]
+    fmu.exitInitializationMode()
+    fmu.terminate()
+    fmu.freeInstance()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Runs the C ABI fuzzer (a bounded slice) and the lifecycle / FMU-state cycles
+# under valgrind memcheck: any invalid access, use of uninitialised memory or
+# definitely/indirectly lost block fails the run.
+#   FUZZ_SEEDS, FUZZ_ITERATIONS, CYCLES: size of the slice (defaults below).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v valgrind >/dev/null; then
+    echo "valgrind not found; installing it (Debian package valgrind)" >&2
+    apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
+fi
+# Optimised test binaries keep the valgrind run short; the checks are the same.
+executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --no-run --message-format=json 2>/dev/null \
+    | python3 -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles"):
+        print(m["executable"])')
+[ -n "$executables" ] || { echo "valgrind.sh: no test executables built" >&2; exit 1; }
+export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-10000}"
+for exe in $executables; do
+    echo "valgrind: $(basename "$exe") (FUZZ_SEEDS=$FUZZ_SEEDS FUZZ_ITERATIONS=$FUZZ_ITERATIONS CYCLES=$CYCLES)"
+    valgrind --quiet --error-exitcode=99 --leak-check=full \
+        --show-leak-kinds=definite,indirect --errors-for-leak-kinds=definite,indirect \
+        "$exe" --test-threads=1
+done
