@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::model::{type_name, Model, Slot, Values};
+use crate::model::{type_name, Model, Slot};
 use crate::snapshot::Snapshot;
 use crate::variables::{
     Causality, Initial, ScalarType, Value, ValueReference, Variability, LOG_CATEGORIES,
@@ -147,12 +147,9 @@ pub struct Instance<M: Model> {
     name: String,
     log: LogSink,
     debug_logging: bool,
-    state: State,
-    values: Values,
-    model: Option<M>,
-    start_time: f64,
-    time: f64,
-    last_successful_time: f64,
+    /// Everything an FMU state restores: held as a [`Snapshot`], so that a
+    /// snapshot is complete by construction.
+    core: Snapshot<M>,
 }
 
 /// The communication point a master passes may differ from the instance's
@@ -167,12 +164,7 @@ impl<M: Model> Instance<M> {
             name: name.to_owned(),
             log,
             debug_logging,
-            state: State::Instantiated,
-            values: Values::defaults(M::info()),
-            model: None,
-            start_time: 0.0,
-            time: 0.0,
-            last_successful_time: 0.0,
+            core: Snapshot::initial(),
         }
     }
 
@@ -183,12 +175,12 @@ impl<M: Model> Instance<M> {
 
     /// Current state.
     pub fn state(&self) -> State {
-        self.state
+        self.core.state
     }
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.time
+        self.core.time
     }
 
     /// Logs an error and returns fmi2Error, leaving the state as it is.
@@ -203,7 +195,7 @@ impl<M: Model> Instance<M> {
 
     /// Logs an error, moves to state `error` and returns fmi2Error.
     fn fail(&mut self, func: &str, message: &str) -> Status {
-        self.state = State::Error;
+        self.core.state = State::Error;
         self.refuse(func, message)
     }
 
@@ -220,7 +212,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi2Error, unless the call is allowed in the current state.
     fn expect_state(&self, func: &str, allowed: &[State]) -> Result<(), Status> {
-        if allowed.contains(&self.state) {
+        if allowed.contains(&self.core.state) {
             Ok(())
         } else {
             let list: Vec<String> = allowed.iter().map(|s| s.to_string()).collect();
@@ -228,7 +220,7 @@ impl<M: Model> Instance<M> {
                 func,
                 &format!(
                     "illegal call sequence: not allowed in state {} (allowed in: {})",
-                    self.state,
+                    self.core.state,
                     list.join(", ")
                 ),
             ))
@@ -285,9 +277,9 @@ impl<M: Model> Instance<M> {
                 return self.refuse(F, &format!("tolerance = {t} must be finite and > 0"));
             }
         }
-        self.start_time = start;
-        self.time = start;
-        self.last_successful_time = start;
+        self.core.start_time = start;
+        self.core.time = start;
+        self.core.last_successful_time = start;
         self.trace(F, || {
             format!("start {start}, stop {stop:?} (steps are exact; tolerance unused)")
         });
@@ -299,15 +291,15 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.expect_state("fmi2EnterInitializationMode", &[S::Instantiated]) {
             return s;
         }
-        self.state = State::InitializationMode;
+        self.core.state = State::InitializationMode;
         Status::Ok
     }
 
     /// Builds the model from the current parameters unless it is built.
     fn ensure_model(&mut self, func: &str) -> Result<(), Status> {
-        if self.model.is_none() {
-            match M::build(&self.values) {
-                Ok(m) => self.model = Some(m),
+        if self.core.model.is_none() {
+            match M::build(&self.core.values) {
+                Ok(m) => self.core.model = Some(m),
                 Err(e) => return Err(self.fail(func, &e)),
             }
         }
@@ -323,7 +315,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.ensure_model(F) {
             return s;
         }
-        self.state = State::StepComplete;
+        self.core.state = State::StepComplete;
         Status::Ok
     }
 
@@ -332,7 +324,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.expect_state("fmi2Terminate", &[S::StepComplete, S::StepFailed]) {
             return s;
         }
-        self.state = State::Terminated;
+        self.core.state = State::Terminated;
         Status::Ok
     }
 
@@ -341,18 +333,13 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.expect_state("fmi2Reset", RESET_STATES) {
             return s;
         }
-        self.state = State::Instantiated;
-        self.values = Values::defaults(M::info());
-        self.model = None;
-        self.start_time = 0.0;
-        self.time = 0.0;
-        self.last_successful_time = 0.0;
+        self.core = Snapshot::initial();
         Status::Ok
     }
 
     /// Where `vr` is, checked to be of type `want`.
     fn slot(&self, func: &str, vr: ValueReference, want: ScalarType) -> Result<Slot, Status> {
-        match self.values.slot(vr) {
+        match self.core.values.slot(vr) {
             Some(s) if s.scalar_type == want => Ok(s),
             Some(s) => {
                 let v = &M::info().variables[s.position];
@@ -393,15 +380,15 @@ impl<M: Model> Instance<M> {
                     if let Err(s) = self.ensure_model(func) {
                         return s;
                     }
-                    let Some(m) = &self.model else {
+                    let Some(m) = &self.core.model else {
                         unreachable!("built above")
                     };
-                    match m.compute(vr, &self.values) {
+                    match m.compute(vr, &self.core.values) {
                         Ok(v) => v,
                         Err(e) => return self.refuse(func, &e),
                     }
                 }
-                _ => match self.values.get(vr) {
+                _ => match self.core.values.get(vr) {
                     Some(v) => v,
                     None => {
                         let name = &M::info().variables[slot.position].name;
@@ -446,7 +433,7 @@ impl<M: Model> Instance<M> {
     /// Why the variable at table position `i` cannot be set now, if it cannot.
     fn settable(&self, i: usize) -> Result<(), String> {
         let v = &M::info().variables[i];
-        let allowed = match (self.state, v.causality) {
+        let allowed = match (self.core.state, v.causality) {
             (
                 _,
                 Causality::Output
@@ -472,7 +459,7 @@ impl<M: Model> Instance<M> {
         } else {
             Err(format!(
                 "{} ({:?}, {:?}) cannot be set in state {}",
-                v.name, v.causality, v.variability, self.state
+                v.name, v.causality, v.variability, self.core.state
             ))
         }
     }
@@ -514,15 +501,15 @@ impl<M: Model> Instance<M> {
         }
         let mut parameters_changed = false;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let (Some(slot), Ok(v)) = (self.values.slot(vr), to_value(x)) else {
+            let (Some(slot), Ok(v)) = (self.core.values.slot(vr), to_value(x)) else {
                 unreachable!("checked above")
             };
             parameters_changed |= slot.causality == Causality::Parameter;
-            self.values.store(slot.position, v);
+            self.core.values.store(slot.position, v);
         }
         if parameters_changed {
             // Rebuilt from the new values when next needed.
-            self.model = None;
+            self.core.model = None;
         }
         Status::Ok
     }
@@ -596,22 +583,24 @@ impl<M: Model> Instance<M> {
                 &format!("communicationStepSize = {h} is invalid: allowed finite and > 0"),
             );
         }
-        if !t.is_finite() || (t - self.time).abs() > TIME_MATCH * t.abs().max(self.time.abs()) {
+        if !t.is_finite()
+            || (t - self.core.time).abs() > TIME_MATCH * t.abs().max(self.core.time.abs())
+        {
             return self.refuse(
                 F,
                 &format!(
                     "currentCommunicationPoint = {t} does not match the instance time {}",
-                    self.time
+                    self.core.time
                 ),
             );
         }
-        let Some(model) = self.model.as_mut() else {
+        let Some(model) = self.core.model.as_mut() else {
             unreachable!("stepComplete implies a built model")
         };
-        match model.do_step(&self.values, h) {
+        match model.do_step(&self.core.values, h) {
             Ok(()) => {
-                self.time = t + h;
-                self.last_successful_time = self.time;
+                self.core.time = t + h;
+                self.core.last_successful_time = self.core.time;
                 Status::Ok
             }
             Err(e) => self.fail(F, &e),
@@ -621,14 +610,7 @@ impl<M: Model> Instance<M> {
     /// A copy of everything needed to continue bit-identically (fmi2GetFMUstate).
     pub fn snapshot(&self, func: &str) -> Result<Snapshot<M>, Status> {
         self.expect_state(func, SNAPSHOT_STATES)?;
-        Ok(Snapshot {
-            state: self.state,
-            values: self.values.clone(),
-            model: self.model.clone(),
-            start_time: self.start_time,
-            time: self.time,
-            last_successful_time: self.last_successful_time,
-        })
+        Ok(self.core.clone())
     }
 
     /// Checks that an FMU state function may be called now.
@@ -642,20 +624,8 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.expect_state(F, RESTORE_STATES) {
             return s;
         }
-        let Snapshot {
-            state,
-            values,
-            model,
-            start_time,
-            time,
-            last_successful_time,
-        } = snapshot.clone();
-        self.state = state;
-        self.values = values;
-        self.model = model;
-        self.start_time = start_time;
-        self.time = time;
-        self.last_successful_time = last_successful_time;
+        self.core = snapshot.clone();
+        let (time, state) = (self.core.time, self.core.state);
         self.trace(F, || format!("restored to t = {time} in state {state}"));
         Status::Ok
     }
@@ -675,7 +645,7 @@ impl<M: Model> Instance<M> {
         }
         let info = M::info();
         let check = |vr: ValueReference, want: Causality, role: &str| -> Result<(), String> {
-            match self.values.slot(vr) {
+            match self.core.values.slot(vr) {
                 None => Err(format!("unknown value reference {vr}")),
                 Some(s) if s.causality == want && s.scalar_type == ScalarType::Real => Ok(()),
                 Some(s) => Err(format!(
@@ -708,7 +678,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.ensure_model(F) {
             return s;
         }
-        let Some(model) = &self.model else {
+        let Some(model) = &self.core.model else {
             unreachable!("built above")
         };
         for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
@@ -741,7 +711,7 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi2GetRealStatus";
         self.expect_state(F, STATUS_STATES)?;
         match StatusKind::from_raw(kind) {
-            Some(StatusKind::LastSuccessfulTime) => Ok(self.last_successful_time),
+            Some(StatusKind::LastSuccessfulTime) => Ok(self.core.last_successful_time),
             _ => Err(self.refuse(
                 F,
                 &format!("status kind {kind} is not fmi2LastSuccessfulTime (2)"),

@@ -65,6 +65,18 @@ fn state_from_code(c: u8) -> Option<State> {
 }
 
 impl<M: Model> Snapshot<M> {
+    /// The state right after instantiation: default values, no model, t = 0.
+    pub(crate) fn initial() -> Self {
+        Snapshot {
+            state: State::Instantiated,
+            values: Values::defaults(M::info()),
+            model: None,
+            start_time: 0.0,
+            time: 0.0,
+            last_successful_time: 0.0,
+        }
+    }
+
     /// The serialized bytes.
     pub fn serialize(&self) -> Vec<u8> {
         let guid = M::info().guid();

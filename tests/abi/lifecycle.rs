@@ -329,12 +329,27 @@ fn bad_arguments_are_refused_with_a_message() {
 #[test]
 fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
     let lib = Library::load();
-    let cases: [(u32, f64, &str); 6] = [
+    // Every range of the interface contract, with NaN and infinities.
+    let cases: [(u32, f64, &str); 16] = [
         (L, -1.0, "parameter L = -1"),
+        (L, 0.0, "parameter L = 0"),
+        (L, f64::NAN, "parameter L = NaN"),
         (EI, 0.0, "parameter EI = 0"),
+        (EI, f64::INFINITY, "parameter EI = inf"),
         (RHO, f64::NAN, "parameter rho = NaN"),
+        (RHO, -0.27, "parameter rho = -0.27"),
         (TIP_MASS, -0.1, "parameter tip_mass = -0.1"),
+        (HUB_INERTIA, -1.0, "parameter hub_inertia = -1"),
+        (
+            HUB_INERTIA,
+            f64::NEG_INFINITY,
+            "parameter hub_inertia = -inf",
+        ),
+        (ZETA, -0.01, "parameter zeta = -0.01"),
+        (ZETA, 1.0, "parameter zeta = 1"),
         (ZETA_C, 1.0, "parameter zeta_c = 1"),
+        (ZETA_C, 0.0, "parameter zeta_c = 0"),
+        (OMEGA_R, 0.0, "parameter omega_r = 0"),
         (OMEGA_R, f64::INFINITY, "parameter omega_r = inf"),
     ];
     for (vr, value, text) in cases {
@@ -363,10 +378,16 @@ fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
         );
         assert_eq!(inst.initialize(), OK, "defaults after reset");
     }
-    let (inst, log) = lib.instantiate("modes");
-    assert_eq!(inst.set_integer(&[N_MODES], &[21]), OK);
-    assert_eq!(inst.initialize(), ERROR);
-    assert!(log.last().unwrap().message.contains("n_modes = 21"));
+    for n in [0, 21, -5, i32::MAX] {
+        let (inst, log) = lib.instantiate("modes");
+        assert_eq!(inst.set_integer(&[N_MODES], &[n]), OK);
+        assert_eq!(inst.initialize(), ERROR);
+        let m = log.last().unwrap().message;
+        assert!(
+            m.contains(&format!("n_modes = {n}")) && m.contains("1 <= n_modes <= 20"),
+            "{m}"
+        );
+    }
     let (inst, log) = lib.instantiate("omega2");
     assert_eq!(inst.set_integer(&[N_MODES], &[1]), OK);
     assert_eq!(inst.initialize(), OK);
