@@ -6,6 +6,9 @@
 //! This crate is the physics and control core; it knows nothing of FMI.
 //! Start with [`BeamSystem::new`].
 
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
 pub mod assumed_modes;
 pub mod control;
 pub mod exact;

@@ -3,6 +3,8 @@
 //! `modelDescription.xml`, `binaries/linux64/FlexibleBeam.so` and
 //! `documentation/index.html`, all generated from the model's variable table.
 
+#![forbid(unsafe_code)]
+
 mod documentation;
 
 use std::io::{BufRead, BufReader, Write};

@@ -6,6 +6,8 @@
 //! argument checks and logging. [`export_fmi2!`] exports the entry points.
 //! Nothing here knows which model it serves.
 
+#![warn(missing_docs)]
+
 pub mod ffi;
 pub mod instance;
 pub mod model;

@@ -2,6 +2,9 @@
 //! 2.0 Co-Simulation FMU by the generic `fmi2` layer. This crate only maps the
 //! variable table to the model; it has no unsafe code.
 
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
 pub mod variables;
 
 use beam::{BeamSystem, Output, Parameters, Simulator};

@@ -2,6 +2,9 @@
 //! from its variable table (the one source of truth), written and read with
 //! quick-xml.
 
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
 pub mod schema;
 
 use fmi2::{Causality, Initial, ModelInfo, ScalarType, Value, Variability, LOG_CATEGORIES};

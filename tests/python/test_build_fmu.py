@@ -1,0 +1,58 @@
+"""build-fmu: reproducible output, the documentation it writes, and clear
+failures. Runs the release binary that tests/run.sh has just built."""
+
+import os
+import pathlib
+import subprocess
+import zipfile
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILD_FMU = ROOT / "target" / "release" / "build-fmu"
+
+
+def build(*args, env=None):
+    if not BUILD_FMU.exists():
+        pytest.fail(f"{BUILD_FMU} missing: run `cargo build --release -p build-fmu`")
+    return subprocess.run([str(BUILD_FMU), *args], capture_output=True, text=True, env=env, cwd=ROOT)
+
+
+def test_two_builds_give_the_same_model_description_and_guid(tmp_path):
+    outs = [tmp_path / "a.fmu", tmp_path / "b.fmu"]
+    for out in outs:
+        r = build("--out", str(out))
+        assert r.returncode == 0, r.stderr
+        assert f"wrote {out}" in r.stdout and "GUID {" in r.stdout
+    xml = [zipfile.ZipFile(o).read("modelDescription.xml") for o in outs]
+    assert xml[0] == xml[1]
+    names = sorted(zipfile.ZipFile(outs[0]).namelist())
+    assert names == ["binaries/linux64/FlexibleBeam.so", "documentation/index.html", "modelDescription.xml"]
+    # Same source, same compiler: the whole archive is byte-identical (fixed zip dates).
+    assert outs[0].read_bytes() == outs[1].read_bytes()
+
+
+def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
+    out = tmp_path / "doc.fmu"
+    assert build("--out", str(out)).returncode == 0
+    html = zipfile.ZipFile(out).read("documentation/index.html").decode()
+    for name in ["L", "EI", "rho", "tip_mass", "hub_inertia", "n_modes", "zeta", "control_enabled",
+                 "zeta_c", "omega_r", "tau_in", "tip_position", "tip_deflection", "theta", "theta_dot",
+                 "tau", "rigid_tip_position", "omega[1]", "omega[2]"]:
+        assert f"<code>{name}</code>" in html, name
+    for value in ["4.55418", "14.75845", "4.55919", "21.86900", "2.07504", "5.70189"]:
+        assert value in html, value
+    assert "Limits" in html and "Errors" in html
+
+
+def test_an_unwritable_output_is_a_clear_error():
+    r = build("--out", "/proc/no-such-dir/FlexibleBeam.fmu")
+    assert r.returncode == 1
+    assert "build-fmu: error: creating /proc/no-such-dir" in r.stderr
+
+
+def test_a_missing_cargo_is_a_clear_error():
+    env = dict(os.environ, CARGO="/nonexistent/cargo")
+    r = build(env=env)
+    assert r.returncode == 1
+    assert "build-fmu: error: cannot run `/nonexistent/cargo build`" in r.stderr
