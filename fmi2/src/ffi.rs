@@ -191,7 +191,11 @@ unsafe fn with<M: Model>(
         return Status::Error as c_int;
     };
     let inst: *mut Instance<M> = &mut s.instance;
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
+    match catch_unwind(AssertUnwindSafe(|| {
+        let status = f(&mut *inst);
+        (*inst).trace_return(func, status);
+        status
+    })) {
         Ok(status) => status as c_int,
         Err(payload) => {
             let text = panic_text(payload.as_ref());

@@ -204,6 +204,14 @@ impl<M: Model> Instance<M> {
         self.fail(func, &format!("internal error (panic): {message}"))
     }
 
+    /// With debug logging on, logs that `func` returned `status` (category logCalls).
+    pub fn trace_return(&self, func: &str, status: Status) {
+        if self.debug_logging {
+            let text = format!("{func} returned {status:?} (state {})", self.core.state);
+            (self.log)(status, "logCalls", &text);
+        }
+    }
+
     fn trace(&self, func: &str, message: impl FnOnce() -> String) {
         if self.debug_logging {
             (self.log)(Status::Ok, "logCalls", &format!("{func}: {}", message()));
@@ -298,7 +306,7 @@ impl<M: Model> Instance<M> {
     /// Builds the model from the current parameters unless it is built.
     fn ensure_model(&mut self, func: &str) -> Result<(), Status> {
         if self.core.model.is_none() {
-            match M::build(&self.core.values) {
+            match M::build(&self.core.values, self.core.start_time) {
                 Ok(m) => self.core.model = Some(m),
                 Err(e) => return Err(self.fail(func, &e)),
             }

@@ -20,10 +20,10 @@ pub trait Model: Sized + Send + Clone + 'static {
         Self::info_cell().get_or_init(Self::build_info)
     }
 
-    /// Builds the model from the current parameter values, at rest at the
-    /// start time. The error text names the offending parameter, its value and
-    /// the allowed range.
-    fn build(values: &Values) -> Result<Self, String>;
+    /// Builds the model from the current parameter values, at rest at
+    /// `start_time` (the experiment's). The error text names the offending
+    /// parameter, its value and the allowed range.
+    fn build(values: &Values, start_time: f64) -> Result<Self, String>;
 
     /// The value of an output or calculated parameter (`vr` is one of those,
     /// of the type the table gives) at the current state with the current

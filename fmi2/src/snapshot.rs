@@ -213,7 +213,7 @@ impl<M: Model> Snapshot<M> {
         let model = match has_model {
             0 if len == 0 => None,
             1 => {
-                let mut m = M::build(&values)
+                let mut m = M::build(&values, start_time)
                     .map_err(|e| format!("the stored parameters do not build: {e}"))?;
                 m.import_state(&model_state)?;
                 Some(m)

@@ -52,10 +52,16 @@ impl Model for FlexibleBeam {
         variables::build_info()
     }
 
-    fn build(values: &Values) -> Result<Self, String> {
+    fn build(values: &Values, start_time: f64) -> Result<Self, String> {
         let params = Self::parameters(values)?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
-        let simulator = system.simulator();
+        let mut simulator = system.simulator();
+        // On the master's clock, so that the step cache's tolerance follows
+        // the resolution of the master's time points.
+        let rest = DVector::zeros(simulator.state().len());
+        simulator
+            .set(start_time, &rest)
+            .map_err(|e| e.to_string())?;
         Ok(FlexibleBeam {
             c_transposed: system.system().c.transpose(),
             system,

@@ -340,3 +340,19 @@ def test_every_refused_call_raises_instead_of_crashing(fmu_path):
     fmu.exitInitializationMode()
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_a_later_start_time_gives_the_same_response_shifted(fmu_path):
+    start = {"tau_in": TAU, "control_enabled": True}
+    at_zero = simulate_fmu(fmu_path, start_values=start, start_time=0.0, stop_time=1.5,
+                           output_interval=STEP, output=OUTPUTS)
+    later = simulate_fmu(fmu_path, start_values=start, start_time=10.0, stop_time=11.5,
+                         output_interval=STEP, output=OUTPUTS)
+    assert len(at_zero) == len(later)
+    assert later["time"][0] == 10.0
+    for name in OUTPUTS:
+        peak = np.max(np.abs(at_zero[name]))
+        # fmpy's step sizes near t = 10 s jitter by ~ulp(10 s) = 2e-15 s; each
+        # run reuses one transition (the cache follows the master's clock),
+        # computed from step sizes that differ by that much: 1e-12 of the peak.
+        assert np.max(np.abs(at_zero[name] - later[name])) <= 1e-12 * peak, name
