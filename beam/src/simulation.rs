@@ -174,6 +174,13 @@ impl Simulator {
         let (phi, gamma) = (&self.cache[d].phi, &self.cache[d].gamma);
         self.scratch.gemv(1.0, phi, &self.state, 0.0);
         self.scratch.axpy(u, gamma, 1.0);
+        // A huge (finite) input can overflow the state; refuse the step rather
+        // than continue with infinities.
+        if !self.scratch.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::Numerical(format!(
+                "the state would overflow in this step (input tau_in = {u}, h = {h} s); the step was not taken"
+            )));
+        }
         std::mem::swap(&mut self.scratch, &mut self.state);
         self.time += h;
         Ok(())

@@ -277,3 +277,17 @@ fn absurdly_long_steps_are_refused_not_looped_on() {
         assert!(sim.state().iter().all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn a_step_that_would_overflow_the_state_is_refused_and_changes_nothing() {
+    let sys = BeamSystem::new(&Parameters::default()).unwrap();
+    let mut sim = sys.simulator();
+    sim.step(0.1, 0.01).unwrap();
+    let before = sim.state().clone();
+    // Over 100 s the rigid-body part of Γ is ~h²/(2J) ≫ 1: f64::MAX · Γ overflows.
+    let err = sim.step(f64::MAX, 100.0).unwrap_err();
+    assert!(err.to_string().contains("overflow"), "{err}");
+    assert_eq!(sim.state(), &before);
+    assert!((sim.time() - 0.01).abs() < 1e-16);
+    sim.step(0.1, 0.01).unwrap();
+}
