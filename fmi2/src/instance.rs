@@ -459,7 +459,6 @@ impl<M: Model> Instance<M> {
                 v.variability != Variability::Constant && v.initial == Some(Initial::Exact)
             }
             (S::StepComplete, Causality::Input) => true,
-            (S::StepComplete, Causality::Parameter) => v.variability == Variability::Tunable,
             _ => false,
         };
         if allowed {

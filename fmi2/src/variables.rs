@@ -277,7 +277,9 @@ impl ModelInfo {
             use Initial as I;
             use Variability as V;
             let ok = match (v.causality, v.variability, v.initial) {
-                (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact)) => v.start.is_some(),
+                // Tunable parameters would need the model to take new values
+                // between steps without losing its state: not implemented.
+                (C::Parameter, V::Fixed, Some(I::Exact)) => v.start.is_some(),
                 (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Calculated)) => {
                     v.start.is_none()
                 }

@@ -111,6 +111,13 @@ fn an_inconsistent_table_is_refused() {
     bad.variables[i].start = None;
     assert!(generate(&bad).is_err(), "an input needs a start value");
     let mut bad = info().clone();
+    let i = bad.index_of("L").unwrap();
+    bad.variables[i].variability = fmi2::Variability::Tunable;
+    assert!(
+        generate(&bad).is_err(),
+        "tunable parameters are not served (yet)"
+    );
+    let mut bad = info().clone();
     let i = bad.index_of("n_modes").unwrap();
     bad.variables[i].variability = fmi2::Variability::Continuous;
     assert!(generate(&bad)
