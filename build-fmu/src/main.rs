@@ -17,7 +17,7 @@ use clap::Parser;
 #[derive(Parser, Debug)]
 #[command(version, about = "Builds FlexibleBeam.fmu (FMI 2.0 Co-Simulation)")]
 struct Args {
-    /// Where to write the FMU [default: <target dir>/fmu/FlexibleBeam.fmu]
+    /// Where to write the FMU (default: TARGET_DIR/fmu/FlexibleBeam.fmu)
     #[arg(long)]
     out: Option<PathBuf>,
     /// Also write the generated modelDescription.xml beside the FMU.

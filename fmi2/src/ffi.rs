@@ -181,7 +181,7 @@ unsafe fn slot<'a, M: Model>(c: Component) -> Option<&'a mut Slot<M>> {
 /// Runs `f` on the instance behind `c`, catching panics.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 unsafe fn with<M: Model>(
     c: Component,
     func: &str,
@@ -372,7 +372,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// fmi2SetupExperiment.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn setup_experiment<M: Model>(
     c: Component,
     tolerance_defined: c_int,
@@ -393,7 +393,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// fmi2EnterInitializationMode.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> c_int {
     with::<M>(c, "fmi2EnterInitializationMode", |i| {
         i.enter_initialization_mode()
@@ -403,7 +403,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> c_int {
 /// fmi2ExitInitializationMode.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> c_int {
     with::<M>(c, "fmi2ExitInitializationMode", |i| {
         i.exit_initialization_mode()
@@ -413,7 +413,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> c_int {
 /// fmi2Terminate.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn terminate<M: Model>(c: Component) -> c_int {
     with::<M>(c, "fmi2Terminate", |i| i.terminate())
 }
@@ -421,7 +421,7 @@ pub unsafe fn terminate<M: Model>(c: Component) -> c_int {
 /// fmi2Reset.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn reset<M: Model>(c: Component) -> c_int {
     with::<M>(c, "fmi2Reset", |i| i.reset())
 }
@@ -592,7 +592,7 @@ pub unsafe fn set_string<M: Model>(
 /// An optional function this FMU does not provide: fmi2Error with a message.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn unsupported<M: Model>(
     c: Component,
     func: &'static str,
@@ -840,7 +840,7 @@ pub unsafe fn get_directional_derivative<M: Model>(
 /// fmi2DoStep.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_state_prior: c_int) -> c_int {
     with::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
 }
@@ -848,7 +848,7 @@ pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_state_prio
 /// fmi2GetStatus.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
     with::<M>(c, "fmi2GetStatus", |i| i.get_status(kind))
 }
@@ -896,7 +896,7 @@ pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mu
 /// fmi2GetIntegerStatus and fmi2GetStringStatus.
 ///
 /// # Safety
-/// As [`slot`].
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn no_status<M: Model>(c: Component, func: &'static str, kind: c_int) -> c_int {
     with::<M>(c, func, |i| i.no_status(func, kind))
 }
