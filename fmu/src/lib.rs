@@ -9,7 +9,7 @@ pub mod variables;
 
 use beam::{BeamSystem, Output, Parameters, Simulator};
 use fmi2::{InfoCell, Model, ModelInfo, Value, ValueReference, Values};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use variables::*;
 
@@ -18,9 +18,9 @@ use variables::*;
 pub struct FlexibleBeam {
     system: BeamSystem,
     simulator: Simulator,
-    /// Cᵀ, so that each output's row is contiguous: y_i = (Cᵀ)_{·i} · x + D_i u,
-    /// formed only for the outputs the importer asks for.
-    c_transposed: DMatrix<f64>,
+    /// C x at the current state, formed in one pass after every step (and
+    /// build or restore); an output is C_i x + D_i u.
+    cx: [f64; Output::ALL.len()],
 }
 
 impl FlexibleBeam {
@@ -43,6 +43,24 @@ impl FlexibleBeam {
     }
 }
 
+impl FlexibleBeam {
+    /// cx = C x, column by column (C is column-major with six rows, so each
+    /// column is contiguous and the inner loop vectorises).
+    fn refresh_outputs(&mut self) {
+        let c = self.system.system().c.as_slice();
+        let mut cx = [0.0; Output::ALL.len()];
+        for (column, &x) in c
+            .chunks_exact(Output::ALL.len())
+            .zip(self.simulator.state().iter())
+        {
+            for (acc, &cij) in cx.iter_mut().zip(column) {
+                *acc += cij * x;
+            }
+        }
+        self.cx = cx;
+    }
+}
+
 impl Model for FlexibleBeam {
     fn info_cell() -> &'static InfoCell {
         &variables::INFO
@@ -62,11 +80,13 @@ impl Model for FlexibleBeam {
         simulator
             .set(start_time, &rest)
             .map_err(|e| e.to_string())?;
-        Ok(FlexibleBeam {
-            c_transposed: system.system().c.transpose(),
+        let mut model = FlexibleBeam {
+            cx: [0.0; Output::ALL.len()],
             system,
             simulator,
-        })
+        };
+        model.refresh_outputs();
+        Ok(model)
     }
 
     fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String> {
@@ -82,10 +102,7 @@ impl Model for FlexibleBeam {
                 } else {
                     d * values.real(TAU_IN)
                 };
-                let n = self.c_transposed.nrows();
-                let c = &self.c_transposed.as_slice()[row * n..(row + 1) * n];
-                let cx = dot(c, self.simulator.state().as_slice());
-                Ok(Value::Real(cx + feedthrough))
+                Ok(Value::Real(self.cx[row] + feedthrough))
             }
             i if (first_omega..first_omega + OMEGA_COUNT).contains(&i) => {
                 let k = i - first_omega;
@@ -124,7 +141,9 @@ impl Model for FlexibleBeam {
         }
         self.simulator
             .set(state[0], &DVector::from_column_slice(&state[1..]))
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        self.refresh_outputs();
+        Ok(())
     }
 
     fn partial_derivative(
@@ -147,26 +166,10 @@ impl Model for FlexibleBeam {
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String> {
         self.simulator
             .step(values.real(TAU_IN), h)
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        self.refresh_outputs();
+        Ok(())
     }
-}
-
-/// Dot product with four independent partial sums (short vectors, hot path).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 fmi2::export_fmi2!(crate::FlexibleBeam);
