@@ -205,6 +205,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// With debug logging on, logs that `func` returned `status` (category logCalls).
+    #[inline]
     pub fn trace_return(&self, func: &str, status: Status) {
         if self.debug_logging {
             let text = format!("{func} returned {status:?} (state {})", self.core.state);
@@ -219,6 +220,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2Error, unless the call is allowed in the current state.
+    #[inline]
     fn expect_state(&self, func: &str, allowed: &[State]) -> Result<(), Status> {
         if allowed.contains(&self.core.state) {
             Ok(())
@@ -304,14 +306,24 @@ impl<M: Model> Instance<M> {
     }
 
     /// Builds the model from the current parameters unless it is built.
+    #[inline]
     fn ensure_model(&mut self, func: &str) -> Result<(), Status> {
         if self.core.model.is_none() {
-            match M::build(&self.core.values, self.core.start_time) {
-                Ok(m) => self.core.model = Some(m),
-                Err(e) => return Err(self.fail(func, &e)),
-            }
+            self.build_model(func)
+        } else {
+            Ok(())
         }
-        Ok(())
+    }
+
+    #[cold]
+    fn build_model(&mut self, func: &str) -> Result<(), Status> {
+        match M::build(&self.core.values, self.core.start_time) {
+            Ok(m) => {
+                self.core.model = Some(m);
+                Ok(())
+            }
+            Err(e) => Err(self.fail(func, &e)),
+        }
     }
 
     /// fmi2ExitInitializationMode: the model is built here at the latest.
@@ -346,6 +358,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Where `vr` is, checked to be of type `want`.
+    #[inline]
     fn slot(&self, func: &str, vr: ValueReference, want: ScalarType) -> Result<Slot, Status> {
         match self.core.values.slot(vr) {
             Some(s) if s.scalar_type == want => Ok(s),

@@ -90,6 +90,7 @@ impl Values {
     }
 
     /// Where `vr` is in the variable table, with its type and causality.
+    #[inline]
     pub fn slot(&self, vr: ValueReference) -> Option<Slot> {
         self.index.get(vr as usize).copied().flatten()
     }
@@ -100,6 +101,7 @@ impl Values {
     }
 
     /// The stored value of `vr`, if it is a parameter or input.
+    #[inline]
     pub fn get(&self, vr: ValueReference) -> Option<Value> {
         self.position(vr).and_then(|i| self.values[i])
     }
@@ -115,6 +117,7 @@ impl Values {
     }
 
     /// A Real parameter or input. Panics if `vr` is not one (a bug in the model).
+    #[inline]
     pub fn real(&self, vr: ValueReference) -> f64 {
         match self.get(vr) {
             Some(Value::Real(x)) => x,

@@ -89,6 +89,7 @@ impl Model for FlexibleBeam {
         Ok(model)
     }
 
+    #[inline]
     fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String> {
         let first_omega = FIRST_OMEGA as usize;
         match vr as usize {
