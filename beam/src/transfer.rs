@@ -48,12 +48,10 @@ impl Polynomial {
     pub fn add(&self, other: &Polynomial) -> Polynomial {
         let n = self.coeffs.len().max(other.coeffs.len());
         let mut out = vec![0.0; n];
-        for (dst, src) in [(&self.coeffs), (&other.coeffs)]
-            .into_iter()
-            .map(|c| (n - c.len(), c))
-        {
-            for (k, v) in src.iter().enumerate() {
-                out[dst + k] += v;
+        for c in [&self.coeffs, &other.coeffs] {
+            // Descending powers: align the last (constant) coefficients.
+            for (o, v) in out[n - c.len()..].iter_mut().zip(c) {
+                *o += v;
             }
         }
         Polynomial { coeffs: out }
