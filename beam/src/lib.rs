@@ -9,6 +9,8 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+use std::sync::Arc;
+
 pub mod assumed_modes;
 pub mod control;
 pub mod exact;
@@ -60,7 +62,7 @@ pub struct BeamSystem {
     model: AssumedModesModel,
     open_loop: StateSpace,
     control: Option<PolePlacement>,
-    system: StateSpace,
+    system: Arc<StateSpace>,
 }
 
 impl BeamSystem {
@@ -79,7 +81,7 @@ impl BeamSystem {
             model,
             open_loop,
             control,
-            system,
+            system: Arc::new(system),
         })
     }
 
@@ -103,8 +105,8 @@ impl BeamSystem {
         &self.system
     }
 
-    /// A simulator of [`BeamSystem::system`] at rest at t = 0.
+    /// A simulator of [`BeamSystem::system`] at rest at t = 0 (sharing the system).
     pub fn simulator(&self) -> Simulator {
-        Simulator::new(self.system.clone())
+        Simulator::new(Arc::clone(&self.system))
     }
 }

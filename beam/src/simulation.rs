@@ -1,6 +1,8 @@
 //! Exact stepping over a held input: x(t + h) = Φ(h) x(t) + Γ(h) u, with
 //! [[Φ, Γ], [0, 1]] = exp([[A, B], [0, 0]] h).
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::state_space::{Output, StateSpace};
@@ -111,18 +113,48 @@ fn balance(a: &mut DMatrix<f64>) -> DVector<f64> {
 }
 
 /// A system, its state and time, stepped exactly.
-#[derive(Debug, Clone)]
+///
+/// The system and the cached transitions are shared between clones, so a
+/// clone (an FMU state) costs a copy of the state vector, and `clone_from`
+/// into a simulator of the same system allocates nothing.
+#[derive(Debug)]
 pub struct Simulator {
-    system: StateSpace,
+    system: Arc<StateSpace>,
     state: DVector<f64>,
     scratch: DVector<f64>,
     time: f64,
-    cache: Vec<Discretization>,
+    cache: Vec<Arc<Discretization>>,
+}
+
+impl Clone for Simulator {
+    fn clone(&self) -> Self {
+        Simulator {
+            system: Arc::clone(&self.system),
+            state: self.state.clone(),
+            scratch: self.scratch.clone(),
+            time: self.time,
+            cache: self.cache.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.system.clone_from(&source.system);
+        if self.state.len() == source.state.len() {
+            // The scratch vector's content does not matter.
+            self.state.copy_from(&source.state);
+        } else {
+            self.state = source.state.clone();
+            self.scratch = source.scratch.clone();
+        }
+        self.time = source.time;
+        self.cache.clone_from(&source.cache);
+    }
 }
 
 impl Simulator {
     /// At rest (x = 0) at t = 0.
-    pub fn new(system: StateSpace) -> Self {
+    pub fn new(system: impl Into<Arc<StateSpace>>) -> Self {
+        let system = system.into();
         let n = system.order();
         Simulator {
             system,
@@ -202,13 +234,41 @@ impl Simulator {
         if self.cache.len() == CACHE_SIZE {
             self.cache.pop();
         }
-        self.cache.insert(0, d);
+        self.cache.insert(0, Arc::new(d));
         Ok(0)
     }
 
-    /// Number of transitions computed and cached.
+    /// The step sizes of the cached transitions, most recent first.
+    ///
+    /// Which transition a step of a jittered h reuses depends on them, so
+    /// they are part of what makes a continuation bit-identical.
     pub fn cached_step_sizes(&self) -> Vec<f64> {
         self.cache.iter().map(|d| d.h).collect()
+    }
+
+    /// Replaces the cache by the transitions for `step_sizes` (most recent
+    /// first, as [`Simulator::cached_step_sizes`] gives them): those cached
+    /// already for the same h are kept, the others recomputed. The
+    /// exponential is deterministic, so the cache is the one that was
+    /// exported, bit for bit.
+    pub fn restore_cache(&mut self, step_sizes: &[f64]) -> Result<(), ModelError> {
+        if step_sizes.len() > CACHE_SIZE {
+            return Err(ModelError::Numerical(format!(
+                "{} cached step sizes; the cache holds at most {CACHE_SIZE}",
+                step_sizes.len()
+            )));
+        }
+        let cache = step_sizes
+            .iter()
+            .map(
+                |&h| match self.cache.iter().find(|d| d.h.to_bits() == h.to_bits()) {
+                    Some(d) => Ok(Arc::clone(d)),
+                    None => Discretization::new(&self.system, h).map(Arc::new),
+                },
+            )
+            .collect::<Result<Vec<_>, _>>()?;
+        self.cache = cache;
+        Ok(())
     }
 
     /// An output at the current state under input `u`.
