@@ -160,18 +160,33 @@ modes): results stay exact to about 1e-10 relative rather than 1e-13.</li>
 byte format carrying its version and the GUID; bytes that are truncated, corrupt, of another FMU or of
 another version are refused), directional derivatives of the outputs with respect to the input.
 Not provided (the functions exist and return fmi2Error with a message): input interpolation, output
-derivatives, asynchronous steps (fmi2CancelStep).</li>
-<li>Steps so long that the largest entry of A&middot;h exceeds 1e19 (about 1e16 s) are refused.</li>
+derivatives, asynchronous steps (fmi2CancelStep is out of sequence in every state).</li>
+<li><code>omega[k]</code> of a mode the configured model does not have (k &gt; <code>n_modes</code>) reads 0.</li>
 </ul>
 
-<h2>Errors</h2>
-<p>Every refused call returns fmi2Error and logs a message naming the function and what was wrong:
-a parameter outside its range (named with its value and the allowed range, when the model is built:
-at the first get of an output or calculated parameter, or at <code>fmi2ExitInitializationMode</code>),
-a non-finite input, an unknown value reference or one of another type, NULL arrays, a step size that is not
-finite and positive, a communication point that does not match the FMU's time, and any call that the FMI 2.0
-state machine does not allow in the current state. After a model error the instance accepts only
-<code>fmi2Reset</code>, <code>fmi2FreeInstance</code> and getters for diagnostics.</p>
+<h2>Errors and recovery</h2>
+<p>Every call that does not succeed logs why (naming the function and what was wrong) under the log
+category of its status, and leaves the instance as this table says:</p>
+<table>
+<tr><th>what</th><th>status</th><th>state afterwards</th></tr>
+<tr><td>a call the FMI 2.0 calling sequence does not allow in the current state</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>a bad argument: an unknown value reference or one of another type, NULL arrays, a non-finite input,
+a Boolean other than 0 or 1, a step size that is not finite and positive, a communication point that is not
+the FMU's time, a variable that cannot be set in the current state</td><td>fmi2Error</td><td>unchanged (the call had no effect)</td></tr>
+<tr><td>a step the model cannot compute: the largest entry of A&middot;h above 1e19 (about 1e16 s), or a
+state that would overflow</td><td>fmi2Discard</td><td>stepFailed: nothing was computed, fmi2LastSuccessfulTime
+is the step's start; fmi2SetFMUstate, fmi2Terminate or fmi2Reset lead on</td></tr>
+<tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative)</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>a parameter outside its range (named with its value and the allowed range), when the model is built:
+at the first get of an output or calculated parameter, or at fmi2ExitInitializationMode</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>status the FMU cannot give (fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus, kinds other than
+fmi2LastSuccessfulTime and fmi2Terminated)</td><td>fmi2Discard</td><td>unchanged</td></tr>
+</table>
+<p>From the error state, <code>fmi2SetFMUstate</code> with a state taken before, or <code>fmi2Reset</code>, lead on
+(FMI 2.0 section 2.1.3); values read there are for debugging (outputs read NaN when the parameters did not build).
+Log categories: <code>logStatusError</code>, <code>logStatusWarning</code> and <code>logStatusDiscard</code> are on
+unless switched off with <code>fmi2SetDebugLogging</code>; <code>logCalls</code> (every call and its status) is on
+with <code>loggingOn</code> or when enabled.</p>
 </body>
 </html>
 "#,

@@ -95,7 +95,8 @@ fn build_library() -> Result<(PathBuf, PathBuf), String> {
 }
 
 fn run(args: Args) -> Result<(), String> {
-    let info = flexible_beam::variables::info();
+    let table = flexible_beam::variables::table();
+    let info = table.info();
     let (library, target_dir) = build_library()?;
     let binary =
         std::fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
@@ -123,7 +124,7 @@ fn run(args: Args) -> Result<(), String> {
     for (name, bytes) in &entries {
         println!("  {name} ({} bytes)", bytes.len());
     }
-    println!("  GUID {}", info.guid());
+    println!("  GUID {}", table.guid());
     if args.write_model_description {
         let md = out.with_file_name("modelDescription.xml");
         std::fs::write(&md, &xml).map_err(|e| format!("writing {}: {e}", md.display()))?;

@@ -6,14 +6,15 @@
 //! [`export_fmi2!`](crate::export_fmi2), which expands to thin `extern "C"`
 //! wrappers around the generic functions here.
 
+use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicPtr, Ordering};
 
+use crate::calling_sequence::Function;
 use crate::instance::{Instance, LogSink, Status};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
-use crate::variables::{ModelInfo, ValueReference};
+use crate::variables::ValueReference;
 
 /// fmi2Component.
 pub type Component = *mut c_void;
@@ -43,84 +44,31 @@ pub struct CallbackFunctions {
     pub component_environment: ComponentEnvironment,
 }
 
-/// A model's [`ModelInfo`], built on first use and freed when the shared
-/// library is unloaded (importers such as fmpy unload it after every run, and
-/// a static that is never freed would leak at each unload).
-pub struct InfoCell {
-    ptr: AtomicPtr<ModelInfo>,
-}
-
-impl InfoCell {
-    /// An empty cell, for a `static`.
-    pub const fn new() -> Self {
-        InfoCell {
-            ptr: AtomicPtr::new(std::ptr::null_mut()),
-        }
-    }
-
-    /// The info, built by `build` on first use (once, also under contention).
-    pub fn get_or_init(&'static self, build: impl FnOnce() -> ModelInfo) -> &'static ModelInfo {
-        let p = self.ptr.load(Ordering::Acquire);
-        if !p.is_null() {
-            // SAFETY: set below from a leaked Box, freed only by `release`.
-            return unsafe { &*p };
-        }
-        let fresh = Box::into_raw(Box::new(build()));
-        match self.ptr.compare_exchange(
-            std::ptr::null_mut(),
-            fresh,
-            Ordering::AcqRel,
-            Ordering::Acquire,
-        ) {
-            // SAFETY: `fresh` is the live Box just stored.
-            Ok(_) => unsafe { &*fresh },
-            Err(existing) => {
-                // SAFETY: `fresh` was never shared; `existing` is the stored Box.
-                unsafe {
-                    drop(Box::from_raw(fresh));
-                    &*existing
-                }
-            }
-        }
-    }
-
-    /// Frees the info.
-    ///
-    /// # Safety
-    /// No reference from [`InfoCell::get_or_init`] may be used afterwards: call
-    /// only from the library's finalizer (unload or process exit).
-    pub unsafe fn release(&self) {
-        let p = self.ptr.swap(std::ptr::null_mut(), Ordering::AcqRel);
-        if !p.is_null() {
-            drop(Box::from_raw(p));
-        }
-    }
-}
-
-impl Default for InfoCell {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-/// Releases the model's info; run by the ELF finalizer that [`export_fmi2!`](crate::export_fmi2) registers.
-///
-/// # Safety
-/// Only from that finalizer, when no instance is alive.
-pub unsafe fn release<M: Model>() {
-    M::info_cell().release();
-}
-
 /// fmi2CoSimulation.
 const CO_SIMULATION: c_int = 1;
 /// Marks a live instance; cleared on free, so a stale or foreign pointer is
 /// (usually) recognised instead of used.
 const MAGIC: u64 = 0x4649_4d32_494e_5354; // "FIM2INST"
 
+/// The first bytes of every instance, read by value before anything else.
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct Header {
+    magic: u64,
+    /// Which model (and which loaded library) the instance belongs to:
+    /// [`TableCell::tag`](crate::table::TableCell::tag) of its model.
+    tag: usize,
+}
+
+/// What an fmi2Component points to.
 #[repr(C)]
 struct Slot<M: Model> {
-    magic: u64,
+    header: Header,
     instance: Instance<M>,
+    /// The FMU states this instance handed out and has not freed: a state
+    /// pointer is used only when it is one of these, and they are freed with
+    /// the instance.
+    states: HashSet<usize>,
 }
 
 /// The importer's logger, with its environment and our copy of the instance name.
@@ -168,41 +116,65 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// The instance behind `c`, if `c` is a live instance of this model.
 ///
+/// The header is read by value first, and a reference is formed only when it
+/// carries this model's tag: a pointer of another FMU built on this layer,
+/// or a freed instance (its magic is cleared), is refused.
+///
 /// # Safety
-/// `c` is NULL or a pointer returned by [`instantiate`] (checked by its magic).
+/// `c` is NULL or points to readable memory of at least a [`Header`].
 unsafe fn slot<'a, M: Model>(c: Component) -> Option<&'a mut Slot<M>> {
     if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Slot<M>>()) {
         return None;
     }
-    let slot = &mut *(c as *mut Slot<M>);
-    (slot.magic == MAGIC).then_some(slot)
+    let header = std::ptr::read(c as *const Header);
+    if header.magic == MAGIC && header.tag == M::cell().tag() {
+        Some(&mut *(c as *mut Slot<M>))
+    } else {
+        None
+    }
+}
+
+/// Runs `f` on the instance behind `c` and its FMU states, catching panics.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+unsafe fn with_states<M: Model>(
+    c: Component,
+    function: Function,
+    f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
+) -> c_int {
+    let Some(s) = slot::<M>(c) else {
+        return Status::Error as c_int;
+    };
+    let slot: *mut Slot<M> = s;
+    match catch_unwind(AssertUnwindSafe(|| {
+        let slot = &mut *slot;
+        let status = f(&mut slot.instance, &mut slot.states);
+        slot.instance.trace_return(function, status);
+        status
+    })) {
+        Ok(status) => status as c_int,
+        Err(payload) => {
+            let text = panic_text(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                (*slot).instance.panicked(function, &text)
+            }));
+            Status::Error as c_int
+        }
+    }
 }
 
 /// Runs `f` on the instance behind `c`, catching panics.
 ///
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+#[inline]
 unsafe fn with<M: Model>(
     c: Component,
-    func: &str,
+    function: Function,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> c_int {
-    let Some(s) = slot::<M>(c) else {
-        return Status::Error as c_int;
-    };
-    let inst: *mut Instance<M> = &mut s.instance;
-    match catch_unwind(AssertUnwindSafe(|| {
-        let status = f(&mut *inst);
-        (*inst).trace_return(func, status);
-        status
-    })) {
-        Ok(status) => status as c_int,
-        Err(payload) => {
-            let text = panic_text(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| (*inst).panicked(func, &text)));
-            Status::Error as c_int
-        }
-    }
+    with_states::<M>(c, function, |inst, _| f(inst))
 }
 
 /// A slice from a C array, or an error when it is NULL with n > 0.
@@ -274,7 +246,7 @@ pub unsafe fn instantiate<M: Model>(
         name: name.clone().unwrap_or_default(),
     };
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<Component, String> {
-        let info = M::info();
+        let table = M::table();
         let name = match &name {
             Some(n) if !n.is_empty() => n.to_string_lossy().into_owned(),
             _ => return Err("instanceName is NULL or empty".into()),
@@ -282,17 +254,17 @@ pub unsafe fn instantiate<M: Model>(
         if fmu_type != CO_SIMULATION {
             return Err(format!(
                 "fmuType = {fmu_type}: {} is a Co-Simulation FMU (fmi2CoSimulation = 1) only",
-                info.model_identifier
+                table.info().model_identifier
             ));
         }
-        let expected = info.guid();
         if guid.is_null() {
-            return Err(format!("fmuGUID is NULL; expected {expected}"));
+            return Err(format!("fmuGUID is NULL; expected {}", table.guid()));
         }
         let given = CStr::from_ptr(guid).to_string_lossy();
-        if given != expected {
+        if given != table.guid() {
             return Err(format!(
-                "fmuGUID {given} does not match this FMU's {expected} (the modelDescription.xml belongs to another build)"
+                "fmuGUID {given} does not match this FMU's {} (the modelDescription.xml belongs to another build)",
+                table.guid()
             ));
         }
         let importer = ImporterLogger {
@@ -302,42 +274,54 @@ pub unsafe fn instantiate<M: Model>(
         };
         let log: LogSink = Box::new(move |s, c, m| importer.log(s, c, m));
         let slot = Box::new(Slot {
-            magic: MAGIC,
-            instance: Instance::<M>::new(&name, log, logging_on != 0),
+            header: Header {
+                magic: MAGIC,
+                tag: M::cell().tag(),
+            },
+            instance: Instance::<M>::new(&name, table, log, logging_on != 0),
+            states: HashSet::new(),
         });
         Ok(Box::into_raw(slot) as Component)
     }));
+    let refused = |status: Status, message: &str| {
+        // The importer asked for logging or not; a refused instantiation is
+        // an error it must hear about, and there is no instance to configure.
+        sink.log(
+            status,
+            "logStatusError",
+            &format!("fmi2Instantiate: {message}"),
+        );
+        M::cell().release_unused();
+        std::ptr::null_mut()
+    };
     match result {
         Ok(Ok(c)) => c,
-        Ok(Err(message)) => {
-            sink.log(
-                Status::Error,
-                "logStatusError",
-                &format!("fmi2Instantiate: {message}"),
-            );
-            std::ptr::null_mut()
-        }
-        Err(payload) => {
-            let text = panic_text(payload.as_ref());
-            sink.log(
-                Status::Fatal,
-                "logStatusError",
-                &format!("fmi2Instantiate: internal error (panic): {text}"),
-            );
-            std::ptr::null_mut()
-        }
+        Ok(Err(message)) => refused(Status::Error, &message),
+        Err(payload) => refused(
+            Status::Fatal,
+            &format!("internal error (panic): {}", panic_text(payload.as_ref())),
+        ),
     }
 }
 
-/// fmi2FreeInstance.
+/// fmi2FreeInstance: frees the instance and the FMU states it handed out.
 ///
 /// # Safety
 /// `c` is NULL or returned by [`instantiate`] and not yet freed.
 pub unsafe fn free_instance<M: Model>(c: Component) {
     let Some(s) = slot::<M>(c) else { return };
-    s.magic = 0;
+    if s.instance.enter(Function::FreeInstance).is_err() {
+        return;
+    }
+    s.header.magic = 0;
     let boxed = Box::from_raw(c as *mut Slot<M>);
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        for &state in &boxed.states {
+            drop(Box::from_raw(state as *mut Snapshot<M>));
+        }
+        drop(boxed);
+        M::cell().release_unused();
+    }));
 }
 
 /// fmi2SetDebugLogging.
@@ -350,8 +334,11 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const FmiString,
 ) -> c_int {
-    const F: &str = "fmi2SetDebugLogging";
+    const F: Function = Function::SetDebugLogging;
     with::<M>(c, F, |inst| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
         let Some(raw) = input_slice(categories, n) else {
             return inst.refuse(F, &format!("categories is NULL with nCategories = {n}"));
         };
@@ -381,7 +368,7 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_defined: c_int,
     stop: f64,
 ) -> c_int {
-    with::<M>(c, "fmi2SetupExperiment", |inst| {
+    with::<M>(c, Function::SetupExperiment, |inst| {
         inst.setup_experiment(
             (tolerance_defined != 0).then_some(tolerance),
             start,
@@ -395,7 +382,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> c_int {
-    with::<M>(c, "fmi2EnterInitializationMode", |i| {
+    with::<M>(c, Function::EnterInitializationMode, |i| {
         i.enter_initialization_mode()
     })
 }
@@ -405,7 +392,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: Component) -> c_int {
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> c_int {
-    with::<M>(c, "fmi2ExitInitializationMode", |i| {
+    with::<M>(c, Function::ExitInitializationMode, |i| {
         i.exit_initialization_mode()
     })
 }
@@ -415,7 +402,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: Component) -> c_int {
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn terminate<M: Model>(c: Component) -> c_int {
-    with::<M>(c, "fmi2Terminate", |i| i.terminate())
+    with::<M>(c, Function::Terminate, |i| i.terminate())
 }
 
 /// fmi2Reset.
@@ -423,24 +410,28 @@ pub unsafe fn terminate<M: Model>(c: Component) -> c_int {
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn reset<M: Model>(c: Component) -> c_int {
-    with::<M>(c, "fmi2Reset", |i| i.reset())
+    with::<M>(c, Function::Reset, |i| i.reset())
 }
 
 /// The getters: checks the arrays, then hands over.
 ///
 /// # Safety
 /// `vr` and `value` point to `n` elements when n > 0.
+#[inline]
 unsafe fn get_values<M: Model, T: Copy + Default>(
     c: Component,
-    func: &'static str,
+    function: Function,
     vr: *const ValueReference,
     n: usize,
     value: *mut T,
     get: impl FnOnce(&mut Instance<M>, &[ValueReference], &mut [T]) -> Status,
 ) -> c_int {
-    with::<M>(c, func, |inst| {
+    with::<M>(c, function, |inst| {
+        if let Err(s) = inst.enter(function) {
+            return s;
+        }
         let (Some(vrs), Some(out)) = (input_slice(vr, n), output_slice(value, n)) else {
-            return inst.refuse(func, &format!("vr or value is NULL with nvr = {n}"));
+            return inst.refuse(function, &format!("vr or value is NULL with nvr = {n}"));
         };
         get(inst, vrs, out)
     })
@@ -456,7 +447,9 @@ pub unsafe fn get_real<M: Model>(
     n: usize,
     value: *mut f64,
 ) -> c_int {
-    get_values::<M, f64>(c, "fmi2GetReal", vr, n, value, |i, v, o| i.get_real(v, o))
+    get_values::<M, f64>(c, Function::GetReal, vr, n, value, |i, v, o| {
+        i.get_real(v, o)
+    })
 }
 
 /// fmi2GetInteger.
@@ -469,7 +462,7 @@ pub unsafe fn get_integer<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    get_values::<M, c_int>(c, "fmi2GetInteger", vr, n, value, |i, v, o| {
+    get_values::<M, c_int>(c, Function::GetInteger, vr, n, value, |i, v, o| {
         i.get_integer(v, o)
     })
 }
@@ -484,7 +477,7 @@ pub unsafe fn get_boolean<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    get_values::<M, c_int>(c, "fmi2GetBoolean", vr, n, value, |inst, vrs, out| {
+    get_values::<M, c_int>(c, Function::GetBoolean, vr, n, value, |inst, vrs, out| {
         let mut b = vec![false; vrs.len()];
         let s = inst.get_boolean(vrs, &mut b);
         if s == Status::Ok {
@@ -506,8 +499,8 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     value: *mut FmiString,
 ) -> c_int {
-    get_values::<M, FmiString>(c, "fmi2GetString", vr, n, value, |i, v, _| {
-        i.no_strings("fmi2GetString", v)
+    get_values::<M, FmiString>(c, Function::GetString, vr, n, value, |i, v, _| {
+        i.no_strings(Function::GetString, v)
     })
 }
 
@@ -515,17 +508,21 @@ pub unsafe fn get_string<M: Model>(
 ///
 /// # Safety
 /// `vr` and `value` point to `n` elements when n > 0.
+#[inline]
 unsafe fn set_values<M: Model, T>(
     c: Component,
-    func: &'static str,
+    function: Function,
     vr: *const ValueReference,
     n: usize,
     value: *const T,
     set: impl FnOnce(&mut Instance<M>, &[ValueReference], &[T]) -> Status,
 ) -> c_int {
-    with::<M>(c, func, |inst| {
+    with::<M>(c, function, |inst| {
+        if let Err(s) = inst.enter(function) {
+            return s;
+        }
         let (Some(vrs), Some(vals)) = (input_slice(vr, n), input_slice(value, n)) else {
-            return inst.refuse(func, &format!("vr or value is NULL with nvr = {n}"));
+            return inst.refuse(function, &format!("vr or value is NULL with nvr = {n}"));
         };
         set(inst, vrs, vals)
     })
@@ -541,7 +538,9 @@ pub unsafe fn set_real<M: Model>(
     n: usize,
     value: *const f64,
 ) -> c_int {
-    set_values::<M, f64>(c, "fmi2SetReal", vr, n, value, |i, v, x| i.set_real(v, x))
+    set_values::<M, f64>(c, Function::SetReal, vr, n, value, |i, v, x| {
+        i.set_real(v, x)
+    })
 }
 
 /// fmi2SetInteger.
@@ -554,7 +553,7 @@ pub unsafe fn set_integer<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    set_values::<M, c_int>(c, "fmi2SetInteger", vr, n, value, |i, v, x| {
+    set_values::<M, c_int>(c, Function::SetInteger, vr, n, value, |i, v, x| {
         i.set_integer(v, x)
     })
 }
@@ -569,7 +568,7 @@ pub unsafe fn set_boolean<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    set_values::<M, c_int>(c, "fmi2SetBoolean", vr, n, value, |i, v, x| {
+    set_values::<M, c_int>(c, Function::SetBoolean, vr, n, value, |i, v, x| {
         i.set_boolean(v, x)
     })
 }
@@ -584,8 +583,8 @@ pub unsafe fn set_string<M: Model>(
     n: usize,
     value: *const FmiString,
 ) -> c_int {
-    set_values::<M, FmiString>(c, "fmi2SetString", vr, n, value, |i, v, _| {
-        i.no_strings("fmi2SetString", v)
+    set_values::<M, FmiString>(c, Function::SetString, vr, n, value, |i, v, _| {
+        i.no_strings(Function::SetString, v)
     })
 }
 
@@ -595,87 +594,83 @@ pub unsafe fn set_string<M: Model>(
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn unsupported<M: Model>(
     c: Component,
-    func: &'static str,
+    function: Function,
     capability: &'static str,
 ) -> c_int {
-    with::<M>(c, func, |i| i.unsupported(func, capability))
+    with::<M>(c, function, |i| i.unsupported(function, capability))
 }
 
-/// Marks a live FMU state; cleared on free.
-const STATE_MAGIC: u64 = 0x4649_4d32_534e_4150; // "FIM2SNAP"
-
-#[repr(C)]
-struct StateSlot<M: Model> {
-    magic: u64,
-    /// Which model the state belongs to (a hash of its GUID).
-    model_tag: u64,
-    snapshot: Snapshot<M>,
-}
-
-fn model_tag<M: Model>() -> u64 {
-    // FNV-1a of the GUID: tells states of different FMUs built on this layer apart.
-    M::info()
-        .guid()
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
-}
-
-/// The FMU state behind `s`, if it is a live state of this model.
+/// The FMU state behind `s`, if it is one that this instance handed out.
 ///
 /// # Safety
-/// `s` is NULL or a pointer this library returned as an FMU state.
-unsafe fn state_slot<'a, M: Model>(s: FmuState) -> Option<&'a mut StateSlot<M>> {
-    if s.is_null() || !(s as usize).is_multiple_of(std::mem::align_of::<StateSlot<M>>()) {
-        return None;
+/// `states` holds only live pointers from [`Box::into_raw`] of a `Snapshot<M>`.
+unsafe fn own_state<'a, M: Model>(
+    states: &HashSet<usize>,
+    s: FmuState,
+) -> Option<&'a mut Snapshot<M>> {
+    if states.contains(&(s as usize)) {
+        Some(&mut *(s as *mut Snapshot<M>))
+    } else {
+        None
     }
-    let slot = &mut *(s as *mut StateSlot<M>);
-    (slot.magic == STATE_MAGIC && slot.model_tag == model_tag::<M>()).then_some(slot)
 }
 
 /// Stores `snapshot` in `*target`: a new state when `*target` is NULL, else
-/// overwriting the existing state (as fmi2GetFMUstate and fmi2DeSerializeFMUstate do).
+/// overwriting that state of this instance (as fmi2GetFMUstate and
+/// fmi2DeSerializeFMUstate do).
 ///
 /// # Safety
-/// `target` is writable; `*target` is NULL or an FMU state of this library.
+/// `target` is writable; the instance's states are as [`own_state`] requires.
 unsafe fn store_state<M: Model>(
     inst: &Instance<M>,
-    func: &str,
+    states: &mut HashSet<usize>,
+    function: Function,
     target: *mut FmuState,
     snapshot: Snapshot<M>,
 ) -> Status {
     if (*target).is_null() {
-        let slot = Box::new(StateSlot {
-            magic: STATE_MAGIC,
-            model_tag: model_tag::<M>(),
-            snapshot,
-        });
-        *target = Box::into_raw(slot) as FmuState;
+        let ptr = Box::into_raw(Box::new(snapshot));
+        states.insert(ptr as usize);
+        *target = ptr as FmuState;
         Status::Ok
-    } else if let Some(slot) = state_slot::<M>(*target) {
-        slot.snapshot = snapshot;
+    } else if let Some(existing) = own_state::<M>(states, *target) {
+        *existing = snapshot;
         Status::Ok
     } else {
         inst.refuse(
-            func,
-            "*FMUstate is neither NULL nor an FMU state of this FMU",
+            function,
+            "*FMUstate is neither NULL nor an FMU state of this instance",
         )
     }
 }
 
+const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
+
 /// fmi2GetFMUstate.
 ///
 /// # Safety
-/// `state` is NULL or writable; `*state` is NULL or an FMU state of this library.
+/// `state` is NULL or writable.
 pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    const F: &str = "fmi2GetFMUstate";
-    with::<M>(c, F, |inst| {
+    const F: Function = Function::GetFMUstate;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
         if state.is_null() {
             return inst.refuse(F, "FMUstate is NULL");
         }
-        match inst.snapshot(F) {
-            Ok(snapshot) => store_state(inst, F, state, snapshot),
+        if !(*state).is_null() {
+            // Overwrite in place, reusing the state's buffers.
+            return match own_state::<M>(states, *state) {
+                Some(existing) => inst.snapshot_into(existing),
+                None => inst.refuse(
+                    F,
+                    "*FMUstate is neither NULL nor an FMU state of this instance",
+                ),
+            };
+        }
+        match inst.snapshot() {
+            Ok(snapshot) => store_state(inst, states, F, state, snapshot),
             Err(s) => s,
         }
     })
@@ -684,23 +679,28 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_i
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// `state` is NULL or an FMU state of this library.
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
-    const F: &str = "fmi2SetFMUstate";
-    with::<M>(c, F, |inst| match state_slot::<M>(state) {
-        Some(slot) => inst.restore(&slot.snapshot),
-        None => inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU"),
+    const F: Function = Function::SetFMUstate;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
+        match own_state::<M>(states, state) {
+            Some(snapshot) => inst.restore(snapshot),
+            None => inst.refuse(F, NOT_OURS),
+        }
     })
 }
 
 /// fmi2FreeFMUstate: frees `*state` and sets it to NULL (NULL: nothing to do).
 ///
 /// # Safety
-/// `state` is NULL or writable; `*state` is NULL or an FMU state of this library.
+/// `state` is NULL or writable.
 pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    const F: &str = "fmi2FreeFMUstate";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow_snapshot_call(F) {
+    const F: Function = Function::FreeFMUstate;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
             return s;
         }
         if state.is_null() {
@@ -709,11 +709,10 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_
         if (*state).is_null() {
             return Status::Ok;
         }
-        let Some(slot) = state_slot::<M>(*state) else {
-            return inst.refuse(F, "*FMUstate is not an FMU state of this FMU");
-        };
-        slot.magic = 0;
-        drop(Box::from_raw(*state as *mut StateSlot<M>));
+        if !states.remove(&(*state as usize)) {
+            return inst.refuse(F, "*FMUstate is not an FMU state of this instance");
+        }
+        drop(Box::from_raw(*state as *mut Snapshot<M>));
         *state = std::ptr::null_mut();
         Status::Ok
     })
@@ -722,24 +721,24 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_
 /// fmi2SerializedFMUstateSize.
 ///
 /// # Safety
-/// `state` is NULL or an FMU state of this library; `size` is NULL or writable.
+/// `size` is NULL or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: Component,
     state: FmuState,
     size: *mut usize,
 ) -> c_int {
-    const F: &str = "fmi2SerializedFMUstateSize";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow_snapshot_call(F) {
+    const F: Function = Function::SerializedFMUstateSize;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(slot) = state_slot::<M>(state) else {
-            return inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU");
+        let Some(snapshot) = own_state::<M>(states, state) else {
+            return inst.refuse(F, NOT_OURS);
         };
         if size.is_null() {
             return inst.refuse(F, "size is NULL");
         }
-        *size = slot.snapshot.serialize().len();
+        *size = snapshot.serialize(inst.table()).len();
         Status::Ok
     })
 }
@@ -747,22 +746,22 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// fmi2SerializeFMUstate.
 ///
 /// # Safety
-/// `state` is NULL or an FMU state of this library; `bytes` is NULL or has `size` writable bytes.
+/// `bytes` is NULL or has `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: Component,
     state: FmuState,
     bytes: *mut c_char,
     size: usize,
 ) -> c_int {
-    const F: &str = "fmi2SerializeFMUstate";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow_snapshot_call(F) {
+    const F: Function = Function::SerializeFMUstate;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(slot) = state_slot::<M>(state) else {
-            return inst.refuse(F, "FMUstate is NULL or not an FMU state of this FMU");
+        let Some(snapshot) = own_state::<M>(states, state) else {
+            return inst.refuse(F, NOT_OURS);
         };
-        let data = slot.snapshot.serialize();
+        let data = snapshot.serialize(inst.table());
         let Some(out) = output_slice(bytes as *mut u8, size) else {
             return inst.refuse(F, &format!("serializedState is NULL with size = {size}"));
         };
@@ -781,17 +780,16 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 /// FMU or of another format version are refused with the reason.
 ///
 /// # Safety
-/// `bytes` is NULL or has `size` readable bytes; `state` is NULL or writable,
-/// `*state` NULL or an FMU state of this library.
+/// `bytes` is NULL or has `size` readable bytes; `state` is NULL or writable.
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: Component,
     bytes: *const c_char,
     size: usize,
     state: *mut FmuState,
 ) -> c_int {
-    const F: &str = "fmi2DeSerializeFMUstate";
-    with::<M>(c, F, |inst| {
-        if let Err(s) = inst.allow_snapshot_call(F) {
+    const F: Function = Function::DeSerializeFMUstate;
+    with_states::<M>(c, F, |inst, states| {
+        if let Err(s) = inst.enter(F) {
             return s;
         }
         if state.is_null() {
@@ -800,9 +798,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
         let Some(data) = input_slice(bytes as *const u8, size) else {
             return inst.refuse(F, &format!("serializedState is NULL with size = {size}"));
         };
-        match Snapshot::<M>::deserialize(data) {
-            Ok(snapshot) => store_state(inst, F, state, snapshot),
-            Err(e) => inst.refuse(F, &format!("refused: {e}")),
+        match inst.deserialize(data) {
+            Ok(snapshot) => store_state(inst, states, F, state, snapshot),
+            Err(s) => s,
         }
     })
 }
@@ -820,8 +818,11 @@ pub unsafe fn get_directional_derivative<M: Model>(
     dv_known: *const f64,
     dv_unknown: *mut f64,
 ) -> c_int {
-    const F: &str = "fmi2GetDirectionalDerivative";
+    const F: Function = Function::GetDirectionalDerivative;
     with::<M>(c, F, |inst| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
         let (Some(u), Some(k), Some(dk), Some(du)) = (
             input_slice(unknown, n_unknown),
             input_slice(known, n_known),
@@ -842,7 +843,7 @@ pub unsafe fn get_directional_derivative<M: Model>(
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_state_prior: c_int) -> c_int {
-    with::<M>(c, "fmi2DoStep", |i| i.do_step(t, h))
+    with::<M>(c, Function::DoStep, |i| i.do_step(t, h))
 }
 
 /// fmi2GetStatus.
@@ -850,7 +851,7 @@ pub unsafe fn do_step<M: Model>(c: Component, t: f64, h: f64, _no_set_state_prio
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
-    with::<M>(c, "fmi2GetStatus", |i| i.get_status(kind))
+    with::<M>(c, Function::GetStatus, |i| i.get_status(kind))
 }
 
 /// fmi2GetRealStatus.
@@ -858,8 +859,11 @@ pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int
 /// # Safety
 /// `value` is NULL or writable.
 pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
-    const F: &str = "fmi2GetRealStatus";
+    const F: Function = Function::GetRealStatus;
     with::<M>(c, F, |i| {
+        if let Err(s) = i.enter(F) {
+            return s;
+        }
         if value.is_null() {
             return i.refuse(F, "value is NULL");
         }
@@ -878,8 +882,11 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
 /// # Safety
 /// `value` is NULL or writable.
 pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    const F: &str = "fmi2GetBooleanStatus";
+    const F: Function = Function::GetBooleanStatus;
     with::<M>(c, F, |i| {
+        if let Err(s) = i.enter(F) {
+            return s;
+        }
         if value.is_null() {
             return i.refuse(F, "value is NULL");
         }
@@ -897,8 +904,8 @@ pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mu
 ///
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
-pub unsafe fn no_status<M: Model>(c: Component, func: &'static str, kind: c_int) -> c_int {
-    with::<M>(c, func, |i| i.no_status(func, kind))
+pub unsafe fn no_status<M: Model>(c: Component, function: Function, kind: c_int) -> c_int {
+    with::<M>(c, function, |i| i.no_status(function, kind))
 }
 
 /// Exports the 34 FMI 2.0 co-simulation entry points for a [`Model`] type.
@@ -911,19 +918,8 @@ macro_rules! export_fmi2 {
             use super::*;
             use ::std::ffi::{c_char, c_int, c_void};
             use $crate::ffi::{self as f, CallbackFunctions, Component, FmiString, FmuState};
+            use $crate::Function;
             type M = $model;
-
-            /// Frees the model's static info when the library is unloaded
-            /// (dlclose) or the process exits.
-            #[used]
-            #[link_section = ".fini_array"]
-            static FMI2_RELEASE_INFO: extern "C" fn() = {
-                extern "C" fn release_info() {
-                    // SAFETY: finalizers run after the importer is done with the library.
-                    unsafe { f::release::<M>() }
-                }
-                release_info
-            };
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
@@ -1117,7 +1113,11 @@ macro_rules! export_fmi2 {
                 _order: *const c_int,
                 _v: *const f64,
             ) -> c_int {
-                f::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs")
+                f::unsupported::<M>(
+                    c,
+                    Function::SetRealInputDerivatives,
+                    "canInterpolateInputs=\"false\"",
+                )
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
@@ -1129,8 +1129,8 @@ macro_rules! export_fmi2 {
             ) -> c_int {
                 f::unsupported::<M>(
                     c,
-                    "fmi2GetRealOutputDerivatives",
-                    "maxOutputDerivativeOrder > 0",
+                    Function::GetRealOutputDerivatives,
+                    "maxOutputDerivativeOrder=\"0\"",
                 )
             }
             #[no_mangle]
@@ -1146,8 +1146,8 @@ macro_rules! export_fmi2 {
             pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> c_int {
                 f::unsupported::<M>(
                     c,
-                    "fmi2CancelStep",
-                    "asynchronous steps (fmi2DoStep never returns fmi2Pending)",
+                    Function::CancelStep,
+                    "canRunAsynchronuously=\"false\" (fmi2DoStep never returns fmi2Pending)",
                 )
             }
             #[no_mangle]
@@ -1172,7 +1172,7 @@ macro_rules! export_fmi2 {
                 kind: c_int,
                 _v: *mut c_int,
             ) -> c_int {
-                f::no_status::<M>(c, "fmi2GetIntegerStatus", kind)
+                f::no_status::<M>(c, Function::GetIntegerStatus, kind)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
@@ -1188,7 +1188,7 @@ macro_rules! export_fmi2 {
                 kind: c_int,
                 _v: *mut FmiString,
             ) -> c_int {
-                f::no_status::<M>(c, "fmi2GetStringStatus", kind)
+                f::no_status::<M>(c, Function::GetStringStatus, kind)
             }
 
             /// Keeps `c_void` in use for the signatures above.

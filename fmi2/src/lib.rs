@@ -8,17 +8,22 @@
 
 #![warn(missing_docs)]
 
+pub mod calling_sequence;
 pub mod ffi;
 pub mod instance;
+pub mod logging;
 pub mod model;
 pub mod snapshot;
+pub mod table;
 pub mod variables;
 
-pub use ffi::InfoCell;
-pub use instance::{Instance, LogSink, State, Status};
-pub use model::{Model, Values};
+pub use calling_sequence::{Function, State};
+pub use instance::{Instance, LogSink, Status};
+pub use logging::{Category, LOG_CATEGORIES};
+pub use model::{Model, StepError, Values};
 pub use snapshot::Snapshot;
+pub use table::{ModelTable, Slot, TableCell};
 pub use variables::{
     Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ScalarType, Unit, Value,
-    ValueReference, Variability, Variable, BASE_UNITS, LOG_CATEGORIES,
+    ValueReference, Variability, Variable, BASE_UNITS,
 };

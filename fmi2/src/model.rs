@@ -1,23 +1,41 @@
 //! What a model provides to be served as an FMU, and the values the layer keeps for it.
 
-use crate::ffi::InfoCell;
+use std::sync::Arc;
+
+use crate::table::{ModelTable, TableCell};
 use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
+
+/// Why a model did not take a step. Whatever the variant, the model is left
+/// exactly as it was before the call.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StepError {
+    /// The step's arguments do not suit the model (for example a step that
+    /// is not a whole number of sample periods): fmi2Error, the instance
+    /// stays in its state and may go on with another step.
+    Refused(String),
+    /// The model cannot compute this step (it would overflow, say):
+    /// fmi2Discard, state stepFailed, the last successful time is the
+    /// step's start.
+    Discard(String),
+}
 
 /// A co-simulation model: a variable table, a constructor from parameter
 /// values, outputs at the current state, and a step over a held input.
 ///
 /// The layer owns all parameter and input values (set and get by the
-/// importer) and the FMI state machine; the model only computes.
+/// importer) and the FMI state machine; the model only computes. FMU states
+/// are clones of the model: a `clone_from` that reuses the target's buffers
+/// makes fmi2GetFMUstate and fmi2SetFMUstate cost a copy.
 pub trait Model: Sized + Send + Clone + 'static {
-    /// Where the model's info is kept (a `static InfoCell` of the model crate).
-    fn info_cell() -> &'static InfoCell;
+    /// Where the model's table is kept (a `static TableCell` of the model crate).
+    fn cell() -> &'static TableCell;
 
-    /// Builds the model's identity and variable table (called once per load).
+    /// Builds the model's identity and variable table.
     fn build_info() -> ModelInfo;
 
-    /// Identity and variable table, built on first use.
-    fn info() -> &'static ModelInfo {
-        Self::info_cell().get_or_init(Self::build_info)
+    /// The table, built when not held already.
+    fn table() -> Arc<ModelTable> {
+        Self::cell().acquire(Self::build_info)
     }
 
     /// Builds the model from the current parameter values, at rest at
@@ -27,14 +45,17 @@ pub trait Model: Sized + Send + Clone + 'static {
 
     /// The value of an output or calculated parameter (`vr` is one of those,
     /// of the type the table gives) at the current state with the current
-    /// inputs; an error text when it is not defined for this configuration.
+    /// inputs. Every declared variable has a value in every configuration;
+    /// an error is a bug of the model.
     fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String>;
 
     /// Advances by `h` > 0 with the inputs in `values` held constant.
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String>;
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError>;
 
-    /// Everything that evolves in time (the model's own time and state), for
-    /// serialized FMU states; the rest is rebuilt from the parameters.
+    /// Everything that evolves in time, or that the results depend on
+    /// besides the parameters (the model's own time and state, caches whose
+    /// content changes results in the last bits), for serialized FMU states;
+    /// the rest is rebuilt from the parameters.
     fn export_state(&self) -> Vec<f64>;
 
     /// Restores what [`Model::export_state`] gave, into a model freshly built
@@ -50,70 +71,63 @@ pub trait Model: Sized + Send + Clone + 'static {
     ) -> Result<f64, String>;
 }
 
-/// The current value of every parameter and input, indexed by value reference.
-#[derive(Debug, Clone, PartialEq)]
+/// The current value of every parameter and input, indexed by value
+/// reference (`None` for computed variables and unused references).
+#[derive(Debug, PartialEq)]
 pub struct Values {
-    /// Position in the variable table with its type and causality, per value
-    /// reference (dense: value references are small integers). Kept compact so
-    /// that get and set do not touch the full table on the hot path.
-    index: Vec<Option<Slot>>,
-    /// Stored values, per table position (`None` for computed variables).
     values: Vec<Option<Value>>,
 }
 
-impl Values {
-    /// The start values of `info`'s parameters and inputs.
-    pub fn defaults(info: &ModelInfo) -> Self {
-        let size = info
-            .variables
-            .iter()
-            .map(|v| v.value_reference as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut index = vec![None; size];
-        for (i, v) in info.variables.iter().enumerate() {
-            index[v.value_reference as usize] = Some(Slot {
-                position: i,
-                scalar_type: v.scalar_type,
-                causality: v.causality,
-            });
+impl Clone for Values {
+    fn clone(&self) -> Self {
+        Values {
+            values: self.values.clone(),
         }
-        let values = info
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.values.clone_from(&source.values);
+    }
+}
+
+impl Values {
+    /// The start values of the table's parameters and inputs.
+    pub fn defaults(table: &ModelTable) -> Self {
+        let mut values = vec![None; table.vr_count()];
+        for v in &table.info().variables {
+            if matches!(v.causality, Causality::Parameter | Causality::Input) {
+                values[v.value_reference as usize] = v.start;
+            }
+        }
+        Values { values }
+    }
+
+    /// Whether every parameter of `table` has the same value (bit for bit) here and in `other`.
+    pub fn same_parameters(&self, other: &Values, table: &ModelTable) -> bool {
+        let bits = |v: Option<Value>| match v {
+            Some(Value::Real(x)) => Some((0, x.to_bits())),
+            Some(Value::Integer(x)) => Some((1, x as u64)),
+            Some(Value::Boolean(x)) => Some((2, u64::from(x))),
+            None => None,
+        };
+        table
+            .info()
             .variables
             .iter()
-            .map(|v| match v.causality {
-                Causality::Parameter | Causality::Input => v.start,
-                _ => None,
-            })
-            .collect();
-        Values { index, values }
-    }
-
-    /// Where `vr` is in the variable table, with its type and causality.
-    #[inline]
-    pub fn slot(&self, vr: ValueReference) -> Option<Slot> {
-        self.index.get(vr as usize).copied().flatten()
-    }
-
-    /// Position of `vr` in the variable table.
-    pub fn position(&self, vr: ValueReference) -> Option<usize> {
-        self.slot(vr).map(|s| s.position)
+            .filter(|v| v.causality == Causality::Parameter)
+            .all(|v| bits(self.get(v.value_reference)) == bits(other.get(v.value_reference)))
     }
 
     /// The stored value of `vr`, if it is a parameter or input.
     #[inline]
     pub fn get(&self, vr: ValueReference) -> Option<Value> {
-        self.position(vr).and_then(|i| self.values[i])
+        self.values.get(vr as usize).copied().flatten()
     }
 
-    /// The stored value per table position (`None` for computed variables).
-    pub fn stored(&self) -> &[Option<Value>] {
-        &self.values
-    }
-
-    /// Stores a value for the variable at table position `i`.
-    pub(crate) fn store(&mut self, i: usize, v: Value) {
-        self.values[i] = Some(v);
+    /// Stores a value for `vr` (checked by the caller against the table).
+    #[inline]
+    pub(crate) fn store(&mut self, vr: ValueReference, v: Value) {
+        self.values[vr as usize] = Some(v);
     }
 
     /// A Real parameter or input. Panics if `vr` is not one (a bug in the model).
@@ -140,17 +154,6 @@ impl Values {
             other => panic!("value reference {vr} is not a stored Boolean: {other:?}"),
         }
     }
-}
-
-/// Where a value reference lives in the table, and what it is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Slot {
-    /// Position in the variable table.
-    pub position: usize,
-    /// Its type.
-    pub scalar_type: ScalarType,
-    /// Its causality.
-    pub causality: Causality,
 }
 
 /// The type name FMI uses in function names (`fmi2GetReal`, ...).

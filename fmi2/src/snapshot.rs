@@ -2,7 +2,7 @@
 //! bit-identically (state-machine mode, times, parameter and input values,
 //! the built model with its state), and its serialized form.
 //!
-//! Byte format, version 1, little-endian:
+//! Byte format, version 2, little-endian:
 //!
 //! | bytes | content |
 //! |---|---|
@@ -11,92 +11,105 @@
 //! | 4 + n | GUID length and UTF-8 bytes |
 //! | 1 | state-machine mode |
 //! | 3 × 8 | start time, time, last successful time |
+//! | 1 + 8 | whether a stop time is defined, the stop time |
 //! | 4 + 9 per value | value count (one per table row), then a tag (0 none, 1 Real, 2 Integer, 3 Boolean) and 8 payload bytes |
-//! | 1 + 4 + 8 per entry | whether a model is built, then its state vector |
+//! | 1 + 4 + 8 per entry | whether a model is built, then its state vector ([`Model::export_state`]) |
 //! | 4 | CRC-32 of all the bytes before |
 //!
 //! Deserializing checks the checksum, the version, the GUID and every field
 //! against the variable table, then rebuilds the model from the stored
 //! parameters (deterministically) and restores its state.
 
-use crate::instance::State;
+use crate::calling_sequence::State;
 use crate::model::{Model, Values};
+use crate::table::ModelTable;
 use crate::variables::{Causality, ScalarType, Value};
 
 /// The magic bytes that open a serialized FMU state.
 pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
 /// The serialization format this layer writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A copy of an instance's state.
-#[derive(Clone)]
 pub struct Snapshot<M: Model> {
     pub(crate) state: State,
     pub(crate) values: Values,
     pub(crate) model: Option<M>,
     pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
     pub(crate) time: f64,
     pub(crate) last_successful_time: f64,
 }
 
-fn state_code(s: State) -> u8 {
-    match s {
-        State::Instantiated => 0,
-        State::InitializationMode => 1,
-        State::StepComplete => 2,
-        State::StepFailed => 3,
-        State::StepCanceled => 4,
-        State::Terminated => 5,
-        State::Error => 6,
+impl<M: Model> Clone for Snapshot<M> {
+    fn clone(&self) -> Self {
+        Snapshot {
+            state: self.state,
+            values: self.values.clone(),
+            model: self.model.clone(),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+        }
     }
-}
 
-fn state_from_code(c: u8) -> Option<State> {
-    Some(match c {
-        0 => State::Instantiated,
-        1 => State::InitializationMode,
-        2 => State::StepComplete,
-        3 => State::StepFailed,
-        4 => State::StepCanceled,
-        5 => State::Terminated,
-        6 => State::Error,
-        _ => return None,
-    })
+    /// Field by field, so that the model and the values reuse their buffers.
+    fn clone_from(&mut self, source: &Self) {
+        self.state = source.state;
+        self.values.clone_from(&source.values);
+        match (&mut self.model, &source.model) {
+            (Some(target), Some(model)) => target.clone_from(model),
+            (target, model) => *target = model.clone(),
+        }
+        self.start_time = source.start_time;
+        self.stop_time = source.stop_time;
+        self.time = source.time;
+        self.last_successful_time = source.last_successful_time;
+    }
 }
 
 impl<M: Model> Snapshot<M> {
     /// The state right after instantiation: default values, no model, t = 0.
-    pub(crate) fn initial() -> Self {
+    pub(crate) fn initial(table: &ModelTable) -> Self {
         Snapshot {
             state: State::Instantiated,
-            values: Values::defaults(M::info()),
+            values: Values::defaults(table),
             model: None,
             start_time: 0.0,
+            stop_time: None,
             time: 0.0,
             last_successful_time: 0.0,
         }
     }
 
-    /// The serialized bytes.
-    pub fn serialize(&self) -> Vec<u8> {
-        let guid = M::info().guid();
+    /// The state-machine mode it restores.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The serialized bytes, for the model of `table`.
+    pub fn serialize(&self, table: &ModelTable) -> Vec<u8> {
+        let guid = table.guid();
         let mut b = Vec::with_capacity(256);
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         b.extend_from_slice(&(guid.len() as u32).to_le_bytes());
         b.extend_from_slice(guid.as_bytes());
-        b.push(state_code(self.state));
+        b.push(self.state as u8);
         for t in [self.start_time, self.time, self.last_successful_time] {
             b.extend_from_slice(&t.to_le_bytes());
         }
-        let stored = self.values.stored();
-        b.extend_from_slice(&(stored.len() as u32).to_le_bytes());
-        for v in stored {
-            let (tag, payload) = match v {
+        b.push(u8::from(self.stop_time.is_some()));
+        b.extend_from_slice(&self.stop_time.unwrap_or(0.0).to_le_bytes());
+        let variables = &table.info().variables;
+        b.extend_from_slice(&(variables.len() as u32).to_le_bytes());
+        for var in variables {
+            let (tag, payload) = match self.values.get(var.value_reference) {
                 None => (0u8, 0u64),
                 Some(Value::Real(x)) => (1, x.to_bits()),
-                Some(Value::Integer(x)) => (2, i64::from(*x) as u64),
-                Some(Value::Boolean(x)) => (3, u64::from(*x)),
+                Some(Value::Integer(x)) => (2, i64::from(x) as u64),
+                Some(Value::Boolean(x)) => (3, u64::from(x)),
             };
             b.push(tag);
             b.extend_from_slice(&payload.to_le_bytes());
@@ -121,8 +134,17 @@ impl<M: Model> Snapshot<M> {
     }
 
     /// Parses and checks serialized bytes; the error says what was wrong.
-    pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
-        let info = M::info();
+    ///
+    /// The model is rebuilt from the stored parameters, or, when `like` (the
+    /// restoring instance's own state) holds a model built from the same
+    /// parameters, cloned from it: building is deterministic, so both give
+    /// the same model, and the clone costs a copy.
+    pub fn deserialize(
+        table: &ModelTable,
+        bytes: &[u8],
+        like: Option<&Snapshot<M>>,
+    ) -> Result<Self, String> {
+        let info = table.info();
         if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
             return Err(format!(
                 "not a serialized FMU state of this layer ({} bytes, no {} header)",
@@ -151,11 +173,13 @@ impl<M: Model> Snapshot<M> {
         let guid_len = r.u32()? as usize;
         let guid =
             String::from_utf8(r.take(guid_len)?.to_vec()).map_err(|_| "GUID is not UTF-8")?;
-        let expected = info.guid();
+        let expected = table.guid();
         if guid != expected {
             return Err(format!("state of FMU {guid}, not of this FMU {expected}"));
         }
-        let state = state_from_code(r.u8()?).ok_or("invalid state-machine mode")?;
+        let state = *State::ALL
+            .get(usize::from(r.u8()?))
+            .ok_or("invalid state-machine mode")?;
         let start_time = r.f64()?;
         let time = r.f64()?;
         let last_successful_time = r.f64()?;
@@ -165,6 +189,11 @@ impl<M: Model> Snapshot<M> {
         {
             return Err("times are not finite".into());
         }
+        let stop_time = match (r.u8()?, r.f64()?) {
+            (0, x) if x.to_bits() == 0 => None,
+            (1, x) if x.is_finite() => Some(x),
+            _ => return Err("invalid stop time".into()),
+        };
         let count = r.u32()? as usize;
         if count != info.variables.len() {
             return Err(format!(
@@ -172,8 +201,8 @@ impl<M: Model> Snapshot<M> {
                 info.variables.len()
             ));
         }
-        let mut values = Values::defaults(info);
-        for (i, var) in info.variables.iter().enumerate() {
+        let mut values = Values::defaults(table);
+        for var in &info.variables {
             let tag = r.u8()?;
             let payload = r.u64()?;
             let stored = matches!(var.causality, Causality::Parameter | Causality::Input);
@@ -195,7 +224,7 @@ impl<M: Model> Snapshot<M> {
                 }
             };
             if let Some(v) = value {
-                values.store(i, v);
+                values.store(var.value_reference, v);
             }
         }
         let has_model = r.u8()?;
@@ -213,8 +242,16 @@ impl<M: Model> Snapshot<M> {
         let model = match has_model {
             0 if len == 0 => None,
             1 => {
-                let mut m = M::build(&values, start_time)
-                    .map_err(|e| format!("the stored parameters do not build: {e}"))?;
+                let built = like.and_then(|l| {
+                    l.model
+                        .as_ref()
+                        .filter(|_| l.values.same_parameters(&values, table))
+                });
+                let mut m = match built {
+                    Some(m) => m.clone(),
+                    None => M::build(&values, start_time)
+                        .map_err(|e| format!("the stored parameters do not build: {e}"))?,
+                };
                 m.import_state(&model_state)?;
                 Some(m)
             }
@@ -232,6 +269,7 @@ impl<M: Model> Snapshot<M> {
             values,
             model,
             start_time,
+            stop_time,
             time,
             last_successful_time,
         })

@@ -174,22 +174,6 @@ pub struct ModelInfo {
     pub variables: Vec<Variable>,
 }
 
-/// Log categories the layer knows, with their descriptions.
-pub const LOG_CATEGORIES: [(&str, &str); 3] = [
-    (
-        "logStatusError",
-        "Calls that return fmi2Error or fmi2Fatal (always logged)",
-    ),
-    (
-        "logStatusWarning",
-        "Calls that return fmi2Warning (always logged)",
-    ),
-    (
-        "logCalls",
-        "Every call into the FMU (when debug logging is on)",
-    ),
-];
-
 impl ModelInfo {
     /// The variable with value reference `vr`.
     pub fn variable(&self, vr: ValueReference) -> Option<&Variable> {

@@ -7,20 +7,43 @@
 
 pub mod variables;
 
-use beam::{BeamSystem, Output, Parameters, Simulator};
-use fmi2::{InfoCell, Model, ModelInfo, Value, ValueReference, Values};
+use std::sync::Arc;
+
+use beam::{BeamSystem, ModelError, Output, Parameters, Simulator};
+use fmi2::{Model, ModelInfo, StepError, TableCell, Value, ValueReference, Values};
 use nalgebra::DVector;
 
 use variables::*;
 
-/// One configured beam with its simulator.
-#[derive(Clone)]
+/// One configured beam with its simulator (the configuration is shared
+/// between clones: an FMU state copies only what evolves).
 pub struct FlexibleBeam {
-    system: BeamSystem,
+    system: Arc<BeamSystem>,
     simulator: Simulator,
     /// C x at the current state, formed in one pass after every step (and
     /// build or restore); an output is C_i x + D_i u.
     cx: [f64; Output::ALL.len()],
+    /// The feedthrough D, per output.
+    d: [f64; Output::ALL.len()],
+}
+
+impl Clone for FlexibleBeam {
+    fn clone(&self) -> Self {
+        FlexibleBeam {
+            system: Arc::clone(&self.system),
+            simulator: self.simulator.clone(),
+            cx: self.cx,
+            d: self.d,
+        }
+    }
+
+    /// Reuses the target's buffers: restoring an FMU state allocates nothing.
+    fn clone_from(&mut self, source: &Self) {
+        self.system.clone_from(&source.system);
+        self.simulator.clone_from(&source.simulator);
+        self.cx = source.cx;
+        self.d = source.d;
+    }
 }
 
 impl FlexibleBeam {
@@ -62,8 +85,8 @@ impl FlexibleBeam {
 }
 
 impl Model for FlexibleBeam {
-    fn info_cell() -> &'static InfoCell {
-        &variables::INFO
+    fn cell() -> &'static TableCell {
+        &variables::TABLE
     }
 
     fn build_info() -> ModelInfo {
@@ -80,9 +103,12 @@ impl Model for FlexibleBeam {
         simulator
             .set(start_time, &rest)
             .map_err(|e| e.to_string())?;
+        let mut d = [0.0; Output::ALL.len()];
+        d.copy_from_slice(system.system().d.as_slice());
         let mut model = FlexibleBeam {
             cx: [0.0; Output::ALL.len()],
-            system,
+            d,
+            system: Arc::new(system),
             simulator,
         };
         model.refresh_outputs();
@@ -97,7 +123,7 @@ impl Model for FlexibleBeam {
                 .contains(&i) =>
             {
                 let row = i - FIRST_OUTPUT as usize;
-                let d = self.system.system().d[row];
+                let d = self.d[row];
                 let feedthrough = if d == 0.0 {
                     0.0
                 } else {
@@ -106,32 +132,31 @@ impl Model for FlexibleBeam {
                 Ok(Value::Real(self.cx[row] + feedthrough))
             }
             i if (first_omega..first_omega + OMEGA_COUNT).contains(&i) => {
+                // A mode the configured model does not have (k > n_modes) reads 0.
                 let k = i - first_omega;
                 let omega = self.system.model().frequencies();
-                omega.get(k).map(|&w| Value::Real(w)).ok_or_else(|| {
-                    format!(
-                        "omega[{}] is not defined: the model has n_modes = {} flexible mode(s)",
-                        k + 1,
-                        omega.len()
-                    )
-                })
+                Ok(Value::Real(omega.get(k).copied().unwrap_or(0.0)))
             }
             _ => Err(format!("value reference {vr} is not computed by the model")),
         }
     }
 
+    /// Time, the state vector, then the step sizes of the cached transitions
+    /// (a jittered step reuses a cached one, so the cache decides the last bits).
     fn export_state(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(1 + self.simulator.state().len());
+        let cached = self.simulator.cached_step_sizes();
+        let mut v = Vec::with_capacity(2 + self.simulator.state().len() + cached.len());
         v.push(self.simulator.time());
         v.extend(self.simulator.state().iter());
+        v.extend(cached);
         v
     }
 
     fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
         let n = self.simulator.state().len();
-        if state.len() != 1 + n {
+        if state.len() < 1 + n {
             return Err(format!(
-                "model state has {} entries; n_modes = {} needs {}",
+                "model state has {} entries; n_modes = {} needs at least {}",
                 state.len(),
                 self.system.model().n_modes(),
                 1 + n
@@ -140,8 +165,16 @@ impl Model for FlexibleBeam {
         if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
             return Err(format!("model state holds a non-finite value {bad}"));
         }
+        let (time, rest) = (state[0], &state[1..]);
+        let (x, cached) = rest.split_at(n);
+        if let Some(h) = cached.iter().find(|h| **h <= 0.0) {
+            return Err(format!("cached step size {h} is not positive"));
+        }
         self.simulator
-            .set(state[0], &DVector::from_column_slice(&state[1..]))
+            .set(time, &DVector::from_column_slice(x))
+            .map_err(|e| e.to_string())?;
+        self.simulator
+            .restore_cache(cached)
             .map_err(|e| e.to_string())?;
         self.refresh_outputs();
         Ok(())
@@ -161,13 +194,19 @@ impl Model for FlexibleBeam {
             return Err(format!("value reference {known} is not the input tau_in"));
         }
         // y = C x + D u: at a communication point only the feedthrough D acts.
-        Ok(self.system.system().d[row])
+        Ok(self.d[row])
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
         self.simulator
             .step(values.real(TAU_IN), h)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| match e {
+                // The layer passes only finite inputs and h > 0: what is left
+                // is a step the model cannot compute (A h too large, a state
+                // that would overflow). Nothing was changed.
+                ModelError::InvalidInput(_) => StepError::Refused(e.to_string()),
+                _ => StepError::Discard(e.to_string()),
+            })?;
         self.refresh_outputs();
         Ok(())
     }

@@ -2,9 +2,11 @@
 //! source of truth for `modelDescription.xml` and for get/set at run time.
 
 use beam::{BeamSystem, Parameters};
+use std::sync::Arc;
+
 use fmi2::{
-    Capabilities, Causality, DefaultExperiment, InfoCell, Initial, ModelInfo, ScalarType, Unit,
-    Value, ValueReference, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ModelTable, ScalarType,
+    TableCell, Unit, Value, ValueReference, Variability, Variable,
 };
 
 /// `L` (m).
@@ -101,7 +103,7 @@ fn unit(name: &str, exponents: [i32; 8]) -> Unit {
     }
 }
 
-/// Builds the FlexibleBeam model description (see [`info`]).
+/// Builds the FlexibleBeam model description (see [`table`]).
 pub fn build_info() -> ModelInfo {
     let d = Parameters::default();
     let w1 = BeamSystem::new(&d)
@@ -233,7 +235,8 @@ pub fn build_info() -> ModelInfo {
             name: format!("omega[{}]", k + 1),
             value_reference: FIRST_OMEGA + k as ValueReference,
             description: format!(
-                "Natural frequency of flexible mode {} of the configured assumed-modes model",
+                "Natural frequency of flexible mode {} of the configured assumed-modes model (0 when n_modes < {})",
+                k + 1,
                 k + 1
             ),
             causality: Causality::CalculatedParameter,
@@ -282,10 +285,10 @@ pub fn build_info() -> ModelInfo {
     }
 }
 
-/// Where the model description is kept; freed when the library is unloaded.
-pub static INFO: InfoCell = InfoCell::new();
+/// Where the model's table is kept while instances (or callers of [`table`]) hold it.
+pub static TABLE: TableCell = TableCell::new();
 
-/// The FlexibleBeam model description (built on first use).
-pub fn info() -> &'static ModelInfo {
-    INFO.get_or_init(build_info)
+/// The FlexibleBeam table: model description, GUID and index.
+pub fn table() -> Arc<ModelTable> {
+    TABLE.acquire(build_info)
 }

@@ -1,6 +1,12 @@
 //! The generated modelDescription.xml, read back, says what the variable table says.
 
-use flexible_beam::variables::info;
+use flexible_beam::variables::build_info;
+use fmi2::ModelInfo;
+
+fn info() -> &'static ModelInfo {
+    static INFO: std::sync::OnceLock<ModelInfo> = std::sync::OnceLock::new();
+    INFO.get_or_init(build_info)
+}
 use fmi2::{Causality, Initial, ScalarType, Value};
 use model_description::schema::TypeElement;
 use model_description::{from_xml, generate};

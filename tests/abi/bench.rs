@@ -1,7 +1,13 @@
 //! One communication step through the C ABI (fmi2SetReal of the input,
 //! fmi2DoStep, fmi2GetReal of the six outputs) against the model core's bare
 //! step, measured in the same run, for n_modes 2 and 20, open and closed loop.
-//! Target: through the ABI ≤ 1.5 × bare + 50 ns. Run with `cargo bench -p fmu-tests`.
+//! Target: through the ABI ≤ 1.5 × bare + 50 ns.
+//!
+//! Then the FMU-state calls of a master that rolls back (fmi2GetFMUstate
+//! into an existing state, fmi2SetFMUstate, fmi2SerializeFMUstate with its
+//! size, fmi2DeSerializeFMUstate into an existing state) beside a plain copy
+//! of the same number of bytes as the serialized state, measured in the same
+//! run. Run with `cargo bench -p fmu-tests`.
 
 #[path = "../../beam/benches/timer.rs"]
 mod timer;
@@ -82,4 +88,66 @@ fn main() {
             );
         }
     }
+    fmu_states(&lib);
+}
+
+/// The FMU-state calls through the C ABI, at n_modes 2 and 20.
+fn fmu_states(lib: &Library) {
+    println!();
+    println!(
+        "{:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>12}",
+        "N", "loop", "bytes", "copy (ns)", "get (ns)", "set (ns)", "serialize (ns)", "deser. (ns)"
+    );
+    let ns = |d: std::time::Duration| d.as_secs_f64() * 1e9;
+    for n in [2usize, 20] {
+        for control in [false, true] {
+            let (inst, _log) = lib.instantiate("bench-state");
+            assert_eq!(inst.set_integer(&[N_MODES], &[n as i32]), OK);
+            assert_eq!(
+                inst.set_boolean(&[CONTROL_ENABLED], &[i32::from(control)]),
+                OK
+            );
+            assert_eq!(inst.initialize(), OK);
+            assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+            for k in 0..10 {
+                assert_eq!(inst.do_step_keeping_states(f64::from(k) * 0.003, 0.003), OK);
+            }
+            let api = inst.api();
+            let (_, state) = inst.get_state();
+            let bytes = inst.serialize(state.ptr).unwrap();
+            let mut ptr = state.ptr;
+            let get = timer::time_per_call(|| unsafe {
+                assert_eq!((api.fmi2GetFMUstate)(inst.c, &mut ptr), OK);
+            });
+            let set = timer::time_per_call(|| unsafe {
+                assert_eq!((api.fmi2SetFMUstate)(inst.c, state.ptr), OK);
+            });
+            let mut buffer = vec![0u8; bytes.len()];
+            let serialize = timer::time_per_call(|| unsafe {
+                let mut size = 0;
+                (api.fmi2SerializedFMUstateSize)(inst.c, state.ptr, &mut size);
+                (api.fmi2SerializeFMUstate)(inst.c, state.ptr, buffer.as_mut_ptr().cast(), size);
+                black_box(&buffer);
+            });
+            let deserialize = timer::time_per_call(|| unsafe {
+                (api.fmi2DeSerializeFMUstate)(inst.c, bytes.as_ptr().cast(), bytes.len(), &mut ptr);
+            });
+            let copy = timer::time_per_call(|| {
+                buffer.copy_from_slice(black_box(&bytes));
+                black_box(&buffer);
+            });
+            println!(
+                "{n:>3} {:>7} {:>10} {:>10.0} {:>10.0} {:>12.0} {:>14.0} {:>12.0}",
+                if control { "closed" } else { "open" },
+                bytes.len(),
+                ns(copy),
+                ns(get),
+                ns(set),
+                ns(serialize),
+                ns(deserialize)
+            );
+        }
+    }
+    println!("(deserialized into the instance that made it: its model is cloned; into an instance with other");
+    println!(" parameters the model is rebuilt, as long as building one takes: see `cargo bench -p beam`)");
 }

@@ -47,9 +47,27 @@ fn get_and_free_fmu_states() {
 }
 
 #[test]
+fn states_left_unfreed_go_with_their_instance() {
+    // fmi2FreeInstance frees the FMU states the instance handed out; under
+    // valgrind a state that outlived its instance would be a lost block.
+    let lib = Library::load();
+    for _ in 0..cycles() / 10 {
+        let (inst, _log) = lib.instantiate("leftover");
+        assert_eq!(inst.initialize(), OK);
+        assert_eq!(inst.do_step(0.0, 0.003), OK);
+        for _ in 0..3 {
+            let mut p = std::ptr::null_mut();
+            assert_eq!(unsafe { (inst.api().fmi2GetFMUstate)(inst.c, &mut p) }, OK);
+        }
+        // Dropping the instance calls fmi2FreeInstance; the states are not freed here.
+    }
+}
+
+#[test]
 fn load_use_and_unload_the_library() {
-    // fmpy unloads the library after every run; each load builds the model
-    // table, each unload must free it (the library's finalizer does).
+    // fmpy unloads the library after every run. The model table is built
+    // with the first instance and freed with the last, so nothing is left
+    // when the library goes (no platform finalizer is involved).
     for _ in 0..(cycles() / 50).max(1) {
         let lib = Library::load();
         let (inst, _log) = lib.instantiate("load");

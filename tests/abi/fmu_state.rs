@@ -7,16 +7,44 @@ use fmu_tests::{Instance, Library, ERROR, OK};
 const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
 const H: f64 = 0.003;
 
-/// Steps from step index `from` to `to` with a varying input, returning every output.
+/// Steps from step index `from` to `to` with a varying input, returning
+/// every output, as a master that may roll back
+/// (noSetFMUStatePriorToCurrentPoint = false).
 fn run(inst: &Instance, from: u32, to: u32) -> Vec<f64> {
     let mut out = Vec::new();
     for k in from..to {
         let t = f64::from(k) * H;
         assert_eq!(inst.set_real(&[TAU_IN], &[0.1 * (t * 2.0).cos()]), OK);
-        assert_eq!(inst.do_step(t, H), OK, "{:?}", inst.last_log());
+        assert_eq!(
+            inst.do_step_keeping_states(t, H),
+            OK,
+            "{:?}",
+            inst.last_log()
+        );
         out.extend(inst.get_real(&OUTPUTS).1);
     }
     out
+}
+
+/// As [`run`], but with the communication points of a master that adds up
+/// its time: t_k = t_{k-1} + H, so h = t_k − t_{k−1} jitters in the last bits
+/// (fmpy computes its points as start + k · H, which jitters as well).
+fn run_jittered(inst: &Instance, t0: f64, steps: u32) -> (f64, Vec<f64>) {
+    let mut out = Vec::new();
+    let mut t = t0;
+    for k in 0..steps {
+        let next = (t0 + f64::from(k + 1) * H) * (1.0 + 1e-15 * f64::from(k % 3));
+        assert_eq!(inst.set_real(&[TAU_IN], &[0.1 * (t * 2.0).cos()]), OK);
+        assert_eq!(
+            inst.do_step_keeping_states(t, next - t),
+            OK,
+            "{:?}",
+            inst.last_log()
+        );
+        out.extend(inst.get_real(&OUTPUTS).1);
+        t = next;
+    }
+    (t, out)
 }
 
 fn configured(
@@ -146,15 +174,16 @@ fn bad_bytes_are_refused_with_a_reason() {
         b[n..].copy_from_slice(&crc.to_le_bytes());
         b
     };
-    let mut v2 = bytes.clone();
-    v2[8..12].copy_from_slice(&2u32.to_le_bytes());
-    refused(&resealed(v2), "format version 2");
+    let mut v3 = bytes.clone();
+    v3[8..12].copy_from_slice(&3u32.to_le_bytes());
+    refused(&resealed(v3), "format version 3");
     let mut other = bytes.clone();
     other[17] ^= 0x01; // a character of the GUID
     refused(&resealed(other), "not of this FMU");
     // A value of the wrong kind (n_modes stored as Real).
     let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let values_at = 16 + guid_len + 1 + 24 + 4;
+    // Header, mode, three times, the stop time, the value count.
+    let values_at = 16 + guid_len + 1 + 24 + 9 + 4;
     let mut wrong = bytes.clone();
     wrong[values_at + 9 * N_MODES as usize] = 1;
     refused(&resealed(wrong), "n_modes");
@@ -205,18 +234,87 @@ fn bad_state_pointers_are_refused() {
 }
 
 #[test]
-fn a_state_cannot_be_restored_into_an_instance_in_error() {
+fn a_state_restarts_an_instance_in_the_error_state() {
+    // FMI 2.0 section 2.1.3: after fmi2Error "it can be tried to restart the
+    // simulation from a formerly stored FMU state by calling fmi2SetFMUstate".
     let lib = Library::load();
     let (good, _l) = configured(&lib, 2, false);
+    run(&good, 0, 50);
     let (_, state) = good.get_state();
     let bytes = good.serialize(state.ptr).unwrap();
+    let continued = run(&good, 50, 100);
     let (bad, log) = lib.instantiate("bad");
     assert_eq!(bad.set_real(&[L], &[-1.0]), OK);
     assert_eq!(bad.initialize(), ERROR);
     let (s, restored) = bad.deserialize(&bytes);
-    assert_eq!(s, OK, "deserializing does not touch the instance");
-    assert_eq!(bad.set_state(restored.ptr), ERROR);
-    assert!(log.last().unwrap().message.contains("state error"));
+    assert_eq!(s, OK, "{:?}", log.last());
+    assert_eq!(bad.set_state(restored.ptr), OK, "{:?}", log.last());
+    assert_eq!(run(&bad, 50, 100), continued);
+}
+
+#[test]
+fn a_deserialized_state_continues_bit_identically_under_jittered_steps() {
+    // A master's h jitters in the last bits; the FMU reuses a cached
+    // transition for an h within rounding of a cached one, so which
+    // transitions are cached decides the last bits of the result. They
+    // travel with the state.
+    let lib = Library::load();
+    for control in [false, true] {
+        let (a, _la) = configured(&lib, 6, control);
+        let (t, _) = run_jittered(&a, 0.0, 200);
+        let (_, state) = a.get_state();
+        let bytes = a.serialize(state.ptr).unwrap();
+        let (_, continued) = run_jittered(&a, t, 300);
+        let (b, lb) = lib.instantiate("fresh");
+        let (s, restored) = b.deserialize(&bytes);
+        assert_eq!(s, OK, "{:?}", lb.last());
+        assert_eq!(b.set_state(restored.ptr), OK);
+        assert_eq!(run_jittered(&b, t, 300).1, continued, "control {control}");
+        // And in place, after other step sizes have displaced the cache.
+        let mut t_other = t + 300.0 * H;
+        for h in [0.01, 0.02, 0.05, 0.07, 0.11] {
+            assert_eq!(a.do_step_keeping_states(t_other, h), OK);
+            t_other += h;
+        }
+        assert_eq!(a.set_state(state.ptr), OK);
+        let (mut t_other, again) = run_jittered(&a, t, 300);
+        assert_eq!(again, continued);
+        // Deserialized into the instance that made it (same parameters: the
+        // model is cloned rather than rebuilt, the cached transitions kept or
+        // recomputed), after the cache has been displaced again.
+        for h in [0.013, 0.017, 0.019, 0.023, 0.029] {
+            assert_eq!(a.do_step_keeping_states(t_other, h), OK);
+            t_other += h;
+        }
+        let (s, again) = a.deserialize(&bytes);
+        assert_eq!(s, OK);
+        assert_eq!(a.set_state(again.ptr), OK);
+        assert_eq!(run_jittered(&a, t, 300).1, continued);
+    }
+}
+
+#[test]
+fn a_state_belongs_to_the_instance_that_made_it() {
+    let lib = Library::load();
+    let (a, _la) = configured(&lib, 2, false);
+    let (b, lb) = configured(&lib, 2, false);
+    let (s, state) = a.get_state();
+    assert_eq!(s, OK);
+    assert_eq!(b.set_state(state.ptr), ERROR);
+    assert!(lb
+        .last()
+        .unwrap()
+        .message
+        .contains("not an FMU state of this instance"));
+    assert!(b.serialize(state.ptr).is_err());
+    let mut ptr = state.ptr;
+    assert_eq!(unsafe { (b.api().fmi2FreeFMUstate)(b.c, &mut ptr) }, ERROR);
+    assert_eq!(ptr, state.ptr, "not freed by b");
+    // States left unfreed are freed with their instance (tests/valgrind.sh
+    // runs the cycles that check it).
+    let mut leftover = std::ptr::null_mut();
+    assert_eq!(unsafe { (a.api().fmi2GetFMUstate)(a.c, &mut leftover) }, OK);
+    assert!(!leftover.is_null());
 }
 
 #[test]

@@ -5,13 +5,16 @@
 //! infinities, extremes), array lengths, step sizes, communication points,
 //! log categories, and serialized states mutated or made up.
 //!
-//! Checked after every call: the status is fmi2OK or fmi2Error, an fmi2Error
-//! on a live instance logged a message, and every value an accepted getter
-//! returns is finite. Under tests/valgrind.sh it also runs with memcheck.
+//! Checked after every call: the status is fmi2OK, fmi2Discard or fmi2Error;
+//! an fmi2Error or fmi2Discard on a live instance logged a message (unless
+//! the fuzzer switched that log category off); every value an accepted
+//! getter returns is finite. FMU states are mostly used by the instance that
+//! made them, sometimes by another (which must refuse them). Under
+//! tests/valgrind.sh it also runs with memcheck.
 
 use std::ffi::{c_int, c_void};
 
-use fmu_tests::{Instance, Library, LogStore, CO_SIMULATION, ERROR, OK};
+use fmu_tests::{Instance, Library, LogStore, CO_SIMULATION, DISCARD, ERROR, OK};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -35,11 +38,23 @@ const SPECIAL: [f64; 12] = [
     f64::NEG_INFINITY,
 ];
 
+/// A live instance as the fuzzer knows it.
+struct Live<'a> {
+    inst: Instance<'a>,
+    log: Box<LogStore>,
+    /// Its time, when known.
+    time: f64,
+    /// The FMU states it handed out and has not freed.
+    states: Vec<*mut c_void>,
+    /// Whether refusals (logStatusError) and discards (logStatusDiscard) are logged.
+    errors_logged: bool,
+    discards_logged: bool,
+}
+
 struct Fuzzer<'a> {
     lib: &'a Library,
     rng: fastrand::Rng,
-    live: Vec<(Instance<'a>, Box<LogStore>, f64)>,
-    states: Vec<*mut c_void>,
+    live: Vec<Live<'a>>,
     blobs: Vec<Vec<u8>>,
     seed: u64,
     step: u64,
@@ -75,17 +90,35 @@ impl<'a> Fuzzer<'a> {
     /// Checks a status returned by a call on `inst` (index into `live`).
     fn check(&self, status: c_int, logged_before: usize, inst: usize, what: &str) {
         assert!(
-            status == OK || status == ERROR,
+            status == OK || status == DISCARD || status == ERROR,
             "{}: {what} returned {status}",
             self.context()
         );
-        if status == ERROR {
-            let log = &self.live[inst].1;
+        let live = &self.live[inst];
+        let logged = match status {
+            ERROR => live.errors_logged,
+            DISCARD => live.discards_logged,
+            _ => false,
+        };
+        if logged {
             assert!(
-                log.records().len() > logged_before,
-                "{}: {what} refused without a message",
+                live.log.records().len() > logged_before,
+                "{}: {what} returned {status} without a message",
                 self.context()
             );
+        }
+    }
+
+    /// An FMU state to pass: mostly one of instance `k`'s, sometimes another
+    /// instance's (which `k` must refuse), or NULL.
+    fn some_state(&mut self, k: usize) -> *mut c_void {
+        let other = self.rng.usize(..self.live.len());
+        let from = if self.rng.u8(0..8) == 0 { other } else { k };
+        let states = &self.live[from].states;
+        if states.is_empty() {
+            std::ptr::null_mut()
+        } else {
+            states[self.rng.usize(..states.len())]
         }
     }
 
@@ -93,7 +126,7 @@ impl<'a> Fuzzer<'a> {
         if self.live.len() >= 4 {
             return;
         }
-        let guid = flexible_beam::variables::info().guid();
+        let guid = flexible_beam::variables::table().guid().to_owned();
         let (name, ty, g) = match self.rng.u8(0..10) {
             0 => (None, CO_SIMULATION, Some(guid.as_str())),
             1 => (Some("x"), 0, Some(guid.as_str())),
@@ -103,7 +136,14 @@ impl<'a> Fuzzer<'a> {
         };
         let (inst, log) = self.lib.instantiate_with(name, ty, g);
         match inst {
-            Some(i) => self.live.push((i, log, 0.0)),
+            Some(inst) => self.live.push(Live {
+                inst,
+                log,
+                time: 0.0,
+                states: Vec::new(),
+                errors_logged: true,
+                discards_logged: true,
+            }),
             None => assert!(
                 log.last().is_some(),
                 "{}: a refused instantiation is logged",
@@ -120,12 +160,13 @@ impl<'a> Fuzzer<'a> {
         }
         if op == 1 {
             let i = self.rng.usize(..self.live.len());
-            self.live.swap_remove(i); // fmi2FreeInstance on drop
+            // fmi2FreeInstance on drop, which frees the instance's states.
+            self.live.swap_remove(i);
             return;
         }
         let k = self.rng.usize(..self.live.len());
-        let before = self.live[k].1.records().len();
-        let c = self.live[k].0.c;
+        let before = self.live[k].log.records().len();
+        let c = self.live[k].inst.c;
         let lib = self.lib;
         let api = &lib.api;
         let status = unsafe {
@@ -145,12 +186,18 @@ impl<'a> Fuzzer<'a> {
                     let s = (api.fmi2GetReal)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr());
                     if s == OK {
                         // Parameters and inputs read back as set (a bad parameter is
-                        // refused when it takes effect); computed values must be finite.
+                        // refused when it takes effect); computed values are finite,
+                        // except NaN in the error state after parameters that did
+                        // not build (values for debugging only). fmi2GetRealStatus
+                        // is out of sequence there, which tells that state.
                         let computed = flexible_beam::variables::FIRST_OUTPUT
                             ..=flexible_beam::variables::FIRST_OMEGA + 1;
+                        let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
                         for (vr, v) in vrs.iter().zip(&out) {
                             assert!(
-                                !computed.contains(vr) || v.is_finite(),
+                                !computed.contains(vr)
+                                    || v.is_finite()
+                                    || (v.is_nan() && in_error()),
                                 "{}: GetReal of {vr} gave {v}",
                                 self.context()
                             );
@@ -204,7 +251,7 @@ impl<'a> Fuzzer<'a> {
                     let t = if self.rng.u8(0..8) == 0 {
                         self.real()
                     } else {
-                        self.live[k].2
+                        self.live[k].time
                     };
                     let h = match self.rng.u8(0..10) {
                         0 => self.real(),
@@ -213,59 +260,58 @@ impl<'a> Fuzzer<'a> {
                     };
                     let s = (api.fmi2DoStep)(c, t, h, 0);
                     if s == OK {
-                        self.live[k].2 = t + h;
+                        self.live[k].time = t + h;
                     }
                     s
                 }
                 25 => (api.fmi2Terminate)(c),
                 26 => {
-                    self.live[k].2 = 0.0;
+                    self.live[k].time = 0.0;
                     (api.fmi2Reset)(c)
                 }
                 27 => {
-                    let mut p = std::ptr::null_mut();
+                    let mut p = if self.rng.u8(0..4) == 0 {
+                        self.some_state(k)
+                    } else {
+                        std::ptr::null_mut()
+                    };
+                    let fresh = p.is_null();
                     let s = (api.fmi2GetFMUstate)(c, &mut p);
-                    if s == OK {
-                        self.states.push(p);
+                    if s == OK && fresh {
+                        self.live[k].states.push(p);
                     }
                     s
                 }
-                28 => match self.states.len() {
-                    0 => (api.fmi2SetFMUstate)(c, std::ptr::null_mut()),
-                    n => {
-                        let s = (api.fmi2SetFMUstate)(c, self.states[self.rng.usize(..n)]);
-                        if s == OK {
-                            // The restored time is unknown here; the fuzzer
-                            // learns it from fmi2GetRealStatus when it can.
-                            let mut t = 0.0;
-                            if (api.fmi2GetRealStatus)(c, 2, &mut t) == OK {
-                                self.live[k].2 = t;
-                            }
+                28 => {
+                    let p = self.some_state(k);
+                    let s = (api.fmi2SetFMUstate)(c, p);
+                    if s == OK {
+                        assert!(self.live[k].states.contains(&p), "{}", self.context());
+                        // The restored time is unknown here; the fuzzer
+                        // learns it from fmi2GetRealStatus when it can.
+                        let mut t = 0.0;
+                        if (api.fmi2GetRealStatus)(c, 2, &mut t) == OK {
+                            self.live[k].time = t;
                         }
-                        s
                     }
-                },
+                    s
+                }
                 29 => {
-                    if self.states.is_empty() {
-                        let mut p = std::ptr::null_mut();
-                        (api.fmi2FreeFMUstate)(c, &mut p)
-                    } else {
-                        let i = self.rng.usize(..self.states.len());
-                        let mut p = self.states[i];
-                        let s = (api.fmi2FreeFMUstate)(c, &mut p);
-                        if s == OK {
-                            assert!(p.is_null());
-                            self.states.swap_remove(i);
-                        }
-                        s
+                    let mut p = self.some_state(k);
+                    let was = p;
+                    let s = (api.fmi2FreeFMUstate)(c, &mut p);
+                    if s == OK && !was.is_null() {
+                        assert!(p.is_null());
+                        let context = self.context();
+                        let states = &mut self.live[k].states;
+                        let i = states.iter().position(|&q| q == was);
+                        let i = i.unwrap_or_else(|| panic!("{context}: freed a foreign state"));
+                        states.swap_remove(i);
                     }
+                    s
                 }
                 30 | 31 => {
-                    let p = if self.states.is_empty() {
-                        std::ptr::null_mut()
-                    } else {
-                        self.states[self.rng.usize(..self.states.len())]
-                    };
+                    let p = self.some_state(k);
                     let mut size = 0usize;
                     let s = (api.fmi2SerializedFMUstateSize)(c, p, &mut size);
                     if s == OK {
@@ -313,7 +359,7 @@ impl<'a> Fuzzer<'a> {
                         &mut p,
                     );
                     if s == OK {
-                        self.states.push(p);
+                        self.live[k].states.push(p);
                     }
                     s
                 }
@@ -331,7 +377,12 @@ impl<'a> Fuzzer<'a> {
                         out.as_mut_ptr(),
                     );
                     if s == OK {
-                        assert!(out.iter().all(|v| v.is_finite()), "{}", self.context());
+                        let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
+                        assert!(
+                            out.iter().all(|v| v.is_finite()) || in_error(),
+                            "{}",
+                            self.context()
+                        );
                     }
                     s
                 }
@@ -347,13 +398,30 @@ impl<'a> Fuzzer<'a> {
                 }
                 36 => {
                     let cats = [
-                        c"logCalls".as_ptr(),
-                        c"logStatusError".as_ptr(),
-                        c"bogus".as_ptr(),
+                        c"logCalls",
+                        c"logStatusError",
+                        c"logStatusDiscard",
+                        c"logStatusWarning",
+                        c"bogus",
                     ];
                     let n = self.rng.usize(0..4);
-                    let chosen: Vec<_> = (0..n).map(|_| cats[self.rng.usize(..3)]).collect();
-                    (api.fmi2SetDebugLogging)(c, self.rng.i32(0..2), n, chosen.as_ptr())
+                    let chosen: Vec<&std::ffi::CStr> =
+                        (0..n).map(|_| cats[self.rng.usize(..cats.len())]).collect();
+                    let ptrs: Vec<_> = chosen.iter().map(|c| c.as_ptr()).collect();
+                    let on = self.rng.i32(0..2);
+                    let s = (api.fmi2SetDebugLogging)(c, on, n, ptrs.as_ptr());
+                    if s == OK {
+                        let live = &mut self.live[k];
+                        let named =
+                            |name: &str| n == 0 || chosen.iter().any(|c| c.to_str() == Ok(name));
+                        if named("logStatusError") {
+                            live.errors_logged = on == 1;
+                        }
+                        if named("logStatusDiscard") {
+                            live.discards_logged = on == 1;
+                        }
+                    }
+                    s
                 }
                 37 => (api.fmi2CancelStep)(c),
                 38 => (api.fmi2SetRealInputDerivatives)(
@@ -378,14 +446,12 @@ impl<'a> Fuzzer<'a> {
 
 impl Drop for Fuzzer<'_> {
     fn drop(&mut self) {
-        // Free the remaining states through a live instance (or a fresh one).
-        if self.live.is_empty() {
-            let (i, l) = self.lib.instantiate("cleanup");
-            self.live.push((i, l, 0.0));
-        }
-        let inst = &self.live[0].0;
-        for mut p in self.states.drain(..) {
-            unsafe { (inst.api().fmi2FreeFMUstate)(inst.c, &mut p) };
+        // Free some of the remaining states explicitly; the others go with
+        // their instances (fmi2FreeInstance frees them).
+        for live in &mut self.live {
+            for mut p in live.states.drain(..).step_by(2) {
+                unsafe { (live.inst.api().fmi2FreeFMUstate)(live.inst.c, &mut p) };
+            }
         }
     }
 }
@@ -401,7 +467,6 @@ fn random_call_sequences() {
             lib: &lib,
             rng: fastrand::Rng::with_seed(seed),
             live: Vec::new(),
-            states: Vec::new(),
             blobs: Vec::new(),
             seed,
             step: 0,

@@ -1,16 +1,18 @@
 //! The layer serves any model: a toy integrator y = ∫ gain·u dt, driven through
-//! the generic C-ABI functions. Its `explode` parameter makes the model panic,
-//! which the boundary must turn into fmi2Error with a message, leaving an
-//! instance that can be reset.
+//! the generic C-ABI functions of the layer (linked into this test, not a
+//! cdylib). Its `explode` input makes the model panic in a step, which the
+//! boundary must turn into fmi2Error with a message: the instance is then in
+//! the error state, reached from a running model, and fmi2SetFMUstate with a
+//! state taken before (FMI 2.0 section 2.1.3) or fmi2Reset lead on.
 
-use std::ffi::{c_char, c_int, c_void, CStr};
-use std::sync::Mutex;
+use std::ffi::c_int;
 
-use fmi2::ffi::{self, CallbackFunctions};
+use fmi2::ffi::{self, CallbackFunctions, FmuState};
 use fmi2::{
-    Capabilities, Causality, InfoCell, Initial, Model, ModelInfo, ScalarType, Value,
+    Capabilities, Causality, Initial, Model, ModelInfo, ScalarType, StepError, TableCell, Value,
     ValueReference, Values, Variability, Variable,
 };
+use fmu_tests::LogStore;
 
 const GAIN: ValueReference = 0;
 const EXPLODE: ValueReference = 1;
@@ -23,7 +25,7 @@ struct Integrator {
     time: f64,
 }
 
-static INFO: InfoCell = InfoCell::new();
+static TABLE: TableCell = TableCell::new();
 
 fn var(
     name: &str,
@@ -52,8 +54,8 @@ fn var(
 }
 
 impl Model for Integrator {
-    fn info_cell() -> &'static InfoCell {
-        &INFO
+    fn cell() -> &'static TableCell {
+        &TABLE
     }
 
     fn build_info() -> ModelInfo {
@@ -79,9 +81,9 @@ impl Model for Integrator {
                 var(
                     "explode",
                     EXPLODE,
-                    Causality::Parameter,
-                    Variability::Fixed,
-                    Some(Initial::Exact),
+                    Causality::Input,
+                    Variability::Discrete,
+                    None,
                     ScalarType::Boolean,
                     Some(Value::Boolean(false)),
                 ),
@@ -124,7 +126,7 @@ impl Model for Integrator {
         Ok(Value::Real(self.y))
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
         if values.boolean(EXPLODE) {
             panic!("the integrator exploded");
         }
@@ -156,48 +158,29 @@ impl Model for Integrator {
     }
 }
 
-static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-/// Receives the "%s" message as its sixth argument (see tests/abi/harness.rs).
-unsafe extern "C" fn logger(
-    _env: *mut c_void,
-    _name: *const c_char,
-    _status: c_int,
-    _cat: *const c_char,
-    _fmt: *const c_char,
-    msg: *const c_char,
-) {
-    MESSAGES
-        .lock()
-        .unwrap()
-        .push(CStr::from_ptr(msg).to_string_lossy().into_owned());
-}
-
-fn last_message() -> String {
-    MESSAGES.lock().unwrap().last().cloned().unwrap_or_default()
+fn last_message(log: &LogStore) -> String {
+    log.last().map(|r| r.message).unwrap_or_default()
 }
 
 #[test]
 fn a_second_model_is_served_and_its_panic_is_contained() {
-    type Logger = unsafe extern "C" fn(
-        *mut c_void,
-        *const c_char,
-        c_int,
-        *const c_char,
-        *const c_char,
-        *const c_char,
-    );
+    let log = Box::<LogStore>::default();
     let callbacks = CallbackFunctions {
-        // SAFETY: the layer calls the logger with exactly six arguments ("%s" and the message).
-        logger: Some(unsafe { std::mem::transmute::<Logger, ffi::CallbackLogger>(logger) }),
+        logger: Some(fmu_tests::logger()),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
-        component_environment: std::ptr::null_mut(),
+        component_environment: &*log as *const LogStore as *mut std::ffi::c_void,
     };
-    let guid = std::ffi::CString::new(Integrator::info().guid()).unwrap();
+    let guid = std::ffi::CString::new(Integrator::table().guid()).unwrap();
     let ok = fmi2::Status::Ok as c_int;
     let err = fmi2::Status::Error as c_int;
+    let y = |c| {
+        let mut y = [f64::NAN];
+        let s = unsafe { ffi::get_real::<Integrator>(c, [Y].as_ptr(), 1, y.as_mut_ptr()) };
+        assert_eq!(s, ok);
+        y[0]
+    };
     unsafe {
         let c = ffi::instantiate::<Integrator>(
             c"toy".as_ptr(),
@@ -216,38 +199,47 @@ fn a_second_model_is_served_and_its_panic_is_contained() {
         assert_eq!(ffi::enter_initialization_mode::<Integrator>(c), ok);
         assert_eq!(ffi::exit_initialization_mode::<Integrator>(c), ok);
         assert_eq!(ffi::do_step::<Integrator>(c, 0.0, 0.5, 0), ok);
-        let mut y = [0.0];
-        assert_eq!(
-            ffi::get_real::<Integrator>(c, [Y].as_ptr(), 1, y.as_mut_ptr()),
-            ok
-        );
-        assert_eq!(y[0], 3.0, "2 · 3 · 0.5");
+        assert_eq!(y(c), 3.0, "2 · 3 · 0.5");
+        let mut saved: FmuState = std::ptr::null_mut();
+        assert_eq!(ffi::get_fmu_state::<Integrator>(c, &mut saved), ok);
+        assert_eq!(ffi::do_step::<Integrator>(c, 0.5, 0.5, 0), ok);
+        let continued = y(c);
 
-        // A panic inside the model is caught at the boundary.
-        assert_eq!(ffi::reset::<Integrator>(c), ok);
+        // A panic inside the running model is caught at the boundary.
         assert_eq!(
             ffi::set_boolean::<Integrator>(c, [EXPLODE].as_ptr(), 1, [1].as_ptr()),
             ok
         );
-        assert_eq!(ffi::enter_initialization_mode::<Integrator>(c), ok);
-        assert_eq!(ffi::exit_initialization_mode::<Integrator>(c), ok);
         let hook = std::panic::take_hook();
         std::panic::set_hook(Box::new(|_| {})); // keep the test output quiet
-        let status = ffi::do_step::<Integrator>(c, 0.0, 0.5, 0);
+        let status = ffi::do_step::<Integrator>(c, 1.0, 0.5, 0);
         std::panic::set_hook(hook);
         assert_eq!(status, err);
         assert!(
-            last_message().contains("fmi2DoStep: internal error (panic): the integrator exploded"),
+            last_message(&log)
+                .contains("fmi2DoStep: internal error (panic): the integrator exploded"),
             "{}",
-            last_message()
+            last_message(&log)
         );
-        // The instance is in the error state: no more steps, but reset works.
-        assert_eq!(ffi::do_step::<Integrator>(c, 0.0, 0.5, 0), err);
-        assert!(last_message().contains("state error"));
+        // The instance is in the error state: no more steps ...
+        assert_eq!(ffi::do_step::<Integrator>(c, 1.0, 0.5, 0), err);
+        assert!(
+            last_message(&log).contains("state error"),
+            "{}",
+            last_message(&log)
+        );
+        // ... but values can be read for debugging, and a state taken before
+        // restarts the run (section 2.1.3), bit-identically.
+        assert_eq!(y(c), continued);
+        assert_eq!(ffi::set_fmu_state::<Integrator>(c, saved), ok);
+        assert_eq!(ffi::do_step::<Integrator>(c, 0.5, 0.5, 0), ok);
+        assert_eq!(y(c), continued);
+        // fmi2Reset leads on as well.
         assert_eq!(ffi::reset::<Integrator>(c), ok);
         assert_eq!(ffi::enter_initialization_mode::<Integrator>(c), ok);
         assert_eq!(ffi::exit_initialization_mode::<Integrator>(c), ok);
         assert_eq!(ffi::do_step::<Integrator>(c, 0.0, 0.5, 0), ok);
+        // The outstanding state is freed with the instance (valgrind checks it).
         ffi::free_instance::<Integrator>(c);
     }
 }

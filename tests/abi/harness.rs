@@ -14,6 +14,8 @@ use std::sync::Mutex;
 
 /// fmi2Status values.
 pub const OK: c_int = 0;
+/// fmi2Discard.
+pub const DISCARD: c_int = 2;
 /// fmi2Error.
 pub const ERROR: c_int = 3;
 /// fmi2CoSimulation.
@@ -30,29 +32,68 @@ pub struct LogRecord {
     pub status: c_int,
     /// Category.
     pub category: String,
-    /// The format string (must be "%s").
+    /// The format string as passed (the FMU passes "%s").
     pub format: String,
-    /// The message (the "%s" argument).
+    /// The message, formatted by vsnprintf from the format and its arguments.
     pub message: String,
 }
 
-/// What the logger writes into (the componentEnvironment points at it).
-#[derive(Default)]
+/// What the logger writes into: componentEnvironment points here. The first
+/// field is read by the C logger (`abi/logger.c`), which formats the message
+/// and calls it back.
+#[repr(C)]
 pub struct LogStore {
+    record: RecordFn,
     records: Mutex<Vec<LogRecord>>,
 }
 
-/// The FMU always logs with the format "%s" and exactly one string argument,
-/// so the variadic logger is received as a function of six arguments: on the
-/// x86_64 System V ABI a variadic call with these argument types passes them
-/// exactly as a non-variadic one. The test checks that the format is "%s".
-unsafe extern "C" fn logger(
+type RecordFn = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
+
+impl Default for LogStore {
+    fn default() -> Self {
+        LogStore {
+            record,
+            records: Mutex::new(Vec::new()),
+        }
+    }
+}
+
+/// fmi2CallbackLogger: variadic, as in fmi2FunctionTypes.h.
+pub type LoggerFn =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+extern "C" {
+    /// The C logger of `abi/logger.c`.
+    fn fmu_tests_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        format: *const c_char,
+        ...
+    );
+}
+
+/// The importer's logger to pass in fmi2CallbackFunctions.
+pub fn logger() -> LoggerFn {
+    fmu_tests_logger
+}
+
+/// Called back by the C logger with the format and the formatted message.
+unsafe extern "C" fn record(
     env: *mut c_void,
     instance: *const c_char,
     status: c_int,
     category: *const c_char,
     format: *const c_char,
-    arg: *const c_char,
+    message: *const c_char,
 ) {
     let text = |p: *const c_char| {
         if p.is_null() {
@@ -61,33 +102,18 @@ unsafe extern "C" fn logger(
             CStr::from_ptr(p).to_string_lossy().into_owned()
         }
     };
-    let format = text(format);
-    let message = if format == "%s" {
-        text(arg)
-    } else {
-        format.clone()
-    };
     let record = LogRecord {
         env: env as usize,
         instance: text(instance),
         status,
         category: text(category),
-        format,
-        message,
+        format: text(format),
+        message: text(message),
     };
     if let Some(store) = (env as *const LogStore).as_ref() {
         store.records.lock().unwrap().push(record);
     }
 }
-
-type LoggerFn = unsafe extern "C" fn(
-    *mut c_void,
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const c_char,
-);
 
 /// fmi2CallbackFunctions.
 #[repr(C)]
@@ -303,9 +329,20 @@ impl Library {
         fmu_type: c_int,
         guid: Option<&str>,
     ) -> (Option<Instance<'_>>, Box<LogStore>) {
+        self.instantiate_full(name, fmu_type, guid, false)
+    }
+
+    /// fmi2Instantiate with our logger and `loggingOn`.
+    pub fn instantiate_full(
+        &self,
+        name: Option<&str>,
+        fmu_type: c_int,
+        guid: Option<&str>,
+        logging_on: bool,
+    ) -> (Option<Instance<'_>>, Box<LogStore>) {
         let store = Box::<LogStore>::default();
         let callbacks = Box::new(CallbackFunctions {
-            logger: Some(logger),
+            logger: Some(logger()),
             allocate: Some(allocate),
             free: Some(free),
             step_finished: None,
@@ -323,7 +360,7 @@ impl Library {
                 c"file:///nonexistent".as_ptr(),
                 &*callbacks,
                 0,
-                0,
+                c_int::from(logging_on),
             )
         };
         if c.is_null() {
@@ -344,8 +381,17 @@ impl Library {
 
     /// A co-simulation instance with the right GUID.
     pub fn instantiate(&self, name: &str) -> (Instance<'_>, Box<LogStore>) {
-        let guid = flexible_beam::variables::info().guid();
-        let (i, store) = self.instantiate_with(Some(name), CO_SIMULATION, Some(&guid));
+        self.instantiate_as(name, false)
+    }
+
+    /// A co-simulation instance with the right GUID and loggingOn = true.
+    pub fn instantiate_logging(&self, name: &str) -> (Instance<'_>, Box<LogStore>) {
+        self.instantiate_as(name, true)
+    }
+
+    fn instantiate_as(&self, name: &str, logging_on: bool) -> (Instance<'_>, Box<LogStore>) {
+        let guid = flexible_beam::variables::table().guid().to_owned();
+        let (i, store) = self.instantiate_full(Some(name), CO_SIMULATION, Some(&guid), logging_on);
         (
             i.expect("instantiation with the right GUID succeeds"),
             store,
@@ -446,9 +492,16 @@ impl Instance<'_> {
         (s, out)
     }
 
-    /// fmi2DoStep.
+    /// fmi2DoStep, as a master that never rolls back
+    /// (noSetFMUStatePriorToCurrentPoint = fmi2True).
     pub fn do_step(&self, t: f64, h: f64) -> c_int {
         unsafe { (self.api().fmi2DoStep)(self.c, t, h, 1) }
+    }
+
+    /// fmi2DoStep, as a master that may roll back to an earlier state
+    /// (noSetFMUStatePriorToCurrentPoint = fmi2False).
+    pub fn do_step_keeping_states(&self, t: f64, h: f64) -> c_int {
+        unsafe { (self.api().fmi2DoStep)(self.c, t, h, 0) }
     }
 }
 

@@ -6,7 +6,7 @@ use std::ffi::{c_int, CStr};
 
 use beam::{BeamSystem, Output, Parameters};
 use flexible_beam::variables::*;
-use fmu_tests::{Library, CO_SIMULATION, ENTRY_POINTS, ERROR, OK};
+use fmu_tests::{Library, CO_SIMULATION, DISCARD, ENTRY_POINTS, ERROR, OK};
 
 const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
 
@@ -151,7 +151,7 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
 #[test]
 fn instantiation_is_refused_with_a_reason() {
     let lib = Library::load();
-    let guid = flexible_beam::variables::info().guid();
+    let guid = flexible_beam::variables::table().guid().to_owned();
     let wrong = "{00000000-0000-0000-0000-000000000000}";
     let (i, log) = lib.instantiate_with(Some("x"), CO_SIMULATION, Some(wrong));
     assert!(i.is_none());
@@ -388,15 +388,62 @@ fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
             "{m}"
         );
     }
+}
+
+#[test]
+fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
+    let lib = Library::load();
+    let table = flexible_beam::variables::table();
+    let reals: Vec<u32> = table
+        .info()
+        .variables
+        .iter()
+        .filter(|v| v.scalar_type == fmi2::ScalarType::Real)
+        .map(|v| v.value_reference)
+        .collect();
+    // omega[2] of a one-mode model: the mode is not in the model and reads 0
+    // (as its description says), so an importer that records every variable
+    // is not stopped.
     let (inst, log) = lib.instantiate("omega2");
     assert_eq!(inst.set_integer(&[N_MODES], &[1]), OK);
-    assert_eq!(inst.initialize(), OK);
-    assert_eq!(inst.get_real(&[FIRST_OMEGA + 1]).0, ERROR);
-    assert!(log
-        .last()
-        .unwrap()
-        .message
-        .contains("omega[2] is not defined"));
+    unsafe {
+        assert_eq!(
+            (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
+            OK
+        );
+        assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
+    }
+    let (s, w) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    assert_eq!(s, OK, "{:?}", log.last());
+    assert!(w[0] > 4.0 && w[1] == 0.0, "{w:?}");
+    for stage in ["initializationMode", "stepComplete", "terminated"] {
+        match stage {
+            "stepComplete" => unsafe {
+                assert_eq!((inst.api().fmi2ExitInitializationMode)(inst.c), OK);
+                assert_eq!(inst.do_step(0.0, 0.01), OK);
+            },
+            "terminated" => unsafe {
+                assert_eq!((inst.api().fmi2Terminate)(inst.c), OK);
+            },
+            _ => {}
+        }
+        let (s, v) = inst.get_real(&reals);
+        assert_eq!(s, OK, "{stage}: {:?}", log.last());
+        assert!(v.iter().all(|x| x.is_finite()), "{stage}: {v:?}");
+        assert_eq!(inst.get_integer(&[N_MODES]), (OK, vec![1]));
+        assert_eq!(inst.get_boolean(&[CONTROL_ENABLED]), (OK, vec![0]));
+    }
+    // In the error state after parameters that do not build, values are for
+    // debugging only (condition 7 of the standard's table): the parameters as
+    // set, computed variables NaN.
+    let (bad, _log) = lib.instantiate("bad");
+    assert_eq!(bad.set_real(&[L], &[-1.0]), OK);
+    assert_eq!(bad.initialize(), ERROR);
+    let (s, v) = bad.get_real(&reals);
+    assert_eq!(s, OK);
+    assert_eq!(v[0], -1.0, "L as set");
+    let omega = reals.iter().position(|&vr| vr == FIRST_OMEGA).unwrap();
+    assert!(v[omega].is_nan());
 }
 
 #[test]
@@ -464,12 +511,14 @@ fn optional_functions_and_status_queries() {
     assert_eq!(inst.initialize(), OK);
     let a = inst.api();
     unsafe {
+        // fmi2CancelStep is allowed only in stepInProgress, which a
+        // synchronous step never enters.
         assert_eq!((a.fmi2CancelStep)(inst.c), ERROR);
         assert!(log
             .last()
             .unwrap()
             .message
-            .contains("fmi2CancelStep: not supported"));
+            .contains("fmi2CancelStep: illegal call sequence: not allowed in state stepComplete (allowed in: stepInProgress)"));
         assert_eq!(
             (a.fmi2SetRealInputDerivatives)(
                 inst.c,
@@ -480,6 +529,11 @@ fn optional_functions_and_status_queries() {
             ),
             ERROR
         );
+        assert!(log
+            .last()
+            .unwrap()
+            .message
+            .contains("fmi2SetRealInputDerivatives: not supported: the model description declares canInterpolateInputs=\"false\""));
         assert_eq!(
             (a.fmi2GetRealOutputDerivatives)(
                 inst.c,
@@ -498,9 +552,220 @@ fn optional_functions_and_status_queries() {
         let mut b = -1;
         assert_eq!((a.fmi2GetBooleanStatus)(inst.c, 3, &mut b), OK);
         assert_eq!(b, 0, "fmi2Terminated: the model never asks to stop");
-        assert_eq!((a.fmi2GetRealStatus)(inst.c, 0, &mut t), ERROR);
+        // Status the slave cannot give: fmi2Discard (FMI 2.0 section 2.1.3),
+        // with the reason under logStatusDiscard; nothing changes.
+        let discarded = |status: c_int, function: &str, kind: &str| {
+            assert_eq!(status, DISCARD, "{function}({kind})");
+            let r = log.last().unwrap();
+            assert_eq!(
+                (r.status, r.category.as_str()),
+                (DISCARD, "logStatusDiscard")
+            );
+            assert!(
+                r.message.contains(function) && r.message.contains(kind),
+                "{}",
+                r.message
+            );
+        };
+        discarded(
+            (a.fmi2GetRealStatus)(inst.c, 0, &mut t),
+            "fmi2GetRealStatus",
+            "fmi2DoStepStatus",
+        );
+        discarded(
+            (a.fmi2GetRealStatus)(inst.c, 3, &mut t),
+            "fmi2GetRealStatus",
+            "fmi2Terminated",
+        );
+        discarded(
+            (a.fmi2GetBooleanStatus)(inst.c, 2, &mut b),
+            "fmi2GetBooleanStatus",
+            "fmi2LastSuccessfulTime",
+        );
         let mut s = 0;
-        assert_eq!((a.fmi2GetStatus)(inst.c, 0, &mut s), ERROR);
-        assert_eq!((a.fmi2GetIntegerStatus)(inst.c, 0, &mut s), ERROR);
+        for kind in 0..4 {
+            let name = [
+                "fmi2DoStepStatus",
+                "fmi2PendingStatus",
+                "fmi2LastSuccessfulTime",
+                "fmi2Terminated",
+            ][kind as usize];
+            discarded(
+                (a.fmi2GetStatus)(inst.c, kind, &mut s),
+                "fmi2GetStatus",
+                name,
+            );
+            discarded(
+                (a.fmi2GetIntegerStatus)(inst.c, kind, &mut s),
+                "fmi2GetIntegerStatus",
+                name,
+            );
+            let mut text = std::ptr::null();
+            discarded(
+                (a.fmi2GetStringStatus)(inst.c, kind, &mut text),
+                "fmi2GetStringStatus",
+                name,
+            );
+        }
+        // A value that is no fmi2StatusKind is a bad argument.
+        assert_eq!((a.fmi2GetRealStatus)(inst.c, 7, &mut t), ERROR);
+        assert!(log
+            .last()
+            .unwrap()
+            .message
+            .contains("7 is not an fmi2StatusKind"));
+        assert_eq!(inst.do_step(0.25, 0.25), OK, "nothing changed");
     }
+}
+
+#[test]
+fn a_step_past_the_stop_time_is_an_error_and_a_stored_state_leads_on() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("stop");
+    let a = inst.api();
+    assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+    unsafe {
+        assert_eq!((a.fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 1, 0.3), OK);
+        assert_eq!((a.fmi2EnterInitializationMode)(inst.c), OK);
+        assert_eq!((a.fmi2ExitInitializationMode)(inst.c), OK);
+    }
+    // Up to the stop time exactly, and by the rounding of a master's last
+    // point (fmpy's math.isclose, 1e-9 relative).
+    assert_eq!(inst.do_step(0.0, 0.1), OK);
+    let (_, saved) = inst.get_state();
+    assert_eq!(inst.do_step(0.1, 0.2 + 1e-10), OK, "{:?}", log.last());
+    assert_eq!(inst.set_state(saved.ptr), OK);
+    let (_, expected) = {
+        assert_eq!(inst.do_step(0.1, 0.15), OK);
+        inst.get_real(&OUTPUTS)
+    };
+    assert_eq!(inst.set_state(saved.ptr), OK);
+    // Past it: fmi2Error as FMI 2.0 section 2.1.6 requires, and the state
+    // machine's error state ...
+    assert_eq!(inst.do_step(0.1, 0.25), ERROR);
+    let m = log.last().unwrap().message;
+    assert!(
+        m.contains("fmi2DoStep") && m.contains("past stopTime = 0.3") && m.contains("ends at 0.35"),
+        "{m}"
+    );
+    assert_eq!(inst.do_step(0.1, 0.15), ERROR);
+    assert!(log.last().unwrap().message.contains("state error"));
+    // ... from which a state stored before restarts the run (section 2.1.3).
+    assert_eq!(inst.set_state(saved.ptr), OK);
+    assert_eq!(inst.do_step(0.1, 0.15), OK);
+    assert_eq!(inst.get_real(&OUTPUTS).1, expected);
+}
+
+#[test]
+fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("discard");
+    let a = inst.api();
+    assert_eq!(inst.initialize(), OK);
+    assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+    assert_eq!(inst.do_step(0.0, 0.1), OK);
+    let (_, saved) = inst.get_state();
+    let (_, before) = inst.get_real(&OUTPUTS);
+    // A h beyond 1e19, and a huge input that would overflow the state.
+    for (h, u, why) in [
+        (1e30, 0.1, "A h stays below 1e19"),
+        (100.0, f64::MAX, "overflow"),
+    ] {
+        assert_eq!(inst.set_real(&[TAU_IN], &[u]), OK);
+        assert_eq!(inst.do_step(0.1, h), DISCARD);
+        let r = log.last().unwrap();
+        assert_eq!(
+            (r.status, r.category.as_str()),
+            (DISCARD, "logStatusDiscard")
+        );
+        assert!(
+            r.message.contains("fmi2DoStep")
+                && r.message.contains(why)
+                && r.message.contains("stepFailed"),
+            "{}",
+            r.message
+        );
+        unsafe {
+            // stepFailed: the last successful time is the step's start, the
+            // values are those before the step, no further step is allowed.
+            let mut t = 0.0;
+            assert_eq!((a.fmi2GetRealStatus)(inst.c, 2, &mut t), OK);
+            assert_eq!(t, 0.1);
+            let mut terminated = -1;
+            assert_eq!((a.fmi2GetBooleanStatus)(inst.c, 3, &mut terminated), OK);
+            assert_eq!(terminated, 0);
+        }
+        assert_eq!(
+            inst.set_real(&[TAU_IN], &[0.1]),
+            ERROR,
+            "no setters in stepFailed"
+        );
+        let (_, now) = inst.get_real(&OUTPUTS);
+        assert_eq!(now[..4], before[..4], "the state did not move");
+        assert_eq!(inst.do_step(0.1, 0.1), ERROR);
+        assert!(log.last().unwrap().message.contains("state stepFailed"));
+        // The master restores a state and goes on.
+        assert_eq!(inst.set_state(saved.ptr), OK);
+        assert_eq!(inst.do_step(0.1, 0.1), OK);
+        assert_eq!(inst.set_state(saved.ptr), OK);
+    }
+    // Or it terminates and reads the values at the last successful time.
+    assert_eq!(inst.set_real(&[TAU_IN], &[f64::MAX]), OK);
+    assert_eq!(inst.do_step(0.1, 100.0), DISCARD);
+    unsafe { assert_eq!((a.fmi2Terminate)(inst.c), OK) };
+    assert_eq!(inst.get_real(&OUTPUTS).1[..4], before[..4]);
+}
+
+#[test]
+fn log_categories_passed_to_set_debug_logging_take_effect() {
+    let lib = Library::load();
+    let set = |inst: &fmu_tests::Instance, on: c_int, cats: &[&std::ffi::CStr]| unsafe {
+        let ptrs: Vec<_> = cats.iter().map(|c| c.as_ptr()).collect();
+        (inst.api().fmi2SetDebugLogging)(inst.c, on, ptrs.len(), ptrs.as_ptr())
+    };
+    let (inst, log) = lib.instantiate("categories");
+    // loggingOn = false: the status categories are on, logCalls is off.
+    assert_eq!(inst.initialize(), OK);
+    assert!(log.records().is_empty(), "{:?}", log.records());
+    assert_eq!(inst.get_real(&[999]).0, ERROR);
+    assert_eq!(log.last().unwrap().category, "logStatusError");
+    // logCalls on: every call is traced.
+    log.clear();
+    assert_eq!(set(&inst, 1, &[c"logCalls"]), OK);
+    assert_eq!(inst.do_step(0.0, 0.1), OK);
+    let r = log.last().unwrap();
+    assert_eq!((r.category.as_str(), r.status), ("logCalls", OK));
+    assert!(
+        r.message.contains("fmi2DoStep: returned Ok"),
+        "{}",
+        r.message
+    );
+    // logStatusError off: a refused call is silent, but still refused.
+    log.clear();
+    assert_eq!(set(&inst, 0, &[c"logStatusError", c"logCalls"]), OK);
+    assert_eq!(inst.get_real(&[999]).0, ERROR);
+    assert!(log.records().is_empty(), "{:?}", log.records());
+    // Discards have their own category.
+    assert_eq!(inst.set_real(&[TAU_IN], &[f64::MAX]), OK);
+    assert_eq!(set(&inst, 0, &[c"logStatusDiscard"]), OK);
+    assert_eq!(inst.do_step(0.1, 100.0), DISCARD);
+    assert!(log.records().is_empty(), "{:?}", log.records());
+    // No categories named: all of them.
+    assert_eq!(set(&inst, 1, &[]), OK);
+    assert_eq!(inst.get_real(&[999]).0, ERROR);
+    assert!(log.records().iter().any(|r| r.category == "logStatusError"));
+    assert!(log.records().iter().any(|r| r.category == "logCalls"));
+    log.clear();
+    assert_eq!(set(&inst, 0, &[]), OK);
+    assert_eq!(inst.get_real(&[999]).0, ERROR);
+    assert!(log.records().is_empty(), "{:?}", log.records());
+    // An unknown category is refused and changes nothing (silently here:
+    // every category is off).
+    assert_eq!(set(&inst, 1, &[c"logCalls", c"noSuchCategory"]), ERROR);
+    assert!(log.records().is_empty());
+    // With loggingOn = true at instantiation, everything is logged.
+    let (on, log_on) = lib.instantiate_logging("on");
+    assert_eq!(on.initialize(), OK);
+    assert!(log_on.records().iter().all(|r| r.category == "logCalls"));
+    assert!(!log_on.records().is_empty());
 }

@@ -2,15 +2,18 @@
 thesis experiment against the independent reference, step-size independence,
 and refused calls."""
 
+import pathlib
 import zipfile
 from xml.etree import ElementTree
 
+import fmpy
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Error
 from fmpy.validation import validate_fmu
+from lxml import etree
 
 from reference import OUTPUTS, Params, Reference
 
@@ -48,6 +51,24 @@ TAU = 0.1
 
 def test_validate_fmu_reports_no_problem(fmu_path):
     assert validate_fmu(fmu_path) == []
+
+
+def fmi2_schema():
+    """The FMI 2.0 modelDescription schema as fmpy ships it (the standard's XSD files)."""
+    path = pathlib.Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
+    return etree.XMLSchema(etree.parse(str(path)))
+
+
+def test_model_description_is_valid_against_the_fmi2_schema(fmu_path):
+    schema = fmi2_schema()
+    with zipfile.ZipFile(fmu_path) as z:
+        xml = z.read("modelDescription.xml")
+    document = etree.fromstring(xml)
+    assert schema.validate(document), schema.error_log
+    # The schema is a real oracle: a description that breaks it is caught.
+    broken = etree.fromstring(xml)
+    broken.find("ModelVariables/ScalarVariable").set("causality", "sometimes")
+    assert not schema.validate(broken)
 
 
 def test_every_contract_variable_is_declared_as_specified(fmu_path):
@@ -112,10 +133,11 @@ def test_thesis_experiment_matches_the_independent_reference(fmu_path, params):
     for j, name in enumerate(OUTPUTS, start=1):
         peak = np.max(np.abs(expected[:, j]))
         err = np.max(np.abs(result[name] - expected[:, j]))
-        # The issue's bound: 1e-6 of the response's peak. The two sides share no
-        # code (quadrature vs closed forms, physical vs modal coordinates,
-        # place_poles vs residues); they agree to ~1e-9 in practice.
-        assert err <= 1e-6 * peak, f"{name}: {err:.3e} of peak {peak:.3e}"
+        # The two sides share no code (quadrature vs closed forms, physical vs
+        # modal coordinates, place_poles vs residues, expm vs Pade); they agree
+        # to 1.5e-10 of the peak at worst (N = 6, open loop: the reference's
+        # quadrature at 1e-12 and eigh), 1e-12 for most. 1e-9 holds that.
+        assert err <= 1e-9 * peak, f"{name}: {err:.3e} of peak {peak:.3e}"
 
 
 def test_open_loop_tip_oscillates_about_the_rigid_trajectory_and_closed_loop_damps_it(fmu_path):
@@ -225,13 +247,14 @@ def started(fmu_path, n_modes=4, control=True):
 
 
 def advance(fmu, vr, k0, k1):
-    """Steps k0..k1 of 3 ms with a varying input; every output after each step."""
+    """Steps k0..k1 of 3 ms with a varying input; every output after each step.
+    A master that rolls back passes noSetFMUStatePriorToCurrentPoint = False."""
     out = []
     outputs = [vr[name] for name in OUTPUTS]
     for k in range(k0, k1):
         t = k * STEP
         fmu.setReal([vr["tau_in"]], [0.1 * np.cos(2 * t)])
-        fmu.doStep(t, STEP)
+        fmu.doStep(t, STEP, noSetFMUStatePriorToCurrentPoint=False)
         out.append(fmu.getReal(outputs))
     return out
 
@@ -356,3 +379,57 @@ def test_a_later_start_time_gives_the_same_response_shifted(fmu_path):
         # run reuses one transition (the cache follows the master's clock),
         # computed from step sizes that differ by that much: 1e-12 of the peak.
         assert np.max(np.abs(at_zero[name] - later[name])) <= 1e-12 * peak, name
+
+
+def test_a_step_the_model_cannot_compute_is_discarded_and_a_stored_state_leads_on(fmu_path, capfd):
+    fmu, vr = started(fmu_path)
+    advance(fmu, vr, 0, 10)
+    state = fmu.getFMUstate()
+    continued = advance(fmu, vr, 10, 20)
+    fmu.setFMUstate(state)
+    t = 10 * STEP
+    with pytest.raises(FMICallException) as refused:
+        fmu.doStep(t, 1e30, noSetFMUStatePriorToCurrentPoint=False)  # A h far beyond 1e19
+    assert refused.value.status == fmi2Discard
+    assert "stepFailed" in capfd.readouterr().out
+    assert fmu.getRealStatus(2) == pytest.approx(t)  # fmi2LastSuccessfulTime: nothing was computed
+    assert not fmu.getBooleanStatus(3)
+    fmu.setFMUstate(state)
+    assert advance(fmu, vr, 10, 20) == continued
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_status_the_slave_cannot_give_is_discarded(fmu_path):
+    fmu, vr = started(fmu_path)
+    fmu.doStep(0.0, STEP)
+    for query in (lambda: fmu.getStatus(0), lambda: fmu.getIntegerStatus(0),
+                  lambda: fmu.getStringStatus(1), lambda: fmu.getRealStatus(0)):
+        with pytest.raises(FMICallException) as e:
+            query()
+        assert e.value.status == fmi2Discard
+    assert fmu.getRealStatus(2) == pytest.approx(STEP)
+    fmu.doStep(STEP, STEP)  # nothing changed
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_a_step_past_the_stop_time_is_an_error_and_a_stored_state_leads_on(fmu_path):
+    fmu, vr = instantiate(fmu_path)
+    fmu.setupExperiment(startTime=0.0, stopTime=0.3)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.setReal([vr["tau_in"]], [0.1])
+    fmu.doStep(0.0, 0.1)
+    state = fmu.getFMUstate()
+    with pytest.raises(FMICallException) as e:
+        fmu.doStep(0.1, 0.3)
+    assert e.value.status == fmi2Error
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.1, 0.1)  # the error state
+    fmu.setFMUstate(state)
+    fmu.doStep(0.1, 0.2)  # up to the stop time
+    fmu.freeFMUstate(state)
+    fmu.terminate()
+    fmu.freeInstance()

@@ -48,5 +48,6 @@ def test_libcosim_runs_the_thesis_experiment(fmu_path, params):
     for j, name in enumerate(OUTPUTS):
         peak = np.max(np.abs(expected[:, j]))
         err = np.max(np.abs(got[:, j] - expected[:, j]))
-        # Same bound as the fmpy comparison: 1e-6 of the peak.
-        assert err <= 1e-6 * peak, f"{name}: {err:.3e} of {peak:.3e}"
+        # As for fmpy: the same FMU and reference, so the same bound (1e-9 of
+        # the peak; reached here: below 1e-11).
+        assert err <= 1e-9 * peak, f"{name}: {err:.3e} of {peak:.3e}"
