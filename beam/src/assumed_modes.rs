@@ -90,6 +90,12 @@ impl AssumedModesModel {
         self.shapes.iter().map(|s| s.tip_value()).collect()
     }
 
+    /// φ_i''(0) for i = 1..N: the root curvature of each shape (EI times it
+    /// is the root bending moment per unit q_i).
+    pub fn root_curvature_values(&self) -> Vec<f64> {
+        self.shapes.iter().map(|s| s.curvature(0.0)).collect()
+    }
+
     /// Mass matrix M, (N+1)×(N+1), θ last.
     pub fn mass(&self) -> &DMatrix<f64> {
         &self.mass

@@ -33,20 +33,25 @@ pub struct Parameters {
     pub omega_r: f64,
 }
 
+impl Parameters {
+    /// The thesis beam (Table II) with the thesis controller.
+    pub const DEFAULT: Parameters = Parameters {
+        length: 5.0,
+        ei: 14.7917,
+        rho: 0.27126,
+        tip_mass: 0.0,
+        hub_inertia: 0.0,
+        n_modes: 2,
+        zeta: 0.01,
+        control_enabled: false,
+        zeta_c: 0.5,
+        omega_r: 2.0,
+    };
+}
+
 impl Default for Parameters {
     fn default() -> Self {
-        Parameters {
-            length: 5.0,
-            ei: 14.7917,
-            rho: 0.27126,
-            tip_mass: 0.0,
-            hub_inertia: 0.0,
-            n_modes: 2,
-            zeta: 0.01,
-            control_enabled: false,
-            zeta_c: 0.5,
-            omega_r: 2.0,
-        }
+        Parameters::DEFAULT
     }
 }
 

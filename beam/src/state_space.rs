@@ -26,21 +26,29 @@ pub enum Output {
     Tau,
     /// L θ_r of the equivalent rigid link under the same τ (m).
     RigidTipPosition,
+    /// Bending moment at the clamped root, EI ∂²u/∂η²(0, t) (N·m): what a
+    /// strain gauge at the hub reads.
+    RootMoment,
+    /// Absolute tangential acceleration of the tip, d²/dt² (L θ + u(L, t))
+    /// (m/s²): what a tip accelerometer reads. It sees the torque directly.
+    TipAcceleration,
 }
 
 impl Output {
     /// All outputs, in row order of [`StateSpace::c`].
-    pub const ALL: [Output; 6] = [
+    pub const ALL: [Output; 8] = [
         Output::TipPosition,
         Output::TipDeflection,
         Output::Theta,
         Output::ThetaDot,
         Output::Tau,
         Output::RigidTipPosition,
+        Output::RootMoment,
+        Output::TipAcceleration,
     ];
 
     /// Row index in the output matrices.
-    pub fn index(self) -> usize {
+    pub const fn index(self) -> usize {
         self as usize
     }
 }
@@ -52,7 +60,7 @@ pub struct StateSpace {
     pub a: DMatrix<f64>,
     /// Input vector (torque, or reference input in closed loop).
     pub b: DVector<f64>,
-    /// Output matrix, 6×n, rows in [`Output::ALL`] order.
+    /// Output matrix, 8×n, rows in [`Output::ALL`] order.
     pub c: DMatrix<f64>,
     /// Feedthrough, one entry per output.
     pub d: DVector<f64>,
@@ -71,6 +79,12 @@ impl StateSpace {
         // u(L) = Σ_i φ_i(L) q_i = Σ_j t_j p_j with t_j = Σ_i φ_i(L) V_ij.
         let tip_modal: Vec<f64> = (0..=n_modes)
             .map(|j| (0..n_modes).map(|i| tip[i] * v[(i, j)]).sum())
+            .collect();
+        // EI u''(0) = EI Σ_i φ_i''(0) q_i = Σ_j m_j p_j.
+        let root = model.root_curvature_values();
+        let ei = model.params().ei;
+        let moment_modal: Vec<f64> = (0..=n_modes)
+            .map(|j| ei * (0..n_modes).map(|i| root[i] * v[(i, j)]).sum::<f64>())
             .collect();
 
         let mut a = DMatrix::zeros(n, n);
@@ -96,8 +110,25 @@ impl StateSpace {
             c[(rows(Output::ThetaDot), iv)] = v[(theta_row, k)];
             c[(rows(Output::TipDeflection), ip)] = tip_modal[k] / w;
             c[(rows(Output::TipPosition), ip)] = (l * v[(theta_row, k)] + tip_modal[k]) / w;
+            c[(rows(Output::RootMoment), ip)] = moment_modal[k] / w;
         }
         d[rows(Output::Tau)] = 1.0;
+        // Ü = Σ_j g_j p̈_j with g_j the tip-position weight of mode j; the p̈_j
+        // are the rows of ẋ = A x + B u at the rates (odd indices).
+        let acc = rows(Output::TipAcceleration);
+        let tip_row = rows(Output::TipPosition);
+        for j in 0..=n_modes {
+            let g = if j == 0 {
+                c[(tip_row, 0)]
+            } else {
+                c[(tip_row, 2 * j)] * omega[j - 1]
+            };
+            let rate = 2 * j + 1;
+            for col in 0..n {
+                c[(acc, col)] += g * a[(rate, col)];
+            }
+            d[acc] += g * b[rate];
+        }
         StateSpace { a, b, c, d }
     }
 
@@ -105,12 +136,9 @@ impl StateSpace {
     pub fn with_feedback(&self, gains: &DVector<f64>) -> Self {
         let mut closed = self.clone();
         closed.a -= &self.b * gains.transpose();
-        let tau = Output::Tau.index();
-        // τ = u − K x: the torque row sees the feedback as well.
-        closed
-            .c
-            .row_mut(tau)
-            .copy_from(&(-gains.transpose() + self.c.row(tau)));
+        // y = C x + D τ = (C − D K) x + D u: every output that sees the torque
+        // directly (τ itself, the tip acceleration) sees the feedback as well.
+        closed.c -= &self.d * gains.transpose();
         closed
     }
 

@@ -82,7 +82,30 @@ impl Value {
     }
 }
 
+impl From<f64> for Value {
+    fn from(x: f64) -> Self {
+        Value::Real(x)
+    }
+}
+
+impl From<i32> for Value {
+    fn from(x: i32) -> Self {
+        Value::Integer(x)
+    }
+}
+
+impl From<bool> for Value {
+    fn from(x: bool) -> Self {
+        Value::Boolean(x)
+    }
+}
+
 /// One row of the variable table.
+///
+/// Rows are written with the constructors ([`Variable::parameter`],
+/// [`Variable::input`], [`Variable::output`],
+/// [`Variable::calculated_parameter`]) and refined with the builder methods;
+/// [`variables!`](crate::variables) gives each its value reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Name, unique in the model.
@@ -113,6 +136,182 @@ pub struct Variable {
     pub initial_dependencies: Vec<ValueReference>,
 }
 
+impl Variable {
+    fn row(
+        name: &str,
+        description: &str,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        scalar_type: ScalarType,
+        start: Option<Value>,
+    ) -> Self {
+        Variable {
+            name: name.into(),
+            value_reference: 0,
+            description: description.into(),
+            causality,
+            variability,
+            initial,
+            scalar_type,
+            start,
+            unit: None,
+            min: None,
+            max: None,
+            output_dependencies: vec![],
+            initial_dependencies: vec![],
+        }
+    }
+
+    /// A fixed parameter with its start value (initial exact).
+    pub fn parameter(name: &str, start: impl Into<Value>, description: &str) -> Self {
+        let start = start.into();
+        Self::row(
+            name,
+            description,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            start.scalar_type(),
+            Some(start),
+        )
+    }
+
+    /// A continuous Real input with its start value.
+    pub fn input(name: &str, start: f64, description: &str) -> Self {
+        Self::row(
+            name,
+            description,
+            Causality::Input,
+            Variability::Continuous,
+            None,
+            ScalarType::Real,
+            Some(Value::Real(start)),
+        )
+    }
+
+    /// A continuous Real output, computed by the model (initial calculated).
+    pub fn output(name: &str, description: &str) -> Self {
+        Self::row(
+            name,
+            description,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            ScalarType::Real,
+            None,
+        )
+    }
+
+    /// A fixed Real calculated parameter (initial calculated).
+    pub fn calculated_parameter(name: &str, description: &str) -> Self {
+        Self::row(
+            name,
+            description,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Some(Initial::Calculated),
+            ScalarType::Real,
+            None,
+        )
+    }
+
+    /// With a unit (declared in [`ModelInfo::units`]).
+    pub fn unit(mut self, unit: &str) -> Self {
+        self.unit = Some(unit.into());
+        self
+    }
+
+    /// With an inclusive lower bound.
+    pub fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+
+    /// With an inclusive upper bound.
+    pub fn max(mut self, max: f64) -> Self {
+        self.max = Some(max);
+        self
+    }
+
+    /// An output that depends directly on these inputs (at a communication
+    /// point, and so also at initialization).
+    pub fn direct(mut self, inputs: &[ValueReference]) -> Self {
+        self.output_dependencies = inputs.to_vec();
+        self.initial_dependencies = inputs.to_vec();
+        self
+    }
+
+    /// An initial unknown that depends on these variables at initialization.
+    pub fn initially(mut self, knowns: &[ValueReference]) -> Self {
+        self.initial_dependencies = knowns.to_vec();
+        self
+    }
+
+    /// The row with value reference `vr` (used by [`variables!`](crate::variables)).
+    pub fn at(mut self, vr: ValueReference) -> Self {
+        self.value_reference = vr;
+        self
+    }
+}
+
+/// Declares a model's variables, one line each, in `ModelVariables` order:
+/// an enum whose discriminant is the value reference (so value references
+/// and order are derived, never written), with `Name::ALL`, `Name::vr`,
+/// `Name::from_vr` and `Name::rows()` (the table rows).
+///
+/// ```
+/// fmi2::variables! {
+///     /// The variables of a toy model.
+///     pub enum Var {
+///         Gain => fmi2::Variable::parameter("gain", 2.0, "Gain"),
+///         U => fmi2::Variable::input("u", 0.0, "Input"),
+///         Y => fmi2::Variable::output("y", "Output"),
+///     }
+/// }
+/// assert_eq!(Var::Y.vr(), 2);
+/// assert_eq!(Var::rows()[1].name, "u");
+/// ```
+#[macro_export]
+macro_rules! variables {
+    ($(#[$attr:meta])* $vis:vis enum $name:ident {
+        $($(#[$vattr:meta])* $var:ident => $row:expr,)*
+    }) => {
+        $(#[$attr])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        #[repr(u32)]
+        $vis enum $name {
+            $(
+                $(#[$vattr])*
+                #[doc = concat!("`", stringify!($row), "`")]
+                $var,
+            )*
+        }
+
+        impl $name {
+            /// Every variable, in table order (a value reference is a position).
+            pub const ALL: &'static [$name] = &[$($name::$var,)*];
+
+            /// The value reference.
+            #[inline]
+            pub const fn vr(self) -> $crate::ValueReference {
+                self as $crate::ValueReference
+            }
+
+            /// The variable with value reference `vr`.
+            #[inline]
+            pub fn from_vr(vr: $crate::ValueReference) -> Option<Self> {
+                Self::ALL.get(vr as usize).copied()
+            }
+
+            /// The table rows, in order, with their value references.
+            pub fn rows() -> Vec<$crate::Variable> {
+                vec![$($crate::Variable::at($row, $name::$var as $crate::ValueReference),)*]
+            }
+        }
+    };
+}
+
 /// A unit with its SI base-unit exponents: value in SI = factor · value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Unit {
@@ -122,6 +321,18 @@ pub struct Unit {
     pub exponents: [i32; 8],
     /// Factor to SI.
     pub factor: f64,
+}
+
+impl Unit {
+    /// A unit that is a product of SI base units (factor 1); exponents of kg,
+    /// m, s, A, K, mol, cd, rad.
+    pub fn si(name: &str, exponents: [i32; 8]) -> Self {
+        Unit {
+            name: name.into(),
+            exponents,
+            factor: 1.0,
+        }
+    }
 }
 
 /// Names of the SI base units in the order of [`Unit::exponents`].

@@ -81,13 +81,16 @@ fn model_structure_lists_outputs_and_initial_unknowns_in_index_order() {
         "theta_dot",
         "tau",
         "rigid_tip_position",
+        "root_moment",
+        "tip_acceleration",
     ];
     assert_eq!(
         outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
         names.map(index).to_vec()
     );
     for u in &outputs {
-        let expected = if u.index == index("tau") {
+        // τ = tau_in − K x and the tip acceleration see the input directly.
+        let expected = if u.index == index("tau") || u.index == index("tip_acceleration") {
             index("tau_in").to_string()
         } else {
             String::new()

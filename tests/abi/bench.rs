@@ -20,7 +20,10 @@ use fmu_tests::{Library, OK};
 
 fn main() {
     let lib = Library::load();
-    println!("library: {}", fmu_tests::library_path().display());
+    println!(
+        "library: {}",
+        fmu_tests::library_path(&fmu_tests::FLEXIBLE_BEAM).display()
+    );
     println!(
         "{:>3} {:>7} {:>14} {:>12} {:>7} {:>16} {:>22}",
         "N",
@@ -31,7 +34,7 @@ fn main() {
         "1.5 bare + 50",
         "set / step / get6 (ns)"
     );
-    let outputs: Vec<u32> = (0..6).map(|i| FIRST_OUTPUT + i).collect();
+    let outputs: Vec<u32> = (0..6).map(|i| Var::TipPosition.vr() + i).collect();
     for n in [2usize, 20] {
         for control in [false, true] {
             let p = Parameters {
@@ -45,9 +48,9 @@ fn main() {
             let bare = timer::time_per_call(|| sim.step(black_box(0.1), h).unwrap());
 
             let (inst, _log) = lib.instantiate("bench");
-            assert_eq!(inst.set_integer(&[N_MODES], &[n as i32]), OK);
+            assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n as i32]), OK);
             assert_eq!(
-                inst.set_boolean(&[CONTROL_ENABLED], &[i32::from(control)]),
+                inst.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
                 OK
             );
             assert_eq!(inst.initialize(), OK);
@@ -56,7 +59,7 @@ fn main() {
             let api = inst.api();
             let abi = timer::time_per_call(|| unsafe {
                 let u = [0.1];
-                (api.fmi2SetReal)(inst.c, [TAU_IN].as_ptr(), 1, u.as_ptr());
+                (api.fmi2SetReal)(inst.c, [Var::TauIn.vr()].as_ptr(), 1, u.as_ptr());
                 (api.fmi2DoStep)(inst.c, t, h, 1);
                 (api.fmi2GetReal)(inst.c, outputs.as_ptr(), 6, y.as_mut_ptr());
                 t += h;
@@ -64,7 +67,7 @@ fn main() {
             });
             // The same three calls timed one by one, to show where the time goes.
             let set = timer::time_per_call(|| unsafe {
-                (api.fmi2SetReal)(inst.c, [TAU_IN].as_ptr(), 1, [0.1].as_ptr());
+                (api.fmi2SetReal)(inst.c, [Var::TauIn.vr()].as_ptr(), 1, [0.1].as_ptr());
             });
             let step = timer::time_per_call(|| unsafe {
                 (api.fmi2DoStep)(inst.c, t, h, 1);
@@ -102,13 +105,13 @@ fn fmu_states(lib: &Library) {
     for n in [2usize, 20] {
         for control in [false, true] {
             let (inst, _log) = lib.instantiate("bench-state");
-            assert_eq!(inst.set_integer(&[N_MODES], &[n as i32]), OK);
+            assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n as i32]), OK);
             assert_eq!(
-                inst.set_boolean(&[CONTROL_ENABLED], &[i32::from(control)]),
+                inst.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
                 OK
             );
             assert_eq!(inst.initialize(), OK);
-            assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+            assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
             for k in 0..10 {
                 assert_eq!(inst.do_step_keeping_states(f64::from(k) * 0.003, 0.003), OK);
             }

@@ -17,10 +17,10 @@ fn instantiate_initialize_step_free() {
     let lib = Library::load();
     for k in 0..cycles() {
         let (inst, _log) = lib.instantiate("cycle");
-        assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+        assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
         assert_eq!(inst.initialize(), OK);
         assert_eq!(inst.do_step(0.0, 0.003), OK, "cycle {k}");
-        assert_eq!(inst.get_real(&[FIRST_OUTPUT]).0, OK);
+        assert_eq!(inst.get_real(&[Var::TipPosition.vr()]).0, OK);
         // Dropping the instance calls fmi2FreeInstance.
     }
 }

@@ -4,7 +4,8 @@
 use flexible_beam::variables::*;
 use fmu_tests::{Instance, Library, ERROR, OK};
 
-const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
+/// Every output, in the order of `beam::Output::ALL`.
+const OUTPUTS: [u32; 8] = outputs();
 const H: f64 = 0.003;
 
 /// Steps from step index `from` to `to` with a varying input, returning
@@ -14,7 +15,10 @@ fn run(inst: &Instance, from: u32, to: u32) -> Vec<f64> {
     let mut out = Vec::new();
     for k in from..to {
         let t = f64::from(k) * H;
-        assert_eq!(inst.set_real(&[TAU_IN], &[0.1 * (t * 2.0).cos()]), OK);
+        assert_eq!(
+            inst.set_real(&[Var::TauIn.vr()], &[0.1 * (t * 2.0).cos()]),
+            OK
+        );
         assert_eq!(
             inst.do_step_keeping_states(t, H),
             OK,
@@ -34,7 +38,10 @@ fn run_jittered(inst: &Instance, t0: f64, steps: u32) -> (f64, Vec<f64>) {
     let mut t = t0;
     for k in 0..steps {
         let next = (t0 + f64::from(k + 1) * H) * (1.0 + 1e-15 * f64::from(k % 3));
-        assert_eq!(inst.set_real(&[TAU_IN], &[0.1 * (t * 2.0).cos()]), OK);
+        assert_eq!(
+            inst.set_real(&[Var::TauIn.vr()], &[0.1 * (t * 2.0).cos()]),
+            OK
+        );
         assert_eq!(
             inst.do_step_keeping_states(t, next - t),
             OK,
@@ -53,12 +60,12 @@ fn configured(
     control: bool,
 ) -> (Instance<'_>, Box<fmu_tests::LogStore>) {
     let (inst, log) = lib.instantiate("state");
-    assert_eq!(inst.set_integer(&[N_MODES], &[n_modes]), OK);
+    assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n_modes]), OK);
     assert_eq!(
-        inst.set_boolean(&[CONTROL_ENABLED], &[i32::from(control)]),
+        inst.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
         OK
     );
-    assert_eq!(inst.set_real(&[TIP_MASS], &[0.2]), OK);
+    assert_eq!(inst.set_real(&[Var::TipMass.vr()], &[0.2]), OK);
     assert_eq!(inst.initialize(), OK);
     (inst, log)
 }
@@ -103,7 +110,7 @@ fn a_serialized_state_continues_identically_in_a_fresh_instance() {
     assert_eq!(s, OK, "{:?}", b.last_log());
     assert_eq!(b.set_state(restored.ptr), OK);
     assert_eq!(
-        b.get_integer(&[N_MODES]),
+        b.get_integer(&[Var::NModes.vr()]),
         (OK, vec![6]),
         "parameters travel with the state"
     );
@@ -129,7 +136,7 @@ fn the_state_machine_mode_travels_with_the_state() {
     assert_eq!(inst.do_step(0.0, 0.1), OK);
     assert_eq!(inst.set_state(in_init.ptr), OK);
     // Back in initialization mode: a parameter can be set again, stepping cannot.
-    assert_eq!(inst.set_real(&[L], &[4.0]), OK);
+    assert_eq!(inst.set_real(&[Var::L.vr()], &[4.0]), OK);
     assert_eq!(inst.do_step(0.0, 0.1), ERROR);
     assert!(log.last().unwrap().message.contains("initializationMode"));
 }
@@ -185,7 +192,7 @@ fn bad_bytes_are_refused_with_a_reason() {
     // Header, mode, three times, the stop time, the value count.
     let values_at = 16 + guid_len + 1 + 24 + 9 + 4;
     let mut wrong = bytes.clone();
-    wrong[values_at + 9 * N_MODES as usize] = 1;
+    wrong[values_at + 9 * Var::NModes.vr() as usize] = 1;
     refused(&resealed(wrong), "n_modes");
     refused(b"not a state at all", "not a serialized FMU state");
     // A buffer that is too small for fmi2SerializeFMUstate.
@@ -244,7 +251,7 @@ fn a_state_restarts_an_instance_in_the_error_state() {
     let bytes = good.serialize(state.ptr).unwrap();
     let continued = run(&good, 50, 100);
     let (bad, log) = lib.instantiate("bad");
-    assert_eq!(bad.set_real(&[L], &[-1.0]), OK);
+    assert_eq!(bad.set_real(&[Var::L.vr()], &[-1.0]), OK);
     assert_eq!(bad.initialize(), ERROR);
     let (s, restored) = bad.deserialize(&bytes);
     assert_eq!(s, OK, "{:?}", log.last());
@@ -323,18 +330,29 @@ fn directional_derivatives_are_the_exact_feedthrough() {
     for control in [false, true] {
         let (inst, log) = configured(&lib, 4, control);
         run(&inst, 0, 20);
-        let (s, d) = inst.directional_derivative(&OUTPUTS, &[TAU_IN], &[1.0]);
+        let (s, d) = inst.directional_derivative(&OUTPUTS, &[Var::TauIn.vr()], &[1.0]);
         assert_eq!(s, OK);
-        // tau = tau_in − K x: ∂tau/∂tau_in = 1; every position and rate responds
-        // only through the state, so its partial at a communication point is 0.
-        assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
-        let (_, d2) = inst.directional_derivative(&[FIRST_OUTPUT + 4], &[TAU_IN], &[2.5]);
+        // tau = tau_in − K x: ∂tau/∂tau_in = 1; the tip acceleration sees the
+        // torque through cᵀ M⁻¹ e_θ (its feedthrough in the model core);
+        // every position, rate and the root moment respond only through the
+        // state, so their partials at a communication point are 0.
+        let core = beam::BeamSystem::new(&beam::Parameters {
+            n_modes: 4,
+            tip_mass: 0.2,
+            control_enabled: control,
+            ..Default::default()
+        })
+        .unwrap();
+        let accel = core.system().d[beam::Output::TipAcceleration.index()];
+        assert!(accel > 0.0);
+        assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, accel]);
+        let (_, d2) = inst.directional_derivative(&[Var::Tau.vr()], &[Var::TauIn.vr()], &[2.5]);
         assert_eq!(d2, vec![2.5]);
         // It agrees with a finite difference of the output itself.
         let (_, y0) = inst.get_real(&OUTPUTS);
         // run() left tau_in at its value for the last step, k = 19.
         assert_eq!(
-            inst.set_real(&[TAU_IN], &[0.1 * (19.0 * H * 2.0).cos() + 1e-3]),
+            inst.set_real(&[Var::TauIn.vr()], &[0.1 * (19.0 * H * 2.0).cos() + 1e-3]),
             OK
         );
         let (_, y1) = inst.get_real(&OUTPUTS);
@@ -343,26 +361,26 @@ fn directional_derivatives_are_the_exact_feedthrough() {
         }
         for (unknown, known, seed, why) in [
             (
-                vec![L],
-                vec![TAU_IN],
+                vec![Var::L.vr()],
+                vec![Var::TauIn.vr()],
                 vec![1.0],
                 "L (value reference 0) cannot be unknown",
             ),
             (
-                vec![FIRST_OUTPUT],
-                vec![L],
+                vec![Var::TipPosition.vr()],
+                vec![Var::L.vr()],
                 vec![1.0],
                 "L (value reference 0) cannot be known",
             ),
             (
-                vec![FIRST_OUTPUT],
-                vec![TAU_IN],
+                vec![Var::TipPosition.vr()],
+                vec![Var::TauIn.vr()],
                 vec![f64::NAN],
                 "not finite",
             ),
             (
                 vec![999],
-                vec![TAU_IN],
+                vec![Var::TauIn.vr()],
                 vec![1.0],
                 "unknown value reference 999",
             ),

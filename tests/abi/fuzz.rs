@@ -190,8 +190,8 @@ impl<'a> Fuzzer<'a> {
                         // except NaN in the error state after parameters that did
                         // not build (values for debugging only). fmi2GetRealStatus
                         // is out of sequence there, which tells that state.
-                        let computed = flexible_beam::variables::FIRST_OUTPUT
-                            ..=flexible_beam::variables::FIRST_OMEGA + 1;
+                        let computed = flexible_beam::variables::Var::TipPosition.vr()
+                            ..=flexible_beam::variables::Var::Omega2.vr();
                         let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
                         for (vr, v) in vrs.iter().zip(&out) {
                             assert!(

@@ -1,16 +1,14 @@
 //! A minimal FMI 2.0 co-simulation importer over libloading, for the tests and
-//! the benchmark: it loads the built FlexibleBeam library and calls its C ABI
-//! exactly as an importer does, collecting everything the FMU logs.
-//!
-//! The library is found at `$FLEXIBLE_BEAM_LIB` when set (for example the
-//! binary unpacked from the `.fmu`), else beside the test executable, where
-//! cargo puts the cdylib of the `flexible-beam-fmu` dependency.
+//! the benchmark: it loads a model's built library ([`Model`]) and calls its
+//! C ABI exactly as an importer does, collecting everything the FMU logs.
 
 #![allow(clippy::missing_safety_doc)]
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
+
+use fmi2::ModelTable;
 
 /// fmi2Status values.
 pub const OK: c_int = 0;
@@ -237,32 +235,59 @@ pub const ENTRY_POINTS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// A loaded FlexibleBeam library.
+/// A model's shared library as the tests find it.
+pub struct Model {
+    /// The cdylib's file stem (`lib<stem>.so`).
+    pub stem: &'static str,
+    /// An environment variable that overrides the path (for example the
+    /// binary unpacked from the `.fmu`).
+    pub env: &'static str,
+    /// The model's table: its GUID and variables.
+    pub table: fn() -> Arc<ModelTable>,
+}
+
+/// FlexibleBeam.
+pub const FLEXIBLE_BEAM: Model = Model {
+    stem: "flexible_beam_cdylib",
+    env: "FLEXIBLE_BEAM_LIB",
+    table: flexible_beam::variables::table,
+};
+
+/// A loaded model library.
 pub struct Library {
     /// Keeps the library mapped while the function pointers are used.
     pub lib: libloading::Library,
     /// The entry points.
     pub api: Api,
+    /// The model's table (for its GUID).
+    pub table: Arc<ModelTable>,
 }
 
-/// Where the library under test is.
-pub fn library_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("FLEXIBLE_BEAM_LIB") {
+/// Where the library of `model` is: `$<model.env>` when set, else in the
+/// target directory beside the test executable, where cargo puts the cdylib
+/// of the model's `-cdylib` dependency.
+pub fn library_path(model: &Model) -> PathBuf {
+    if let Some(p) = std::env::var_os(model.env) {
         return PathBuf::from(p);
     }
     let exe = std::env::current_exe().expect("test executable path");
     let dir = exe.parent().expect("executable directory");
-    for candidate in [
-        dir.join("libflexible_beam.so"),
-        dir.join("deps/libflexible_beam.so"),
-    ] {
+    let file = format!("lib{}.so", model.stem);
+    for candidate in [dir.join(&file), dir.join("deps").join(&file)] {
+        if candidate.exists() {
+            return candidate;
+        }
+    }
+    if let Some(parent) = dir.parent() {
+        let candidate = parent.join(&file);
         if candidate.exists() {
             return candidate;
         }
     }
     panic!(
-        "libflexible_beam.so not found beside {} (set FLEXIBLE_BEAM_LIB)",
-        exe.display()
+        "{file} not found beside {} (build it with cargo build, or set {})",
+        exe.display(),
+        model.env
     );
 }
 
@@ -273,9 +298,14 @@ macro_rules! resolve {
 }
 
 impl Library {
-    /// Loads the library and resolves all 34 entry points.
+    /// Loads FlexibleBeam's library and resolves all 34 entry points.
     pub fn load() -> Library {
-        let path = library_path();
+        Self::load_model(&FLEXIBLE_BEAM)
+    }
+
+    /// Loads `model`'s library and resolves all 34 entry points.
+    pub fn load_model(model: &Model) -> Library {
+        let path = library_path(model);
         // SAFETY: loading our own FMU library; its initialisers are Rust's.
         unsafe {
             let lib = libloading::Library::new(&path)
@@ -317,7 +347,11 @@ impl Library {
                 fmi2GetBooleanStatus,
                 fmi2GetStringStatus,
             );
-            Library { lib, api }
+            Library {
+                lib,
+                api,
+                table: (model.table)(),
+            }
         }
     }
 
@@ -390,7 +424,7 @@ impl Library {
     }
 
     fn instantiate_as(&self, name: &str, logging_on: bool) -> (Instance<'_>, Box<LogStore>) {
-        let guid = flexible_beam::variables::table().guid().to_owned();
+        let guid = self.table.guid().to_owned();
         let (i, store) = self.instantiate_full(Some(name), CO_SIMULATION, Some(&guid), logging_on);
         (
             i.expect("instantiation with the right GUID succeeds"),

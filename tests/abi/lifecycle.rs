@@ -8,7 +8,8 @@ use beam::{BeamSystem, Output, Parameters};
 use flexible_beam::variables::*;
 use fmu_tests::{Library, CO_SIMULATION, DISCARD, ENTRY_POINTS, ERROR, OK};
 
-const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
+/// Every output, in the order of `beam::Output::ALL`.
+const OUTPUTS: [u32; 8] = outputs();
 
 #[test]
 fn exports_all_entry_points_and_identifies_itself() {
@@ -41,12 +42,15 @@ fn full_lifecycle_reproduces_the_model_core() {
     for control in [false, true] {
         let (inst, log) = lib.instantiate("beam");
         assert_eq!(
-            inst.set_boolean(&[CONTROL_ENABLED], &[c_int::from(control)]),
+            inst.set_boolean(&[Var::ControlEnabled.vr()], &[c_int::from(control)]),
             OK
         );
-        assert_eq!(inst.set_real(&[TIP_MASS, HUB_INERTIA], &[0.3, 0.1]), OK);
-        assert_eq!(inst.set_integer(&[N_MODES], &[4]), OK);
-        assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+        assert_eq!(
+            inst.set_real(&[Var::TipMass.vr(), Var::HubInertia.vr()], &[0.3, 0.1]),
+            OK
+        );
+        assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[4]), OK);
+        assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
         assert_eq!(inst.initialize(), OK, "{:?}", inst.last_log());
 
         let params = Parameters {
@@ -64,7 +68,7 @@ fn full_lifecycle_reproduces_the_model_core() {
             let t = f64::from(k) * h;
             // An input that changes at every communication point.
             let u = 0.1 * (1.0 + (t * 3.0).sin());
-            assert_eq!(inst.set_real(&[TAU_IN], &[u]), OK);
+            assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[u]), OK);
             assert_eq!(inst.do_step(t, h), OK, "{:?}", inst.last_log());
             sim.step(u, h).unwrap();
             let (s, y) = inst.get_real(&OUTPUTS);
@@ -106,26 +110,26 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     }
     // Defaults read back by value reference.
     let (s, v) = inst.get_real(&[
-        L,
-        EI,
-        RHO,
-        TIP_MASS,
-        HUB_INERTIA,
-        ZETA,
-        ZETA_C,
-        OMEGA_R,
-        TAU_IN,
+        Var::L.vr(),
+        Var::Ei.vr(),
+        Var::Rho.vr(),
+        Var::TipMass.vr(),
+        Var::HubInertia.vr(),
+        Var::Zeta.vr(),
+        Var::ZetaC.vr(),
+        Var::OmegaR.vr(),
+        Var::TauIn.vr(),
     ]);
     assert_eq!(s, OK);
     assert_eq!(
         v,
         vec![5.0, 14.7917, 0.27126, 0.0, 0.0, 0.01, 0.5, 2.0, 0.0]
     );
-    assert_eq!(inst.get_integer(&[N_MODES]), (OK, vec![2]));
-    assert_eq!(inst.get_boolean(&[CONTROL_ENABLED]), (OK, vec![0]));
+    assert_eq!(inst.get_integer(&[Var::NModes.vr()]), (OK, vec![2]));
+    assert_eq!(inst.get_boolean(&[Var::ControlEnabled.vr()]), (OK, vec![0]));
 
     // Calculated parameters are InitialUnknowns: available in initialization mode.
-    let (s, w) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    let (s, w) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
     assert_eq!(s, OK);
     assert!(
         (w[0] - 4.55919).abs() < 1e-5 && (w[1] - 21.869).abs() < 1e-3,
@@ -133,16 +137,23 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     );
 
     // A parameter set in initialization mode is taken into account (rebuild).
-    assert_eq!(inst.set_integer(&[N_MODES], &[8]), OK);
-    let (_, w8) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[8]), OK);
+    let (_, w8) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
     assert!(
         (w8[0] - 4.55418).abs() < 1e-5 && (w8[1] - 14.7585).abs() < 1e-4,
         "{w8:?}"
     );
-    // Outputs at rest: zero, and tau = tau_in.
-    assert_eq!(inst.set_real(&[TAU_IN], &[0.25]), OK);
+    // Outputs at rest: zero, tau = tau_in, and the tip accelerates at once
+    // (its feedthrough cᵀ M⁻¹ e_θ times tau_in).
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.25]), OK);
     let (_, y) = inst.get_real(&OUTPUTS);
-    assert_eq!(y, vec![0.0, 0.0, 0.0, 0.0, 0.25, 0.0]);
+    let core = BeamSystem::new(&Parameters {
+        n_modes: 8,
+        ..Default::default()
+    })
+    .unwrap();
+    let accel = 0.25 * core.system().d[Output::TipAcceleration.index()];
+    assert_eq!(y, vec![0.0, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, accel]);
     unsafe {
         assert_eq!((inst.api().fmi2ExitInitializationMode)(inst.c), OK);
     }
@@ -210,7 +221,11 @@ fn calls_in_the_wrong_state_are_refused_without_touching_the_instance() {
     unsafe {
         // In instantiated.
         expect_refused(inst.do_step(0.0, 0.1), "fmi2DoStep", "instantiated");
-        expect_refused(inst.get_real(&[L]).0, "fmi2GetReal", "instantiated");
+        expect_refused(
+            inst.get_real(&[Var::L.vr()]).0,
+            "fmi2GetReal",
+            "instantiated",
+        );
         expect_refused(
             (a.fmi2ExitInitializationMode)(inst.c),
             "fmi2ExitInitializationMode",
@@ -232,7 +247,7 @@ fn calls_in_the_wrong_state_are_refused_without_touching_the_instance() {
         expect_refused(inst.do_step(0.0, 0.1), "fmi2DoStep", "initializationMode");
         assert_eq!((a.fmi2ExitInitializationMode)(inst.c), OK);
         // In stepComplete: fixed parameters can no longer be set.
-        assert_eq!(inst.set_real(&[L], &[4.0]), ERROR);
+        assert_eq!(inst.set_real(&[Var::L.vr()], &[4.0]), ERROR);
         assert!(log
             .last()
             .unwrap()
@@ -244,7 +259,7 @@ fn calls_in_the_wrong_state_are_refused_without_touching_the_instance() {
             "stepComplete",
         );
         assert_eq!(
-            inst.get_real(&[L]),
+            inst.get_real(&[Var::L.vr()]),
             (OK, vec![5.0]),
             "the refused set changed nothing"
         );
@@ -252,12 +267,12 @@ fn calls_in_the_wrong_state_are_refused_without_touching_the_instance() {
         assert_eq!((a.fmi2Terminate)(inst.c), OK);
         expect_refused(inst.do_step(0.1, 0.1), "fmi2DoStep", "terminated");
         expect_refused(
-            inst.set_real(&[TAU_IN], &[1.0]),
+            inst.set_real(&[Var::TauIn.vr()], &[1.0]),
             "fmi2SetReal",
             "terminated",
         );
         // Getters stay available for diagnostics, reset brings it back.
-        assert_eq!(inst.get_real(&[FIRST_OUTPUT]).0, OK);
+        assert_eq!(inst.get_real(&[Var::TipPosition.vr()]).0, OK);
         assert_eq!((a.fmi2Reset)(inst.c), OK);
         assert_eq!(inst.initialize(), OK);
     }
@@ -271,21 +286,21 @@ fn bad_arguments_are_refused_with_a_message() {
     let msg = || log.last().unwrap().message;
     assert_eq!(inst.get_real(&[999]).0, ERROR);
     assert!(msg().contains("unknown value reference 999"), "{}", msg());
-    assert_eq!(inst.get_integer(&[L]).0, ERROR);
+    assert_eq!(inst.get_integer(&[Var::L.vr()]).0, ERROR);
     assert!(msg().contains("L of type Real, not Integer"), "{}", msg());
-    assert_eq!(inst.set_boolean(&[TAU_IN], &[1]), ERROR);
+    assert_eq!(inst.set_boolean(&[Var::TauIn.vr()], &[1]), ERROR);
     assert!(
         msg().contains("tau_in of type Real, not Boolean"),
         "{}",
         msg()
     );
-    assert_eq!(inst.set_real(&[TAU_IN], &[f64::NAN]), ERROR);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::NAN]), ERROR);
     assert!(
         msg().contains("tau_in") && msg().contains("NaN"),
         "{}",
         msg()
     );
-    assert_eq!(inst.set_real(&[TAU_IN], &[f64::INFINITY]), ERROR);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::INFINITY]), ERROR);
     unsafe {
         let a = inst.api();
         assert_eq!(
@@ -299,10 +314,15 @@ fn bad_arguments_are_refused_with_a_message() {
             "n = 0 needs no arrays"
         );
         assert_eq!(
-            (a.fmi2GetReal)(std::ptr::null_mut(), [L].as_ptr(), 1, [0.0].as_mut_ptr()),
+            (a.fmi2GetReal)(
+                std::ptr::null_mut(),
+                [Var::L.vr()].as_ptr(),
+                1,
+                [0.0].as_mut_ptr()
+            ),
             ERROR
         );
-        let vr = [N_MODES];
+        let vr = [Var::NModes.vr()];
         let mut s = [std::ptr::null::<std::ffi::c_char>()];
         assert_eq!(
             (a.fmi2GetString)(inst.c, vr.as_ptr(), 1, s.as_mut_ptr()),
@@ -322,7 +342,7 @@ fn bad_arguments_are_refused_with_a_message() {
     );
     // None of that moved the instance.
     assert_eq!(inst.do_step(0.0, 0.003), OK);
-    assert_eq!(inst.set_boolean(&[CONTROL_ENABLED], &[2]), ERROR);
+    assert_eq!(inst.set_boolean(&[Var::ControlEnabled.vr()], &[2]), ERROR);
     assert!(msg().contains("not fmi2True"), "{}", msg());
 }
 
@@ -331,26 +351,26 @@ fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
     let lib = Library::load();
     // Every range of the interface contract, with NaN and infinities.
     let cases: [(u32, f64, &str); 16] = [
-        (L, -1.0, "parameter L = -1"),
-        (L, 0.0, "parameter L = 0"),
-        (L, f64::NAN, "parameter L = NaN"),
-        (EI, 0.0, "parameter EI = 0"),
-        (EI, f64::INFINITY, "parameter EI = inf"),
-        (RHO, f64::NAN, "parameter rho = NaN"),
-        (RHO, -0.27, "parameter rho = -0.27"),
-        (TIP_MASS, -0.1, "parameter tip_mass = -0.1"),
-        (HUB_INERTIA, -1.0, "parameter hub_inertia = -1"),
+        (Var::L.vr(), -1.0, "parameter L = -1"),
+        (Var::L.vr(), 0.0, "parameter L = 0"),
+        (Var::L.vr(), f64::NAN, "parameter L = NaN"),
+        (Var::Ei.vr(), 0.0, "parameter EI = 0"),
+        (Var::Ei.vr(), f64::INFINITY, "parameter EI = inf"),
+        (Var::Rho.vr(), f64::NAN, "parameter rho = NaN"),
+        (Var::Rho.vr(), -0.27, "parameter rho = -0.27"),
+        (Var::TipMass.vr(), -0.1, "parameter tip_mass = -0.1"),
+        (Var::HubInertia.vr(), -1.0, "parameter hub_inertia = -1"),
         (
-            HUB_INERTIA,
+            Var::HubInertia.vr(),
             f64::NEG_INFINITY,
             "parameter hub_inertia = -inf",
         ),
-        (ZETA, -0.01, "parameter zeta = -0.01"),
-        (ZETA, 1.0, "parameter zeta = 1"),
-        (ZETA_C, 1.0, "parameter zeta_c = 1"),
-        (ZETA_C, 0.0, "parameter zeta_c = 0"),
-        (OMEGA_R, 0.0, "parameter omega_r = 0"),
-        (OMEGA_R, f64::INFINITY, "parameter omega_r = inf"),
+        (Var::Zeta.vr(), -0.01, "parameter zeta = -0.01"),
+        (Var::Zeta.vr(), 1.0, "parameter zeta = 1"),
+        (Var::ZetaC.vr(), 1.0, "parameter zeta_c = 1"),
+        (Var::ZetaC.vr(), 0.0, "parameter zeta_c = 0"),
+        (Var::OmegaR.vr(), 0.0, "parameter omega_r = 0"),
+        (Var::OmegaR.vr(), f64::INFINITY, "parameter omega_r = inf"),
     ];
     for (vr, value, text) in cases {
         let (inst, log) = lib.instantiate("params");
@@ -380,7 +400,7 @@ fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
     }
     for n in [0, 21, -5, i32::MAX] {
         let (inst, log) = lib.instantiate("modes");
-        assert_eq!(inst.set_integer(&[N_MODES], &[n]), OK);
+        assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n]), OK);
         assert_eq!(inst.initialize(), ERROR);
         let m = log.last().unwrap().message;
         assert!(
@@ -405,7 +425,7 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
     // (as its description says), so an importer that records every variable
     // is not stopped.
     let (inst, log) = lib.instantiate("omega2");
-    assert_eq!(inst.set_integer(&[N_MODES], &[1]), OK);
+    assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[1]), OK);
     unsafe {
         assert_eq!(
             (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
@@ -413,7 +433,7 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
         );
         assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
     }
-    let (s, w) = inst.get_real(&[FIRST_OMEGA, FIRST_OMEGA + 1]);
+    let (s, w) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
     assert_eq!(s, OK, "{:?}", log.last());
     assert!(w[0] > 4.0 && w[1] == 0.0, "{w:?}");
     for stage in ["initializationMode", "stepComplete", "terminated"] {
@@ -430,19 +450,19 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
         let (s, v) = inst.get_real(&reals);
         assert_eq!(s, OK, "{stage}: {:?}", log.last());
         assert!(v.iter().all(|x| x.is_finite()), "{stage}: {v:?}");
-        assert_eq!(inst.get_integer(&[N_MODES]), (OK, vec![1]));
-        assert_eq!(inst.get_boolean(&[CONTROL_ENABLED]), (OK, vec![0]));
+        assert_eq!(inst.get_integer(&[Var::NModes.vr()]), (OK, vec![1]));
+        assert_eq!(inst.get_boolean(&[Var::ControlEnabled.vr()]), (OK, vec![0]));
     }
     // In the error state after parameters that do not build, values are for
     // debugging only (condition 7 of the standard's table): the parameters as
     // set, computed variables NaN.
     let (bad, _log) = lib.instantiate("bad");
-    assert_eq!(bad.set_real(&[L], &[-1.0]), OK);
+    assert_eq!(bad.set_real(&[Var::L.vr()], &[-1.0]), OK);
     assert_eq!(bad.initialize(), ERROR);
     let (s, v) = bad.get_real(&reals);
     assert_eq!(s, OK);
     assert_eq!(v[0], -1.0, "L as set");
-    let omega = reals.iter().position(|&vr| vr == FIRST_OMEGA).unwrap();
+    let omega = reals.iter().position(|&vr| vr == Var::Omega1.vr()).unwrap();
     assert!(v[omega].is_nan());
 }
 
@@ -450,16 +470,16 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
 fn the_logger_gets_the_environment_the_instance_name_and_a_percent_s_format() {
     let lib = Library::load();
     let (inst, log) = lib.instantiate("logged instance");
-    assert_eq!(inst.get_real(&[L]).0, ERROR);
+    assert_eq!(inst.get_real(&[Var::L.vr()]).0, ERROR);
     let r = log.last().unwrap();
     assert_eq!(r.format, "%s");
     assert_eq!(r.instance, "logged instance");
     assert_eq!(r.env, &*log as *const _ as usize);
     assert_eq!(r.category, "logStatusError");
     // A message with printf directives arrives verbatim.
-    assert_eq!(inst.set_real(&[TAU_IN], &[f64::NAN]), ERROR);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::NAN]), ERROR);
     let (inst2, log2) = lib.instantiate("%s%n%d");
-    assert_eq!(inst2.get_real(&[L]).0, ERROR);
+    assert_eq!(inst2.get_real(&[Var::L.vr()]).0, ERROR);
     assert_eq!(log2.last().unwrap().instance, "%s%n%d");
     // Debug logging: unknown categories refused, known ones switch tracing on.
     unsafe {
@@ -487,20 +507,20 @@ fn instances_are_independent() {
     let lib = Library::load();
     let (a, _la) = lib.instantiate("a");
     let (b, _lb) = lib.instantiate("b");
-    assert_eq!(b.set_real(&[TIP_MASS], &[1.0]), OK);
+    assert_eq!(b.set_real(&[Var::TipMass.vr()], &[1.0]), OK);
     assert_eq!(a.initialize(), OK);
     assert_eq!(b.initialize(), OK);
-    assert_eq!(a.set_real(&[TAU_IN], &[0.1]), OK);
-    assert_eq!(b.set_real(&[TAU_IN], &[0.1]), OK);
+    assert_eq!(a.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
+    assert_eq!(b.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
     for k in 0..10 {
         assert_eq!(a.do_step(f64::from(k) * 0.01, 0.01), OK);
     }
     assert_eq!(b.do_step(0.0, 0.1), OK);
-    let (_, wa) = a.get_real(&[FIRST_OMEGA]);
-    let (_, wb) = b.get_real(&[FIRST_OMEGA]);
+    let (_, wa) = a.get_real(&[Var::Omega1.vr()]);
+    let (_, wb) = b.get_real(&[Var::Omega1.vr()]);
     assert!(wb[0] < wa[0], "the tip mass lowers only b's frequency");
-    let (_, ya) = a.get_real(&[FIRST_OUTPUT]);
-    let (_, yb) = b.get_real(&[FIRST_OUTPUT]);
+    let (_, ya) = a.get_real(&[Var::TipPosition.vr()]);
+    let (_, yb) = b.get_real(&[Var::TipPosition.vr()]);
     assert_ne!(ya, yb);
 }
 
@@ -623,7 +643,7 @@ fn a_step_past_the_stop_time_is_an_error_and_a_stored_state_leads_on() {
     let lib = Library::load();
     let (inst, log) = lib.instantiate("stop");
     let a = inst.api();
-    assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
     unsafe {
         assert_eq!((a.fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 1, 0.3), OK);
         assert_eq!((a.fmi2EnterInitializationMode)(inst.c), OK);
@@ -662,7 +682,7 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
     let (inst, log) = lib.instantiate("discard");
     let a = inst.api();
     assert_eq!(inst.initialize(), OK);
-    assert_eq!(inst.set_real(&[TAU_IN], &[0.1]), OK);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.1]), OK);
     assert_eq!(inst.do_step(0.0, 0.1), OK);
     let (_, saved) = inst.get_state();
     let (_, before) = inst.get_real(&OUTPUTS);
@@ -671,7 +691,7 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
         (1e30, 0.1, "A h stays below 1e19"),
         (100.0, f64::MAX, "overflow"),
     ] {
-        assert_eq!(inst.set_real(&[TAU_IN], &[u]), OK);
+        assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[u]), OK);
         assert_eq!(inst.do_step(0.1, h), DISCARD);
         let r = log.last().unwrap();
         assert_eq!(
@@ -696,7 +716,7 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
             assert_eq!(terminated, 0);
         }
         assert_eq!(
-            inst.set_real(&[TAU_IN], &[0.1]),
+            inst.set_real(&[Var::TauIn.vr()], &[0.1]),
             ERROR,
             "no setters in stepFailed"
         );
@@ -710,7 +730,7 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
         assert_eq!(inst.set_state(saved.ptr), OK);
     }
     // Or it terminates and reads the values at the last successful time.
-    assert_eq!(inst.set_real(&[TAU_IN], &[f64::MAX]), OK);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::MAX]), OK);
     assert_eq!(inst.do_step(0.1, 100.0), DISCARD);
     unsafe { assert_eq!((a.fmi2Terminate)(inst.c), OK) };
     assert_eq!(inst.get_real(&OUTPUTS).1[..4], before[..4]);
@@ -746,7 +766,7 @@ fn log_categories_passed_to_set_debug_logging_take_effect() {
     assert_eq!(inst.get_real(&[999]).0, ERROR);
     assert!(log.records().is_empty(), "{:?}", log.records());
     // Discards have their own category.
-    assert_eq!(inst.set_real(&[TAU_IN], &[f64::MAX]), OK);
+    assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::MAX]), OK);
     assert_eq!(set(&inst, 0, &[c"logStatusDiscard"]), OK);
     assert_eq!(inst.do_step(0.1, 100.0), DISCARD);
     assert!(log.records().is_empty(), "{:?}", log.records());

@@ -231,7 +231,7 @@ fn drive(lib: &Library, st: St) -> Driven<'_> {
             }
             StepComplete => assert_eq!(inst.initialize(), OK),
             StepFailed => {
-                assert_eq!(inst.set_real(&[TAU_IN], &[f64::MAX]), OK);
+                assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::MAX]), OK);
                 assert_eq!(inst.initialize(), OK);
                 assert_eq!(inst.do_step(0.0, 100.0), DISCARD);
             }
@@ -240,7 +240,7 @@ fn drive(lib: &Library, st: St) -> Driven<'_> {
                 assert_eq!((a.fmi2Terminate)(inst.c), OK);
             }
             ErrorAtInitialization => {
-                assert_eq!(inst.set_real(&[L], &[-1.0]), OK);
+                assert_eq!(inst.set_real(&[Var::L.vr()], &[-1.0]), OK);
                 assert_eq!(inst.initialize(), ERROR);
             }
             ErrorWhileRunning => {
@@ -299,38 +299,38 @@ fn calls() -> Vec<Call> {
             (d.inst.api().fmi2Reset)(d.inst.c)
         }),
         c("fmi2GetReal", Some("L"), OK_ONLY, |d| {
-            d.inst.get_real(&[L]).0
+            d.inst.get_real(&[Var::L.vr()]).0
         }),
         c("fmi2GetReal", Some("tau_in"), OK_ONLY, |d| {
-            d.inst.get_real(&[TAU_IN]).0
+            d.inst.get_real(&[Var::TauIn.vr()]).0
         }),
         c("fmi2GetReal", Some("tip_position"), OK_ONLY, |d| {
-            d.inst.get_real(&[FIRST_OUTPUT]).0
+            d.inst.get_real(&[Var::TipPosition.vr()]).0
         }),
         c("fmi2GetReal", Some("omega[1]"), OK_ONLY, |d| {
-            d.inst.get_real(&[FIRST_OMEGA]).0
+            d.inst.get_real(&[Var::Omega1.vr()]).0
         }),
         c("fmi2GetInteger", Some("n_modes"), OK_ONLY, |d| {
-            d.inst.get_integer(&[N_MODES]).0
+            d.inst.get_integer(&[Var::NModes.vr()]).0
         }),
         c("fmi2GetBoolean", Some("control_enabled"), OK_ONLY, |d| {
-            d.inst.get_boolean(&[CONTROL_ENABLED]).0
+            d.inst.get_boolean(&[Var::ControlEnabled.vr()]).0
         }),
         // No String variables: an empty request.
         c("fmi2GetString", None, OK_ONLY, |d| unsafe {
             (d.inst.api().fmi2GetString)(d.inst.c, std::ptr::null(), 0, std::ptr::null_mut())
         }),
         c("fmi2SetReal", Some("tau_in"), OK_ONLY, |d| {
-            d.inst.set_real(&[TAU_IN], &[0.5])
+            d.inst.set_real(&[Var::TauIn.vr()], &[0.5])
         }),
         c("fmi2SetReal", Some("L"), OK_ONLY, |d| {
-            d.inst.set_real(&[L], &[4.0])
+            d.inst.set_real(&[Var::L.vr()], &[4.0])
         }),
         c("fmi2SetInteger", Some("n_modes"), OK_ONLY, |d| {
-            d.inst.set_integer(&[N_MODES], &[3])
+            d.inst.set_integer(&[Var::NModes.vr()], &[3])
         }),
         c("fmi2SetBoolean", Some("control_enabled"), OK_ONLY, |d| {
-            d.inst.set_boolean(&[CONTROL_ENABLED], &[1])
+            d.inst.set_boolean(&[Var::ControlEnabled.vr()], &[1])
         }),
         c("fmi2SetString", None, OK_ONLY, |d| unsafe {
             (d.inst.api().fmi2SetString)(d.inst.c, std::ptr::null(), 0, std::ptr::null())
@@ -364,7 +364,7 @@ fn calls() -> Vec<Call> {
         }),
         c("fmi2GetDirectionalDerivative", None, OK_ONLY, |d| {
             d.inst
-                .directional_derivative(&[FIRST_OUTPUT + 4], &[TAU_IN], &[1.0])
+                .directional_derivative(&[Var::Tau.vr()], &[Var::TauIn.vr()], &[1.0])
                 .0
         }),
         c(
@@ -374,7 +374,7 @@ fn calls() -> Vec<Call> {
             |d| unsafe {
                 (d.inst.api().fmi2SetRealInputDerivatives)(
                     d.inst.c,
-                    [TAU_IN].as_ptr(),
+                    [Var::TauIn.vr()].as_ptr(),
                     1,
                     [1].as_ptr(),
                     [0.0].as_ptr(),
@@ -388,7 +388,7 @@ fn calls() -> Vec<Call> {
             |d| unsafe {
                 (d.inst.api().fmi2GetRealOutputDerivatives)(
                     d.inst.c,
-                    [FIRST_OUTPUT].as_ptr(),
+                    [Var::TipPosition.vr()].as_ptr(),
                     1,
                     [1].as_ptr(),
                     [0.0].as_mut_ptr(),
@@ -573,7 +573,7 @@ fn the_unreachable_states_stay_unreachable() {
     }
     let d = drive(&lib, StepComplete);
     for h in [1e-9, 0.003, 1.0, 100.0] {
-        let t = d.inst.get_real(&[FIRST_OUTPUT]).0;
+        let t = d.inst.get_real(&[Var::TipPosition.vr()]).0;
         assert_eq!(t, OK);
         let mut now = 0.0;
         unsafe { (d.inst.api().fmi2GetRealStatus)(d.inst.c, 2, &mut now) };
@@ -596,13 +596,18 @@ fn every_function_with_a_null_instance() {
             (a.fmi2ExitInitializationMode)(null),
             (a.fmi2Terminate)(null),
             (a.fmi2Reset)(null),
-            (a.fmi2GetReal)(null, [L].as_ptr(), 1, [0.0].as_mut_ptr()),
-            (a.fmi2GetInteger)(null, [N_MODES].as_ptr(), 1, [0].as_mut_ptr()),
-            (a.fmi2GetBoolean)(null, [CONTROL_ENABLED].as_ptr(), 1, [0].as_mut_ptr()),
+            (a.fmi2GetReal)(null, [Var::L.vr()].as_ptr(), 1, [0.0].as_mut_ptr()),
+            (a.fmi2GetInteger)(null, [Var::NModes.vr()].as_ptr(), 1, [0].as_mut_ptr()),
+            (a.fmi2GetBoolean)(
+                null,
+                [Var::ControlEnabled.vr()].as_ptr(),
+                1,
+                [0].as_mut_ptr(),
+            ),
             (a.fmi2GetString)(null, std::ptr::null(), 0, std::ptr::null_mut()),
-            (a.fmi2SetReal)(null, [TAU_IN].as_ptr(), 1, [0.0].as_ptr()),
-            (a.fmi2SetInteger)(null, [N_MODES].as_ptr(), 1, [2].as_ptr()),
-            (a.fmi2SetBoolean)(null, [CONTROL_ENABLED].as_ptr(), 1, [0].as_ptr()),
+            (a.fmi2SetReal)(null, [Var::TauIn.vr()].as_ptr(), 1, [0.0].as_ptr()),
+            (a.fmi2SetInteger)(null, [Var::NModes.vr()].as_ptr(), 1, [2].as_ptr()),
+            (a.fmi2SetBoolean)(null, [Var::ControlEnabled.vr()].as_ptr(), 1, [0].as_ptr()),
             (a.fmi2SetString)(null, std::ptr::null(), 0, std::ptr::null()),
             (a.fmi2GetFMUstate)(null, &mut ptr),
             (a.fmi2SetFMUstate)(null, ptr),

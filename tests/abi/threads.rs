@@ -4,17 +4,21 @@
 use flexible_beam::variables::*;
 use fmu_tests::{Library, OK};
 
-const OUTPUTS: [u32; 6] = [11, 12, 13, 14, 15, 16];
+/// Every output, in the order of `beam::Output::ALL`.
+const OUTPUTS: [u32; 8] = outputs();
 
 /// One run, configured by its index: its own parameters and input signal.
 fn run(lib: &Library, k: usize) -> Vec<u64> {
     let (inst, _log) = lib.instantiate(&format!("thread {k}"));
     let n_modes = 1 + (k % 8) as i32 * 2;
-    assert_eq!(inst.set_integer(&[N_MODES], &[n_modes]), OK);
-    assert_eq!(inst.set_boolean(&[CONTROL_ENABLED], &[(k % 2) as i32]), OK);
+    assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n_modes]), OK);
+    assert_eq!(
+        inst.set_boolean(&[Var::ControlEnabled.vr()], &[(k % 2) as i32]),
+        OK
+    );
     assert_eq!(
         inst.set_real(
-            &[TIP_MASS, HUB_INERTIA],
+            &[Var::TipMass.vr(), Var::HubInertia.vr()],
             &[0.1 * k as f64, 0.05 * (k % 3) as f64]
         ),
         OK
@@ -26,7 +30,7 @@ fn run(lib: &Library, k: usize) -> Vec<u64> {
         let h = if step % 7 == 0 { 0.005 } else { 0.003 };
         assert_eq!(
             inst.set_real(
-                &[TAU_IN],
+                &[Var::TauIn.vr()],
                 &[(0.01 * (k + 1) as f64) * (t * (1.0 + k as f64)).sin()]
             ),
             OK

@@ -81,6 +81,7 @@ class Reference:
                 K[i, j] = p.EI * quad(lambda x: dd_i(x) * dd_j(x), p.L, curvature_scale)
             M[i, n] = M[n, i] = p.rho * quad(lambda x: x * phi_i(x), p.L, 2 * p.L**2) + p.tip_mass * p.L * tip[i]
         M[n, n] = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
+        self.root_curvature = np.array([dd(0.0) for _, dd in shapes])
         w2, V = linalg.eigh(K, M)           # V^T M V = I, ascending
         w2[0] = 0.0                          # the rigid mode (round-off ~1e-12)
         omega = np.sqrt(w2)
@@ -99,6 +100,14 @@ class Reference:
         e[-1] = 1.0
         B = np.concatenate([np.zeros(n), Minv @ e])
         return A, B
+
+    def tip_acceleration_feedthrough(self):
+        """d(tip acceleration)/d(torque): c^T M^-1 e with c = (phi_i(L), L)."""
+        n = self.p.n_modes + 1
+        e = np.zeros(n)
+        e[-1] = 1.0
+        c = np.concatenate([self.tip, [self.p.L]])
+        return c @ linalg.solve(self.M, e)
 
     def gains(self, A, B):
         p = self.p
@@ -146,10 +155,14 @@ class Reference:
                 Phi, Gamma = transition(t - times[k - 1])
                 z = Phi @ z + Gamma * tau
             q, qd = z[:n], z[n:2 * n]
+            qdd = (Az @ z + Bz * tau)[n:2 * n]
             deflection = self.tip @ q[:-1]
             rows.append((t, p.L * q[-1] + deflection, deflection, q[-1], qd[-1],
-                         tau - K @ z[:2 * n], p.L * z[2 * n]))
+                         tau - K @ z[:2 * n], p.L * z[2 * n],
+                         p.EI * self.root_curvature @ q[:-1],
+                         p.L * qdd[-1] + self.tip @ qdd[:-1]))
         return np.array(rows)
 
 
-OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position"]
+OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position",
+           "root_moment", "tip_acceleration"]

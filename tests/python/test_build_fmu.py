@@ -21,7 +21,7 @@ def build(*args, env=None):
 def test_two_builds_give_the_same_model_description_and_guid(tmp_path):
     outs = [tmp_path / "a.fmu", tmp_path / "b.fmu"]
     for out in outs:
-        r = build("--out", str(out))
+        r = build("--model", "FlexibleBeam", "--out", str(out))
         assert r.returncode == 0, r.stderr
         assert f"wrote {out}" in r.stdout and "GUID {" in r.stdout
     xml = [zipfile.ZipFile(o).read("modelDescription.xml") for o in outs]
@@ -34,11 +34,11 @@ def test_two_builds_give_the_same_model_description_and_guid(tmp_path):
 
 def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
     out = tmp_path / "doc.fmu"
-    assert build("--out", str(out)).returncode == 0
+    assert build("--model", "FlexibleBeam", "--out", str(out)).returncode == 0
     html = zipfile.ZipFile(out).read("documentation/index.html").decode()
     for name in ["L", "EI", "rho", "tip_mass", "hub_inertia", "n_modes", "zeta", "control_enabled",
                  "zeta_c", "omega_r", "tau_in", "tip_position", "tip_deflection", "theta", "theta_dot",
-                 "tau", "rigid_tip_position", "omega[1]", "omega[2]"]:
+                 "tau", "rigid_tip_position", "root_moment", "tip_acceleration", "omega[1]", "omega[2]"]:
         assert f"<code>{name}</code>" in html, name
     for value in ["4.55418", "14.75845", "4.55919", "21.86900", "2.07504", "5.70189"]:
         assert value in html, value
@@ -46,7 +46,7 @@ def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
 
 
 def test_an_unwritable_output_is_a_clear_error():
-    r = build("--out", "/proc/no-such-dir/FlexibleBeam.fmu")
+    r = build("--model", "FlexibleBeam", "--out", "/proc/no-such-dir/FlexibleBeam.fmu")
     assert r.returncode == 1
     assert "build-fmu: error: creating /proc/no-such-dir" in r.stderr
 

@@ -36,13 +36,16 @@ CONTRACT = {
     "theta_dot": ("Real", "output", "continuous", "rad/s", None),
     "tau": ("Real", "output", "continuous", "N.m", None),
     "rigid_tip_position": ("Real", "output", "continuous", "m", None),
+    "root_moment": ("Real", "output", "continuous", "N.m", None),
+    "tip_acceleration": ("Real", "output", "continuous", "m/s2", None),
     "omega[1]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
     "omega[2]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
 }
 
 # SI exponents (kg, m, s, rad) of the units the contract uses.
 UNITS = {"m": (0, 1, 0, 0), "kg": (1, 0, 0, 0), "kg/m": (1, -1, 0, 0), "kg.m2": (1, 2, 0, 0),
-         "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "rad": (0, 0, 0, 1), "rad/s": (0, 0, -1, 1),
+         "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "m/s2": (0, 1, -2, 0), "rad": (0, 0, 0, 1),
+         "rad/s": (0, 0, -1, 1),
          "1": (0, 0, 0, 0)}
 
 STEP = 0.003
@@ -98,7 +101,10 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
         bu = units[name].baseUnit
         assert (bu.kg, bu.m, bu.s, bu.rad, bu.factor) == (kg, m, s, rad, 1.0), name
     outputs = [u.variable.name for u in md.outputs]
-    assert outputs == ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position"]
+    assert outputs == OUTPUTS
+    # tau = tau_in - K x and the tip acceleration see the input directly (system.md).
+    direct = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    assert direct == {name: (["tau_in"] if name in ("tau", "tip_acceleration") else []) for name in OUTPUTS}
     initial = [u.variable.name for u in md.initialUnknowns]
     assert initial == outputs + ["omega[1]", "omega[2]"]
     w1 = Reference(Params()).omega[0]
@@ -317,7 +323,12 @@ def test_directional_derivative_through_fmpy(fmu_path):
     fmu, vr = started(fmu_path)
     outputs = [vr[name] for name in OUTPUTS]
     d = fmu.getDirectionalDerivative(outputs, [vr["tau_in"]], [1.0])
-    assert d == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+    # tau = tau_in - K x: 1; the tip acceleration c^T M^-1 e (closed forms
+    # against the reference's quadrature at 1e-12 per entry: 3e-12 relative
+    # measured, 1e-10 allowed); the others respond through the state.
+    accel = Reference(Params(n_modes=4, control_enabled=True)).tip_acceleration_feedthrough()
+    assert d[:7] == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
+    assert d[7] == pytest.approx(accel, rel=1e-10)
     with pytest.raises(FMICallException):
         fmu.getDirectionalDerivative([vr["L"]], [vr["tau_in"]], [1.0])
     fmu.terminate()

@@ -14,8 +14,6 @@ from libcosimpy.CosimSlave import CosimLocalSlave
 from reference import OUTPUTS, Params, Reference
 
 STEP_NS = 3_000_000  # libcosim counts time in nanoseconds
-VR = {"tau_in": 10, "control_enabled": 7, "n_modes": 5}
-OUTPUT_VRS = [11, 12, 13, 14, 15, 16]
 
 
 @pytest.mark.parametrize("params", [Params(n_modes=2), Params(n_modes=4, control_enabled=True)],
@@ -28,6 +26,8 @@ def test_libcosim_runs_the_thesis_experiment(fmu_path, params):
     assert index >= 0
     names = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
     assert {"tau_in", "tip_position", "omega[1]"} <= set(names)
+    VR = names
+    OUTPUT_VRS = [names[name] for name in OUTPUTS]
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer=observer)
     execution.real_initial_value(slave_index=index, variable_reference=VR["tau_in"], value=0.1)

@@ -1,6 +1,7 @@
 //! The FlexibleBeam FMU: the beam model of the `beam` crate served as an FMI
 //! 2.0 Co-Simulation FMU by the generic `fmi2` layer. This crate only maps the
-//! variable table to the model; it has no unsafe code.
+//! variable table to the model; it has no unsafe code, and exports no entry
+//! points (`flexible-beam-cdylib` does).
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -49,19 +50,20 @@ impl Clone for FlexibleBeam {
 impl FlexibleBeam {
     /// The parameters the importer set, in the model's terms.
     pub fn parameters(values: &Values) -> Result<Parameters, String> {
-        let n_modes = Parameters::n_modes_from_i64(i64::from(values.integer(N_MODES)))
+        let n_modes = Parameters::n_modes_from_i64(i64::from(values.integer(Var::NModes.vr())))
             .map_err(|e| e.to_string())?;
+        let real = |v: Var| values.real(v.vr());
         Ok(Parameters {
-            length: values.real(L),
-            ei: values.real(EI),
-            rho: values.real(RHO),
-            tip_mass: values.real(TIP_MASS),
-            hub_inertia: values.real(HUB_INERTIA),
+            length: real(Var::L),
+            ei: real(Var::Ei),
+            rho: real(Var::Rho),
+            tip_mass: real(Var::TipMass),
+            hub_inertia: real(Var::HubInertia),
             n_modes,
-            zeta: values.real(ZETA),
-            control_enabled: values.boolean(CONTROL_ENABLED),
-            zeta_c: values.real(ZETA_C),
-            omega_r: values.real(OMEGA_R),
+            zeta: real(Var::Zeta),
+            control_enabled: values.boolean(Var::ControlEnabled.vr()),
+            zeta_c: real(Var::ZetaC),
+            omega_r: real(Var::OmegaR),
         })
     }
 }
@@ -117,23 +119,19 @@ impl Model for FlexibleBeam {
 
     #[inline]
     fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String> {
-        let first_omega = FIRST_OMEGA as usize;
-        match vr as usize {
-            i if (FIRST_OUTPUT as usize..FIRST_OUTPUT as usize + Output::ALL.len())
-                .contains(&i) =>
-            {
-                let row = i - FIRST_OUTPUT as usize;
-                let d = self.d[row];
-                let feedthrough = if d == 0.0 {
-                    0.0
-                } else {
-                    d * values.real(TAU_IN)
-                };
-                Ok(Value::Real(self.cx[row] + feedthrough))
-            }
-            i if (first_omega..first_omega + OMEGA_COUNT).contains(&i) => {
+        if let Some(row) = OUTPUT_ROW.get(vr as usize).copied().flatten() {
+            let d = self.d[row];
+            let feedthrough = if d == 0.0 {
+                0.0
+            } else {
+                d * values.real(Var::TauIn.vr())
+            };
+            return Ok(Value::Real(self.cx[row] + feedthrough));
+        }
+        match Var::from_vr(vr) {
+            Some(v @ (Var::Omega1 | Var::Omega2)) => {
                 // A mode the configured model does not have (k > n_modes) reads 0.
-                let k = i - first_omega;
+                let k = OMEGAS.iter().position(|w| *w == v).unwrap_or(0);
                 let omega = self.system.model().frequencies();
                 Ok(Value::Real(omega.get(k).copied().unwrap_or(0.0)))
             }
@@ -185,12 +183,12 @@ impl Model for FlexibleBeam {
         unknown: ValueReference,
         known: ValueReference,
     ) -> Result<f64, String> {
-        let first = FIRST_OUTPUT as usize;
-        let row = (unknown as usize)
-            .checked_sub(first)
-            .filter(|&r| r < Output::ALL.len())
+        let row = OUTPUT_ROW
+            .get(unknown as usize)
+            .copied()
+            .flatten()
             .ok_or_else(|| format!("value reference {unknown} is not an output"))?;
-        if known != TAU_IN {
+        if known != Var::TauIn.vr() {
             return Err(format!("value reference {known} is not the input tau_in"));
         }
         // y = C x + D u: at a communication point only the feedthrough D acts.
@@ -199,7 +197,7 @@ impl Model for FlexibleBeam {
 
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
         self.simulator
-            .step(values.real(TAU_IN), h)
+            .step(values.real(Var::TauIn.vr()), h)
             .map_err(|e| match e {
                 // The layer passes only finite inputs and h > 0: what is left
                 // is a step the model cannot compute (A h too large, a state
@@ -211,5 +209,3 @@ impl Model for FlexibleBeam {
         Ok(())
     }
 }
-
-fmi2::export_fmi2!(crate::FlexibleBeam);

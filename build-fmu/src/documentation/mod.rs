@@ -1,0 +1,109 @@
+//! `documentation/index.html` of each FMU: a generic page (identity, every
+//! variable from the table, the default experiment, how calls fail and how
+//! to recover, all the same for every model of the layer) around the
+//! model's own sections.
+
+pub mod flexible_beam;
+
+use std::fmt::Write;
+
+use fmi2::{ModelTable, Value, Variable};
+
+/// Escapes text for HTML.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn start_text(v: &Variable) -> String {
+    match v.start {
+        Some(Value::Real(x)) => format!("{x}"),
+        Some(Value::Integer(x)) => format!("{x}"),
+        Some(Value::Boolean(x)) => format!("{x}"),
+        None => "(calculated)".into(),
+    }
+}
+
+/// The page of `table`'s model, with the model's own `sections` (HTML,
+/// starting at an `<h2>`) after its identity.
+pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, String> {
+    let info = table.info();
+    let mut vars = String::new();
+    for v in &info.variables {
+        let _ = writeln!(
+            vars,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&v.name),
+            v.value_reference,
+            v.causality,
+            v.variability,
+            v.scalar_type,
+            escape(v.unit.as_deref().unwrap_or("")),
+            start_text(v),
+            escape(&v.description)
+        );
+    }
+    let exp = info
+        .default_experiment
+        .ok_or("the model has no default experiment")?;
+    Ok(format!(
+        r#"<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{name}: {title} (FMI 2.0 Co-Simulation)</title>
+<style>
+body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.4; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+td, th {{ border: 1px solid #aaa; padding: 0.2em 0.5em; text-align: left; }}
+code, pre {{ background: #f4f4f4; }}
+</style>
+</head>
+<body>
+<h1>{name}</h1>
+<p>{description}. FMI 2.0 Co-Simulation, version {version}, GUID <code>{guid}</code>.</p>
+{sections}
+<h2>Variables</h2>
+<table>
+<tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
+{vars}</table>
+<p>Default experiment: start {start} s, stop {stop:.4} s, step {step} s.</p>
+
+<h2>Errors and recovery</h2>
+<p>Every call that does not succeed logs why (naming the function and what was wrong) under the log
+category of its status, and leaves the instance as this table says:</p>
+<table>
+<tr><th>what</th><th>status</th><th>state afterwards</th></tr>
+<tr><td>a call the FMI 2.0 calling sequence does not allow in the current state</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>a bad argument: an unknown value reference or one of another type, NULL arrays, a non-finite input,
+a Boolean other than 0 or 1, a step size that is not finite and positive (or that the model refuses, as
+its sections above say), a communication point that is not the FMU's time, a variable that cannot be set
+in the current state</td><td>fmi2Error</td><td>unchanged (the call had no effect)</td></tr>
+<tr><td>a step the model cannot compute (as its sections above say)</td><td>fmi2Discard</td><td>stepFailed: nothing was
+computed, fmi2LastSuccessfulTime is the step's start; fmi2SetFMUstate, fmi2Terminate or fmi2Reset lead on</td></tr>
+<tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative)</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>a parameter outside its range (named with its value and the allowed range), when the model is built:
+at the first get of an output or calculated parameter, or at fmi2ExitInitializationMode</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>status the FMU cannot give (fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus, kinds other than
+fmi2LastSuccessfulTime and fmi2Terminated)</td><td>fmi2Discard</td><td>unchanged</td></tr>
+</table>
+<p>From the error state, <code>fmi2SetFMUstate</code> with a state taken before, or <code>fmi2Reset</code>, lead on
+(FMI 2.0 section 2.1.3); values read there are for debugging (computed values read NaN when the parameters did
+not build). FMU state: get, set and serialization (a checksummed byte format carrying its version and the GUID;
+bytes that are truncated, corrupt, of another FMU or of another version are refused). Log categories:
+<code>logStatusError</code>, <code>logStatusWarning</code> and <code>logStatusDiscard</code> are on unless switched
+off with <code>fmi2SetDebugLogging</code>; <code>logCalls</code> (every call and its status) is on with
+<code>loggingOn</code> or when enabled.</p>
+</body>
+</html>
+"#,
+        name = escape(&info.model_name),
+        description = escape(&info.description),
+        version = escape(&info.version),
+        guid = table.guid(),
+        start = exp.start_time,
+        stop = exp.stop_time,
+        step = exp.step_size,
+    ))
+}
