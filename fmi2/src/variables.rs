@@ -105,7 +105,7 @@ impl From<bool> for Value {
 /// Rows are written with the constructors ([`Variable::parameter`],
 /// [`Variable::input`], [`Variable::output`],
 /// [`Variable::calculated_parameter`]) and refined with the builder methods;
-/// [`variables!`](crate::variables) gives each its value reference.
+/// [`variables!`](macro@crate::variables) gives each its value reference.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Name, unique in the model.
@@ -248,7 +248,7 @@ impl Variable {
         self
     }
 
-    /// The row with value reference `vr` (used by [`variables!`](crate::variables)).
+    /// The row with value reference `vr` (used by [`variables!`](macro@crate::variables)).
     pub fn at(mut self, vr: ValueReference) -> Self {
         self.value_reference = vr;
         self
