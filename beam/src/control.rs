@@ -39,8 +39,37 @@ pub struct PolePlacement {
     pub closed_loop_polynomial: Polynomial,
 }
 
-fn underdamped_pair(omega: f64, zeta: f64) -> Complex<f64> {
+/// The upper pole −ζω + iω√(1 − ζ²) of s² + 2ζωs + ω².
+pub(crate) fn underdamped_pair(omega: f64, zeta: f64) -> Complex<f64> {
     Complex::new(-zeta * omega, omega * (1.0 - zeta * zeta).sqrt())
+}
+
+/// The closed-loop poles of the design: the rigid pair at `omega_r` with
+/// damping `zeta_c`, then each flexible mode at its own ω_k with damping
+/// `flexible_damping` (the spec's choice: `zeta_c`); each pair upper
+/// half-plane first.
+pub fn design_poles(model: &AssumedModesModel, flexible_damping: f64) -> Vec<Complex<f64>> {
+    let p = model.params();
+    let mut poles = Vec::with_capacity(2 * model.n_modes() + 2);
+    for (w, z) in std::iter::once((p.omega_r, p.zeta_c))
+        .chain(model.frequencies().iter().map(|&w| (w, flexible_damping)))
+    {
+        let s = underdamped_pair(w, z);
+        poles.extend([s, s.conj()]);
+    }
+    poles
+}
+
+/// The open-loop poles in the same order: 0 twice (the rigid mode), then
+/// each flexible pair with its structural damping `zeta`.
+pub fn open_loop_poles(model: &AssumedModesModel) -> Vec<Complex<f64>> {
+    let zeta = model.params().zeta;
+    let mut poles = vec![Complex::new(0.0, 0.0); 2];
+    for &w in model.frequencies() {
+        let s = underdamped_pair(w, zeta);
+        poles.extend([s, s.conj()]);
+    }
+    poles
 }
 
 /// s² + 2ζωs + ω².
