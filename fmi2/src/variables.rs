@@ -216,6 +216,13 @@ impl Variable {
         )
     }
 
+    /// Discrete: it changes only at events or communication points (a
+    /// sampled value held between samples).
+    pub fn discrete(mut self) -> Self {
+        self.variability = Variability::Discrete;
+        self
+    }
+
     /// With a unit (declared in [`ModelInfo::units`]).
     pub fn unit(mut self, unit: &str) -> Self {
         self.unit = Some(unit.into());
