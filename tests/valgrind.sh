@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the C ABI fuzzer (a bounded slice), the lifecycle / FMU-state cycles and
-# the FMU-state and second-model tests under valgrind memcheck: any invalid
+# the FMU-state, second-model and controller tests under valgrind memcheck: any invalid
 # access, use of uninitialised memory or definitely/indirectly lost block fails
 # the run.
 #   FUZZ_SEEDS, FUZZ_ITERATIONS, CYCLES: size of the slice (defaults below).
@@ -11,11 +11,11 @@ if ! command -v valgrind >/dev/null; then
     apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
 fi
 # Optimised test binaries keep the valgrind run short; the checks are the same.
-executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --no-run --message-format=json 2>/dev/null \
+executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --test controller --no-run --message-format=json 2>/dev/null \
     | python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model"):
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller"):
         print(m["executable"])')
 [ -n "$executables" ] || { echo "valgrind.sh: no test executables built" >&2; exit 1; }
 export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-10000}"

@@ -11,6 +11,8 @@ mod archive;
 mod cargo;
 mod documentation;
 mod models;
+mod ssp;
+mod system;
 
 use std::path::{Path, PathBuf};
 
@@ -62,12 +64,38 @@ fn run(args: Args) -> Result<(), String> {
         .out_dir
         .clone()
         .unwrap_or_else(|| built.target_dir.join("fmu"));
+    let mut fmus = Vec::new();
     for (model, library) in selected.iter().zip(&built.libraries) {
         let out = match &args.out {
             Some(path) => path.clone(),
             None => out_dir.join(format!("{}.fmu", model.identifier)),
         };
         write_fmu(model, library, &out, args.write_model_description)?;
+        fmus.push(out);
+    }
+    if args.model.is_none() {
+        write_system(&out_dir, &fmus)?;
+    }
+    Ok(())
+}
+
+/// Writes `BeamSystem.ssp`: the system description and the FMUs it uses.
+fn write_system(out_dir: &Path, fmus: &[PathBuf]) -> Result<(), String> {
+    let [beam, controller] = [&MODELS[0], &MODELS[1]].map(|m| (m.table)());
+    let system = system::beam_system(beam.info(), controller.info())?;
+    let ssd = ssp::system_description(&system)?;
+    let mut entries: Vec<(String, Vec<u8>)> =
+        vec![("SystemStructure.ssd".into(), ssd.into_bytes())];
+    for (model, fmu) in MODELS.iter().zip(fmus) {
+        let bytes = std::fs::read(fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
+        entries.push((format!("resources/{}.fmu", model.identifier), bytes));
+    }
+    let out = out_dir.join(format!("{}.ssp", system::NAME));
+    let borrowed: Vec<(String, &[u8])> = entries.iter().map(|(n, b)| (n.clone(), &b[..])).collect();
+    archive::write_zip(&out, &borrowed)?;
+    println!("wrote {}", out.display());
+    for (name, bytes) in &entries {
+        println!("  {name} ({} bytes)", bytes.len());
     }
     Ok(())
 }

@@ -22,10 +22,19 @@ pub struct ModelEntry {
 }
 
 /// Every model, in build order.
-pub const MODELS: [ModelEntry; 1] = [ModelEntry {
-    identifier: "FlexibleBeam",
-    package: "flexible-beam-cdylib",
-    lib_target: "flexible_beam_cdylib",
-    table: flexible_beam::variables::table,
-    documentation: documentation::flexible_beam::index_html,
-}];
+pub const MODELS: [ModelEntry; 2] = [
+    ModelEntry {
+        identifier: "FlexibleBeam",
+        package: "flexible-beam-cdylib",
+        lib_target: "flexible_beam_cdylib",
+        table: flexible_beam::variables::table,
+        documentation: documentation::flexible_beam::index_html,
+    },
+    ModelEntry {
+        identifier: "BeamController",
+        package: "beam-controller-cdylib",
+        lib_target: "beam_controller_cdylib",
+        table: beam_controller::variables::table,
+        documentation: documentation::beam_controller::index_html,
+    },
+];

@@ -253,6 +253,13 @@ pub const FLEXIBLE_BEAM: Model = Model {
     table: flexible_beam::variables::table,
 };
 
+/// BeamController.
+pub const BEAM_CONTROLLER: Model = Model {
+    stem: "beam_controller_cdylib",
+    env: "BEAM_CONTROLLER_LIB",
+    table: beam_controller::variables::table,
+};
+
 /// A loaded model library.
 pub struct Library {
     /// Keeps the library mapped while the function pointers are used.

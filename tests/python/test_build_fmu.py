@@ -56,3 +56,24 @@ def test_a_missing_cargo_is_a_clear_error():
     r = build(env=env)
     assert r.returncode == 1
     assert "build-fmu: error: cannot run `/nonexistent/cargo build`" in r.stderr
+
+
+def test_every_model_and_the_system_by_default(tmp_path):
+    r = build("--out-dir", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["BeamController.fmu", "BeamSystem.ssp", "FlexibleBeam.fmu"]
+    with zipfile.ZipFile(tmp_path / "BeamSystem.ssp") as z:
+        # The system carries the very FMUs built beside it.
+        assert z.read("resources/FlexibleBeam.fmu") == (tmp_path / "FlexibleBeam.fmu").read_bytes()
+        assert z.read("resources/BeamController.fmu") == (tmp_path / "BeamController.fmu").read_bytes()
+    html = zipfile.ZipFile(tmp_path / "BeamController.fmu").read("documentation/index.html").decode()
+    for section in ("Timing", "Robustness", "How well the poles are placed", "Limits", "Errors and recovery"):
+        assert section in html, section
+
+
+def test_an_unknown_model_or_a_lone_out_is_a_clear_error():
+    r = build("--model", "NoSuchModel")
+    assert r.returncode == 1
+    assert "build-fmu: error: no model NoSuchModel (known: FlexibleBeam, BeamController)" in r.stderr
+    r = build("--out", "x.fmu")
+    assert r.returncode != 0 and "--model" in r.stderr

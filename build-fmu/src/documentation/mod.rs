@@ -2,7 +2,7 @@
 //! variable from the table, the default experiment, how calls fail and how
 //! to recover, all the same for every model of the layer) around the
 //! model's own sections.
-
+pub mod beam_controller;
 pub mod flexible_beam;
 
 use std::fmt::Write;
