@@ -57,7 +57,12 @@ impl AssumedModesModel {
         for k in 0..n {
             weights[k + 1] = 2.0 * params.zeta * omega[k];
         }
-        let damping = &mv * DMatrix::from_diagonal(&weights) * mv.transpose();
+        let mut damping = &mv * DMatrix::from_diagonal(&weights) * mv.transpose();
+        // C e_θ = 0 exactly: M v_k ⟂ e_θ for every flexible mode (they are
+        // M-orthogonal to the rigid mode e_θ/√m_θθ), which the products
+        // leave at rounding level. A rigid rotation is not damped.
+        damping.row_mut(n).fill(0.0);
+        damping.column_mut(n).fill(0.0);
 
         Ok(AssumedModesModel {
             params: *params,
@@ -106,7 +111,7 @@ impl AssumedModesModel {
         &self.stiffness
     }
 
-    /// Damping matrix C = M V diag(2 zeta ω) Vᵀ M.
+    /// Damping matrix C = M V diag(2 zeta ω) Vᵀ M (its θ row and column exactly 0).
     pub fn damping(&self) -> &DMatrix<f64> {
         &self.damping
     }

@@ -110,6 +110,17 @@ impl BeamSystem {
         &self.system
     }
 
+    /// [`BeamSystem::system`] in physical coordinates (q₁ … q_N, θ, q̇₁ …
+    /// q̇_N, θ̇): [`StateSpace::physical_open_loop`], under the same feedback
+    /// in closed loop.
+    pub fn physical_system(&self) -> StateSpace {
+        let open = StateSpace::physical_open_loop(&self.model);
+        match &self.control {
+            Some(c) => open.with_feedback(&c.physical_gains),
+            None => open,
+        }
+    }
+
     /// A simulator of [`BeamSystem::system`] at rest at t = 0 (sharing the system).
     pub fn simulator(&self) -> Simulator {
         Simulator::new(Arc::clone(&self.system))

@@ -132,6 +132,67 @@ impl StateSpace {
         StateSpace { a, b, c, d }
     }
 
+    /// The open-loop system in physical coordinates z = (q₁ … q_N, θ, q̇₁ …
+    /// q̇_N, θ̇), assembled from M q̈ + C q̇ + K q = e_θ τ directly (not by
+    /// transforming [`StateSpace::open_loop`]), so that what is exact
+    /// stays exact: q' = q̇ is a copy, θ and θ̇ are outputs with weight 1, a
+    /// rigid rotation feels no stiffness and no damping (the θ columns of K
+    /// and C are zero).
+    pub fn physical_open_loop(model: &AssumedModesModel) -> Self {
+        let n_modes = model.n_modes();
+        let nq = n_modes + 1;
+        let n = 2 * nq;
+        let lu = model.mass().clone().lu();
+        let solve = |m: &DMatrix<f64>| lu.solve(m).expect("M is positive definite");
+        let minv_k = solve(model.stiffness());
+        let minv_c = solve(model.damping());
+        let mut e_theta = DMatrix::zeros(nq, 1);
+        e_theta[(n_modes, 0)] = 1.0;
+        let minv_b = solve(&e_theta);
+
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        for i in 0..nq {
+            a[(i, nq + i)] = 1.0;
+            for j in 0..nq {
+                a[(nq + i, j)] = -minv_k[(i, j)];
+                a[(nq + i, nq + j)] = -minv_c[(i, j)];
+            }
+            b[nq + i] = minv_b[(i, 0)];
+        }
+
+        let l = model.params().length;
+        let ei = model.params().ei;
+        let tip = model.tip_shape_values();
+        let root = model.root_curvature_values();
+        let m = model.mass();
+        let mut c = DMatrix::zeros(Output::ALL.len(), n);
+        let mut d = DVector::zeros(Output::ALL.len());
+        let row = |o: Output| o.index();
+        c[(row(Output::Theta), n_modes)] = 1.0;
+        c[(row(Output::ThetaDot), nq + n_modes)] = 1.0;
+        c[(row(Output::TipPosition), n_modes)] = l;
+        // θ_r = θ + Σ m_kθ q_k / m_θθ: the rigid link's momentum is the beam's.
+        c[(row(Output::RigidTipPosition), n_modes)] = l;
+        for k in 0..n_modes {
+            c[(row(Output::TipDeflection), k)] = tip[k];
+            c[(row(Output::TipPosition), k)] = tip[k];
+            c[(row(Output::RigidTipPosition), k)] = l * m[(k, n_modes)] / m[(n_modes, n_modes)];
+            c[(row(Output::RootMoment), k)] = ei * root[k];
+        }
+        d[row(Output::Tau)] = 1.0;
+        // Ü = Σ_i g_i q̈_i with g = (φ_1(L), …, φ_N(L), L).
+        let acc = row(Output::TipAcceleration);
+        for i in 0..nq {
+            let g = if i == n_modes { l } else { tip[i] };
+            for col in 0..n {
+                c[(acc, col)] += g * a[(nq + i, col)];
+            }
+            d[acc] += g * b[nq + i];
+        }
+        StateSpace { a, b, c, d }
+    }
+
     /// The closed loop under τ = u − K x (K in the coordinates of this system).
     pub fn with_feedback(&self, gains: &DVector<f64>) -> Self {
         let mut closed = self.clone();
@@ -147,11 +208,52 @@ impl StateSpace {
         self.a.nrows()
     }
 
+    /// The same system in the coordinates z = T x (T invertible):
+    /// ż = T A T⁻¹ z + T B u, y = C T⁻¹ z + D u.
+    pub fn transformed(&self, t: &DMatrix<f64>, t_inv: &DMatrix<f64>) -> Self {
+        StateSpace {
+            a: t * &self.a * t_inv,
+            b: t * &self.b,
+            c: &self.c * t_inv,
+            d: self.d.clone(),
+        }
+    }
+
     /// y_o = C_o x + D_o u.
     pub fn output(&self, which: Output, x: &DVector<f64>, u: f64) -> f64 {
         let i = which.index();
         self.c.row(i).transpose().dot(x) + self.d[i] * u
     }
+}
+
+/// The system in physical coordinates (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇): the
+/// generalized coordinates of the assumed modes and the hub angle, with
+/// their rates.
+pub fn in_physical_coordinates(system: &StateSpace, model: &AssumedModesModel) -> StateSpace {
+    system.transformed(&physical_from_modal(model), &modal_from_physical(model))
+}
+
+/// Typical magnitudes of the physical coordinates (q₁ … q_N, θ, q̇₁ … q̇_N,
+/// θ̇), for a solver's error weights: q_k is the quasi-static amplitude of
+/// assumed mode k while the hub accelerates at 1 rad/s² (row k of
+/// M q̈ + K q = 0 with q̈ = θ̈ e_θ: |m_kθ| / k_kk), q̇_k that amplitude at the
+/// mode's own frequency √(k_kk / m_kk); the hub angle 1 rad and its rate
+/// 1 rad/s.
+pub fn physical_scales(model: &AssumedModesModel) -> Vec<f64> {
+    let n = model.n_modes();
+    let (m, k) = (model.mass(), model.stiffness());
+    let mut scales = vec![1.0; 2 * n + 2];
+    for i in 0..n {
+        let q = m[(i, n)].abs() / k[(i, i)];
+        let rate = q * (k[(i, i)] / m[(i, i)]).sqrt();
+        // A coupling that vanishes (it does not for the clamped-free shapes)
+        // would leave the unit scale.
+        if q.is_finite() && q > 0.0 && rate.is_finite() && rate > 0.0 {
+            scales[i] = q;
+            scales[n + 1 + i] = rate;
+        }
+    }
+    scales
 }
 
 /// Matrix T with (q, q̇) = T x: maps the scaled modal state to physical coordinates.
