@@ -1,15 +1,45 @@
 //! Which function may be called in which state: the one table of the FMI
-//! 2.0 calling sequence (FMI 2.0.4, section 4.2.4 "State Machine of Calling
-//! Sequence from Master to Slave", for Co-Simulation), a mask of states per
-//! function, and the conditions the standard puts on the variables that the
-//! getters and setters may touch in each state. Every entry point consults
-//! [`check`] before it does anything.
+//! 2.0 calling sequence, for Co-Simulation (FMI 2.0.4 section 4.2.4 "State
+//! Machine of Calling Sequence from Master to Slave") and Model Exchange
+//! (section 3.2.3 "State Machine of Calling Sequence"), a mask of states per
+//! function and interface, and the conditions the standard puts on the
+//! variables that the getters and setters may touch in each state. Every
+//! entry point consults [`check`] before it does anything.
 
 use std::fmt;
 
 use crate::variables::{Causality, Initial, Variability, Variable};
 
-/// States of the FMI 2.0 co-simulation state machine.
+/// The interface an instance was created for (fmi2Type).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// fmi2ModelExchange: the importer integrates the model's derivatives.
+    ModelExchange = 0,
+    /// fmi2CoSimulation: the model steps itself.
+    CoSimulation = 1,
+}
+
+impl Interface {
+    /// From the C enumeration value.
+    pub fn from_raw(raw: i32) -> Option<Self> {
+        match raw {
+            0 => Some(Interface::ModelExchange),
+            1 => Some(Interface::CoSimulation),
+            _ => None,
+        }
+    }
+
+    /// The name the standard gives the interface.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        }
+    }
+}
+
+/// States of the FMI 2.0 state machines (Co-Simulation and Model Exchange
+/// share instantiated, initializationMode, terminated and error).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum State {
@@ -17,23 +47,29 @@ pub enum State {
     Instantiated = 0,
     /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
     InitializationMode = 1,
-    /// Ready for fmi2DoStep.
+    /// Co-Simulation: ready for fmi2DoStep.
     StepComplete = 2,
-    /// An asynchronous step is running (never entered: steps are synchronous).
+    /// Co-Simulation: an asynchronous step is running (never entered: steps
+    /// are synchronous).
     StepInProgress = 3,
-    /// fmi2DoStep returned fmi2Discard: the step was not computed.
+    /// Co-Simulation: fmi2DoStep returned fmi2Discard, the step was not computed.
     StepFailed = 4,
-    /// A step was cancelled (never entered: steps are synchronous).
+    /// Co-Simulation: a step was cancelled (never entered: steps are synchronous).
     StepCanceled = 5,
     /// After fmi2Terminate.
     Terminated = 6,
     /// After a call returned fmi2Error because the model cannot go on.
     Error = 7,
+    /// Model Exchange: at an event (after fmi2ExitInitializationMode or fmi2EnterEventMode).
+    EventMode = 8,
+    /// Model Exchange: integrating (after fmi2EnterContinuousTimeMode).
+    ContinuousTimeMode = 9,
 }
 
 impl State {
-    /// Every state, in the column order of the standard's table.
-    pub const ALL: [State; 8] = [
+    /// Every state: the columns of the Co-Simulation table, then Model
+    /// Exchange's own.
+    pub const ALL: [State; 10] = [
         State::Instantiated,
         State::InitializationMode,
         State::StepComplete,
@@ -42,6 +78,8 @@ impl State {
         State::StepCanceled,
         State::Terminated,
         State::Error,
+        State::EventMode,
+        State::ContinuousTimeMode,
     ];
 
     const fn bit(self) -> u16 {
@@ -59,6 +97,8 @@ impl State {
             State::StepCanceled => "stepCanceled",
             State::Terminated => "terminated",
             State::Error => "error",
+            State::EventMode => "eventMode",
+            State::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 }
@@ -69,7 +109,7 @@ impl fmt::Display for State {
     }
 }
 
-/// The FMI 2.0 functions that take an instance.
+/// The FMI 2.0 functions that take an instance (both interfaces).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[allow(missing_docs)]
 pub enum Function {
@@ -104,6 +144,16 @@ pub enum Function {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominalsOfContinuousStates,
 }
 
 const I: u16 = State::Instantiated.bit();
@@ -114,50 +164,66 @@ const FAILED: u16 = State::StepFailed.bit();
 const CANCELED: u16 = State::StepCanceled.bit();
 const TERM: u16 = State::Terminated.bit();
 const ERR: u16 = State::Error.bit();
+const EVENT: u16 = State::EventMode.bit();
+const CT: u16 = State::ContinuousTimeMode.bit();
+const NONE: u16 = 0;
 
 use Function as F;
 
 /// One row of the table: the function, its C name, and the states in which
-/// the standard allows it (a numbered cell counts as allowed; its condition
-/// on the variable is checked by [`may_set`]).
+/// the standard allows it for Co-Simulation and for Model Exchange (a
+/// numbered cell counts as allowed; its condition on the variable is checked
+/// by [`may_set`]). A function of one interface only has no states in the
+/// other.
 #[rustfmt::skip]
-const RULES: [(Function, &str, u16); 31] = [
-    (F::SetDebugLogging, "fmi2SetDebugLogging", I | INIT | DONE | BUSY | FAILED | CANCELED | TERM | ERR),
-    (F::FreeInstance, "fmi2FreeInstance", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SetupExperiment, "fmi2SetupExperiment", I),
-    (F::EnterInitializationMode, "fmi2EnterInitializationMode", I),
-    (F::ExitInitializationMode, "fmi2ExitInitializationMode", INIT),
-    (F::Terminate, "fmi2Terminate", DONE | FAILED),
-    (F::Reset, "fmi2Reset", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::GetReal, "fmi2GetReal", INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::GetInteger, "fmi2GetInteger", INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::GetBoolean, "fmi2GetBoolean", INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::GetString, "fmi2GetString", INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SetReal, "fmi2SetReal", I | INIT | DONE),
-    (F::SetInteger, "fmi2SetInteger", I | INIT | DONE),
-    (F::SetBoolean, "fmi2SetBoolean", I | INIT | DONE),
-    (F::SetString, "fmi2SetString", I | INIT | DONE),
-    (F::GetFMUstate, "fmi2GetFMUstate", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SetFMUstate, "fmi2SetFMUstate", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::FreeFMUstate, "fmi2FreeFMUstate", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SerializedFMUstateSize, "fmi2SerializedFMUstateSize", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SerializeFMUstate, "fmi2SerializeFMUstate", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::DeSerializeFMUstate, "fmi2DeSerializeFMUstate", I | INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", INIT | DONE | FAILED | CANCELED | TERM | ERR),
-    (F::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", I | INIT | DONE),
-    (F::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", DONE | FAILED | CANCELED | TERM | ERR),
-    (F::DoStep, "fmi2DoStep", DONE),
-    (F::CancelStep, "fmi2CancelStep", BUSY),
-    (F::GetStatus, "fmi2GetStatus", DONE | BUSY | FAILED | TERM),
-    (F::GetRealStatus, "fmi2GetRealStatus", DONE | BUSY | FAILED | TERM),
-    (F::GetIntegerStatus, "fmi2GetIntegerStatus", DONE | BUSY | FAILED | TERM),
-    (F::GetBooleanStatus, "fmi2GetBooleanStatus", DONE | BUSY | FAILED | TERM),
-    (F::GetStringStatus, "fmi2GetStringStatus", DONE | BUSY | FAILED | TERM),
+const RULES: [(Function, &str, u16, u16); 41] = [
+    //                                                       Co-Simulation                                         Model Exchange
+    (F::SetDebugLogging, "fmi2SetDebugLogging",             I | INIT | DONE | BUSY | FAILED | CANCELED | TERM | ERR, I | INIT | EVENT | CT | TERM | ERR),
+    (F::FreeInstance, "fmi2FreeInstance",                   I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::SetupExperiment, "fmi2SetupExperiment",             I,                                                     I),
+    (F::EnterInitializationMode, "fmi2EnterInitializationMode", I,                                                 I),
+    (F::ExitInitializationMode, "fmi2ExitInitializationMode", INIT,                                                INIT),
+    (F::Terminate, "fmi2Terminate",                         DONE | FAILED,                                         EVENT | CT),
+    (F::Reset, "fmi2Reset",                                 I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::GetReal, "fmi2GetReal",                             INIT | DONE | FAILED | CANCELED | TERM | ERR,            INIT | EVENT | CT | TERM | ERR),
+    (F::GetInteger, "fmi2GetInteger",                       INIT | DONE | FAILED | CANCELED | TERM | ERR,            INIT | EVENT | CT | TERM | ERR),
+    (F::GetBoolean, "fmi2GetBoolean",                       INIT | DONE | FAILED | CANCELED | TERM | ERR,            INIT | EVENT | CT | TERM | ERR),
+    (F::GetString, "fmi2GetString",                         INIT | DONE | FAILED | CANCELED | TERM | ERR,            INIT | EVENT | CT | TERM | ERR),
+    (F::SetReal, "fmi2SetReal",                             I | INIT | DONE,                                       I | INIT | EVENT | CT),
+    (F::SetInteger, "fmi2SetInteger",                       I | INIT | DONE,                                       I | INIT | EVENT),
+    (F::SetBoolean, "fmi2SetBoolean",                       I | INIT | DONE,                                       I | INIT | EVENT),
+    (F::SetString, "fmi2SetString",                         I | INIT | DONE,                                       I | INIT | EVENT),
+    (F::GetFMUstate, "fmi2GetFMUstate",                     I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::SetFMUstate, "fmi2SetFMUstate",                     I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::FreeFMUstate, "fmi2FreeFMUstate",                   I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::SerializedFMUstateSize, "fmi2SerializedFMUstateSize", I | INIT | DONE | FAILED | CANCELED | TERM | ERR,      I | INIT | EVENT | CT | TERM | ERR),
+    (F::SerializeFMUstate, "fmi2SerializeFMUstate",         I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::DeSerializeFMUstate, "fmi2DeSerializeFMUstate",     I | INIT | DONE | FAILED | CANCELED | TERM | ERR,        I | INIT | EVENT | CT | TERM | ERR),
+    (F::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", INIT | DONE | FAILED | CANCELED | TERM | ERR,      INIT | EVENT | CT | TERM | ERR),
+    (F::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", I | INIT | DONE,                                   NONE),
+    (F::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", DONE | FAILED | CANCELED | TERM | ERR,           NONE),
+    (F::DoStep, "fmi2DoStep",                               DONE,                                                  NONE),
+    (F::CancelStep, "fmi2CancelStep",                       BUSY,                                                  NONE),
+    (F::GetStatus, "fmi2GetStatus",                         DONE | BUSY | FAILED | TERM,                           NONE),
+    (F::GetRealStatus, "fmi2GetRealStatus",                 DONE | BUSY | FAILED | TERM,                           NONE),
+    (F::GetIntegerStatus, "fmi2GetIntegerStatus",           DONE | BUSY | FAILED | TERM,                           NONE),
+    (F::GetBooleanStatus, "fmi2GetBooleanStatus",           DONE | BUSY | FAILED | TERM,                           NONE),
+    (F::GetStringStatus, "fmi2GetStringStatus",             DONE | BUSY | FAILED | TERM,                           NONE),
+    (F::EnterEventMode, "fmi2EnterEventMode",               NONE,                                                  EVENT | CT),
+    (F::NewDiscreteStates, "fmi2NewDiscreteStates",         NONE,                                                  EVENT),
+    (F::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode", NONE,                                              EVENT),
+    (F::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", NONE,                                              CT),
+    (F::SetTime, "fmi2SetTime",                             NONE,                                                  CT),
+    (F::SetContinuousStates, "fmi2SetContinuousStates",     NONE,                                                  CT),
+    (F::GetEventIndicators, "fmi2GetEventIndicators",       NONE,                                                  INIT | EVENT | CT | TERM | ERR),
+    (F::GetContinuousStates, "fmi2GetContinuousStates",     NONE,                                                  INIT | EVENT | CT | TERM | ERR),
+    (F::GetDerivatives, "fmi2GetDerivatives",               NONE,                                                  INIT | EVENT | CT | TERM | ERR),
+    (F::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", NONE,                                  I | INIT | EVENT | CT | TERM | ERR),
 ];
 
 /// The table, read at run time from one place (a `const` indexed at run time
 /// may be copied onto the stack at every use).
-static TABLE: [(Function, &str, u16); 31] = RULES;
+static TABLE: [(Function, &str, u16, u16); 41] = RULES;
 
 // Each row sits at the index of its function.
 const _: () = {
@@ -174,40 +240,59 @@ impl Function {
         TABLE[self as usize].1
     }
 
-    /// Whether the standard allows the function in `state`.
+    /// Whether the standard allows the function in `state` for `interface`.
     #[inline]
-    pub fn allowed_in(self, state: State) -> bool {
-        TABLE[self as usize].2 & state.bit() != 0
+    pub fn allowed_in(self, interface: Interface, state: State) -> bool {
+        let row = &TABLE[self as usize];
+        let mask = match interface {
+            Interface::CoSimulation => row.2,
+            Interface::ModelExchange => row.3,
+        };
+        mask & state.bit() != 0
     }
 
-    /// The states in which the function is allowed.
-    pub fn allowed_states(self) -> impl Iterator<Item = State> {
-        State::ALL.into_iter().filter(move |s| self.allowed_in(*s))
+    /// The states in which the function is allowed for `interface`.
+    pub fn allowed_states(self, interface: Interface) -> impl Iterator<Item = State> {
+        State::ALL
+            .into_iter()
+            .filter(move |s| self.allowed_in(interface, *s))
     }
 }
 
-/// Ok when `function` may be called in `state`; else the "illegal call
-/// sequence" text, naming the state and the states that allow the call.
+/// Ok when `function` may be called in `state` of an `interface` instance;
+/// else the "illegal call sequence" text, naming the state and the states
+/// that allow the call (or that the function is of the other interface).
 #[inline]
-pub fn check(function: Function, state: State) -> Result<(), String> {
-    if function.allowed_in(state) {
+pub fn check(function: Function, interface: Interface, state: State) -> Result<(), String> {
+    if function.allowed_in(interface, state) {
         Ok(())
     } else {
-        Err(illegal(function, state))
+        Err(illegal(function, interface, state))
     }
 }
 
 #[cold]
-fn illegal(function: Function, state: State) -> String {
-    let allowed: Vec<&str> = function.allowed_states().map(State::name).collect();
-    format!(
-        "illegal call sequence: not allowed in state {state} (allowed in: {})",
-        if allowed.is_empty() {
-            "none".to_owned()
-        } else {
+fn illegal(function: Function, interface: Interface, state: State) -> String {
+    let allowed: Vec<&str> = function
+        .allowed_states(interface)
+        .map(State::name)
+        .collect();
+    if allowed.is_empty() {
+        let other = match interface {
+            Interface::CoSimulation => Interface::ModelExchange,
+            Interface::ModelExchange => Interface::CoSimulation,
+        };
+        format!(
+            "illegal call sequence: a {} function, not available to a {} instance (state {state})",
+            other.name(),
+            interface.name()
+        )
+    } else {
+        format!(
+            "illegal call sequence: not allowed in state {state} (allowed in: {})",
             allowed.join(", ")
-        }
-    )
+        )
+    }
 }
 
 /// Ok when a setter may write `v` in `state`, by the numbered conditions of
@@ -217,29 +302,47 @@ fn illegal(function: Function, state: State) -> String {
 ///   and, beyond the standard, inputs (fmpy sets the start values of inputs
 ///   before fmi2EnterInitializationMode, as FMI 3.0 allows).
 /// - initializationMode (3): a non-constant variable with initial exact, or an input.
-/// - stepComplete (6): an input, or a tunable parameter.
-pub fn may_set(state: State, v: &Variable) -> Result<(), String> {
+/// - stepComplete (6) and eventMode (4): an input, or a tunable parameter.
+/// - continuousTimeMode (5): a continuous input, or a continuous-time state
+///   (`is_state`).
+#[inline]
+pub fn may_set(state: State, v: &Variable, element: usize, is_state: bool) -> Result<(), String> {
     use Causality as C;
     let not_constant = v.variability != Variability::Constant;
     let allowed = match (state, v.causality) {
+        (State::ContinuousTimeMode, _) => {
+            is_state || (v.causality == C::Input && v.variability == Variability::Continuous)
+        }
         (_, C::Output | C::CalculatedParameter | C::Local | C::Independent) => false,
         (_, C::Input) => matches!(
             state,
-            State::Instantiated | State::InitializationMode | State::StepComplete
+            State::Instantiated
+                | State::InitializationMode
+                | State::StepComplete
+                | State::EventMode
         ),
         (State::Instantiated, _) => {
             not_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx))
         }
         (State::InitializationMode, _) => not_constant && v.initial == Some(Initial::Exact),
-        (State::StepComplete, C::Parameter) => v.variability == Variability::Tunable,
+        (State::StepComplete | State::EventMode, C::Parameter) => {
+            v.variability == Variability::Tunable
+        }
         _ => false,
     };
     if allowed {
         Ok(())
     } else {
-        Err(format!(
-            "{} ({:?}, {:?}) cannot be set in state {state}",
-            v.name, v.causality, v.variability
-        ))
+        Err(not_settable(state, v, element))
     }
+}
+
+#[cold]
+fn not_settable(state: State, v: &Variable, element: usize) -> String {
+    format!(
+        "{} ({:?}, {:?}) cannot be set in state {state}",
+        v.element_name(element),
+        v.causality,
+        v.variability
+    )
 }

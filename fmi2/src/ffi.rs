@@ -10,8 +10,8 @@ use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::calling_sequence::Function;
-use crate::instance::{Instance, LogSink, Status};
+use crate::calling_sequence::{Function, Interface};
+use crate::instance::{EventInfo, Instance, LogSink, Status};
 use crate::model::Model;
 use crate::snapshot::Snapshot;
 use crate::variables::ValueReference;
@@ -44,8 +44,24 @@ pub struct CallbackFunctions {
     pub component_environment: ComponentEnvironment,
 }
 
-/// fmi2CoSimulation.
-const CO_SIMULATION: c_int = 1;
+/// fmi2EventInfo, as the importer passes it to fmi2NewDiscreteStates.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CEventInfo {
+    /// newDiscreteStatesNeeded.
+    pub new_discrete_states_needed: c_int,
+    /// terminateSimulation.
+    pub terminate_simulation: c_int,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_of_continuous_states_changed: c_int,
+    /// valuesOfContinuousStatesChanged.
+    pub values_of_continuous_states_changed: c_int,
+    /// nextEventTimeDefined.
+    pub next_event_time_defined: c_int,
+    /// nextEventTime.
+    pub next_event_time: f64,
+}
+
 /// Marks a live instance; cleared on free, so a stale or foreign pointer is
 /// (usually) recognised instead of used.
 const MAGIC: u64 = 0x4649_4d32_494e_5354; // "FIM2INST"
@@ -251,12 +267,20 @@ pub unsafe fn instantiate<M: Model>(
             Some(n) if !n.is_empty() => n.to_string_lossy().into_owned(),
             _ => return Err("instanceName is NULL or empty".into()),
         };
-        if fmu_type != CO_SIMULATION {
-            return Err(format!(
-                "fmuType = {fmu_type}: {} is a Co-Simulation FMU (fmi2CoSimulation = 1) only",
-                table.info().model_identifier
-            ));
-        }
+        let interface = match Interface::from_raw(fmu_type) {
+            Some(Interface::ModelExchange) if !table.info().capabilities.model_exchange => {
+                return Err(format!(
+                    "fmuType = {fmu_type} (fmi2ModelExchange): {} is a Co-Simulation FMU (fmi2CoSimulation = 1) only",
+                    table.info().model_identifier
+                ))
+            }
+            Some(i) => i,
+            None => {
+                return Err(format!(
+                    "fmuType = {fmu_type} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ))
+            }
+        };
         if guid.is_null() {
             return Err(format!("fmuGUID is NULL; expected {}", table.guid()));
         }
@@ -278,7 +302,7 @@ pub unsafe fn instantiate<M: Model>(
                 magic: MAGIC,
                 tag: M::cell().tag(),
             },
-            instance: Instance::<M>::new(&name, table, log, logging_on != 0),
+            instance: Instance::<M>::new(&name, table, log, logging_on != 0, interface),
             states: HashSet::new(),
         });
         Ok(Box::into_raw(slot) as Component)
@@ -908,7 +932,186 @@ pub unsafe fn no_status<M: Model>(c: Component, function: Function, kind: c_int)
     with::<M>(c, function, |i| i.no_status(function, kind))
 }
 
-/// Exports the 34 FMI 2.0 co-simulation entry points for a [`Model`] type.
+/// fmi2EnterEventMode.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn enter_event_mode<M: Model>(c: Component) -> c_int {
+    with::<M>(c, Function::EnterEventMode, |i| i.enter_event_mode())
+}
+
+/// fmi2NewDiscreteStates.
+///
+/// # Safety
+/// `info` is NULL or writable.
+pub unsafe fn new_discrete_states<M: Model>(c: Component, info: *mut CEventInfo) -> c_int {
+    const F: Function = Function::NewDiscreteStates;
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
+        if info.is_null() {
+            return inst.refuse(F, "fmi2EventInfo is NULL");
+        }
+        match inst.new_discrete_states() {
+            Ok(EventInfo {
+                new_discrete_states_needed,
+                terminate_simulation,
+                nominals_of_continuous_states_changed,
+                values_of_continuous_states_changed,
+                next_event_time,
+            }) => {
+                *info = CEventInfo {
+                    new_discrete_states_needed: c_int::from(new_discrete_states_needed),
+                    terminate_simulation: c_int::from(terminate_simulation),
+                    nominals_of_continuous_states_changed: c_int::from(
+                        nominals_of_continuous_states_changed,
+                    ),
+                    values_of_continuous_states_changed: c_int::from(
+                        values_of_continuous_states_changed,
+                    ),
+                    next_event_time_defined: c_int::from(next_event_time.is_some()),
+                    next_event_time: next_event_time.unwrap_or(0.0),
+                };
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+/// fmi2EnterContinuousTimeMode.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: Component) -> c_int {
+    with::<M>(c, Function::EnterContinuousTimeMode, |i| {
+        i.enter_continuous_time_mode()
+    })
+}
+
+/// fmi2CompletedIntegratorStep.
+///
+/// # Safety
+/// `enter_event_mode` and `terminate` are NULL or writable.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: Component,
+    _no_set_state_prior: c_int,
+    enter_event_mode: *mut c_int,
+    terminate: *mut c_int,
+) -> c_int {
+    const F: Function = Function::CompletedIntegratorStep;
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
+        if enter_event_mode.is_null() || terminate.is_null() {
+            return inst.refuse(F, "enterEventMode or terminateSimulation is NULL");
+        }
+        match inst.completed_integrator_step() {
+            Ok((event, stop)) => {
+                *enter_event_mode = c_int::from(event);
+                *terminate = c_int::from(stop);
+                Status::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
+/// fmi2SetTime.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn set_time<M: Model>(c: Component, time: f64) -> c_int {
+    with::<M>(c, Function::SetTime, |i| i.set_time(time))
+}
+
+/// fmi2SetContinuousStates.
+///
+/// # Safety
+/// `x` points to `nx` values when nx > 0.
+pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: usize) -> c_int {
+    const F: Function = Function::SetContinuousStates;
+    with::<M>(c, F, |inst| {
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
+        match input_slice(x, nx) {
+            Some(x) => inst.set_continuous_states(x),
+            None => inst.refuse(F, &format!("x is NULL with nx = {nx}")),
+        }
+    })
+}
+
+/// The Model Exchange getters of a vector: checks the array, then hands over.
+///
+/// # Safety
+/// `out` points to `n` writable values when n > 0.
+unsafe fn get_vector<M: Model>(
+    c: Component,
+    function: Function,
+    out: *mut f64,
+    n: usize,
+    get: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
+) -> c_int {
+    with::<M>(c, function, |inst| {
+        if let Err(s) = inst.enter(function) {
+            return s;
+        }
+        match output_slice(out, n) {
+            Some(out) => get(inst, out),
+            None => inst.refuse(function, &format!("the array is NULL with n = {n}")),
+        }
+    })
+}
+
+/// fmi2GetDerivatives.
+///
+/// # Safety
+/// `dx` points to `nx` writable values when nx > 0.
+pub unsafe fn get_derivatives<M: Model>(c: Component, dx: *mut f64, nx: usize) -> c_int {
+    get_vector::<M>(c, Function::GetDerivatives, dx, nx, |i, o| {
+        i.get_derivatives(o)
+    })
+}
+
+/// fmi2GetEventIndicators.
+///
+/// # Safety
+/// `z` points to `ni` writable values when ni > 0.
+pub unsafe fn get_event_indicators<M: Model>(c: Component, z: *mut f64, ni: usize) -> c_int {
+    get_vector::<M>(c, Function::GetEventIndicators, z, ni, |i, o| {
+        i.get_event_indicators(o)
+    })
+}
+
+/// fmi2GetContinuousStates.
+///
+/// # Safety
+/// `x` points to `nx` writable values when nx > 0.
+pub unsafe fn get_continuous_states<M: Model>(c: Component, x: *mut f64, nx: usize) -> c_int {
+    get_vector::<M>(c, Function::GetContinuousStates, x, nx, |i, o| {
+        i.get_continuous_states(o)
+    })
+}
+
+/// fmi2GetNominalsOfContinuousStates.
+///
+/// # Safety
+/// `x` points to `nx` writable values when nx > 0.
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: Component,
+    x: *mut f64,
+    nx: usize,
+) -> c_int {
+    get_vector::<M>(c, Function::GetNominalsOfContinuousStates, x, nx, |i, o| {
+        i.get_nominals(o)
+    })
+}
+
+/// Exports the 44 FMI 2.0 entry points (the 34 of Co-Simulation and the 10
+/// of Model Exchange) for a [`Model`] type.
 /// Invoke once, in the crate that builds the `cdylib`.
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -1189,6 +1392,74 @@ macro_rules! export_fmi2 {
                 _v: *mut FmiString,
             ) -> c_int {
                 f::no_status::<M>(c, Function::GetStringStatus, kind)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: Component) -> c_int {
+                f::enter_event_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: Component,
+                info: *mut f::CEventInfo,
+            ) -> c_int {
+                f::new_discrete_states::<M>(c, info)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Component) -> c_int {
+                f::enter_continuous_time_mode::<M>(c)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: Component,
+                no_prior: c_int,
+                enter_event_mode: *mut c_int,
+                terminate: *mut c_int,
+            ) -> c_int {
+                f::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: Component, time: f64) -> c_int {
+                f::set_time::<M>(c, time)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: Component,
+                x: *const f64,
+                nx: usize,
+            ) -> c_int {
+                f::set_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: Component,
+                dx: *mut f64,
+                nx: usize,
+            ) -> c_int {
+                f::get_derivatives::<M>(c, dx, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: Component,
+                z: *mut f64,
+                ni: usize,
+            ) -> c_int {
+                f::get_event_indicators::<M>(c, z, ni)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: Component,
+                x: *mut f64,
+                nx: usize,
+            ) -> c_int {
+                f::get_continuous_states::<M>(c, x, nx)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: Component,
+                x: *mut f64,
+                nx: usize,
+            ) -> c_int {
+                f::get_nominals_of_continuous_states::<M>(c, x, nx)
             }
 
             /// Keeps `c_void` in use for the signatures above.

@@ -19,9 +19,9 @@
 
 use std::sync::Arc;
 
-use crate::calling_sequence::{self, Function, State};
+use crate::calling_sequence::{self, Function, Interface, State};
 use crate::logging::{Category, LogFilter};
-use crate::model::{type_name, Model, StepError};
+use crate::model::{type_name, Element, Model, StepError};
 use crate::snapshot::Snapshot;
 use crate::table::{ModelTable, Slot};
 use crate::variables::{Causality, ScalarType, Value, ValueReference};
@@ -79,6 +79,21 @@ impl StatusKind {
     }
 }
 
+/// fmi2EventInfo, as fmi2NewDiscreteStates returns it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    /// newDiscreteStatesNeeded.
+    pub new_discrete_states_needed: bool,
+    /// terminateSimulation.
+    pub terminate_simulation: bool,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_of_continuous_states_changed: bool,
+    /// valuesOfContinuousStatesChanged.
+    pub values_of_continuous_states_changed: bool,
+    /// nextEventTimeDefined (and nextEventTime).
+    pub next_event_time: Option<f64>,
+}
+
 /// Receives (status, category, message) for the importer's logger.
 pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
 
@@ -104,11 +119,17 @@ const TIME_MATCH: f64 = 1e-12;
 const STOP_MATCH: f64 = 1e-9;
 
 impl<M: Model> Instance<M> {
-    /// A new instance in state `instantiated`, with the default values.
-    pub fn new(name: &str, table: Arc<ModelTable>, log: LogSink, logging_on: bool) -> Self {
+    /// A new instance of `interface` in state `instantiated`, with the default values.
+    pub fn new(
+        name: &str,
+        table: Arc<ModelTable>,
+        log: LogSink,
+        logging_on: bool,
+        interface: Interface,
+    ) -> Self {
         Instance {
             name: name.to_owned(),
-            core: Snapshot::initial(&table),
+            core: Snapshot::initial(&table, interface),
             table,
             log,
             logging: LogFilter::at_instantiation(logging_on),
@@ -128,6 +149,11 @@ impl<M: Model> Instance<M> {
     /// Current state.
     pub fn state(&self) -> State {
         self.core.state
+    }
+
+    /// The interface the instance was created for.
+    pub fn interface(&self) -> Interface {
+        self.core.interface
     }
 
     /// Current time (s).
@@ -202,7 +228,8 @@ impl<M: Model> Instance<M> {
     /// allows `function` in the current state.
     #[inline]
     pub fn enter(&self, function: Function) -> Result<(), Status> {
-        calling_sequence::check(function, self.core.state).map_err(|e| self.refuse(function, &e))
+        calling_sequence::check(function, self.core.interface, self.core.state)
+            .map_err(|e| self.refuse(function, &e))
     }
 
     /// An optional function this FMU does not provide (checked against the
@@ -286,7 +313,7 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn build_model(&mut self, function: Function) -> Result<(), Status> {
-        match M::build(&self.core.values, self.core.start_time) {
+        match M::build(&self.core.values, self.core.start_time, self.core.interface) {
             Ok(m) => {
                 self.core.model = Some(m);
                 Ok(())
@@ -295,7 +322,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// fmi2ExitInitializationMode: the model is built here at the latest.
+    /// fmi2ExitInitializationMode: the model is built here at the latest;
+    /// Co-Simulation goes on to stepComplete, Model Exchange to eventMode.
     pub fn exit_initialization_mode(&mut self) -> Status {
         const F: Function = Function::ExitInitializationMode;
         if let Err(s) = self.enter(F) {
@@ -304,7 +332,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.ensure_model(F) {
             return s;
         }
-        self.core.state = State::StepComplete;
+        self.core.state = match self.core.interface {
+            Interface::CoSimulation => State::StepComplete,
+            Interface::ModelExchange => State::EventMode,
+        };
         Status::Ok
     }
 
@@ -323,7 +354,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(Function::Reset) {
             return s;
         }
-        self.core = Snapshot::initial(&self.table);
+        self.core = Snapshot::initial(&self.table, self.core.interface);
         Status::Ok
     }
 
@@ -356,7 +387,7 @@ impl<M: Model> Instance<M> {
                     function,
                     &format!(
                         "value reference {vr} is {} of type {}, not {}",
-                        v.name,
+                        v.element_name(s.element),
                         type_name(v.scalar_type),
                         type_name(want)
                     ),
@@ -374,23 +405,49 @@ impl<M: Model> Instance<M> {
     fn computed(
         &mut self,
         function: Function,
-        vr: ValueReference,
+        variable: Element,
         scalar_type: ScalarType,
     ) -> Result<Value, Status> {
         let Some(model) = &self.core.model else {
-            return self.computed_without_model(function, vr, scalar_type);
+            return self.computed_without_model(function, variable, scalar_type);
         };
-        match model.compute(vr, &self.core.values) {
+        match model.compute(variable, &self.core.values) {
+            Ok(Value::Real(x)) if !x.is_finite() => Err(self.not_finite(function, variable, x)),
             Ok(v) => Ok(v),
             Err(e) => Err(self.refuse(function, &e)),
         }
+    }
+
+    /// A computed value that overflowed (Model Exchange: a state the
+    /// importer set too large): fmi2Discard, as for a model not defined at
+    /// that state (FMI 2.0 section 3.2.2: the integrator reduces its step).
+    #[cold]
+    fn not_finite(&self, function: Function, (vr, k): Element, x: f64) -> Status {
+        let name = self
+            .table
+            .slot(vr)
+            .map(|s| self.table.info().variables[s.position].element_name(k))
+            .unwrap_or_default();
+        self.log(
+            Status::Discard,
+            Category::StatusDiscard,
+            function,
+            &format!("{name} = {x} at the current state: the state is too large for the model"),
+        );
+        Status::Discard
+    }
+
+    /// The value reference of `slot`'s row, with the element.
+    #[inline(always)]
+    fn element(&self, slot: Slot) -> Element {
+        (slot.row, slot.element)
     }
 
     #[cold]
     fn computed_without_model(
         &mut self,
         function: Function,
-        vr: ValueReference,
+        variable: Element,
         scalar_type: ScalarType,
     ) -> Result<Value, Status> {
         if self.core.state == State::Error {
@@ -401,7 +458,7 @@ impl<M: Model> Instance<M> {
             });
         }
         self.build_model(function)?;
-        self.computed(function, vr, scalar_type)
+        self.computed(function, variable, scalar_type)
     }
 
     /// Reads the values of `vrs` (all of type `want`) into `out` via `convert`.
@@ -423,8 +480,8 @@ impl<M: Model> Instance<M> {
                 Err(s) => return s,
             };
             let value = match slot.causality {
-                Causality::Output | Causality::CalculatedParameter => {
-                    match self.computed(function, vr, want) {
+                Causality::Output | Causality::CalculatedParameter | Causality::Local => {
+                    match self.computed(function, self.element(slot), want) {
                         Ok(v) => v,
                         Err(s) => return s,
                     }
@@ -441,7 +498,7 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn no_value(&self, function: Function, slot: Slot) -> Status {
-        let name = &self.table.info().variables[slot.position].name;
+        let name = self.table.info().variables[slot.position].element_name(slot.element);
         self.refuse(function, &format!("{name} has no value"))
     }
 
@@ -487,43 +544,89 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let mut parameters_changed = false;
+        let mut states_changed = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             let slot = match self.slot(function, vr, want) {
                 Ok(s) => s,
                 Err(s) => return s,
             };
             let var = &self.table.info().variables[slot.position];
+            // Only computed variables can be states.
+            let is_state = matches!(slot.causality, Causality::Output | Causality::Local)
+                && self.table.state_at(vr).is_some();
             match to_value(x) {
                 Err(e) => {
                     return self.refuse(
                         function,
-                        &format!("{} (value reference {vr}): {e}", var.name),
+                        &format!(
+                            "{} (value reference {vr}): {e}",
+                            var.element_name(slot.element)
+                        ),
                     )
                 }
-                Ok(Value::Real(r)) if var.causality == Causality::Input && !r.is_finite() => {
+                Ok(Value::Real(r))
+                    if (var.causality == Causality::Input || is_state) && !r.is_finite() =>
+                {
                     return self.refuse(
                         function,
-                        &format!("input {} = {r} is invalid: allowed finite values", var.name),
+                        &format!(
+                            "{} = {r} is invalid: allowed finite values",
+                            var.element_name(slot.element)
+                        ),
                     );
                 }
                 Ok(_) => {}
             }
-            if let Err(e) = calling_sequence::may_set(self.core.state, var) {
+            if let Err(e) = calling_sequence::may_set(self.core.state, var, slot.element, is_state)
+            {
                 return self.refuse(function, &e);
             }
             parameters_changed |= slot.causality == Causality::Parameter;
+            states_changed |= is_state && !matches!(var.causality, Causality::Input);
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let Ok(v) = to_value(x) else {
-                unreachable!("checked above")
-            };
-            self.core.values.store(vr, v);
+        if states_changed {
+            self.set_states(vrs, values, &to_value);
+        } else {
+            for (&vr, &x) in vrs.iter().zip(values) {
+                let Ok(v) = to_value(x) else {
+                    unreachable!("checked above")
+                };
+                self.core.values.store(vr, v);
+            }
         }
         if parameters_changed {
             // Rebuilt from the new values when next needed.
             self.core.model = None;
         }
         Status::Ok
+    }
+
+    /// Stores checked values of which some are continuous states (set by
+    /// value reference in continuous-time mode, FMI 2.0.1 condition 5): those
+    /// go into the state vector.
+    #[cold]
+    fn set_states<T: Copy>(
+        &mut self,
+        vrs: &[ValueReference],
+        values: &[T],
+        to_value: &impl Fn(T) -> Result<Value, String>,
+    ) {
+        let mut x = vec![0.0; self.table.state_count()];
+        if let Some(m) = &self.core.model {
+            m.continuous_states(&mut x);
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let (Some(slot), Ok(v)) = (self.table.slot(vr), to_value(value)) else {
+                unreachable!("checked above")
+            };
+            match (self.table.state_at(vr), v) {
+                (Some(i), Value::Real(r)) if slot.causality != Causality::Input => x[i] = r,
+                _ => self.core.values.store(vr, v),
+            }
+        }
+        if let Some(m) = self.core.model.as_mut() {
+            m.set_continuous_states(&x);
+        }
     }
 
     /// fmi2SetReal.
@@ -657,7 +760,7 @@ impl<M: Model> Instance<M> {
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         const F: Function = Function::DeSerializeFMUstate;
         self.enter(F)?;
-        Snapshot::deserialize(&self.table, bytes, Some(&self.core))
+        Snapshot::deserialize(&self.table, bytes, self.core.interface, Some(&self.core))
             .map_err(|e| self.refuse(F, &format!("refused: {e}")))
     }
 
@@ -675,7 +778,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetDirectionalDerivative: dv_unknown = J dv_known with
-    /// J_ij = ∂unknown_i/∂known_j, unknowns outputs and knowns inputs.
+    /// J_ij = ∂unknown_i/∂known_j, unknowns outputs or state derivatives and
+    /// knowns inputs or continuous states (in either interface).
     pub fn directional_derivative(
         &mut self,
         unknowns: &[ValueReference],
@@ -688,29 +792,43 @@ impl<M: Model> Instance<M> {
             return s;
         }
         let table = Arc::clone(&self.table);
-        let check = |vr: ValueReference, want: Causality, role: &str| -> Result<(), String> {
-            match table.slot(vr) {
-                None => Err(format!("unknown value reference {vr}")),
-                Some(s) if s.causality == want && s.scalar_type == ScalarType::Real => Ok(()),
-                Some(s) => Err(format!(
-                    "{} (value reference {vr}) cannot be {role}: {role}s must be Real {}s",
-                    table.info().variables[s.position].name,
-                    if want == Causality::Output {
-                        "output"
-                    } else {
-                        "input"
-                    }
-                )),
+        let resolve = |vr: ValueReference, unknown: bool| -> Result<Element, String> {
+            let Some(s) = table.slot(vr) else {
+                return Err(format!("unknown value reference {vr}"));
+            };
+            let v = &table.info().variables[s.position];
+            let fits = s.scalar_type == ScalarType::Real
+                && if unknown {
+                    s.causality == Causality::Output || table.derivative_at(vr).is_some()
+                } else {
+                    s.causality == Causality::Input || table.state_at(vr).is_some()
+                };
+            if fits {
+                Ok((v.value_reference, s.element))
+            } else if unknown {
+                Err(format!(
+                    "{} (value reference {vr}) cannot be unknown: unknowns must be Real outputs or derivatives of states",
+                    v.element_name(s.element)
+                ))
+            } else {
+                Err(format!(
+                    "{} (value reference {vr}) cannot be known: knowns must be Real inputs or continuous states",
+                    v.element_name(s.element)
+                ))
             }
         };
+        let mut u = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
-            if let Err(e) = check(vr, Causality::Output, "unknown") {
-                return self.refuse(F, &e);
+            match resolve(vr, true) {
+                Ok(e) => u.push(e),
+                Err(e) => return self.refuse(F, &e),
             }
         }
+        let mut k = Vec::with_capacity(knowns.len());
         for (&vr, dv) in knowns.iter().zip(dv_known) {
-            if let Err(e) = check(vr, Causality::Input, "known") {
-                return self.refuse(F, &e);
+            match resolve(vr, false) {
+                Ok(e) => k.push(e),
+                Err(e) => return self.refuse(F, &e),
             }
             if !dv.is_finite() {
                 return self.refuse(
@@ -729,10 +847,10 @@ impl<M: Model> Instance<M> {
             Err(s) => return s,
         };
         let mut result = Ok(());
-        for (out, &u) in dv_unknown.iter_mut().zip(unknowns) {
+        for (out, &unknown) in dv_unknown.iter_mut().zip(&u) {
             let mut sum = 0.0;
-            for (&k, &dv) in knowns.iter().zip(dv_known) {
-                match model.partial_derivative(u, k) {
+            for (&known, &dv) in k.iter().zip(dv_known) {
+                match model.partial_derivative(unknown, known) {
                     Ok(j) => sum += j * dv,
                     Err(e) => {
                         result = Err(e);
@@ -746,6 +864,197 @@ impl<M: Model> Instance<M> {
             Ok(()) => Status::Ok,
             Err(e) => self.refuse(F, &e),
         }
+    }
+
+    /// Checks a state-vector argument of `n` values against the table.
+    fn state_vector(&self, function: Function, n: usize) -> Result<(), Status> {
+        let count = self.table.state_count();
+        if n == count {
+            Ok(())
+        } else {
+            Err(self.refuse(
+                function,
+                &format!("nx = {n}: the model has {count} continuous states"),
+            ))
+        }
+    }
+
+    /// The model, built when needed, for a Model Exchange call that reads
+    /// it; `None` in the error state without a model (the caller fills NaN).
+    fn model_for(&mut self, function: Function) -> Result<Option<&M>, Status> {
+        if self.core.model.is_none() && self.core.state == State::Error {
+            return Ok(None);
+        }
+        self.ensure_model(function).map(Some)
+    }
+
+    /// fmi2EnterEventMode.
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.enter(Function::EnterEventMode) {
+            return s;
+        }
+        self.core.state = State::EventMode;
+        Status::Ok
+    }
+
+    /// fmi2NewDiscreteStates: the model has no discrete states, no events and
+    /// no time events; every flag is false.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
+        self.enter(Function::NewDiscreteStates)?;
+        Ok(EventInfo::default())
+    }
+
+    /// fmi2EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        if let Err(s) = self.enter(Function::EnterContinuousTimeMode) {
+            return s;
+        }
+        self.core.state = State::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation),
+    /// both false (nothing happens at a completed step).
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
+        self.enter(Function::CompletedIntegratorStep)?;
+        self.core.last_successful_time = self.core.time;
+        Ok((false, false))
+    }
+
+    /// fmi2SetTime: a finite time. A time past the stop time given to
+    /// fmi2SetupExperiment is accepted with fmi2Warning: a variable-step
+    /// integrator evaluates the derivatives beyond its output time and
+    /// interpolates back (fmpy's CVode does at the last output point), so
+    /// in Model Exchange a time past stopTime is the environment's
+    /// look-ahead, not a result it asks for (FMI 2.0 section 2.1.6 asks
+    /// for fmi2Error when it computes past stopTime; Co-Simulation's
+    /// fmi2DoStep does).
+    pub fn set_time(&mut self, t: f64) -> Status {
+        const F: Function = Function::SetTime;
+        if let Err(s) = self.enter(F) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.refuse(F, &format!("time = {t} is not finite"));
+        }
+        self.core.time = t;
+        if let Some(stop) = self.core.stop_time {
+            if t > stop + STOP_MATCH * stop.abs().max(1.0) {
+                self.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    F,
+                    &format!(
+                        "time = {t} is past stopTime = {stop} given to fmi2SetupExperiment: accepted as an integrator's look-ahead; results past stopTime are not part of the experiment"
+                    ),
+                );
+                return Status::Warning;
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetContinuousStates: nx values, all finite.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const F: Function = Function::SetContinuousStates;
+        if let Err(s) = self.enter(F) {
+            return s;
+        }
+        if let Err(s) = self.state_vector(F, x.len()) {
+            return s;
+        }
+        if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return self.refuse(F, &format!("x[{i}] = {v} is not finite"));
+        }
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("continuousTimeMode implies a built model")
+        };
+        model.set_continuous_states(x);
+        Status::Ok
+    }
+
+    /// fmi2GetContinuousStates.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
+        const F: Function = Function::GetContinuousStates;
+        if let Err(s) = self.enter(F).and_then(|_| self.state_vector(F, out.len())) {
+            return s;
+        }
+        match self.model_for(F) {
+            Ok(Some(m)) => m.continuous_states(out),
+            Ok(None) => out.fill(f64::NAN),
+            Err(s) => return s,
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetDerivatives: with the current inputs.
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        const F: Function = Function::GetDerivatives;
+        if let Err(s) = self.enter(F).and_then(|_| self.state_vector(F, out.len())) {
+            return s;
+        }
+        if self.core.model.is_none() && self.core.state == State::Error {
+            out.fill(f64::NAN);
+            return Status::Ok;
+        }
+        if let Err(s) = self.ensure_model(F) {
+            return s;
+        }
+        let Some(model) = &self.core.model else {
+            unreachable!("built above")
+        };
+        model.derivatives(&self.core.values, out);
+        if let Some((i, x)) = out.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            self.log(
+                Status::Discard,
+                Category::StatusDiscard,
+                F,
+                &format!("the derivative of state {i} is {x} at the current state: the state is too large for the model"),
+            );
+            return Status::Discard;
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetEventIndicators: the model has none (ni must be 0).
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
+        const F: Function = Function::GetEventIndicators;
+        if let Err(s) = self.enter(F) {
+            return s;
+        }
+        if !out.is_empty() {
+            return self.refuse(
+                F,
+                &format!(
+                    "ni = {}: the model has no event indicators (numberOfEventIndicators = 0)",
+                    out.len()
+                ),
+            );
+        }
+        Status::Ok
+    }
+
+    /// fmi2GetNominalsOfContinuousStates: those of the model description,
+    /// refined by the model for its parameters once it is built.
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        const F: Function = Function::GetNominalsOfContinuousStates;
+        if let Err(s) = self.enter(F).and_then(|_| self.state_vector(F, out.len())) {
+            return s;
+        }
+        for s in self.table.states() {
+            let v = &self.table.info().variables[s.state];
+            for k in 0..s.size {
+                out[s.offset + k] = match v.nominal.len() {
+                    0 => 1.0,
+                    1 => v.nominal[0],
+                    _ => v.nominal[k],
+                };
+            }
+        }
+        if let Some(m) = &self.core.model {
+            m.nominals(out);
+        }
+        Status::Ok
     }
 
     /// The status kind `kind`, or fmi2Error for a value that is none.

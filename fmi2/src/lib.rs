@@ -1,4 +1,5 @@
-//! A generic FMI 2.0 Co-Simulation export layer.
+//! A generic FMI 2.0 export layer (Co-Simulation, and Model Exchange for
+//! models that declare continuous states).
 //!
 //! A model provides a [`ModelInfo`] (identity and variable table) and
 //! implements [`Model`] (build from parameters, compute outputs, step); the
@@ -17,13 +18,13 @@ pub mod snapshot;
 pub mod table;
 pub mod variables;
 
-pub use calling_sequence::{Function, State};
-pub use instance::{Instance, LogSink, Status};
+pub use calling_sequence::{Function, Interface, State};
+pub use instance::{EventInfo, Instance, LogSink, Status};
 pub use logging::{Category, LOG_CATEGORIES};
-pub use model::{Model, StepError, Values};
+pub use model::{Element, Model, StepError, Values};
 pub use snapshot::Snapshot;
-pub use table::{ModelTable, Slot, TableCell};
+pub use table::{ModelTable, Slot, StateRow, TableCell};
 pub use variables::{
-    Capabilities, Causality, DefaultExperiment, Initial, ModelInfo, ScalarType, Unit, Value,
-    ValueReference, Variability, Variable, BASE_UNITS,
+    on, Capabilities, Causality, DefaultExperiment, Dependency, Dimension, Initial, ModelInfo,
+    ScalarType, Unit, Value, ValueReference, Variability, Variable, BASE_UNITS,
 };

@@ -2,8 +2,13 @@
 
 use std::sync::Arc;
 
+use crate::calling_sequence::Interface;
 use crate::table::{ModelTable, TableCell};
 use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
+
+/// A value of the table: the value reference of its row and the element (0
+/// for a scalar row).
+pub type Element = (ValueReference, usize);
 
 /// Why a model did not take a step. Whatever the variant, the model is left
 /// exactly as it was before the call.
@@ -19,8 +24,10 @@ pub enum StepError {
     Discard(String),
 }
 
-/// A co-simulation model: a variable table, a constructor from parameter
-/// values, outputs at the current state, and a step over a held input.
+/// A model: a variable table, a constructor from parameter values, outputs
+/// at the current state, a step over a held input (Co-Simulation), and its
+/// continuous states and their derivatives (Model Exchange, when the table
+/// declares states).
 ///
 /// The layer owns all parameter and input values (set and get by the
 /// importer) and the FMI state machine; the model only computes. FMU states
@@ -39,15 +46,16 @@ pub trait Model: Sized + Send + Clone + 'static {
     }
 
     /// Builds the model from the current parameter values, at rest at
-    /// `start_time` (the experiment's). The error text names the offending
-    /// parameter, its value and the allowed range.
-    fn build(values: &Values, start_time: f64) -> Result<Self, String>;
+    /// `start_time` (the experiment's), for an instance of `interface`. The
+    /// error text names the offending parameter, its value and the allowed
+    /// range.
+    fn build(values: &Values, start_time: f64, interface: Interface) -> Result<Self, String>;
 
-    /// The value of an output or calculated parameter (`vr` is one of those,
-    /// of the type the table gives) at the current state with the current
-    /// inputs. Every declared variable has a value in every configuration;
-    /// an error is a bug of the model.
-    fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String>;
+    /// The value of a variable the model computes (an output, calculated
+    /// parameter, state or derivative; of the type the table gives) at the
+    /// current state with the current inputs. Every declared variable has a
+    /// value in every configuration; an error is a bug of the model.
+    fn compute(&self, variable: Element, values: &Values) -> Result<Value, String>;
 
     /// Advances by `h` > 0 with the inputs in `values` held constant.
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError>;
@@ -62,13 +70,27 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// from the same parameters. The error says what does not fit.
     fn import_state(&mut self, state: &[f64]) -> Result<(), String>;
 
-    /// ∂unknown/∂known at the current state: `unknown` an output, `known` an
-    /// input. The error says why a pair is not provided.
-    fn partial_derivative(
-        &self,
-        unknown: ValueReference,
-        known: ValueReference,
-    ) -> Result<f64, String>;
+    /// ∂unknown/∂known at the current state: `unknown` an output or a
+    /// derivative, `known` an input or a continuous state. The error says why
+    /// a pair is not provided.
+    fn partial_derivative(&self, unknown: Element, known: Element) -> Result<f64, String>;
+
+    /// Model Exchange: the continuous states, in the table's state-vector
+    /// layout ([`ModelTable::states`]: every state row at its largest size).
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Model Exchange: sets the continuous states (finite, checked by the
+    /// layer), in the same layout.
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    /// Model Exchange: the derivatives of the continuous states with the
+    /// current inputs, in the same layout.
+    fn derivatives(&self, _values: &Values, _dx: &mut [f64]) {}
+
+    /// Model Exchange: the nominal value of each continuous state (> 0), in
+    /// the same layout. `out` holds those of the model description; a model
+    /// overwrites those its parameters change.
+    fn nominals(&self, _out: &mut [f64]) {}
 }
 
 /// The current value of every parameter and input, indexed by value

@@ -9,6 +9,7 @@
 //! | 8 | magic `FMI2SNAP` |
 //! | 4 | format version |
 //! | 4 + n | GUID length and UTF-8 bytes |
+//! | 1 | interface (0 Model Exchange, 1 Co-Simulation) |
 //! | 1 | state-machine mode |
 //! | 3 × 8 | start time, time, last successful time |
 //! | 1 + 8 | whether a stop time is defined, the stop time |
@@ -20,7 +21,7 @@
 //! against the variable table, then rebuilds the model from the stored
 //! parameters (deterministically) and restores its state.
 
-use crate::calling_sequence::State;
+use crate::calling_sequence::{Interface, State};
 use crate::model::{Model, Values};
 use crate::table::ModelTable;
 use crate::variables::{Causality, ScalarType, Value};
@@ -32,6 +33,7 @@ pub const FORMAT_VERSION: u32 = 2;
 
 /// A copy of an instance's state.
 pub struct Snapshot<M: Model> {
+    pub(crate) interface: Interface,
     pub(crate) state: State,
     pub(crate) values: Values,
     pub(crate) model: Option<M>,
@@ -44,6 +46,7 @@ pub struct Snapshot<M: Model> {
 impl<M: Model> Clone for Snapshot<M> {
     fn clone(&self) -> Self {
         Snapshot {
+            interface: self.interface,
             state: self.state,
             values: self.values.clone(),
             model: self.model.clone(),
@@ -56,6 +59,7 @@ impl<M: Model> Clone for Snapshot<M> {
 
     /// Field by field, so that the model and the values reuse their buffers.
     fn clone_from(&mut self, source: &Self) {
+        self.interface = source.interface;
         self.state = source.state;
         self.values.clone_from(&source.values);
         match (&mut self.model, &source.model) {
@@ -71,8 +75,9 @@ impl<M: Model> Clone for Snapshot<M> {
 
 impl<M: Model> Snapshot<M> {
     /// The state right after instantiation: default values, no model, t = 0.
-    pub(crate) fn initial(table: &ModelTable) -> Self {
+    pub(crate) fn initial(table: &ModelTable, interface: Interface) -> Self {
         Snapshot {
+            interface,
             state: State::Instantiated,
             values: Values::defaults(table),
             model: None,
@@ -96,6 +101,7 @@ impl<M: Model> Snapshot<M> {
         b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         b.extend_from_slice(&(guid.len() as u32).to_le_bytes());
         b.extend_from_slice(guid.as_bytes());
+        b.push(self.interface as u8);
         b.push(self.state as u8);
         for t in [self.start_time, self.time, self.last_successful_time] {
             b.extend_from_slice(&t.to_le_bytes());
@@ -142,6 +148,7 @@ impl<M: Model> Snapshot<M> {
     pub fn deserialize(
         table: &ModelTable,
         bytes: &[u8],
+        interface: Interface,
         like: Option<&Snapshot<M>>,
     ) -> Result<Self, String> {
         let info = table.info();
@@ -177,9 +184,28 @@ impl<M: Model> Snapshot<M> {
         if guid != expected {
             return Err(format!("state of FMU {guid}, not of this FMU {expected}"));
         }
+        let stored = Interface::from_raw(i32::from(r.u8()?)).ok_or("invalid interface")?;
+        if stored != interface {
+            return Err(format!(
+                "a state of a {} instance cannot be restored into a {} instance",
+                stored.name(),
+                interface.name()
+            ));
+        }
         let state = *State::ALL
             .get(usize::from(r.u8()?))
             .ok_or("invalid state-machine mode")?;
+        let fits = match state {
+            State::StepComplete
+            | State::StepInProgress
+            | State::StepFailed
+            | State::StepCanceled => interface == Interface::CoSimulation,
+            State::EventMode | State::ContinuousTimeMode => interface == Interface::ModelExchange,
+            _ => true,
+        };
+        if !fits {
+            return Err(format!("mode {state} is not a {} mode", interface.name()));
+        }
         let start_time = r.f64()?;
         let time = r.f64()?;
         let last_successful_time = r.f64()?;
@@ -249,7 +275,7 @@ impl<M: Model> Snapshot<M> {
                 });
                 let mut m = match built {
                     Some(m) => m.clone(),
-                    None => M::build(&values, start_time)
+                    None => M::build(&values, start_time, interface)
                         .map_err(|e| format!("the stored parameters do not build: {e}"))?,
                 };
                 m.import_state(&model_state)?;
@@ -259,12 +285,18 @@ impl<M: Model> Snapshot<M> {
         };
         let needs_model = matches!(
             state,
-            State::StepComplete | State::StepFailed | State::StepCanceled | State::Terminated
+            State::StepComplete
+                | State::StepFailed
+                | State::StepCanceled
+                | State::Terminated
+                | State::EventMode
+                | State::ContinuousTimeMode
         );
         if needs_model && model.is_none() {
             return Err(format!("mode {state} without a built model"));
         }
         Ok(Snapshot {
+            interface,
             state,
             values,
             model,

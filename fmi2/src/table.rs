@@ -15,12 +15,29 @@ use crate::variables::{Causality, ModelInfo, ScalarType, ValueReference, Variabl
 /// Where a value reference lives in the table, and what it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Slot {
-    /// Position in the variable table.
+    /// Position (row) in the variable table.
     pub position: usize,
+    /// The value reference of the row (of its first element).
+    pub row: ValueReference,
+    /// The element of an array row (0 for a scalar).
+    pub element: usize,
     /// Its type.
     pub scalar_type: ScalarType,
     /// Its causality.
     pub causality: Causality,
+}
+
+/// A continuous state in the state vector, with its derivative.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateRow {
+    /// The state's row.
+    pub state: usize,
+    /// Its derivative's row.
+    pub derivative: usize,
+    /// Where its values start in the state vector.
+    pub offset: usize,
+    /// How many values it has (its largest size).
+    pub size: usize,
 }
 
 /// A model's identity and variable table, with what is derived from it.
@@ -30,6 +47,15 @@ pub struct ModelTable {
     guid: String,
     /// Per value reference (dense: value references are small integers).
     index: Vec<Option<Slot>>,
+    /// Per value reference, its position in the state vector when it is a
+    /// continuous state.
+    state_at: Vec<Option<usize>>,
+    /// Per value reference, the position of its state when it is a derivative.
+    derivative_at: Vec<Option<usize>>,
+    /// The continuous states, in the order of their derivatives.
+    states: Vec<StateRow>,
+    /// The number of values in the state vector.
+    state_count: usize,
 }
 
 impl ModelTable {
@@ -38,19 +64,80 @@ impl ModelTable {
         let size = info
             .variables
             .iter()
-            .map(|v| v.value_reference as usize + 1)
+            .map(|v| v.value_reference as usize + v.size())
             .max()
             .unwrap_or(0);
+        let row_of =
+            |vr: ValueReference| info.variables.iter().position(|v| v.value_reference == vr);
+        let mut states = Vec::new();
+        let mut offset = 0;
+        for (derivative, v) in info.variables.iter().enumerate() {
+            if let Some(state) = v.derivative.and_then(row_of) {
+                let size = info.variables[state].size();
+                states.push(StateRow {
+                    state,
+                    derivative,
+                    offset,
+                    size,
+                });
+                offset += size;
+            }
+        }
         let mut index = vec![None; size];
+        let mut state_at = vec![None; size];
+        let mut derivative_at = vec![None; size];
         for (position, v) in info.variables.iter().enumerate() {
-            index[v.value_reference as usize] = Some(Slot {
-                position,
-                scalar_type: v.scalar_type,
-                causality: v.causality,
-            });
+            let state = states
+                .iter()
+                .find(|s| s.state == position)
+                .map(|s| s.offset);
+            let derivative = states
+                .iter()
+                .find(|s| s.derivative == position)
+                .map(|s| s.offset);
+            for element in 0..v.size() {
+                index[v.value_reference as usize + element] = Some(Slot {
+                    position,
+                    row: v.value_reference,
+                    element,
+                    scalar_type: v.scalar_type,
+                    causality: v.causality,
+                });
+                state_at[v.value_reference as usize + element] = state.map(|o| o + element);
+                derivative_at[v.value_reference as usize + element] =
+                    derivative.map(|o| o + element);
+            }
         }
         let guid = info.guid();
-        ModelTable { info, guid, index }
+        ModelTable {
+            info,
+            guid,
+            index,
+            state_at,
+            derivative_at,
+            states,
+            state_count: offset,
+        }
+    }
+
+    /// The continuous states, in the order of their derivatives.
+    pub fn states(&self) -> &[StateRow] {
+        &self.states
+    }
+
+    /// The number of values in the state vector (every state at its largest size).
+    pub fn state_count(&self) -> usize {
+        self.state_count
+    }
+
+    /// Where row `position`'s values are in the state vector, when it is a state.
+    pub fn state_of(&self, position: usize) -> Option<&StateRow> {
+        self.states.iter().find(|s| s.state == position)
+    }
+
+    /// Where the state of derivative row `position` is, when it is a derivative.
+    pub fn derivative_of(&self, position: usize) -> Option<&StateRow> {
+        self.states.iter().find(|s| s.derivative == position)
     }
 
     /// Identity and variables.
@@ -72,6 +159,19 @@ impl ModelTable {
     #[inline]
     pub fn slot(&self, vr: ValueReference) -> Option<Slot> {
         self.index.get(vr as usize).copied().flatten()
+    }
+
+    /// The position in the state vector of `vr`, when it is (an element of)
+    /// a continuous state.
+    #[inline]
+    pub fn state_at(&self, vr: ValueReference) -> Option<usize> {
+        self.state_at.get(vr as usize).copied().flatten()
+    }
+
+    /// The position in the state vector of the state whose derivative `vr` is.
+    #[inline]
+    pub fn derivative_at(&self, vr: ValueReference) -> Option<usize> {
+        self.derivative_at.get(vr as usize).copied().flatten()
     }
 
     /// The variable with value reference `vr`.

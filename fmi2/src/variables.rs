@@ -130,10 +130,54 @@ pub struct Variable {
     pub min: Option<f64>,
     /// Inclusive upper bound declared in the model description.
     pub max: Option<f64>,
-    /// For outputs: the inputs this one depends on directly (at a communication point).
-    pub output_dependencies: Vec<ValueReference>,
+    /// The nominal value of a continuous state (Real only): one for every
+    /// element, or one per element of an array.
+    pub nominal: Vec<f64>,
+    /// An array: its largest size and the structural parameter that gives
+    /// its length. FMI 2.0 serves the largest size, `name[1]` … `name[max]`,
+    /// with consecutive value references from [`Variable::value_reference`].
+    pub dimension: Option<Dimension>,
+    /// For the derivative of a continuous state: the state's value
+    /// reference (element by element for arrays of the same dimension).
+    pub derivative: Option<ValueReference>,
+    /// For outputs and derivatives: the inputs and continuous states this
+    /// one depends on, at a communication point or in continuous-time mode.
+    pub dependencies: Vec<Dependency>,
     /// For initial unknowns: the parameters and inputs it depends on at initialization.
-    pub initial_dependencies: Vec<ValueReference>,
+    pub initial_dependencies: Vec<Dependency>,
+}
+
+/// An array variable's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dimension {
+    /// The largest size (what FMI 2.0 serves).
+    pub max: usize,
+    /// The Integer parameter whose value is the actual length (1 ≤ length ≤ max).
+    pub length: ValueReference,
+}
+
+/// A dependency of an unknown on a known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dependency {
+    /// On every element of the known.
+    Whole(ValueReference),
+    /// On the element of the known with the unknown's own index (both arrays
+    /// of the same dimension): `der(q)[k]` depends on `q_dot[k]` only.
+    Element(ValueReference),
+}
+
+impl Dependency {
+    /// The known's value reference.
+    pub fn on(self) -> ValueReference {
+        match self {
+            Dependency::Whole(vr) | Dependency::Element(vr) => vr,
+        }
+    }
+}
+
+/// Dependencies on every element of each of `vrs`.
+pub fn on(vrs: &[ValueReference]) -> Vec<Dependency> {
+    vrs.iter().map(|&vr| Dependency::Whole(vr)).collect()
 }
 
 impl Variable {
@@ -158,7 +202,10 @@ impl Variable {
             unit: None,
             min: None,
             max: None,
-            output_dependencies: vec![],
+            nominal: vec![],
+            dimension: None,
+            derivative: None,
+            dependencies: vec![],
             initial_dependencies: vec![],
         }
     }
@@ -196,6 +243,20 @@ impl Variable {
             name,
             description,
             Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            ScalarType::Real,
+            None,
+        )
+    }
+
+    /// A continuous Real local variable computed by the model (initial
+    /// calculated): a continuous state or a derivative.
+    pub fn local(name: &str, description: &str) -> Self {
+        Self::row(
+            name,
+            description,
+            Causality::Local,
             Variability::Continuous,
             Some(Initial::Calculated),
             ScalarType::Real,
@@ -241,52 +302,109 @@ impl Variable {
         self
     }
 
-    /// An output that depends directly on these inputs (at a communication
-    /// point, and so also at initialization).
-    pub fn direct(mut self, inputs: &[ValueReference]) -> Self {
-        self.output_dependencies = inputs.to_vec();
-        self.initial_dependencies = inputs.to_vec();
+    /// An output or derivative that depends on these inputs and states (at a
+    /// communication point, in continuous-time mode).
+    pub fn depends_on(mut self, knowns: Vec<Dependency>) -> Self {
+        self.dependencies = knowns;
         self
     }
 
-    /// An initial unknown that depends on these variables at initialization.
-    pub fn initially(mut self, knowns: &[ValueReference]) -> Self {
-        self.initial_dependencies = knowns.to_vec();
+    /// An initial unknown that depends on these parameters and inputs at
+    /// initialization.
+    pub fn initially(mut self, knowns: Vec<Dependency>) -> Self {
+        self.initial_dependencies = knowns;
         self
     }
 
-    /// The row with value reference `vr` (used by [`variables!`](macro@crate::variables)).
-    pub fn at(mut self, vr: ValueReference) -> Self {
+    /// With nominal values (a continuous state): one, or one per element.
+    pub fn nominal(mut self, nominal: Vec<f64>) -> Self {
+        self.nominal = nominal;
+        self
+    }
+
+    /// The derivative of the continuous state with value reference `state`.
+    pub fn derivative_of(mut self, state: ValueReference) -> Self {
+        self.derivative = Some(state);
+        self
+    }
+
+    /// An array whose length is the value of the Integer parameter `length`
+    /// (its largest size is given to [`variables!`](macro@crate::variables)).
+    pub fn array(mut self, length: ValueReference) -> Self {
+        self.dimension = Some(Dimension { max: 0, length });
+        self
+    }
+
+    /// The FMI 2.0 name of element `k` (from 0): the name of a scalar;
+    /// `name[k+1]` of an array, and `der(x[k+1])` of an array `der(x)`.
+    pub fn element_name(&self, k: usize) -> String {
+        if self.dimension.is_none() {
+            return self.name.clone();
+        }
+        match self
+            .name
+            .strip_prefix("der(")
+            .and_then(|n| n.strip_suffix(')'))
+        {
+            Some(state) => format!("der({state}[{}])", k + 1),
+            None => format!("{}[{}]", self.name, k + 1),
+        }
+    }
+
+    /// The number of values the variable holds in FMI 2.0: its largest size.
+    pub fn size(&self) -> usize {
+        self.dimension.map_or(1, |d| d.max)
+    }
+
+    /// The row with value reference `vr` and `size` values (used by
+    /// [`variables!`](macro@crate::variables)). Panics when an array row
+    /// has no size or a size is given to a scalar row: a bug in the table.
+    pub fn at(mut self, vr: ValueReference, size: usize) -> Self {
         self.value_reference = vr;
+        match &mut self.dimension {
+            Some(d) => {
+                assert!(
+                    size >= 1,
+                    "{}: an array needs its size in the table",
+                    self.name
+                );
+                d.max = size;
+            }
+            None => assert_eq!(size, 1, "{}: a size for a scalar", self.name),
+        }
         self
     }
 }
 
 /// Declares a model's variables, one line each, in `ModelVariables` order:
-/// an enum whose discriminant is the value reference (so value references
-/// and order are derived, never written), with `Name::ALL`, `Name::vr`,
-/// `Name::from_vr` and `Name::rows()` (the table rows).
+/// an enum of the rows, whose value references are derived from the order
+/// (an array row `Name[size]` takes `size` consecutive ones in FMI 2.0), with
+/// `Name::ALL`, `Name::vr` (of the row, or of its first element),
+/// `Name::size`, `Name::from_vr` and `Name::rows()` (the table rows).
 ///
 /// ```
+/// use fmi2::{on, Variable};
 /// fmi2::variables! {
 ///     /// The variables of a toy model.
 ///     pub enum Var {
-///         Gain => fmi2::Variable::parameter("gain", 2.0, "Gain"),
-///         U => fmi2::Variable::input("u", 0.0, "Input"),
-///         Y => fmi2::Variable::output("y", "Output"),
+///         N => Variable::parameter("n", 3, "Length"),
+///         U => Variable::input("u", 0.0, "Input"),
+///         X[4] => Variable::local("x", "States").array(Var::N.vr()),
+///         Y => Variable::output("y", "Output").depends_on(on(&[Var::U.vr()])),
 ///     }
 /// }
-/// assert_eq!(Var::Y.vr(), 2);
-/// assert_eq!(Var::rows()[1].name, "u");
+/// assert_eq!((Var::X.vr(), Var::Y.vr()), (2, 6));
+/// assert_eq!(Var::rows()[3].name, "y");
+/// assert_eq!((Var::from_vr(6), Var::from_vr(3)), (Some(Var::Y), None));
 /// ```
 #[macro_export]
 macro_rules! variables {
     ($(#[$attr:meta])* $vis:vis enum $name:ident {
-        $($(#[$vattr:meta])* $var:ident => $row:expr,)*
+        $($(#[$vattr:meta])* $var:ident $([$size:expr])? => $row:expr,)*
     }) => {
         $(#[$attr])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-        #[repr(u32)]
+        #[repr(usize)]
         $vis enum $name {
             $(
                 $(#[$vattr])*
@@ -296,24 +414,73 @@ macro_rules! variables {
         }
 
         impl $name {
-            /// Every variable, in table order (a value reference is a position).
+            /// Every row, in table order.
             pub const ALL: &'static [$name] = &[$($name::$var,)*];
 
-            /// The value reference.
+            /// The number of values of each row (its largest size for arrays).
+            const SIZES: &'static [usize] = &[$(1 $(- 1 + $size)?,)*];
+
+            /// The number of values of this row.
             #[inline]
-            pub const fn vr(self) -> $crate::ValueReference {
-                self as $crate::ValueReference
+            pub const fn size(self) -> usize {
+                Self::SIZES[self as usize]
             }
 
-            /// The variable with value reference `vr`.
+            /// The row's position in the table.
             #[inline]
-            pub fn from_vr(vr: $crate::ValueReference) -> Option<Self> {
-                Self::ALL.get(vr as usize).copied()
+            pub const fn row(self) -> usize {
+                self as usize
+            }
+
+            /// The value reference of the row (of its first element, for an
+            /// array in FMI 2.0): the sizes of the rows before it, summed.
+            #[inline]
+            pub const fn vr(self) -> $crate::ValueReference {
+                let mut vr = 0;
+                let mut i = 0;
+                while i < self as usize {
+                    vr += Self::SIZES[i];
+                    i += 1;
+                }
+                vr as $crate::ValueReference
+            }
+
+            /// The number of value references the rows take (arrays at their largest size).
+            pub const VR_COUNT: usize = {
+                let mut n = 0;
+                let mut i = 0;
+                while i < Self::SIZES.len() {
+                    n += Self::SIZES[i];
+                    i += 1;
+                }
+                n
+            };
+
+            /// Per value reference, the row whose first value it is.
+            const BY_VR: [Option<$name>; Self::VR_COUNT] = {
+                let mut rows = [None; Self::VR_COUNT];
+                let mut i = 0;
+                while i < Self::ALL.len() {
+                    rows[Self::ALL[i].vr() as usize] = Some(Self::ALL[i]);
+                    i += 1;
+                }
+                rows
+            };
+
+            /// The row whose value reference (of its first element, for an
+            /// array) is `vr`.
+            #[inline]
+            pub const fn from_vr(vr: $crate::ValueReference) -> Option<Self> {
+                if (vr as usize) < Self::VR_COUNT {
+                    Self::BY_VR[vr as usize]
+                } else {
+                    None
+                }
             }
 
             /// The table rows, in order, with their value references.
             pub fn rows() -> Vec<$crate::Variable> {
-                vec![$($crate::Variable::at($row, $name::$var as $crate::ValueReference),)*]
+                vec![$($crate::Variable::at($row, $name::$var.vr(), $name::$var.size()),)*]
             }
         }
     };
@@ -356,7 +523,8 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
-/// Optional co-simulation capabilities the layer implements for this model.
+/// The interfaces and optional capabilities the layer serves for this model
+/// (Co-Simulation always; Model Exchange when `model_exchange`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Capabilities {
     /// `canHandleVariableCommunicationStepSize`.
@@ -367,6 +535,9 @@ pub struct Capabilities {
     pub serialize_fmu_state: bool,
     /// `providesDirectionalDerivative`.
     pub directional_derivative: bool,
+    /// A `<ModelExchange>` interface besides `<CoSimulation>` (the table
+    /// declares the continuous states and their derivatives).
+    pub model_exchange: bool,
 }
 
 /// Identity, units, capabilities and the variable table of a model.
@@ -431,7 +602,7 @@ impl ModelInfo {
         for v in &self.variables {
             let _ = write!(
                 text,
-                "var:{}:{}:{}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}|",
+                "var:{}:{}:{}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}|",
                 v.name,
                 v.value_reference,
                 v.description,
@@ -443,7 +614,10 @@ impl ModelInfo {
                 v.unit,
                 v.min,
                 v.max,
-                v.output_dependencies,
+                v.nominal,
+                v.dimension,
+                v.derivative,
+                v.dependencies,
                 v.initial_dependencies
             );
         }
@@ -451,22 +625,25 @@ impl ModelInfo {
         format!("{{{id}}}")
     }
 
-    /// Checks the table against the FMI 2.0 rules the layer relies on: unique
-    /// names and value references, legal causality/variability/initial
-    /// combinations, start values where required, declared units, and
-    /// dependencies that name existing variables.
+    /// Checks the table against the FMI 2.0 rules the layer relies on:
+    /// unique names, value references that follow each other (an array
+    /// takes its size), legal causality/variability/initial combinations,
+    /// start values where required, declared units, arrays sized by Integer
+    /// parameters, derivatives of continuous Real states of the same size,
+    /// and dependencies that name existing variables.
     pub fn check(&self) -> Result<(), String> {
+        let mut next_vr: ValueReference = 0;
         for (i, v) in self.variables.iter().enumerate() {
             let ctx = |msg: &str| format!("variable {} ({}): {msg}", v.name, v.value_reference);
             if self.variables[..i].iter().any(|w| w.name == v.name) {
                 return Err(ctx("duplicate name"));
             }
-            if self.variables[..i]
-                .iter()
-                .any(|w| w.value_reference == v.value_reference)
-            {
-                return Err(ctx("duplicate value reference"));
+            if v.value_reference != next_vr {
+                return Err(ctx(&format!(
+                    "value reference out of order: the rows before it end at {next_vr}"
+                )));
             }
+            next_vr += v.size() as ValueReference;
             if v.scalar_type != ScalarType::Real && v.variability == Variability::Continuous {
                 return Err(ctx("only Real variables can be continuous"));
             }
@@ -489,8 +666,10 @@ impl ModelInfo {
                     v.start.is_some()
                 }
                 (C::Input, V::Discrete | V::Continuous, None) => v.start.is_some(),
-                (C::Output, V::Discrete | V::Continuous, Some(I::Calculated)) => v.start.is_none(),
-                (C::Output, V::Discrete | V::Continuous, Some(I::Exact | I::Approx)) => {
+                (C::Output | C::Local, V::Discrete | V::Continuous, Some(I::Calculated)) => {
+                    v.start.is_none()
+                }
+                (C::Output | C::Local, V::Discrete | V::Continuous, Some(I::Exact | I::Approx)) => {
                     v.start.is_some()
                 }
                 _ => false,
@@ -509,12 +688,69 @@ impl ModelInfo {
                     return Err(ctx(&format!("unit {u} is not declared")));
                 }
             }
-            for d in v.output_dependencies.iter().chain(&v.initial_dependencies) {
-                if self.variable(*d).is_none() {
-                    return Err(ctx(&format!("depends on unknown value reference {d}")));
+            if let Some(d) = v.dimension {
+                if matches!(v.causality, C::Parameter | C::Input) {
+                    return Err(ctx("array parameters and inputs are not served"));
+                }
+                match self.variable(d.length) {
+                    Some(p)
+                        if p.causality == C::Parameter
+                            && p.scalar_type == ScalarType::Integer
+                            && p.dimension.is_none() => {}
+                    _ => {
+                        return Err(ctx(&format!(
+                            "its length {} is not an Integer parameter",
+                            d.length
+                        )))
+                    }
+                }
+            }
+            if !(v.nominal.is_empty() || v.nominal.len() == 1 || v.nominal.len() == v.size()) {
+                return Err(ctx("nominals: one, or one per element"));
+            }
+            if v.nominal.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                return Err(ctx("a nominal value is not finite and > 0"));
+            }
+            if let Some(state) = v.derivative {
+                match self.variable(state) {
+                    Some(x)
+                        if x.variability == V::Continuous
+                            && x.scalar_type == ScalarType::Real
+                            && x.size() == v.size() => {}
+                    _ => {
+                        return Err(ctx(&format!(
+                            "the derivative of {state}, which is not a continuous Real of its size"
+                        )))
+                    }
+                }
+                if v.variability != V::Continuous {
+                    return Err(ctx("a derivative must be continuous"));
+                }
+            }
+            for d in v.dependencies.iter().chain(&v.initial_dependencies) {
+                let Some(known) = self.variable(d.on()) else {
+                    return Err(ctx(&format!(
+                        "depends on unknown value reference {}",
+                        d.on()
+                    )));
+                };
+                if matches!(d, Dependency::Element(_)) && known.size() != v.size() {
+                    return Err(ctx(&format!(
+                        "depends element by element on {}, of another size",
+                        known.name
+                    )));
                 }
             }
         }
         Ok(())
+    }
+
+    /// The variables that are continuous states, in the order of their
+    /// derivatives in the table (the state vector's order).
+    pub fn states(&self) -> Vec<&Variable> {
+        self.variables
+            .iter()
+            .filter_map(|v| v.derivative.and_then(|s| self.variable(s)))
+            .collect()
     }
 }

@@ -7,7 +7,9 @@
 
 pub mod schema;
 
-use fmi2::{Causality, Initial, ModelInfo, ScalarType, Value, Variability, LOG_CATEGORIES};
+use fmi2::{
+    Causality, Dependency, Initial, ModelInfo, ScalarType, Value, Variability, LOG_CATEGORIES,
+};
 use schema::*;
 
 /// Failure to write or read a model description.
@@ -53,28 +55,50 @@ fn initial(i: Initial) -> &'static str {
     }
 }
 
-/// The model description of `info`, with its content-derived GUID.
+/// The model description of `info`, with its content-derived GUID. Array
+/// rows are served at their largest size, as scalars `name[1]` … with
+/// consecutive value references; a scalar's index in `ModelVariables` is
+/// its value reference plus one.
 pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
     info.check().map_err(Error::Table)?;
-    let index_of_vr = |vr: u32| {
-        info.variables
-            .iter()
-            .position(|v| v.value_reference == vr)
-            .map(|i| i + 1)
+    let row_of = |vr: u32| info.variables.iter().find(|v| v.value_reference == vr);
+    // The 1-based indices of what `deps` names, for element `k` of the unknown.
+    let deps = |deps: &[Dependency], k: usize| -> Option<String> {
+        let mut idx: Vec<usize> = Vec::new();
+        for d in deps {
+            let Some(known) = row_of(d.on()) else {
+                continue;
+            };
+            let first = known.value_reference as usize + 1;
+            match d {
+                Dependency::Whole(_) => idx.extend(first..first + known.size()),
+                Dependency::Element(_) => idx.push(first + k),
+            }
+        }
+        idx.sort_unstable();
+        idx.dedup();
+        Some(
+            idx.iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(" "),
+        )
     };
-    let deps = |vrs: &[u32]| -> Option<String> {
-        let idx: Vec<String> = vrs
-            .iter()
-            .filter_map(|&vr| index_of_vr(vr))
-            .map(|i| i.to_string())
-            .collect();
-        Some(idx.join(" "))
-    };
-
-    let variables = info
+    let is_state: Vec<bool> = info
         .variables
         .iter()
         .map(|v| {
+            info.variables
+                .iter()
+                .any(|d| d.derivative == Some(v.value_reference))
+        })
+        .collect();
+
+    let mut variables = Vec::new();
+    // (index, row, element) of every scalar.
+    let mut scalars = Vec::new();
+    for (row, v) in info.variables.iter().enumerate() {
+        for k in 0..v.size() {
             let value_type = match (v.scalar_type, v.start) {
                 (ScalarType::Real, start) => TypeElement::Real(RealType {
                     start: match start {
@@ -84,6 +108,12 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                     unit: v.unit.clone(),
                     min: v.min,
                     max: v.max,
+                    nominal: match v.nominal.len() {
+                        0 => None,
+                        1 => Some(v.nominal[0]),
+                        _ => Some(v.nominal[k]),
+                    },
+                    derivative: v.derivative.map(|state| state as usize + k + 1),
                 }),
                 (ScalarType::Integer, start) => TypeElement::Integer(IntegerType {
                     start: match start {
@@ -100,42 +130,57 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                     },
                 }),
             };
-            ScalarVariable {
-                name: v.name.clone(),
-                value_reference: v.value_reference,
+            let name = v.element_name(k);
+            let vr = v.value_reference + k as u32;
+            variables.push(ScalarVariable {
+                name,
+                value_reference: vr,
                 description: (!v.description.is_empty()).then(|| v.description.clone()),
                 causality: Some(causality(v.causality).into()),
                 variability: Some(variability(v.variability).into()),
                 initial: v.initial.map(|i| initial(i).into()),
                 value_type,
-            }
-        })
-        .collect();
+            });
+            scalars.push((vr as usize + 1, row, k));
+        }
+    }
 
-    let outputs: Vec<UnknownEntry> = info
-        .variables
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, v)| UnknownEntry {
-            index: i + 1,
-            dependencies: deps(&v.output_dependencies),
-        })
-        .collect();
-    let initial_unknowns: Vec<UnknownEntry> = info
-        .variables
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| {
-            (v.causality == Causality::Output
-                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
-                || (v.causality == Causality::CalculatedParameter)
-        })
-        .map(|(i, v)| UnknownEntry {
-            index: i + 1,
-            dependencies: deps(&v.initial_dependencies),
-        })
-        .collect();
+    let unknowns = |keep: &dyn Fn(usize) -> bool, initial: bool| -> Vec<UnknownEntry> {
+        scalars
+            .iter()
+            .filter(|(_, row, _)| keep(*row))
+            .map(|&(index, row, k)| {
+                let v = &info.variables[row];
+                UnknownEntry {
+                    index,
+                    dependencies: deps(
+                        if initial {
+                            &v.initial_dependencies
+                        } else {
+                            &v.dependencies
+                        },
+                        k,
+                    ),
+                }
+            })
+            .collect()
+    };
+    let outputs = unknowns(
+        &|row| info.variables[row].causality == Causality::Output,
+        false,
+    );
+    let derivatives = unknowns(&|row| info.variables[row].derivative.is_some(), false);
+    let initial_unknowns = unknowns(
+        &|row| {
+            let v = &info.variables[row];
+            let approx_or_calculated =
+                matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+            (v.causality == Causality::Output && approx_or_calculated)
+                || v.causality == Causality::CalculatedParameter
+                || ((is_state[row] || v.derivative.is_some()) && approx_or_calculated)
+        },
+        true,
+    );
 
     let units = info
         .units
@@ -168,6 +213,17 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
         generation_tool: Some(info.generation_tool.clone()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(0),
+        model_exchange: info.capabilities.model_exchange.then(|| ModelExchange {
+            model_identifier: info.model_identifier.clone(),
+            needs_execution_tool: false,
+            // Nothing happens at a completed integrator step.
+            completed_integrator_step_not_needed: true,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: info.capabilities.fmu_state,
+            can_serialize_fmu_state: info.capabilities.serialize_fmu_state,
+            provides_directional_derivative: info.capabilities.directional_derivative,
+        }),
         co_simulation: CoSimulation {
             model_identifier: info.model_identifier.clone(),
             needs_execution_tool: false,
@@ -199,6 +255,9 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
         model_variables: ModelVariables { variables },
         model_structure: ModelStructure {
             outputs: (!outputs.is_empty()).then_some(Unknowns { unknowns: outputs }),
+            derivatives: (!derivatives.is_empty()).then_some(Unknowns {
+                unknowns: derivatives,
+            }),
             initial_unknowns: (!initial_unknowns.is_empty()).then_some(Unknowns {
                 unknowns: initial_unknowns,
             }),

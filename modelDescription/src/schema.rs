@@ -47,6 +47,13 @@ pub struct FmiModelDescription {
         skip_serializing_if = "Option::is_none"
     )]
     pub number_of_event_indicators: Option<u32>,
+    /// `<ModelExchange>`, when the model serves it.
+    #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchange>,
     /// `<CoSimulation>`.
     #[serde(rename = "CoSimulation")]
     pub co_simulation: CoSimulation,
@@ -77,6 +84,35 @@ pub struct FmiModelDescription {
     /// `<ModelStructure>`.
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+}
+
+/// `<ModelExchange>` and its capability flags.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelExchange {
+    /// Name of the shared library without extension (the same as Co-Simulation's).
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    /// needsExecutionTool.
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    /// completedIntegratorStepNotNeeded.
+    #[serde(rename = "@completedIntegratorStepNotNeeded", default)]
+    pub completed_integrator_step_not_needed: bool,
+    /// canBeInstantiatedOnlyOncePerProcess.
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// canNotUseMemoryManagementFunctions.
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    /// canGetAndSetFMUstate.
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    /// canSerializeFMUstate.
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    /// providesDirectionalDerivative.
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
 }
 
 /// `<CoSimulation>` and its capability flags.
@@ -281,6 +317,16 @@ pub struct RealType {
     /// max.
     #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
     pub max: Option<f64>,
+    /// nominal.
+    #[serde(rename = "@nominal", default, skip_serializing_if = "Option::is_none")]
+    pub nominal: Option<f64>,
+    /// derivative: the 1-based index of the state this is the derivative of.
+    #[serde(
+        rename = "@derivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivative: Option<usize>,
 }
 
 /// Attributes of `<Integer>`.
@@ -311,6 +357,13 @@ pub struct ModelStructure {
     /// `<Outputs>`: one Unknown per output.
     #[serde(rename = "Outputs", default, skip_serializing_if = "Option::is_none")]
     pub outputs: Option<Unknowns>,
+    /// `<Derivatives>`: one Unknown per state derivative, in state order.
+    #[serde(
+        rename = "Derivatives",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub derivatives: Option<Unknowns>,
     /// `<InitialUnknowns>`.
     #[serde(
         rename = "InitialUnknowns",

@@ -25,6 +25,15 @@ fn generation_is_deterministic_and_the_guid_follows_the_content() {
     assert_ne!(changed.guid(), info().guid());
 }
 
+/// Every scalar of the table, in order: (name, row, element).
+fn scalars() -> Vec<(String, &'static fmi2::Variable, usize)> {
+    info()
+        .variables
+        .iter()
+        .flat_map(|v| (0..v.size()).map(move |k| (v.element_name(k), v, k)))
+        .collect()
+}
+
 #[test]
 fn every_variable_reads_back_as_in_the_table() {
     let md = from_xml(&generate(info()).unwrap()).unwrap();
@@ -32,21 +41,40 @@ fn every_variable_reads_back_as_in_the_table() {
     assert_eq!(md.model_name, "FlexibleBeam");
     assert_eq!(md.co_simulation.model_identifier, "FlexibleBeam");
     assert!(md.co_simulation.can_handle_variable_communication_step_size);
+    let me = md.model_exchange.as_ref().expect("a ModelExchange element");
+    assert_eq!(me.model_identifier, "FlexibleBeam");
+    assert!(me.provides_directional_derivative && me.can_get_and_set_fmu_state);
+    assert!(me.can_serialize_fmu_state && me.completed_integrator_step_not_needed);
+    assert_eq!(md.number_of_event_indicators, Some(0));
     let vars = &md.model_variables.variables;
-    assert_eq!(vars.len(), info().variables.len());
-    for (x, v) in vars.iter().zip(&info().variables) {
-        assert_eq!(x.name, v.name);
-        assert_eq!(x.value_reference, v.value_reference);
+    let scalars = scalars();
+    // Arrays of the largest model: 20 frequencies, 20 amplitudes, rates and accelerations.
+    assert_eq!(
+        vars.len(),
+        info().variables.len() + 4 * (beam::MAX_MODES - 1)
+    );
+    assert_eq!(vars.len(), scalars.len());
+    let index_of = |name: &str| vars.iter().position(|v| v.name == name).map(|i| i + 1);
+    for (x, (name, v, k)) in vars.iter().zip(&scalars) {
+        assert_eq!(&x.name, name);
+        // ModelVariables index = value reference + 1: references are dense.
+        assert_eq!(x.value_reference, v.value_reference + *k as u32);
         let start = match (&x.value_type, v.scalar_type) {
             (TypeElement::Real(r), ScalarType::Real) => {
-                assert_eq!(r.unit, v.unit, "{}", v.name);
+                assert_eq!(r.unit, v.unit, "{name}");
+                let nominal = match v.nominal.len() {
+                    0 => None,
+                    1 => Some(v.nominal[0]),
+                    _ => Some(v.nominal[*k]),
+                };
+                assert_eq!(r.nominal, nominal, "{name}");
                 r.start.map(Value::Real)
             }
             (TypeElement::Integer(i), ScalarType::Integer) => i.start.map(Value::Integer),
             (TypeElement::Boolean(b), ScalarType::Boolean) => b.start.map(Value::Boolean),
-            other => panic!("{}: type {other:?}", v.name),
+            other => panic!("{name}: type {other:?}"),
         };
-        assert_eq!(start, v.start, "{}", v.name);
+        assert_eq!(start, v.start, "{name}");
         // FMI 2.0: inputs have a start and no initial; calculated values no start.
         if v.causality == Causality::Input {
             assert!(x.initial.is_none() && start.is_some());
@@ -55,6 +83,29 @@ fn every_variable_reads_back_as_in_the_table() {
             assert!(start.is_none());
         }
     }
+    // The derivative attributes name the states, element by element.
+    let derivative = |name: &str| match &vars[index_of(name).unwrap() - 1].value_type {
+        TypeElement::Real(r) => r.derivative,
+        _ => None,
+    };
+    assert_eq!(derivative("theta_dot"), index_of("theta"));
+    assert_eq!(derivative("der(theta_dot)"), index_of("theta_dot"));
+    for k in 1..=beam::MAX_MODES {
+        assert_eq!(
+            derivative(&format!("q_dot[{k}]")),
+            index_of(&format!("q[{k}]"))
+        );
+        assert_eq!(
+            derivative(&format!("der(q_dot[{k}])")),
+            index_of(&format!("q_dot[{k}]"))
+        );
+    }
+    // Nominal values scale the amplitudes: positive, decreasing with the mode.
+    let nominal = |name: &str| match &vars[index_of(name).unwrap() - 1].value_type {
+        TypeElement::Real(r) => r.nominal.unwrap(),
+        _ => unreachable!(),
+    };
+    assert!(nominal("q[1]") > nominal("q[2]") && nominal("q[20]") > 0.0);
     let units = &md.unit_definitions.as_ref().unwrap().units;
     let nm = units
         .iter()
@@ -69,10 +120,36 @@ fn every_variable_reads_back_as_in_the_table() {
 }
 
 #[test]
-fn model_structure_lists_outputs_and_initial_unknowns_in_index_order() {
+fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order() {
     let md = from_xml(&generate(info()).unwrap()).unwrap();
     let vars = &md.model_variables.variables;
-    let index = |name: &str| vars.iter().position(|v| v.name == name).unwrap() + 1;
+    let index = |name: &str| {
+        vars.iter()
+            .position(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{name}"))
+            + 1
+    };
+    let elements = |name: &str| -> Vec<usize> {
+        (1..=beam::MAX_MODES)
+            .map(|k| index(&format!("{name}[{k}]")))
+            .collect()
+    };
+    let text = |mut idx: Vec<usize>| {
+        idx.sort_unstable();
+        idx.iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let (theta, theta_dot, tau_in) = (index("theta"), index("theta_dot"), index("tau_in"));
+    let q = elements("q");
+    let q_dot = elements("q_dot");
+    let mut states = vec![theta, theta_dot];
+    states.extend(&q);
+    states.extend(&q_dot);
+    let mut everything = states.clone();
+    everything.push(tau_in);
+
     let outputs = md.model_structure.outputs.unwrap().unknowns;
     let names = [
         "tip_position",
@@ -88,23 +165,100 @@ fn model_structure_lists_outputs_and_initial_unknowns_in_index_order() {
         outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
         names.map(index).to_vec()
     );
-    for u in &outputs {
-        // τ = tau_in − K x and the tip acceleration see the input directly.
-        let expected = if u.index == index("tau") || u.index == index("tip_acceleration") {
-            index("tau_in").to_string()
-        } else {
-            String::new()
-        };
-        assert_eq!(u.dependencies.as_deref(), Some(expected.as_str()));
+    // What each output is a function of (section 2.2.8: the knowns are the
+    // inputs and the continuous states).
+    let with = |mut v: Vec<usize>, more: &[usize]| {
+        v.extend(more);
+        v
+    };
+    let expected = [
+        with(q.clone(), &[theta]),
+        q.clone(),
+        vec![theta],
+        vec![theta_dot],
+        everything.clone(),
+        with(q.clone(), &[theta]),
+        q.clone(),
+        everything.clone(),
+    ];
+    for (u, e) in outputs.iter().zip(expected) {
+        assert_eq!(
+            u.dependencies.as_deref(),
+            Some(text(e).as_str()),
+            "{}",
+            u.index
+        );
     }
+
+    // Derivatives in the order of the state vector, θ, q, q̇, θ̇.
+    let derivatives = md.model_structure.derivatives.unwrap().unknowns;
+    let der_q_dot: Vec<usize> = (1..=beam::MAX_MODES)
+        .map(|k| index(&format!("der(q_dot[{k}])")))
+        .collect();
+    let mut order = vec![theta_dot];
+    order.extend(&q_dot);
+    order.extend(&der_q_dot);
+    order.push(index("der(theta_dot)"));
+    assert_eq!(
+        derivatives.iter().map(|u| u.index).collect::<Vec<_>>(),
+        order
+    );
+    for u in &derivatives {
+        let e = if u.index == theta_dot {
+            vec![theta_dot]
+        } else if let Some(k) = q_dot.iter().position(|&i| i == u.index) {
+            // der(q[k]) = q_dot[k].
+            vec![q_dot[k]]
+        } else {
+            everything.clone()
+        };
+        assert_eq!(
+            u.dependencies.as_deref(),
+            Some(text(e).as_str()),
+            "{}",
+            u.index
+        );
+    }
+
+    // Initial unknowns (section 2.2.8): outputs, calculated parameters,
+    // states and derivatives with initial calculated, in index order.
     let initial = md.model_structure.initial_unknowns.unwrap().unknowns;
     let mut expected: Vec<usize> = names.map(index).to_vec();
-    expected.extend([index("omega[1]"), index("omega[2]")]);
+    expected.extend(elements("omega"));
+    expected.extend(&q);
+    expected.extend(&q_dot);
+    expected.extend(&der_q_dot);
+    expected.push(index("der(theta_dot)"));
+    expected.sort_unstable();
     assert_eq!(
         initial.iter().map(|u| u.index).collect::<Vec<_>>(),
         expected
     );
-    assert!(initial.windows(2).all(|w| w[0].index < w[1].index));
+    // At rest, the values that move depend on the torque and the inertia.
+    let inertial: Vec<usize> = ["L", "rho", "tip_mass", "hub_inertia", "n_modes"]
+        .map(index)
+        .to_vec();
+    let structural = with(inertial.clone(), &[index("EI")]);
+    for u in &initial {
+        let e = if u.index == index("tau") {
+            vec![tau_in]
+        } else if u.index == index("tip_acceleration")
+            || der_q_dot.contains(&u.index)
+            || u.index == index("der(theta_dot)")
+        {
+            with(inertial.clone(), &[tau_in])
+        } else if elements("omega").contains(&u.index) {
+            structural.clone()
+        } else {
+            vec![]
+        };
+        assert_eq!(
+            u.dependencies.as_deref(),
+            Some(text(e).as_str()),
+            "{}",
+            u.index
+        );
+    }
 }
 
 #[test]
@@ -114,7 +268,7 @@ fn an_inconsistent_table_is_refused() {
     assert!(generate(&bad)
         .unwrap_err()
         .to_string()
-        .contains("duplicate value reference"));
+        .contains("value reference out of order"));
     let mut bad = info().clone();
     let i = bad.index_of("tau_in").unwrap();
     bad.variables[i].start = None;
@@ -126,6 +280,34 @@ fn an_inconsistent_table_is_refused() {
         generate(&bad).is_err(),
         "tunable parameters are not served (yet)"
     );
+    // Arrays, states and derivatives: what the table says must fit.
+    let refused = |bad: &ModelInfo, why: &str| {
+        let e = generate(bad).unwrap_err().to_string();
+        assert!(e.contains(why), "{e} should say {why}");
+    };
+    let row = |name: &str| info().index_of(name).unwrap();
+    let vr = |name: &str| info().variables[row(name)].value_reference;
+    let mut bad = info().clone();
+    bad.variables[row("der(theta_dot)")].derivative = Some(vr("L"));
+    refused(&bad, "not a continuous Real of its size");
+    let mut bad = info().clone();
+    bad.variables[row("der(q_dot)")].derivative = Some(vr("theta"));
+    refused(&bad, "not a continuous Real of its size");
+    let mut bad = info().clone();
+    bad.variables[row("q")].dimension.as_mut().unwrap().length = vr("L");
+    refused(&bad, "is not an Integer parameter");
+    let mut bad = info().clone();
+    bad.variables[row("q")].nominal.pop();
+    refused(&bad, "nominals: one, or one per element");
+    let mut bad = info().clone();
+    bad.variables[row("q")].nominal[3] = -1.0;
+    refused(&bad, "not finite and > 0");
+    let mut bad = info().clone();
+    bad.variables[row("theta_dot")].dependencies = vec![fmi2::Dependency::Element(vr("q"))];
+    refused(&bad, "element by element on q, of another size");
+    let mut bad = info().clone();
+    bad.variables[row("tau")].dependencies = fmi2::on(&[12345]);
+    refused(&bad, "depends on unknown value reference 12345");
     let mut bad = info().clone();
     let i = bad.index_of("n_modes").unwrap();
     bad.variables[i].variability = fmi2::Variability::Continuous;

@@ -7,7 +7,12 @@
 //! into an existing state, fmi2SetFMUstate, fmi2SerializeFMUstate with its
 //! size, fmi2DeSerializeFMUstate into an existing state) beside a plain copy
 //! of the same number of bytes as the serialized state, measured in the same
-//! run. Run with `cargo bench -p fmu-tests`.
+//! run.
+//!
+//! Then one Model Exchange right-hand side through the C ABI (fmi2SetTime,
+//! fmi2SetContinuousStates of the 42 states, fmi2GetDerivatives) beside a
+//! bare dense matrix-vector product of the configured model's size, measured
+//! in the same run. Run with `cargo bench -p fmu-tests`.
 
 #[path = "../../beam/benches/timer.rs"]
 mod timer;
@@ -92,6 +97,58 @@ fn main() {
         }
     }
     fmu_states(&lib);
+    model_exchange(&lib);
+}
+
+/// One right-hand side evaluation as an integrator makes it, at n_modes 2 and 20.
+fn model_exchange(lib: &Library) {
+    const NX: usize = 2 * beam::MAX_MODES + 2;
+    println!();
+    println!(
+        "{:>3} {:>7} {:>16} {:>12} {:>7}",
+        "N", "loop", "bare A x (ns)", "ABI (ns)", "ratio"
+    );
+    for n in [2usize, 20] {
+        for control in [false, true] {
+            let sys = BeamSystem::new(&Parameters {
+                n_modes: n,
+                control_enabled: control,
+                ..Default::default()
+            })
+            .unwrap();
+            let a = sys.physical_system().a;
+            let z = nalgebra::DVector::from_element(a.nrows(), 1e-3);
+            let mut dz = nalgebra::DVector::zeros(a.nrows());
+            let bare = timer::time_per_call(|| {
+                dz.gemv(1.0, &a, black_box(&z), 0.0);
+                black_box(&dz);
+            });
+            let (inst, _log) = lib.instantiate_me("bench-me");
+            assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n as i32]), OK);
+            assert_eq!(
+                inst.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
+                OK
+            );
+            assert_eq!(inst.initialize_me(), OK);
+            let api = inst.api();
+            let x = [1e-3; NX];
+            let mut dx = [0.0; NX];
+            let mut t = 0.0;
+            let abi = timer::time_per_call(|| unsafe {
+                t += 1e-6;
+                (api.fmi2SetTime)(inst.c, t);
+                (api.fmi2SetContinuousStates)(inst.c, x.as_ptr(), NX);
+                (api.fmi2GetDerivatives)(inst.c, dx.as_mut_ptr(), NX);
+                black_box(&dx);
+            });
+            let (b, m) = (bare.as_secs_f64() * 1e9, abi.as_secs_f64() * 1e9);
+            println!(
+                "{n:>3} {:>7} {b:>16.1} {m:>12.1} {:>7.2}",
+                if control { "closed" } else { "open" },
+                m / b
+            );
+        }
+    }
 }
 
 /// The FMU-state calls through the C ABI, at n_modes 2 and 20.

@@ -189,8 +189,8 @@ fn bad_bytes_are_refused_with_a_reason() {
     refused(&resealed(other), "not of this FMU");
     // A value of the wrong kind (n_modes stored as Real).
     let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    // Header, mode, three times, the stop time, the value count.
-    let values_at = 16 + guid_len + 1 + 24 + 9 + 4;
+    // Header, interface, mode, three times, the stop time, the value count.
+    let values_at = 16 + guid_len + 1 + 1 + 24 + 9 + 4;
     let mut wrong = bytes.clone();
     wrong[values_at + 9 * Var::NModes.vr() as usize] = 1;
     refused(&resealed(wrong), "n_modes");

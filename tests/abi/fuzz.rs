@@ -14,7 +14,8 @@
 
 use std::ffi::{c_int, c_void};
 
-use fmu_tests::{Instance, Library, LogStore, CO_SIMULATION, DISCARD, ERROR, OK};
+use flexible_beam::variables::Var;
+use fmu_tests::{Instance, Library, LogStore, CO_SIMULATION, DISCARD, ERROR, OK, WARNING};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -46,9 +47,11 @@ struct Live<'a> {
     time: f64,
     /// The FMU states it handed out and has not freed.
     states: Vec<*mut c_void>,
-    /// Whether refusals (logStatusError) and discards (logStatusDiscard) are logged.
+    /// Whether refusals (logStatusError), discards (logStatusDiscard) and
+    /// warnings (logStatusWarning) are logged.
     errors_logged: bool,
     discards_logged: bool,
+    warnings_logged: bool,
 }
 
 struct Fuzzer<'a> {
@@ -71,16 +74,27 @@ impl<'a> Fuzzer<'a> {
     }
 
     fn vr(&mut self) -> u32 {
+        let count = Var::VR_COUNT as u32;
         match self.rng.u8(0..10) {
             0 => self.rng.u32(..),
-            1 => self.rng.u32(19..64),
-            _ => self.rng.u32(0..19),
+            1 => self.rng.u32(count..count + 40),
+            // The parameters, input and outputs more often than the arrays.
+            2..=5 => self.rng.u32(0..Var::Omega.vr()),
+            _ => self.rng.u32(0..count),
         }
     }
 
     fn vrs(&mut self) -> Vec<u32> {
         let n = self.rng.usize(0..5);
         (0..n).map(|_| self.vr()).collect()
+    }
+
+    /// A state-vector length: mostly the model's (42).
+    fn nx(&mut self) -> usize {
+        match self.rng.u8(0..8) {
+            0 => self.rng.usize(0..50),
+            _ => 2 * beam::MAX_MODES + 2,
+        }
     }
 
     fn context(&self) -> String {
@@ -90,7 +104,7 @@ impl<'a> Fuzzer<'a> {
     /// Checks a status returned by a call on `inst` (index into `live`).
     fn check(&self, status: c_int, logged_before: usize, inst: usize, what: &str) {
         assert!(
-            status == OK || status == DISCARD || status == ERROR,
+            status == OK || status == WARNING || status == DISCARD || status == ERROR,
             "{}: {what} returned {status}",
             self.context()
         );
@@ -98,6 +112,7 @@ impl<'a> Fuzzer<'a> {
         let logged = match status {
             ERROR => live.errors_logged,
             DISCARD => live.discards_logged,
+            WARNING => live.warnings_logged,
             _ => false,
         };
         if logged {
@@ -129,7 +144,9 @@ impl<'a> Fuzzer<'a> {
         let guid = flexible_beam::variables::table().guid().to_owned();
         let (name, ty, g) = match self.rng.u8(0..10) {
             0 => (None, CO_SIMULATION, Some(guid.as_str())),
-            1 => (Some("x"), 0, Some(guid.as_str())),
+            // Model Exchange.
+            1 | 5 | 6 => (Some("me"), 0, Some(guid.as_str())),
+            7 => (Some("x"), 2, Some(guid.as_str())),
             2 => (Some("x"), CO_SIMULATION, Some("{bad}")),
             3 => (Some("x"), CO_SIMULATION, None),
             _ => (Some("fuzz"), CO_SIMULATION, Some(guid.as_str())),
@@ -143,6 +160,7 @@ impl<'a> Fuzzer<'a> {
                 states: Vec::new(),
                 errors_logged: true,
                 discards_logged: true,
+                warnings_logged: true,
             }),
             None => assert!(
                 log.last().is_some(),
@@ -154,7 +172,7 @@ impl<'a> Fuzzer<'a> {
 
     fn one_call(&mut self) {
         self.step += 1;
-        let op = self.rng.u8(0..40);
+        let op = self.rng.u8(0..52);
         if op == 0 || self.live.is_empty() {
             return self.instantiate();
         }
@@ -191,7 +209,7 @@ impl<'a> Fuzzer<'a> {
                         // not build (values for debugging only). fmi2GetRealStatus
                         // is out of sequence there, which tells that state.
                         let computed = flexible_beam::variables::Var::TipPosition.vr()
-                            ..=flexible_beam::variables::Var::Omega2.vr();
+                            ..=flexible_beam::variables::Var::DerThetaDot.vr();
                         let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
                         for (vr, v) in vrs.iter().zip(&out) {
                             assert!(
@@ -420,6 +438,9 @@ impl<'a> Fuzzer<'a> {
                         if named("logStatusDiscard") {
                             live.discards_logged = on == 1;
                         }
+                        if named("logStatusWarning") {
+                            live.warnings_logged = on == 1;
+                        }
                     }
                     s
                 }
@@ -431,13 +452,57 @@ impl<'a> Fuzzer<'a> {
                     [1].as_ptr(),
                     [0.0].as_ptr(),
                 ),
-                _ => (api.fmi2GetRealOutputDerivatives)(
+                39 => (api.fmi2GetRealOutputDerivatives)(
                     c,
                     [11u32].as_ptr(),
                     1,
                     [1].as_ptr(),
                     [0.0].as_mut_ptr(),
                 ),
+                // Model Exchange (refused in every state of a Co-Simulation instance).
+                40 => (api.fmi2EnterEventMode)(c),
+                41 => (api.fmi2NewDiscreteStates)(c, &mut fmu_tests::EventInfo::default()),
+                42 => (api.fmi2EnterContinuousTimeMode)(c),
+                43 => (api.fmi2CompletedIntegratorStep)(c, self.rng.i32(0..2), &mut 0, &mut 0),
+                44 => {
+                    let t = self.real();
+                    (api.fmi2SetTime)(c, t)
+                }
+                45 | 46 => {
+                    let n = self.nx();
+                    let x: Vec<f64> = (0..n)
+                        .map(|_| {
+                            if self.rng.u8(0..20) == 0 {
+                                self.real()
+                            } else {
+                                self.rng.f64() - 0.5
+                            }
+                        })
+                        .collect();
+                    (api.fmi2SetContinuousStates)(c, x.as_ptr(), n)
+                }
+                47 => {
+                    let n = self.rng.usize(0..3);
+                    (api.fmi2GetEventIndicators)(c, vec![0.0; n].as_mut_ptr(), n)
+                }
+                _ => {
+                    let n = self.nx();
+                    let mut out = vec![0.0; n];
+                    let s = match op {
+                        48 => (api.fmi2GetContinuousStates)(c, out.as_mut_ptr(), n),
+                        49 => (api.fmi2GetNominalsOfContinuousStates)(c, out.as_mut_ptr(), n),
+                        _ => (api.fmi2GetDerivatives)(c, out.as_mut_ptr(), n),
+                    };
+                    if s == OK {
+                        let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
+                        assert!(
+                            out.iter().all(|v| v.is_finite()) || in_error(),
+                            "{}: op {op} gave {out:?}",
+                            self.context()
+                        );
+                    }
+                    s
+                }
             }
         };
         self.check(status, before, k, &format!("operation {op}"));

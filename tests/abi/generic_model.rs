@@ -9,8 +9,8 @@ use std::ffi::c_int;
 
 use fmi2::ffi::{self, CallbackFunctions, FmuState};
 use fmi2::{
-    Capabilities, Causality, Initial, Model, ModelInfo, ScalarType, StepError, TableCell, Value,
-    ValueReference, Values, Variability, Variable,
+    Capabilities, Causality, Element, Initial, Interface, Model, ModelInfo, ScalarType, StepError,
+    TableCell, Value, ValueReference, Values, Variability, Variable,
 };
 use fmu_tests::LogStore;
 
@@ -48,7 +48,10 @@ fn var(
         unit: None,
         min: None,
         max: None,
-        output_dependencies: vec![],
+        nominal: vec![],
+        dimension: None,
+        derivative: None,
+        dependencies: vec![],
         initial_dependencies: vec![],
     }
 }
@@ -109,7 +112,7 @@ impl Model for Integrator {
         }
     }
 
-    fn build(values: &Values, start_time: f64) -> Result<Self, String> {
+    fn build(values: &Values, start_time: f64, _interface: Interface) -> Result<Self, String> {
         if values.real(GAIN) < 0.0 {
             return Err(format!(
                 "parameter gain = {} is out of range: allowed >= 0",
@@ -122,7 +125,7 @@ impl Model for Integrator {
         })
     }
 
-    fn compute(&self, _vr: ValueReference, _values: &Values) -> Result<Value, String> {
+    fn compute(&self, _variable: Element, _values: &Values) -> Result<Value, String> {
         Ok(Value::Real(self.y))
     }
 
@@ -149,13 +152,38 @@ impl Model for Integrator {
         }
     }
 
-    fn partial_derivative(
-        &self,
-        _unknown: ValueReference,
-        _known: ValueReference,
-    ) -> Result<f64, String> {
+    fn partial_derivative(&self, _unknown: Element, _known: Element) -> Result<f64, String> {
         Ok(0.0)
     }
+}
+
+/// The importer's callbacks, logging into `log`.
+fn callbacks(log: &LogStore) -> CallbackFunctions {
+    CallbackFunctions {
+        logger: Some(fmu_tests::logger()),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log as *const LogStore as *mut std::ffi::c_void,
+    }
+}
+
+/// fmi2Instantiate of model `M` with its own GUID, without logging calls.
+unsafe fn instantiate<M: Model>(
+    name: &std::ffi::CStr,
+    fmu_type: c_int,
+    callbacks: &CallbackFunctions,
+) -> ffi::Component {
+    let guid = std::ffi::CString::new(M::table().guid()).unwrap();
+    ffi::instantiate::<M>(
+        name.as_ptr(),
+        fmu_type,
+        guid.as_ptr(),
+        std::ptr::null(),
+        callbacks,
+        0,
+        0,
+    )
 }
 
 fn last_message(log: &LogStore) -> String {
@@ -165,14 +193,7 @@ fn last_message(log: &LogStore) -> String {
 #[test]
 fn a_second_model_is_served_and_its_panic_is_contained() {
     let log = Box::<LogStore>::default();
-    let callbacks = CallbackFunctions {
-        logger: Some(fmu_tests::logger()),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: &*log as *const LogStore as *mut std::ffi::c_void,
-    };
-    let guid = std::ffi::CString::new(Integrator::table().guid()).unwrap();
+    let callbacks = callbacks(&log);
     let ok = fmi2::Status::Ok as c_int;
     let err = fmi2::Status::Error as c_int;
     let y = |c| {
@@ -182,15 +203,7 @@ fn a_second_model_is_served_and_its_panic_is_contained() {
         y[0]
     };
     unsafe {
-        let c = ffi::instantiate::<Integrator>(
-            c"toy".as_ptr(),
-            1,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0,
-        );
+        let c = instantiate::<Integrator>(c"toy", 1, &callbacks);
         assert!(!c.is_null());
         assert_eq!(
             ffi::set_real::<Integrator>(c, [U].as_ptr(), 1, [3.0].as_ptr()),
@@ -242,4 +255,216 @@ fn a_second_model_is_served_and_its_panic_is_contained() {
         // The outstanding state is freed with the instance (valgrind checks it).
         ffi::free_instance::<Integrator>(c);
     }
+}
+
+/// A second model, served for Model Exchange too: x' = −k x + u, y = x, with
+/// the state, its derivative, a nominal and the dependencies declared in the
+/// table; nothing of it is FlexibleBeam's.
+#[derive(Clone)]
+struct Decay {
+    k: f64,
+    x: f64,
+}
+
+static DECAY_TABLE: TableCell = TableCell::new();
+
+fmi2::variables! {
+    enum D {
+        K => Variable::parameter("k", 2.0, "Rate"),
+        U => Variable::input("u", 0.0, "Input"),
+        X => Variable::local("x", "State").nominal(vec![0.5]),
+        DerX => Variable::local("der(x)", "Its derivative").derivative_of(D::X.vr())
+            .depends_on(fmi2::on(&[D::X.vr(), D::U.vr()])).initially(fmi2::on(&[D::U.vr()])),
+        Y => Variable::output("y", "Output").depends_on(fmi2::on(&[D::X.vr()])),
+    }
+}
+
+impl Model for Decay {
+    fn cell() -> &'static TableCell {
+        &DECAY_TABLE
+    }
+
+    fn build_info() -> ModelInfo {
+        ModelInfo {
+            model_name: "Decay".into(),
+            model_identifier: "Decay".into(),
+            description: "x' = -k x + u".into(),
+            version: "1".into(),
+            generation_tool: "test".into(),
+            units: vec![],
+            default_experiment: None,
+            capabilities: Capabilities {
+                model_exchange: true,
+                directional_derivative: true,
+                ..Capabilities::default()
+            },
+            variables: D::rows(),
+        }
+    }
+
+    fn build(values: &Values, _start_time: f64, _interface: Interface) -> Result<Self, String> {
+        Ok(Decay {
+            k: values.real(D::K.vr()),
+            x: 0.0,
+        })
+    }
+
+    fn compute(&self, (vr, _): Element, values: &Values) -> Result<Value, String> {
+        match D::from_vr(vr) {
+            Some(D::X | D::Y) => Ok(Value::Real(self.x)),
+            Some(D::DerX) => Ok(Value::Real(-self.k * self.x + values.real(D::U.vr()))),
+            _ => Err(format!("{vr} is not computed")),
+        }
+    }
+
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
+        let u = values.real(D::U.vr());
+        let e = (-self.k * h).exp();
+        self.x = e * self.x + (1.0 - e) * u / self.k;
+        Ok(())
+    }
+
+    fn export_state(&self) -> Vec<f64> {
+        vec![self.x]
+    }
+
+    fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
+        self.x = *state.first().ok_or("one entry expected")?;
+        Ok(())
+    }
+
+    fn partial_derivative(
+        &self,
+        (unknown, _): Element,
+        (known, _): Element,
+    ) -> Result<f64, String> {
+        match (D::from_vr(unknown), D::from_vr(known)) {
+            (Some(D::DerX), Some(D::X)) => Ok(-self.k),
+            (Some(D::DerX), Some(D::U)) | (Some(D::Y), Some(D::X)) => Ok(1.0),
+            (Some(D::Y), Some(D::U)) => Ok(0.0),
+            _ => Err("not a pair of this model".into()),
+        }
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x[0] = self.x;
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x = x[0];
+    }
+
+    fn derivatives(&self, values: &Values, dx: &mut [f64]) {
+        dx[0] = -self.k * self.x + values.real(D::U.vr());
+    }
+}
+
+#[test]
+fn the_layer_serves_model_exchange_for_any_model_that_declares_states() {
+    let log = Box::<LogStore>::default();
+    let callbacks = callbacks(&log);
+    let ok = fmi2::Status::Ok as c_int;
+    let err = fmi2::Status::Error as c_int;
+    unsafe {
+        // A model without Model Exchange refuses an fmi2ModelExchange instance.
+        let none = instantiate::<Integrator>(c"me", 0, &callbacks);
+        assert!(none.is_null());
+        assert!(
+            last_message(&log).contains("is a Co-Simulation FMU"),
+            "{}",
+            last_message(&log)
+        );
+
+        let table = Decay::table();
+        assert_eq!((table.state_count(), table.states()[0].offset), (1, 0));
+        let c = instantiate::<Decay>(c"decay", 0, &callbacks);
+        assert!(!c.is_null());
+        let mut nominal = [0.0];
+        assert_eq!(
+            ffi::get_nominals_of_continuous_states::<Decay>(c, nominal.as_mut_ptr(), 1),
+            ok
+        );
+        assert_eq!(nominal, [0.5], "from the table before the model is built");
+        assert_eq!(
+            ffi::set_real::<Decay>(c, [D::U.vr()].as_ptr(), 1, [1.0].as_ptr()),
+            ok
+        );
+        assert_eq!(ffi::enter_initialization_mode::<Decay>(c), ok);
+        assert_eq!(ffi::exit_initialization_mode::<Decay>(c), ok);
+        // Co-Simulation's functions are not a Model Exchange instance's.
+        assert_eq!(ffi::do_step::<Decay>(c, 0.0, 0.1, 0), err);
+        assert!(
+            last_message(&log).contains("a Co-Simulation function"),
+            "{}",
+            last_message(&log)
+        );
+        let mut info = ffi::CEventInfo::default();
+        assert_eq!(ffi::new_discrete_states::<Decay>(c, &mut info), ok);
+        assert_eq!(ffi::enter_continuous_time_mode::<Decay>(c), ok);
+        // Forward Euler by hand: x_{n+1} = x_n + h (−k x_n + u).
+        let (h, mut expected) = (0.01, 0.0);
+        for n in 0..10 {
+            let mut x = [f64::NAN];
+            let mut dx = [f64::NAN];
+            assert_eq!(
+                ffi::get_continuous_states::<Decay>(c, x.as_mut_ptr(), 1),
+                ok
+            );
+            assert_eq!(ffi::get_derivatives::<Decay>(c, dx.as_mut_ptr(), 1), ok);
+            assert_eq!(x[0], expected);
+            expected += h * (-2.0 * expected + 1.0);
+            assert_eq!(ffi::set_time::<Decay>(c, (n + 1) as f64 * h), ok);
+            let next = [x[0] + h * dx[0]];
+            assert_eq!(ffi::set_continuous_states::<Decay>(c, next.as_ptr(), 1), ok);
+        }
+        let mut y = [f64::NAN];
+        assert_eq!(
+            ffi::get_real::<Decay>(c, [D::Y.vr()].as_ptr(), 1, y.as_mut_ptr()),
+            ok
+        );
+        assert_eq!(y[0], expected);
+        // The Jacobian: ∂der(x)/∂x = −k, ∂der(x)/∂u = 1.
+        let mut j = [f64::NAN; 2];
+        assert_eq!(
+            ffi::get_directional_derivative::<Decay>(
+                c,
+                [D::DerX.vr(), D::Y.vr()].as_ptr(),
+                2,
+                [D::X.vr()].as_ptr(),
+                1,
+                [1.0].as_ptr(),
+                j.as_mut_ptr()
+            ),
+            ok
+        );
+        assert_eq!(j, [-2.0, 1.0]);
+        // A state set by value reference in continuous-time mode.
+        assert_eq!(
+            ffi::set_real::<Decay>(c, [D::X.vr()].as_ptr(), 1, [0.25].as_ptr()),
+            ok
+        );
+        assert_eq!(
+            ffi::get_real::<Decay>(c, [D::Y.vr()].as_ptr(), 1, y.as_mut_ptr()),
+            ok
+        );
+        assert_eq!(y[0], 0.25);
+        // The number of states is the table's.
+        let mut two = [0.0; 2];
+        assert_eq!(
+            ffi::get_continuous_states::<Decay>(c, two.as_mut_ptr(), 2),
+            err
+        );
+        assert!(last_message(&log).contains("nx = 2: the model has 1 continuous states"));
+        ffi::free_instance::<Decay>(c);
+    }
+    // Its model description: the state, the derivative, the dependencies.
+    let md =
+        model_description::from_xml(&model_description::generate(Decay::table().info()).unwrap())
+            .unwrap();
+    let derivatives = md.model_structure.derivatives.unwrap().unknowns;
+    assert_eq!(derivatives.len(), 1);
+    assert_eq!(
+        (derivatives[0].index, derivatives[0].dependencies.as_deref()),
+        (4, Some("2 3"))
+    );
 }

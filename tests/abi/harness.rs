@@ -1,4 +1,4 @@
-//! A minimal FMI 2.0 co-simulation importer over libloading, for the tests and
+//! A minimal FMI 2.0 importer (Co-Simulation and Model Exchange) over libloading, for the tests and
 //! the benchmark: it loads a model's built library ([`Model`]) and calls its
 //! C ABI exactly as an importer does, collecting everything the FMU logs.
 
@@ -12,10 +12,14 @@ use fmi2::ModelTable;
 
 /// fmi2Status values.
 pub const OK: c_int = 0;
+/// fmi2Warning.
+pub const WARNING: c_int = 1;
 /// fmi2Discard.
 pub const DISCARD: c_int = 2;
 /// fmi2Error.
 pub const ERROR: c_int = 3;
+/// fmi2ModelExchange.
+pub const MODEL_EXCHANGE: c_int = 0;
 /// fmi2CoSimulation.
 pub const CO_SIMULATION: c_int = 1;
 
@@ -195,10 +199,54 @@ pub struct Api {
     pub fmi2GetIntegerStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
     pub fmi2GetBooleanStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
     pub fmi2GetStringStatus: unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
+    pub fmi2EnterEventMode: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2NewDiscreteStates: unsafe extern "C" fn(C, *mut EventInfo) -> c_int,
+    pub fmi2EnterContinuousTimeMode: unsafe extern "C" fn(C) -> c_int,
+    pub fmi2CompletedIntegratorStep:
+        unsafe extern "C" fn(C, c_int, *mut c_int, *mut c_int) -> c_int,
+    pub fmi2SetTime: unsafe extern "C" fn(C, f64) -> c_int,
+    pub fmi2SetContinuousStates: unsafe extern "C" fn(C, *const f64, usize) -> c_int,
+    pub fmi2GetEventIndicators: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    pub fmi2GetContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    pub fmi2GetDerivatives: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+    pub fmi2GetNominalsOfContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
 }
 
-/// The names of all 34 co-simulation entry points.
-pub const ENTRY_POINTS: [&str; 34] = [
+/// fmi2EventInfo, as in fmi2FunctionTypes.h.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventInfo {
+    /// newDiscreteStatesNeeded.
+    pub new_discrete_states_needed: c_int,
+    /// terminateSimulation.
+    pub terminate_simulation: c_int,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_changed: c_int,
+    /// valuesOfContinuousStatesChanged.
+    pub values_changed: c_int,
+    /// nextEventTimeDefined.
+    pub next_event_time_defined: c_int,
+    /// nextEventTime.
+    pub next_event_time: f64,
+}
+
+impl Default for EventInfo {
+    /// Every flag set and a time, so that a test sees what the FMU wrote.
+    fn default() -> Self {
+        EventInfo {
+            new_discrete_states_needed: 7,
+            terminate_simulation: 7,
+            nominals_changed: 7,
+            values_changed: 7,
+            next_event_time_defined: 7,
+            next_event_time: f64::NAN,
+        }
+    }
+}
+
+/// The names of all 44 entry points: the common ones, Co-Simulation's, then
+/// Model Exchange's.
+pub const ENTRY_POINTS: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -233,6 +281,16 @@ pub const ENTRY_POINTS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetNominalsOfContinuousStates",
 ];
 
 /// A model's shared library as the tests find it.
@@ -305,12 +363,12 @@ macro_rules! resolve {
 }
 
 impl Library {
-    /// Loads FlexibleBeam's library and resolves all 34 entry points.
+    /// Loads FlexibleBeam's library and resolves all 44 entry points.
     pub fn load() -> Library {
         Self::load_model(&FLEXIBLE_BEAM)
     }
 
-    /// Loads `model`'s library and resolves all 34 entry points.
+    /// Loads `model`'s library and resolves all 44 entry points.
     pub fn load_model(model: &Model) -> Library {
         let path = library_path(model);
         // SAFETY: loading our own FMU library; its initialisers are Rust's.
@@ -353,6 +411,16 @@ impl Library {
                 fmi2GetIntegerStatus,
                 fmi2GetBooleanStatus,
                 fmi2GetStringStatus,
+                fmi2EnterEventMode,
+                fmi2NewDiscreteStates,
+                fmi2EnterContinuousTimeMode,
+                fmi2CompletedIntegratorStep,
+                fmi2SetTime,
+                fmi2SetContinuousStates,
+                fmi2GetEventIndicators,
+                fmi2GetContinuousStates,
+                fmi2GetDerivatives,
+                fmi2GetNominalsOfContinuousStates,
             );
             Library {
                 lib,
@@ -430,9 +498,23 @@ impl Library {
         self.instantiate_as(name, true)
     }
 
+    /// A Model Exchange instance with the right GUID.
+    pub fn instantiate_me(&self, name: &str) -> (Instance<'_>, Box<LogStore>) {
+        self.instantiate_typed(name, MODEL_EXCHANGE, false)
+    }
+
     fn instantiate_as(&self, name: &str, logging_on: bool) -> (Instance<'_>, Box<LogStore>) {
+        self.instantiate_typed(name, CO_SIMULATION, logging_on)
+    }
+
+    fn instantiate_typed(
+        &self,
+        name: &str,
+        fmu_type: c_int,
+        logging_on: bool,
+    ) -> (Instance<'_>, Box<LogStore>) {
         let guid = self.table.guid().to_owned();
-        let (i, store) = self.instantiate_full(Some(name), CO_SIMULATION, Some(&guid), logging_on);
+        let (i, store) = self.instantiate_full(Some(name), fmu_type, Some(&guid), logging_on);
         (
             i.expect("instantiation with the right GUID succeeds"),
             store,
@@ -491,6 +573,68 @@ impl Instance<'_> {
             }
             (self.api().fmi2ExitInitializationMode)(self.c)
         }
+    }
+
+    /// Model Exchange: setupExperiment(start 0, no stop), initialization,
+    /// fmi2NewDiscreteStates once and continuous-time mode.
+    pub fn initialize_me(&self) -> c_int {
+        let s = self.initialize();
+        if s != OK {
+            return s;
+        }
+        let (s, _) = self.new_discrete_states();
+        if s != OK {
+            return s;
+        }
+        unsafe { (self.api().fmi2EnterContinuousTimeMode)(self.c) }
+    }
+
+    /// fmi2NewDiscreteStates.
+    pub fn new_discrete_states(&self) -> (c_int, EventInfo) {
+        let mut info = EventInfo::default();
+        let s = unsafe { (self.api().fmi2NewDiscreteStates)(self.c, &mut info) };
+        (s, info)
+    }
+
+    /// fmi2SetTime.
+    pub fn set_time(&self, t: f64) -> c_int {
+        unsafe { (self.api().fmi2SetTime)(self.c, t) }
+    }
+
+    /// fmi2GetContinuousStates of `n` states.
+    pub fn continuous_states(&self, n: usize) -> (c_int, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s = unsafe { (self.api().fmi2GetContinuousStates)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// fmi2SetContinuousStates.
+    pub fn set_continuous_states(&self, x: &[f64]) -> c_int {
+        unsafe { (self.api().fmi2SetContinuousStates)(self.c, x.as_ptr(), x.len()) }
+    }
+
+    /// fmi2GetDerivatives of `n` states.
+    pub fn derivatives(&self, n: usize) -> (c_int, Vec<f64>) {
+        let mut dx = vec![f64::NAN; n];
+        let s = unsafe { (self.api().fmi2GetDerivatives)(self.c, dx.as_mut_ptr(), n) };
+        (s, dx)
+    }
+
+    /// fmi2GetNominalsOfContinuousStates of `n` states.
+    pub fn nominals(&self, n: usize) -> (c_int, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let s =
+            unsafe { (self.api().fmi2GetNominalsOfContinuousStates)(self.c, x.as_mut_ptr(), n) };
+        (s, x)
+    }
+
+    /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&self) -> (c_int, c_int, c_int) {
+        let (mut event, mut terminate) = (7, 7);
+        let s = unsafe {
+            (self.api().fmi2CompletedIntegratorStep)(self.c, 1, &mut event, &mut terminate)
+        };
+        (s, event, terminate)
     }
 
     /// fmi2SetReal.

@@ -129,7 +129,7 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     assert_eq!(inst.get_boolean(&[Var::ControlEnabled.vr()]), (OK, vec![0]));
 
     // Calculated parameters are InitialUnknowns: available in initialization mode.
-    let (s, w) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
+    let (s, w) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1)]);
     assert_eq!(s, OK);
     assert!(
         (w[0] - 4.55919).abs() < 1e-5 && (w[1] - 21.869).abs() < 1e-3,
@@ -138,7 +138,7 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
 
     // A parameter set in initialization mode is taken into account (rebuild).
     assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[8]), OK);
-    let (_, w8) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
+    let (_, w8) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1)]);
     assert!(
         (w8[0] - 4.55418).abs() < 1e-5 && (w8[1] - 14.7585).abs() < 1e-4,
         "{w8:?}"
@@ -175,9 +175,13 @@ fn instantiation_is_refused_with_a_reason() {
     );
     assert_eq!(r.instance, "x");
 
-    let (i, log) = lib.instantiate_with(Some("me"), 0, Some(&guid));
+    let (i, log) = lib.instantiate_with(Some("type"), 2, Some(&guid));
     assert!(i.is_none());
-    assert!(log.last().unwrap().message.contains("Co-Simulation"));
+    let m = log.last().unwrap().message;
+    assert!(
+        m.contains("fmuType = 2") && m.contains("fmi2ModelExchange (0)"),
+        "{m}"
+    );
 
     let (i, log) = lib.instantiate_with(None, CO_SIMULATION, Some(&guid));
     assert!(i.is_none());
@@ -433,7 +437,7 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
         );
         assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
     }
-    let (s, w) = inst.get_real(&[Var::Omega1.vr(), Var::Omega2.vr()]);
+    let (s, w) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1)]);
     assert_eq!(s, OK, "{:?}", log.last());
     assert!(w[0] > 4.0 && w[1] == 0.0, "{w:?}");
     for stage in ["initializationMode", "stepComplete", "terminated"] {
@@ -462,7 +466,7 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
     let (s, v) = bad.get_real(&reals);
     assert_eq!(s, OK);
     assert_eq!(v[0], -1.0, "L as set");
-    let omega = reals.iter().position(|&vr| vr == Var::Omega1.vr()).unwrap();
+    let omega = reals.iter().position(|&vr| vr == Var::Omega.vr()).unwrap();
     assert!(v[omega].is_nan());
 }
 
@@ -516,8 +520,8 @@ fn instances_are_independent() {
         assert_eq!(a.do_step(f64::from(k) * 0.01, 0.01), OK);
     }
     assert_eq!(b.do_step(0.0, 0.1), OK);
-    let (_, wa) = a.get_real(&[Var::Omega1.vr()]);
-    let (_, wb) = b.get_real(&[Var::Omega1.vr()]);
+    let (_, wa) = a.get_real(&[Var::Omega.vr()]);
+    let (_, wb) = b.get_real(&[Var::Omega.vr()]);
     assert!(wb[0] < wa[0], "the tip mass lowers only b's frequency");
     let (_, ya) = a.get_real(&[Var::TipPosition.vr()]);
     let (_, yb) = b.get_real(&[Var::TipPosition.vr()]);
@@ -733,7 +737,16 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
     assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::MAX]), OK);
     assert_eq!(inst.do_step(0.1, 100.0), DISCARD);
     unsafe { assert_eq!((a.fmi2Terminate)(inst.c), OK) };
-    assert_eq!(inst.get_real(&OUTPUTS).1[..4], before[..4]);
+    let (s, y) = inst.get_real(&OUTPUTS);
+    assert_eq!(y[..4], before[..4]);
+    // The tip acceleration under that torque overflows: it is not returned
+    // as infinity but discarded, by name.
+    assert_eq!(s, DISCARD);
+    assert!(log
+        .last()
+        .unwrap()
+        .message
+        .contains("tip_acceleration = inf"));
 }
 
 #[test]

@@ -1,17 +1,23 @@
-//! Every entry point in every reachable state of the FMI 2.0 co-simulation
-//! state machine, with the standard as the oracle: the table below is
-//! transcribed from FMI 2.0.4, section 4.2.4 "State Machine of Calling
-//! Sequence from Master to Slave" (the table after the state-machine figure),
-//! with its numbered conditions; nothing here is taken from the
-//! implementation's own table.
+//! Every entry point in every reachable state of the FMI 2.0 state
+//! machines, Co-Simulation and Model Exchange, with the standard as the
+//! oracle: the tables below are transcribed from FMI 2.0.4, section 4.2.4
+//! "State Machine of Calling Sequence from Master to Slave" and section
+//! 3.2.3 "State Machine of Calling Sequence" (the tables after the
+//! state-machine figures), with their numbered conditions; nothing here is
+//! taken from the implementation's own table.
 //!
 //! A cell "x" (or a numbered condition that holds for the variable) means the
 //! call must be accepted: it must not be refused as an illegal call sequence,
 //! and it returns what the call's arguments ask for. An empty cell means the
 //! call must be refused with fmi2Error and a message naming the function and
 //! the state, leaving the instance exactly as it was (its serialized FMU
-//! state is the same before and after). Where the FMU accepts more than the
-//! standard asks, the case is listed in [`LENIENT`] with the reason.
+//! state is the same before and after). A function that is not in an
+//! interface's table belongs to the other interface only (section 3.2.3:
+//! the functions marked in yellow "are only available for Model Exchange,
+//! the other functions are available both for Model Exchange and
+//! Co-Simulation"; section 4.2.4 lists Co-Simulation's), and is refused in
+//! every state. Where the FMU accepts more than the standard asks, the case
+//! is listed in [`LENIENT`] with the reason.
 
 use std::collections::HashMap;
 use std::ffi::{c_int, c_void};
@@ -20,10 +26,13 @@ use flexible_beam::variables::*;
 use fmi2::{Causality, Initial, Variability};
 use fmu_tests::{Instance, Library, LogStore, DISCARD, ERROR, OK};
 
+/// The number of states of the widest table.
+const MAX_COLUMNS: usize = 10;
+
 /// FMI 2.0.4 section 4.2.4, columns: start/end, instantiated, Initialization
 /// Mode, stepComplete, stepInProgress, stepFailed, stepCanceled, terminated,
 /// error, fatal.
-const STANDARD: &str = "
+const CO_SIMULATION: &str = "
 |fmi2GetTypesPlatform         |x |x |x |x |x |x |x |x |x |  |
 |fmi2GetVersion               |x |x |x |x |x |x |x |x |x |  |
 |fmi2SetDebugLogging          |  |x |x |x |x |x |x |x |x |  |
@@ -60,8 +69,8 @@ const STANDARD: &str = "
 |fmi2GetStringStatus          |  |  |  |x |x |x |  |x |  |  |
 ";
 
-/// The states of the standard's columns, in order.
-const COLUMNS: [&str; 10] = [
+/// The states of the Co-Simulation table's columns, in order.
+const CO_SIMULATION_COLUMNS: &[&str] = &[
     "start/end",
     "instantiated",
     "initializationMode",
@@ -69,6 +78,59 @@ const COLUMNS: [&str; 10] = [
     "stepInProgress",
     "stepFailed",
     "stepCanceled",
+    "terminated",
+    "error",
+    "fatal",
+];
+
+/// FMI 2.0.4 section 3.2.3, columns: start/end, instantiated,
+/// Initialization Mode, Event Mode, Continuous-Time Mode, terminated, error,
+/// fatal.
+const MODEL_EXCHANGE: &str = "
+|fmi2GetTypesPlatform              |x |x |x |x |x |x |x |  |
+|fmi2GetVersion                    |x |x |x |x |x |x |x |  |
+|fmi2SetDebugLogging               |  |x |x |x |x |x |x |  |
+|fmi2Instantiate                   |x |  |  |  |  |  |  |  |
+|fmi2FreeInstance                  |  |x |x |x |x |x |x |  |
+|fmi2SetupExperiment               |  |x |  |  |  |  |  |  |
+|fmi2EnterInitializationMode       |  |x |  |  |  |  |  |  |
+|fmi2ExitInitializationMode        |  |  |x |  |  |  |  |  |
+|fmi2Terminate                     |  |  |  |x |x |  |  |  |
+|fmi2Reset                         |  |x |x |x |x |x |x |  |
+|fmi2GetReal                       |  |  |2 |x |x |x |7 |  |
+|fmi2GetInteger                    |  |  |2 |x |x |x |7 |  |
+|fmi2GetBoolean                    |  |  |2 |x |x |x |7 |  |
+|fmi2GetString                     |  |  |2 |x |x |x |7 |  |
+|fmi2SetReal                       |  |1 |3 |4 |5 |  |  |  |
+|fmi2SetInteger                    |  |1 |3 |4 |  |  |  |  |
+|fmi2SetBoolean                    |  |1 |3 |4 |  |  |  |  |
+|fmi2SetString                     |  |1 |3 |4 |  |  |  |  |
+|fmi2GetFMUstate                   |  |x |x |x |x |x |7 |  |
+|fmi2SetFMUstate                   |  |x |x |x |x |x |x |  |
+|fmi2FreeFMUstate                  |  |x |x |x |x |x |x |  |
+|fmi2SerializedFMUstateSize        |  |x |x |x |x |x |x |  |
+|fmi2SerializeFMUstate             |  |x |x |x |x |x |x |  |
+|fmi2DeSerializeFMUstate           |  |x |x |x |x |x |x |  |
+|fmi2GetDirectionalDerivative      |  |  |x |x |x |x |7 |  |
+|fmi2EnterEventMode                |  |  |  |x |x |  |  |  |
+|fmi2NewDiscreteStates             |  |  |  |x |  |  |  |  |
+|fmi2EnterContinuousTimeMode       |  |  |  |x |  |  |  |  |
+|fmi2CompletedIntegratorStep       |  |  |  |  |x |  |  |  |
+|fmi2SetTime                       |  |  |  |8 |x |  |  |  |
+|fmi2SetContinuousStates           |  |  |  |  |x |  |  |  |
+|fmi2GetEventIndicators            |  |  |x |x |x |x |7 |  |
+|fmi2GetContinuousStates           |  |  |x |x |x |x |7 |  |
+|fmi2GetDerivatives                |  |  |x |x |x |x |7 |  |
+|fmi2GetNominalsOfContinuousStates |  |x |x |x |x |x |7 |  |
+";
+
+/// The states of the Model Exchange table's columns, in order.
+const MODEL_EXCHANGE_COLUMNS: &[&str] = &[
+    "start/end",
+    "instantiated",
+    "initializationMode",
+    "eventMode",
+    "continuousTimeMode",
     "terminated",
     "error",
     "fatal",
@@ -83,14 +145,18 @@ enum Cell {
     Condition(u8),
 }
 
-fn standard() -> HashMap<&'static str, [Cell; 10]> {
+/// A transcribed table: per function, its cells (the columns of the
+/// interface, then unused ones).
+type Table = HashMap<&'static str, [Cell; MAX_COLUMNS]>;
+
+fn parse(text: &'static str, columns: usize) -> Table {
     let mut table = HashMap::new();
-    for line in STANDARD.lines().filter(|l| l.starts_with('|')) {
+    for line in text.lines().filter(|l| l.starts_with('|')) {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        // "", name, ten cells, "".
-        assert_eq!(cells.len(), 13, "{line}");
-        let mut row = [Cell::NotAllowed; 10];
-        for (r, c) in row.iter_mut().zip(&cells[2..12]) {
+        // "", name, the cells, "".
+        assert_eq!(cells.len(), columns + 3, "{line}");
+        let mut row = [Cell::NotAllowed; MAX_COLUMNS];
+        for (r, c) in row.iter_mut().zip(&cells[2..2 + columns]) {
             *r = match *c {
                 "x" => Cell::Allowed,
                 "" => Cell::NotAllowed,
@@ -102,6 +168,53 @@ fn standard() -> HashMap<&'static str, [Cell; 10]> {
     table
 }
 
+/// The table of `interface`, with the other interface's functions (those of
+/// the library that its table does not list) refused in every state.
+fn standard(interface: &Interface) -> Table {
+    let mut table = parse(interface.text, interface.columns.len());
+    for name in fmu_tests::ENTRY_POINTS {
+        table.entry(name).or_insert([Cell::NotAllowed; MAX_COLUMNS]);
+    }
+    table
+}
+
+/// An interface: its transcribed table, its columns, the conditions of its
+/// numbered cells and the states this FMU can be driven to in it.
+struct Interface {
+    name: &'static str,
+    text: &'static str,
+    columns: &'static [&'static str],
+    /// Whether condition n holds for the variable a call touches (None:
+    /// the call touches none, and meets every condition on variables).
+    condition: fn(u8, Option<&fmi2::Variable>) -> bool,
+    reachable: &'static [St],
+    me: bool,
+}
+
+/// What the numbered conditions ask of a variable beyond its attributes,
+/// read from the model description's ModelStructure as the standard defines
+/// it (section 2.2.8).
+struct Facts {
+    /// A continuous-time state: some derivative names it.
+    state: bool,
+    /// Listed under ModelStructure/InitialUnknowns: outputs and states and
+    /// derivatives with initial approx or calculated, calculated parameters.
+    initial_unknown: bool,
+}
+
+fn facts(v: &fmi2::Variable) -> Facts {
+    let t = flexible_beam::variables::table();
+    let vars = &t.info().variables;
+    let state = vars.iter().any(|d| d.derivative == Some(v.value_reference));
+    let calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+    Facts {
+        state,
+        initial_unknown: (calculated
+            && (v.causality == Causality::Output || state || v.derivative.is_some()))
+            || v.causality == Causality::CalculatedParameter,
+    }
+}
+
 /// The numbered conditions of section 4.2.4, for one variable:
 /// 1: variability ≠ constant with initial exact or approx;
 /// 2: causality output, or listed under ModelStructure/InitialUnknowns;
@@ -109,14 +222,15 @@ fn standard() -> HashMap<&'static str, [Cell; 10]> {
 /// 6: causality input, or causality parameter with variability tunable;
 /// 7: always (values for debugging only);
 /// 8: always (values for debugging only unless terminated).
-fn condition_holds(n: u8, v: &fmi2::Variable) -> bool {
+fn co_simulation_condition(n: u8, v: Option<&fmi2::Variable>) -> bool {
+    let Some(v) = v else {
+        return true;
+    };
+    let f = facts(v);
     let not_constant = v.variability != Variability::Constant;
-    let initial_unknown = (v.causality == Causality::Output
-        && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
-        || v.causality == Causality::CalculatedParameter;
     match n {
         1 => not_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx)),
-        2 => v.causality == Causality::Output || initial_unknown,
+        2 => v.causality == Causality::Output || f.initial_unknown,
         3 => (not_constant && v.initial == Some(Initial::Exact)) || v.causality == Causality::Input,
         6 => {
             v.causality == Causality::Input
@@ -127,9 +241,69 @@ fn condition_holds(n: u8, v: &fmi2::Variable) -> bool {
     }
 }
 
+/// The numbered conditions of section 3.2.3, for one variable:
+/// 1, 2, 3 as in Co-Simulation;
+/// 4: causality input, or causality parameter with variability tunable;
+/// 5: causality input with variability continuous, and a continuous-time
+///    state (the clarification of FMI 2.0.1);
+/// 7: always (values for debugging only);
+/// 8: only for a Pure Discrete-Time FMU, which this is not (it has
+///    continuous states).
+fn model_exchange_condition(n: u8, v: Option<&fmi2::Variable>) -> bool {
+    match (n, v) {
+        // A property of the FMU, whatever the call touches.
+        (8, _) => false,
+        (_, None) => true,
+        (1..=3, v) => co_simulation_condition(n, v),
+        (4, v) => co_simulation_condition(6, v),
+        (5, Some(v)) => {
+            (v.causality == Causality::Input && v.variability == Variability::Continuous)
+                || facts(v).state
+        }
+        (7, _) => true,
+        (other, _) => panic!("condition {other} is not in the model-exchange table"),
+    }
+}
+
+const CS: Interface = Interface {
+    name: "Co-Simulation",
+    text: CO_SIMULATION,
+    columns: CO_SIMULATION_COLUMNS,
+    condition: co_simulation_condition,
+    reachable: &[
+        Instantiated,
+        Initialization,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        ErrorAtInitialization,
+        ErrorWhileRunning,
+    ],
+    me: false,
+};
+
+const ME: Interface = Interface {
+    name: "Model Exchange",
+    text: MODEL_EXCHANGE,
+    columns: MODEL_EXCHANGE_COLUMNS,
+    condition: model_exchange_condition,
+    reachable: &[
+        Instantiated,
+        Initialization,
+        EventMode,
+        ContinuousTimeMode,
+        Terminated,
+        // A time past stopTime is a warning in Model Exchange (the
+        // integrator's look-ahead): the error state is reached from
+        // initialization only.
+        ErrorAtInitialization,
+    ],
+    me: true,
+};
+
 /// Where the FMU accepts a call the standard's table does not ask it to,
 /// with the reason: (function, state, variable; `*` ends a prefix or stands
-/// for any variable).
+/// for any variable). Both interfaces.
 const LENIENT: [(&str, &str, &str, &str); 2] = [
     (
         "fmi2SetReal",
@@ -155,33 +329,26 @@ fn lenient(function: &str, state: &str, variable: Option<&str>) -> Option<usize>
     })
 }
 
-/// The states this FMU can be driven to. stepInProgress and stepCanceled are
-/// never entered: steps are synchronous (fmi2DoStep never returns
-/// fmi2Pending, so fmi2CancelStep is always out of sequence), and fatal is
-/// never returned.
+/// The states this FMU can be driven to. In Co-Simulation, stepInProgress
+/// and stepCanceled are never entered: steps are synchronous (fmi2DoStep
+/// never returns fmi2Pending, so fmi2CancelStep is always out of sequence),
+/// and fatal is never returned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum St {
     Instantiated,
     Initialization,
     StepComplete,
     StepFailed,
+    EventMode,
+    ContinuousTimeMode,
     Terminated,
     /// Reached from initialization: parameters that do not build.
     ErrorAtInitialization,
-    /// Reached from a running model: a step past the stop time.
+    /// Reached from a running model: a step past the stop time (Co-Simulation).
     ErrorWhileRunning,
 }
 
 use St::*;
-const REACHABLE: [St; 7] = [
-    Instantiated,
-    Initialization,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    ErrorAtInitialization,
-    ErrorWhileRunning,
-];
 
 impl St {
     fn column(self) -> &'static str {
@@ -190,6 +357,8 @@ impl St {
             Initialization => "initializationMode",
             StepComplete => "stepComplete",
             StepFailed => "stepFailed",
+            EventMode => "eventMode",
+            ContinuousTimeMode => "continuousTimeMode",
             Terminated => "terminated",
             ErrorAtInitialization | ErrorWhileRunning => "error",
         }
@@ -202,6 +371,7 @@ struct Driven<'a> {
     inst: Instance<'a>,
     log: Box<LogStore>,
     early: *mut c_void,
+    me: bool,
 }
 
 impl Drop for Driven<'_> {
@@ -210,8 +380,12 @@ impl Drop for Driven<'_> {
     }
 }
 
-fn drive(lib: &Library, st: St) -> Driven<'_> {
-    let (inst, log) = lib.instantiate("machine");
+fn drive<'a>(lib: &'a Library, interface: &Interface, st: St) -> Driven<'a> {
+    let (inst, log) = if interface.me {
+        lib.instantiate_me("machine")
+    } else {
+        lib.instantiate("machine")
+    };
     let a = inst.api();
     let mut early = std::ptr::null_mut();
     assert_eq!(unsafe { (a.fmi2GetFMUstate)(inst.c, &mut early) }, OK);
@@ -223,37 +397,48 @@ fn drive(lib: &Library, st: St) -> Driven<'_> {
                 OK
             );
         };
-        match st {
-            Instantiated => {}
-            Initialization => {
+        match (st, interface.me) {
+            (Instantiated, _) => {}
+            (Initialization, _) => {
                 setup(None);
                 assert_eq!((a.fmi2EnterInitializationMode)(inst.c), OK);
             }
-            StepComplete => assert_eq!(inst.initialize(), OK),
-            StepFailed => {
+            (StepComplete, false) | (EventMode, true) => assert_eq!(inst.initialize(), OK),
+            (StepFailed, false) => {
                 assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[f64::MAX]), OK);
                 assert_eq!(inst.initialize(), OK);
                 assert_eq!(inst.do_step(0.0, 100.0), DISCARD);
             }
-            Terminated => {
-                assert_eq!(inst.initialize(), OK);
+            (ContinuousTimeMode, true) => assert_eq!(inst.initialize_me(), OK),
+            (Terminated, me) => {
+                if me {
+                    assert_eq!(inst.initialize_me(), OK);
+                } else {
+                    assert_eq!(inst.initialize(), OK);
+                }
                 assert_eq!((a.fmi2Terminate)(inst.c), OK);
             }
-            ErrorAtInitialization => {
+            (ErrorAtInitialization, _) => {
                 assert_eq!(inst.set_real(&[Var::L.vr()], &[-1.0]), OK);
                 assert_eq!(inst.initialize(), ERROR);
             }
-            ErrorWhileRunning => {
+            (ErrorWhileRunning, false) => {
                 setup(Some(0.2));
                 assert_eq!((a.fmi2EnterInitializationMode)(inst.c), OK);
                 assert_eq!((a.fmi2ExitInitializationMode)(inst.c), OK);
                 assert_eq!(inst.do_step(0.0, 0.1), OK);
                 assert_eq!(inst.do_step(0.1, 0.2), ERROR);
             }
+            (st, me) => panic!("{st:?} is not a state of the interface (model exchange: {me})"),
         }
     }
     log.clear();
-    Driven { inst, log, early }
+    Driven {
+        inst,
+        log,
+        early,
+        me: interface.me,
+    }
 }
 
 type CallFn = fn(&Driven) -> c_int;
@@ -271,6 +456,9 @@ const OK_ONLY: &[c_int] = &[OK];
 /// Optional capabilities this FMU does not provide: a legal call is refused
 /// as "not supported".
 const UNSUPPORTED: &[c_int] = &[ERROR];
+
+/// The size of the state vector.
+const NX: usize = 2 * beam::MAX_MODES + 2;
 
 fn calls() -> Vec<Call> {
     let c = |name, variable, legal, call| Call {
@@ -308,7 +496,16 @@ fn calls() -> Vec<Call> {
             d.inst.get_real(&[Var::TipPosition.vr()]).0
         }),
         c("fmi2GetReal", Some("omega[1]"), OK_ONLY, |d| {
-            d.inst.get_real(&[Var::Omega1.vr()]).0
+            d.inst.get_real(&[Var::Omega.vr()]).0
+        }),
+        c("fmi2GetReal", Some("q[2]"), OK_ONLY, |d| {
+            d.inst.get_real(&[Var::Q.vr() + 1]).0
+        }),
+        // A derivative that does not see the input (in stepFailed the input
+        // is f64::MAX, how this FMU gets there, and the accelerations it
+        // drives overflow: fmi2Discard).
+        c("fmi2GetReal", Some("q_dot[2]"), OK_ONLY, |d| {
+            d.inst.get_real(&[Var::QDot.vr() + 1]).0
         }),
         c("fmi2GetInteger", Some("n_modes"), OK_ONLY, |d| {
             d.inst.get_integer(&[Var::NModes.vr()]).0
@@ -325,6 +522,12 @@ fn calls() -> Vec<Call> {
         }),
         c("fmi2SetReal", Some("L"), OK_ONLY, |d| {
             d.inst.set_real(&[Var::L.vr()], &[4.0])
+        }),
+        c("fmi2SetReal", Some("q[2]"), OK_ONLY, |d| {
+            d.inst.set_real(&[Var::Q.vr() + 1], &[1e-3])
+        }),
+        c("fmi2SetReal", Some("theta"), OK_ONLY, |d| {
+            d.inst.set_real(&[Var::Theta.vr()], &[0.25])
         }),
         c("fmi2SetInteger", Some("n_modes"), OK_ONLY, |d| {
             d.inst.set_integer(&[Var::NModes.vr()], &[3])
@@ -355,9 +558,14 @@ fn calls() -> Vec<Call> {
             d.inst.serialize(d.early).err().unwrap_or(OK)
         }),
         c("fmi2DeSerializeFMUstate", None, OK_ONLY, |d| {
-            // Bytes made by a fresh instance, so that this call alone is tested.
+            // Bytes made by a fresh instance of the same interface, so that
+            // this call alone is tested.
             let lib = Library::load();
-            let (other, _l) = lib.instantiate("donor");
+            let (other, _l) = if d.me {
+                lib.instantiate_me("donor")
+            } else {
+                lib.instantiate("donor")
+            };
             let (_, st) = other.get_state();
             let bytes = other.serialize(st.ptr).unwrap();
             d.inst.deserialize(&bytes).0
@@ -416,6 +624,37 @@ fn calls() -> Vec<Call> {
         c("fmi2GetStringStatus", None, &[DISCARD], |d| unsafe {
             (d.inst.api().fmi2GetStringStatus)(d.inst.c, 1, &mut std::ptr::null())
         }),
+        c("fmi2EnterEventMode", None, OK_ONLY, |d| unsafe {
+            (d.inst.api().fmi2EnterEventMode)(d.inst.c)
+        }),
+        c("fmi2NewDiscreteStates", None, OK_ONLY, |d| {
+            d.inst.new_discrete_states().0
+        }),
+        c("fmi2EnterContinuousTimeMode", None, OK_ONLY, |d| unsafe {
+            (d.inst.api().fmi2EnterContinuousTimeMode)(d.inst.c)
+        }),
+        c("fmi2CompletedIntegratorStep", None, OK_ONLY, |d| {
+            d.inst.completed_integrator_step().0
+        }),
+        c("fmi2SetTime", None, OK_ONLY, |d| d.inst.set_time(0.05)),
+        c("fmi2SetContinuousStates", None, OK_ONLY, |d| {
+            let mut x = [0.0; NX];
+            x[0] = 0.1;
+            d.inst.set_continuous_states(&x)
+        }),
+        // No event indicators: ni = 0.
+        c("fmi2GetEventIndicators", None, OK_ONLY, |d| unsafe {
+            (d.inst.api().fmi2GetEventIndicators)(d.inst.c, std::ptr::null_mut(), 0)
+        }),
+        c("fmi2GetContinuousStates", None, OK_ONLY, |d| {
+            d.inst.continuous_states(NX).0
+        }),
+        c("fmi2GetDerivatives", None, OK_ONLY, |d| {
+            d.inst.derivatives(NX).0
+        }),
+        c("fmi2GetNominalsOfContinuousStates", None, OK_ONLY, |d| {
+            d.inst.nominals(NX).0
+        }),
     ]
 }
 
@@ -426,28 +665,33 @@ fn fingerprint(inst: &Instance) -> Vec<u8> {
     inst.serialize(state.ptr).unwrap()
 }
 
+/// The table row of a variable named `name` (`omega[1]` is element 1 of the
+/// array row `omega`).
+fn variable(name: &str) -> fmi2::Variable {
+    let t = flexible_beam::variables::table();
+    let row = t
+        .info()
+        .variables
+        .iter()
+        .find(|v| (0..v.size()).any(|k| v.element_name(k) == name));
+    row.cloned()
+        .unwrap_or_else(|| panic!("{name} is not a variable"))
+}
+
 /// What the standard (and [`LENIENT`]) say of `call` in `st`.
-fn expected(call: &Call, st: St, table: &HashMap<&str, [Cell; 10]>) -> (bool, String) {
-    let column = COLUMNS.iter().position(|c| *c == st.column()).unwrap();
+fn expected(call: &Call, interface: &Interface, st: St, table: &Table) -> (bool, String) {
+    let column = interface
+        .columns
+        .iter()
+        .position(|c| *c == st.column())
+        .unwrap();
     let cell = table[call.name][column];
-    let variable = call.variable.map(|name| {
-        let t = flexible_beam::variables::table();
-        t.info()
-            .variables
-            .iter()
-            .find(|v| v.name == name)
-            .cloned()
-            .unwrap()
-    });
+    let touched = call.variable.map(variable);
     match cell {
         Cell::Allowed => (true, "x".into()),
         Cell::NotAllowed => (false, "empty cell".into()),
         Cell::Condition(n) => {
-            let holds = match &variable {
-                Some(v) => condition_holds(n, v),
-                // A call that touches no variable (n = 0) meets every condition.
-                None => true,
-            };
+            let holds = (interface.condition)(n, touched.as_ref());
             if holds {
                 (true, format!("condition {n} holds"))
             } else if let Some(i) = lenient(call.name, st.column(), call.variable) {
@@ -466,14 +710,28 @@ fn expected(call: &Call, st: St, table: &HashMap<&str, [Cell; 10]>) -> (bool, St
 }
 
 #[test]
-fn the_transcribed_table_covers_every_entry_point_and_every_call_here() {
-    let table = standard();
-    assert_eq!(table.len(), fmu_tests::ENTRY_POINTS.len());
-    for name in fmu_tests::ENTRY_POINTS {
-        assert!(table.contains_key(name), "{name} in the standard's table");
+fn the_transcribed_tables_cover_every_entry_point_and_every_call_here() {
+    for interface in [CS, ME] {
+        let transcribed = parse(interface.text, interface.columns.len());
+        for name in transcribed.keys() {
+            assert!(
+                fmu_tests::ENTRY_POINTS.contains(name),
+                "{}: {name} is an entry point",
+                interface.name
+            );
+        }
+        let table = standard(&interface);
+        assert_eq!(table.len(), fmu_tests::ENTRY_POINTS.len());
+        for call in calls() {
+            assert!(table.contains_key(call.name), "{}", call.name);
+        }
     }
-    for call in calls() {
-        assert!(table.contains_key(call.name), "{}", call.name);
+    // Together the two tables list every entry point: a function is of
+    // one interface or of both.
+    let cs = parse(CO_SIMULATION, CO_SIMULATION_COLUMNS.len());
+    let me = parse(MODEL_EXCHANGE, MODEL_EXCHANGE_COLUMNS.len());
+    for name in fmu_tests::ENTRY_POINTS {
+        assert!(cs.contains_key(name) || me.contains_key(name), "{name}");
     }
     // Every function that takes an instance is called, except
     // fmi2FreeInstance (every test frees its instances).
@@ -492,17 +750,16 @@ fn the_transcribed_table_covers_every_entry_point_and_every_call_here() {
     }
 }
 
-#[test]
-fn every_function_in_every_state_as_the_standard_says() {
-    let table = standard();
+fn every_function_in_every_state(interface: Interface) {
+    let table = standard(&interface);
     let lib = Library::load();
     let mut checked = 0;
     let mut used = [false; LENIENT.len()];
     for call in calls() {
-        for st in REACHABLE {
-            let d = drive(&lib, st);
+        for &st in interface.reachable {
+            let d = drive(&lib, &interface, st);
             let before = fingerprint(&d.inst);
-            let (allowed, why) = expected(&call, st, &table);
+            let (allowed, why) = expected(&call, &interface, st, &table);
             let status = (call.call)(&d);
             let records = d.log.records();
             let refusal = records
@@ -511,7 +768,8 @@ fn every_function_in_every_state_as_the_standard_says() {
                 .find(|r| r.status == ERROR)
                 .map(|r| r.message.clone());
             let what = format!(
-                "{}({}) in {st:?} ({why})",
+                "{}: {}({}) in {st:?} ({why})",
+                interface.name,
                 call.name,
                 call.variable.unwrap_or("")
             );
@@ -547,11 +805,22 @@ fn every_function_in_every_state_as_the_standard_says() {
             checked += 1;
         }
     }
-    assert_eq!(checked, calls().len() * REACHABLE.len());
+    assert_eq!(checked, calls().len() * interface.reachable.len());
     assert!(
         used.iter().all(|u| *u),
-        "every leniency is exercised: {used:?}"
+        "{}: every leniency is exercised: {used:?}",
+        interface.name
     );
+}
+
+#[test]
+fn every_function_in_every_co_simulation_state_as_the_standard_says() {
+    every_function_in_every_state(CS);
+}
+
+#[test]
+fn every_function_in_every_model_exchange_state_as_the_standard_says() {
+    every_function_in_every_state(ME);
 }
 
 #[test]
@@ -560,8 +829,8 @@ fn the_unreachable_states_stay_unreachable() {
     // cancelled asynchronous step. Neither happens: every step returns at
     // once, and fmi2CancelStep is out of sequence in every reachable state.
     let lib = Library::load();
-    for st in REACHABLE {
-        let d = drive(&lib, st);
+    for &st in CS.reachable {
+        let d = drive(&lib, &CS, st);
         let status = unsafe { (d.inst.api().fmi2CancelStep)(d.inst.c) };
         assert_eq!(status, ERROR);
         assert!(d
@@ -571,7 +840,7 @@ fn the_unreachable_states_stay_unreachable() {
             .message
             .contains("allowed in: stepInProgress"));
     }
-    let d = drive(&lib, StepComplete);
+    let d = drive(&lib, &CS, StepComplete);
     for h in [1e-9, 0.003, 1.0, 100.0] {
         let t = d.inst.get_real(&[Var::TipPosition.vr()]).0;
         assert_eq!(t, OK);
@@ -645,7 +914,18 @@ fn every_function_with_a_null_instance() {
             (a.fmi2GetIntegerStatus)(null, 0, &mut 0),
             (a.fmi2GetBooleanStatus)(null, 3, &mut 0),
             (a.fmi2GetStringStatus)(null, 1, &mut std::ptr::null()),
+            (a.fmi2EnterEventMode)(null),
+            (a.fmi2NewDiscreteStates)(null, &mut fmu_tests::EventInfo::default()),
+            (a.fmi2EnterContinuousTimeMode)(null),
+            (a.fmi2CompletedIntegratorStep)(null, 1, &mut 0, &mut 0),
+            (a.fmi2SetTime)(null, 0.0),
+            (a.fmi2SetContinuousStates)(null, [0.0; NX].as_ptr(), NX),
+            (a.fmi2GetEventIndicators)(null, std::ptr::null_mut(), 0),
+            (a.fmi2GetContinuousStates)(null, [0.0; NX].as_mut_ptr(), NX),
+            (a.fmi2GetDerivatives)(null, [0.0; NX].as_mut_ptr(), NX),
+            (a.fmi2GetNominalsOfContinuousStates)(null, [0.0; NX].as_mut_ptr(), NX),
         ];
+        assert_eq!(statuses.len(), fmu_tests::ENTRY_POINTS.len() - 4);
         assert!(statuses.iter().all(|&s| s == ERROR), "{statuses:?}");
         (a.fmi2FreeInstance)(null);
         // A pointer that is not an instance (zeroed memory) is recognised too.

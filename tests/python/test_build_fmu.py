@@ -3,9 +3,11 @@ failures. Runs the release binary that tests/run.sh has just built."""
 
 import os
 import pathlib
+import re
 import subprocess
 import zipfile
 
+import fmpy
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -36,13 +38,23 @@ def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
     out = tmp_path / "doc.fmu"
     assert build("--model", "FlexibleBeam", "--out", str(out)).returncode == 0
     html = zipfile.ZipFile(out).read("documentation/index.html").decode()
-    for name in ["L", "EI", "rho", "tip_mass", "hub_inertia", "n_modes", "zeta", "control_enabled",
-                 "zeta_c", "omega_r", "tau_in", "tip_position", "tip_deflection", "theta", "theta_dot",
-                 "tau", "rigid_tip_position", "root_moment", "tip_acceleration", "omega[1]", "omega[2]"]:
-        assert f"<code>{name}</code>" in html, name
+    md = fmpy.read_model_description(str(out))
+    # Every variable of the model description: a scalar by its name, the
+    # elements of an array (name[1] ... name[20]) by its first and last.
+    names = [v.name for v in md.modelVariables]
+    arrays = {}
+    for name in names:
+        m = re.fullmatch(r"(.*)\[(\d+)\](\)?)", name)
+        if m:
+            arrays.setdefault(m.group(1) + "|" + (m.group(3) or ""), []).append(name)
+        else:
+            assert f"<code>{name}</code>" in html, name
+    assert len(arrays) == 4, arrays.keys()
+    for elements in arrays.values():
+        assert f"<code>{elements[0]} … {elements[-1]}</code>" in html, elements
     for value in ["4.55418", "14.75845", "4.55919", "21.86900", "2.07504", "5.70189"]:
         assert value in html, value
-    assert "Limits" in html and "Errors" in html
+    assert "Limits" in html and "Errors" in html and "Model Exchange" in html
 
 
 def test_an_unwritable_output_is_a_clear_error():

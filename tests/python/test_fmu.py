@@ -102,11 +102,15 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
         assert (bu.kg, bu.m, bu.s, bu.rad, bu.factor) == (kg, m, s, rad, 1.0), name
     outputs = [u.variable.name for u in md.outputs]
     assert outputs == OUTPUTS
-    # tau = tau_in - K x and the tip acceleration see the input directly (system.md).
-    direct = {u.variable.name: [d.name for d in u.dependencies] for u in md.outputs}
+    # tau = tau_in - K x and the tip acceleration see the input directly
+    # (system.md); the other knowns an output depends on are states.
+    direct = {u.variable.name: [d.name for d in u.dependencies if d.causality == "input"] for u in md.outputs}
     assert direct == {name: (["tau_in"] if name in ("tau", "tip_acceleration") else []) for name in OUTPUTS}
+    states = {d.variable.derivative.name for d in md.derivatives}
+    for u in md.outputs:
+        assert {d.name for d in u.dependencies if d.causality != "input"} <= states, u.variable.name
     initial = [u.variable.name for u in md.initialUnknowns]
-    assert initial == outputs + ["omega[1]", "omega[2]"]
+    assert initial[:len(outputs)] == outputs and {"omega[1]", "omega[2]"} <= set(initial)
     w1 = Reference(Params()).omega[0]
     # The thesis run: two periods of the first flexible mode, sampled every 3 ms.
     assert float(md.defaultExperiment.stopTime) == pytest.approx(4 * np.pi / w1, rel=1e-12)

@@ -88,6 +88,41 @@ continuously inside the step. Results at communication points do not depend on t
 step sizes are allowed. The FMU starts at rest. A step it cannot compute (the largest entry of A&middot;h above
 1e19, about 1e16 s, or a state that would overflow under a huge input) is not taken: fmi2Discard.</p>
 
+<h2>Model Exchange</h2>
+<p>The same FMU (same binary, same <code>modelIdentifier</code>) is a Model Exchange FMU for tools that
+integrate the model themselves. Its continuous states are the physical coordinates, in this order (the
+order of <code>ModelStructure/Derivatives</code>):</p>
+<table>
+<tr><th>state</th><th>derivative</th><th>meaning</th></tr>
+<tr><td><code>theta</code></td><td><code>theta_dot</code></td><td>hub angle (rad)</td></tr>
+<tr><td><code>q[1]</code> &hellip; <code>q[20]</code></td><td><code>q_dot[k]</code></td><td>amplitude of assumed mode k (m; &phi;<sub>k</sub>(L) = &plusmn;2)</td></tr>
+<tr><td><code>q_dot[1]</code> &hellip; <code>q_dot[20]</code></td><td><code>der(q_dot[k])</code></td><td>its rate (m/s)</td></tr>
+<tr><td><code>theta_dot</code></td><td><code>der(theta_dot)</code></td><td>hub rate (rad/s)</td></tr>
+</table>
+<p>The derivative is M q'' + C q' + K q = e<sub>N+1</sub> &tau; in first-order form, assembled from M, C and K
+(with the feedback in closed loop), so that q' = q_dot and &theta;' = &theta;_dot are exact copies. The rigid
+reference link is not a separate state: its momentum is the beam's, so from rest &theta;<sub>r</sub> = &theta; +
+&Sigma; m<sub>k,N+1</sub> q<sub>k</sub> / m<sub>N+1,N+1</sub>, and <code>rigid_tip_position</code> is that
+function of the state.</p>
+<p>The number of states is fixed at 42, the state vector of the largest model (<code>n_modes</code> = 20),
+while <code>n_modes</code> is a parameter. The entries of modes beyond <code>n_modes</code> are inert: their
+derivative is 0, they act on nothing, and they keep what a solver sets (they start and stay at 0). The cost:
+a derivative evaluation is a dense product with the (2N+2)&times;(2N+2) matrix of the configured model
+(the inert entries cost nothing), but a solver carries 42 states and, with a dense linear solver,
+factors 42&times;42 matrices whatever N is.</p>
+<p>Nominal values (<code>nominal</code> in the model description for the default parameters, and
+<code>fmi2GetNominalsOfContinuousStates</code> for the configured ones): q<sub>k</sub> is scaled by its
+quasi-static amplitude while the hub accelerates at 1 rad/s&sup2;, |m<sub>k,N+1</sub>| / k<sub>kk</sub>, and
+q_dot<sub>k</sub> by that amplitude times &radic;(k<sub>kk</sub> / m<sub>kk</sub>); angles 1 rad, rates 1 rad/s.
+The model has no event indicators and no time events; nothing happens at a completed integrator step
+(<code>completedIntegratorStepNotNeeded</code>).</p>
+<p><code>fmi2GetDirectionalDerivative</code> answers, in both interfaces, for the input <code>tau_in</code>
+and the states as knowns and the derivatives and outputs as unknowns: the entries of the model's A, B, C, D
+in these coordinates (A &minus; B K and C &minus; D K in closed loop), exact. <code>ModelStructure</code> lists
+the dependencies of the largest closed-loop model (every one of them is a non-zero there); a smaller model or
+the open loop has fewer non-zeros, never more. In Co-Simulation the states and derivatives can be read too:
+they are computed from the modal state of the exact step.</p>
+
 <h2>Reference values (thesis beam, computed by this build)</h2>
 <p>L = 5 m, rho = 0.27126 kg/m, EI = 14.7917 N&middot;m&sup2;, no tip mass, no hub inertia.
 Flexible natural frequencies (rad/s):</p>
@@ -112,7 +147,8 @@ modes): results stay exact to about 1e-10 relative rather than 1e-13.</li>
 <li>Parameters are <code>fixed</code>: they are set before <code>fmi2ExitInitializationMode</code>.</li>
 <li>Provided: variable communication step sizes, FMU state get/set and serialization (a checksummed
 byte format carrying its version and the GUID; bytes that are truncated, corrupt, of another FMU or of
-another version are refused), directional derivatives of the outputs with respect to the input.
+another version are refused), directional derivatives (the model's A, B, C, D, see above), Model
+Exchange.
 Not provided (the functions exist and return fmi2Error with a message): input interpolation, output
 derivatives, asynchronous steps (fmi2CancelStep is out of sequence in every state).</li>
 <li><code>omega[k]</code> of a mode the configured model does not have (k &gt; <code>n_modes</code>) reads 0.</li>

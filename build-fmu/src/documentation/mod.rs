@@ -31,11 +31,23 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
     let info = table.info();
     let mut vars = String::new();
     for v in &info.variables {
+        // An array row: its elements and their consecutive value references.
+        let (name, vr) = match v.size() {
+            1 => (v.name.clone(), v.value_reference.to_string()),
+            n => (
+                format!("{} … {}", v.element_name(0), v.element_name(n - 1)),
+                format!(
+                    "{} … {}",
+                    v.value_reference,
+                    v.value_reference as usize + n - 1
+                ),
+            ),
+        };
         let _ = writeln!(
             vars,
             "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(&v.name),
-            v.value_reference,
+            escape(&name),
+            vr,
             v.causality,
             v.variability,
             v.scalar_type,
@@ -47,12 +59,17 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
     let exp = info
         .default_experiment
         .ok_or("the model has no default experiment")?;
+    let interfaces = if info.capabilities.model_exchange {
+        "FMI 2.0 Co-Simulation and Model Exchange"
+    } else {
+        "FMI 2.0 Co-Simulation"
+    };
     Ok(format!(
         r#"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
-<title>{name}: {title} (FMI 2.0 Co-Simulation)</title>
+<title>{name}: {title} ({interfaces})</title>
 <style>
 body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.4; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
@@ -62,7 +79,7 @@ code, pre {{ background: #f4f4f4; }}
 </head>
 <body>
 <h1>{name}</h1>
-<p>{description}. FMI 2.0 Co-Simulation, version {version}, GUID <code>{guid}</code>.</p>
+<p>{description}. {interfaces}, version {version}, GUID <code>{guid}</code>.</p>
 {sections}
 <h2>Variables</h2>
 <table>
@@ -75,14 +92,20 @@ code, pre {{ background: #f4f4f4; }}
 category of its status, and leaves the instance as this table says:</p>
 <table>
 <tr><th>what</th><th>status</th><th>state afterwards</th></tr>
-<tr><td>a call the FMI 2.0 calling sequence does not allow in the current state</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>a call the FMI 2.0 calling sequence does not allow in the current state (a function of the other
+interface in every state)</td><td>fmi2Error</td><td>unchanged</td></tr>
 <tr><td>a bad argument: an unknown value reference or one of another type, NULL arrays, a non-finite input,
 a Boolean other than 0 or 1, a step size that is not finite and positive (or that the model refuses, as
 its sections above say), a communication point that is not the FMU's time, a variable that cannot be set
 in the current state</td><td>fmi2Error</td><td>unchanged (the call had no effect)</td></tr>
 <tr><td>a step the model cannot compute (as its sections above say)</td><td>fmi2Discard</td><td>stepFailed: nothing was
 computed, fmi2LastSuccessfulTime is the step's start; fmi2SetFMUstate, fmi2Terminate or fmi2Reset lead on</td></tr>
-<tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative)</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative); in Model Exchange, a time
+past it given to fmi2SetTime</td><td>fmi2Error</td><td>error</td></tr>
+<tr><td>Model Exchange: a state vector of another size than the model's, a non-finite state, event indicators
+asked for (the model has none)</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>a computed value that overflows: an output or derivative under a huge input, or (Model Exchange) at a state
+set too large</td><td>fmi2Discard</td><td>unchanged (in Model Exchange the integrator reduces its step)</td></tr>
 <tr><td>a parameter outside its range (named with its value and the allowed range), when the model is built:
 at the first get of an output or calculated parameter, or at fmi2ExitInitializationMode</td><td>fmi2Error</td><td>error</td></tr>
 <tr><td>status the FMU cannot give (fmi2GetStatus, fmi2GetIntegerStatus, fmi2GetStringStatus, kinds other than
@@ -105,5 +128,6 @@ off with <code>fmi2SetDebugLogging</code>; <code>logCalls</code> (every call and
         start = exp.start_time,
         stop = exp.stop_time,
         step = exp.step_size,
+        interfaces = interfaces,
     ))
 }

@@ -18,7 +18,7 @@ pub mod variables;
 use std::sync::Arc;
 
 use beam::{ControllerDesign, ControllerParameters, ControllerState, Parameters, Sensors};
-use fmi2::{Model, ModelInfo, StepError, TableCell, Value, ValueReference, Values};
+use fmi2::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
 use nalgebra::DVector;
 
 use variables::*;
@@ -104,7 +104,7 @@ impl Model for BeamController {
         variables::build_info()
     }
 
-    fn build(values: &Values, _start_time: f64) -> Result<Self, String> {
+    fn build(values: &Values, _start_time: f64, _interface: Interface) -> Result<Self, String> {
         let params = Self::parameters(values)?;
         let design = ControllerDesign::new(&params).map_err(|e| e.to_string())?;
         Ok(BeamController {
@@ -113,7 +113,7 @@ impl Model for BeamController {
         })
     }
 
-    fn compute(&self, vr: ValueReference, _values: &Values) -> Result<Value, String> {
+    fn compute(&self, (vr, _): Element, _values: &Values) -> Result<Value, String> {
         match Var::from_vr(vr) {
             Some(Var::Tau) => Ok(Value::Real(self.state.command)),
             Some(Var::TipDeflectionEst) => Ok(Value::Real(
@@ -177,8 +177,8 @@ impl Model for BeamController {
 
     fn partial_derivative(
         &self,
-        unknown: ValueReference,
-        known: ValueReference,
+        (unknown, _): Element,
+        (known, _): Element,
     ) -> Result<f64, String> {
         match (Var::from_vr(unknown), Var::from_vr(known)) {
             // The outputs are computed from earlier samples: no input reaches

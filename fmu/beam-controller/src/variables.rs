@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use beam::{ControllerParameters, Parameters};
 use fmi2::{
-    Capabilities, DefaultExperiment, ModelInfo, ModelTable, TableCell, Unit, ValueReference,
+    on, Capabilities, DefaultExperiment, ModelInfo, ModelTable, TableCell, Unit, ValueReference,
     Variable,
 };
 
@@ -58,7 +58,7 @@ fmi2::variables! {
         ThetaRef => Variable::input("theta_ref", 0.0, "Hub-angle set-point: theta settles there when the design model matches the plant").unit("rad"),
         Tau => Variable::output("tau", "Torque command, computed from the samples one period before, clipped to +-torque_limit").unit("N.m").discrete(),
         TipDeflectionEst => Variable::output("tip_deflection_est", "The observer's estimate of the tip deflection u(L, t)").unit("m").discrete(),
-        SetPointGain => Variable::calculated_parameter("set_point_gain", "N: the static gain of theta_ref in the command").unit("N.m/rad").initially(&PARAMETERS),
+        SetPointGain => Variable::calculated_parameter("set_point_gain", "N: the static gain of theta_ref in the command").unit("N.m/rad").initially(on(&PARAMETERS)),
     }
 }
 
@@ -95,6 +95,7 @@ pub fn build_info() -> ModelInfo {
             fmu_state: true,
             serialize_fmu_state: true,
             directional_derivative: true,
+            model_exchange: false,
         },
         variables: Var::rows(),
     }

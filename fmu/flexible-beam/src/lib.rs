@@ -1,38 +1,109 @@
 //! The FlexibleBeam FMU: the beam model of the `beam` crate served as an FMI
-//! 2.0 Co-Simulation FMU by the generic `fmi2` layer. This crate only maps the
-//! variable table to the model; it has no unsafe code, and exports no entry
-//! points (`flexible-beam-cdylib` does).
+//! 2.0 FMU for Co-Simulation and Model Exchange by the generic `fmi2` layer.
+//! This crate only maps the variable table to the model; it has no unsafe
+//! code, and exports no entry points (`flexible-beam-cdylib` does).
+//!
+//! Co-Simulation steps the scaled modal state exactly ([`beam::Simulator`]);
+//! Model Exchange serves the physical state (θ, q, q̇, θ̇) of
+//! [`beam::BeamSystem::physical_system`] and its derivative. The
+//! state vector has the size of the largest model (`n_modes` = 20, 42
+//! values): the entries of modes beyond `n_modes` are inert, with zero
+//! derivative and no effect on anything else.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod variables;
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use beam::{BeamSystem, ModelError, Output, Parameters, Simulator};
-use fmi2::{Model, ModelInfo, StepError, TableCell, Value, ValueReference, Values};
+use beam::{BeamSystem, ModelError, Output, Parameters, Simulator, StateSpace};
+use fmi2::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
 use nalgebra::DVector;
 
 use variables::*;
+
+/// The size of the state vector: every mode of the largest model, with θ and θ̇.
+const STATE_COUNT: usize = 2 * beam::MAX_MODES + 2;
 
 /// One configured beam with its simulator (the configuration is shared
 /// between clones: an FMU state copies only what evolves).
 pub struct FlexibleBeam {
     system: Arc<BeamSystem>,
+    /// The system in physical coordinates, formed when first needed (always
+    /// for Model Exchange; in Co-Simulation when a state, a derivative or a
+    /// partial derivative by a state is asked for).
+    physical: Arc<OnceLock<Physical>>,
+    /// Co-Simulation: the scaled modal state, stepped exactly.
     simulator: Simulator,
+    /// Model Exchange: the state vector, in the table's layout.
+    x: Option<[f64; STATE_COUNT]>,
     /// C x at the current state, formed in one pass after every step (and
-    /// build or restore); an output is C_i x + D_i u.
+    /// build, restore or new states); an output is C_i x + D_i u.
     cx: [f64; Output::ALL.len()],
-    /// The feedthrough D, per output.
+    /// The feedthrough D, per output (of the modal system in Co-Simulation,
+    /// of the physical one in Model Exchange).
     d: [f64; Output::ALL.len()],
+}
+
+/// The system in physical coordinates z = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇), and
+/// where each of them is in the state vector.
+struct Physical {
+    system: StateSpace,
+    /// Per physical coordinate, its position in the state vector.
+    position: Vec<usize>,
+    /// Per position in the state vector, the physical coordinate (None for
+    /// the entries of modes beyond `n_modes`).
+    coordinate: [Option<usize>; STATE_COUNT],
+}
+
+impl Physical {
+    fn new(system: &BeamSystem) -> Self {
+        let model = system.model();
+        let n = model.n_modes();
+        let physical = system.physical_system();
+        let offset = |v: Var| state_offset(v).expect("a state");
+        let mut position = vec![0; 2 * n + 2];
+        for k in 0..n {
+            position[k] = offset(Var::Q) + k;
+            position[n + 1 + k] = offset(Var::QDot) + k;
+        }
+        position[n] = offset(Var::Theta);
+        position[2 * n + 1] = offset(Var::ThetaDot);
+        let mut coordinate = [None; STATE_COUNT];
+        for (z, &p) in position.iter().enumerate() {
+            coordinate[p] = Some(z);
+        }
+        Physical {
+            system: physical,
+            position,
+            coordinate,
+        }
+    }
+
+    /// For an element of a state, its physical coordinate (None for a mode
+    /// beyond `n_modes`); None when it is not a state.
+    fn state(&self, (vr, k): Element) -> Option<Option<usize>> {
+        let offset = state_offset(Var::from_vr(vr)?)?;
+        Some(self.coordinate[offset + k])
+    }
+
+    /// For an element of a derivative, the physical coordinate it is the
+    /// derivative of (None for a mode beyond `n_modes`); None when it is
+    /// not a derivative.
+    fn derivative(&self, (vr, k): Element) -> Option<Option<usize>> {
+        let offset = derivative_offset(Var::from_vr(vr)?)?;
+        Some(self.coordinate[offset + k])
+    }
 }
 
 impl Clone for FlexibleBeam {
     fn clone(&self) -> Self {
         FlexibleBeam {
             system: Arc::clone(&self.system),
+            physical: Arc::clone(&self.physical),
             simulator: self.simulator.clone(),
+            x: self.x,
             cx: self.cx,
             d: self.d,
         }
@@ -41,7 +112,9 @@ impl Clone for FlexibleBeam {
     /// Reuses the target's buffers: restoring an FMU state allocates nothing.
     fn clone_from(&mut self, source: &Self) {
         self.system.clone_from(&source.system);
+        self.physical.clone_from(&source.physical);
         self.simulator.clone_from(&source.simulator);
+        self.x = source.x;
         self.cx = source.cx;
         self.d = source.d;
     }
@@ -69,20 +142,118 @@ impl FlexibleBeam {
 }
 
 impl FlexibleBeam {
-    /// cx = C x, column by column (C is column-major with six rows, so each
-    /// column is contiguous and the inner loop vectorises).
+    /// cx = C x, column by column (C is column-major with one row per
+    /// output, so each column is contiguous and the inner loop vectorises).
     fn refresh_outputs(&mut self) {
-        let c = self.system.system().c.as_slice();
         let mut cx = [0.0; Output::ALL.len()];
-        for (column, &x) in c
-            .chunks_exact(Output::ALL.len())
-            .zip(self.simulator.state().iter())
-        {
-            for (acc, &cij) in cx.iter_mut().zip(column) {
-                *acc += cij * x;
+        match &self.x {
+            None => {
+                let c = self.system.system().c.as_slice();
+                for (column, &x) in c
+                    .chunks_exact(Output::ALL.len())
+                    .zip(self.simulator.state().iter())
+                {
+                    for (acc, &cij) in cx.iter_mut().zip(column) {
+                        *acc += cij * x;
+                    }
+                }
+            }
+            Some(x) => {
+                let physical = self.physical();
+                let c = physical.system.c.as_slice();
+                for (column, &p) in c.chunks_exact(Output::ALL.len()).zip(&physical.position) {
+                    for (acc, &cij) in cx.iter_mut().zip(column) {
+                        *acc += cij * x[p];
+                    }
+                }
             }
         }
         self.cx = cx;
+    }
+
+    fn physical(&self) -> &Physical {
+        self.physical.get_or_init(|| Physical::new(&self.system))
+    }
+
+    /// The physical coordinates z at the current state.
+    fn physical_state(&self) -> DVector<f64> {
+        let physical = self.physical();
+        match &self.x {
+            Some(x) => DVector::from_iterator(
+                physical.position.len(),
+                physical.position.iter().map(|&p| x[p]),
+            ),
+            None => {
+                beam::state_space::physical_from_modal(self.system.model()) * self.simulator.state()
+            }
+        }
+    }
+
+    /// ż = A z + B u at the current state with input `u`, per physical
+    /// coordinate: one pass over A's columns, no allocation (Model
+    /// Exchange). fmi2GetDerivatives and the derivative variables both read
+    /// this, so they agree to the bit.
+    fn rates(&self, u: f64) -> [f64; STATE_COUNT] {
+        let physical = self.physical();
+        let system = &physical.system;
+        let n = physical.position.len();
+        let z = match &self.x {
+            Some(x) => {
+                let mut z = [0.0; STATE_COUNT];
+                for (zi, &p) in z.iter_mut().zip(&physical.position) {
+                    *zi = x[p];
+                }
+                z
+            }
+            None => {
+                let mut z = [0.0; STATE_COUNT];
+                z[..n].copy_from_slice(self.physical_state().as_slice());
+                z
+            }
+        };
+        let mut dz = [0.0; STATE_COUNT];
+        for (acc, &b) in dz.iter_mut().zip(system.b.iter()) {
+            *acc = b * u;
+        }
+        for (column, &zj) in system.a.as_slice().chunks_exact(n).zip(&z) {
+            for (acc, &aij) in dz[..n].iter_mut().zip(column) {
+                *acc += aij * zj;
+            }
+        }
+        dz
+    }
+
+    /// The computed variables other than the outputs: the frequencies, the
+    /// states and the derivatives (out of the outputs' hot path).
+    #[inline(never)]
+    fn compute_other(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
+        let var = Var::from_vr(vr).ok_or_else(|| format!("value reference {vr} is not a row"))?;
+        let physical = self.physical();
+        let value = if var == Var::Omega {
+            // A mode the configured model does not have (k > n_modes) reads 0.
+            self.system
+                .model()
+                .frequencies()
+                .get(k)
+                .copied()
+                .unwrap_or(0.0)
+        } else if let Some(z) = physical.state((vr, k)) {
+            match (z, &self.x) {
+                (None, _) => 0.0,
+                (Some(z), Some(x)) => x[physical.position[z]],
+                (Some(z), None) => self.physical_state()[z],
+            }
+        } else if let Some(z) = physical.derivative((vr, k)) {
+            match z {
+                None => 0.0,
+                Some(z) => self.rates(values.real(Var::TauIn.vr()))[z],
+            }
+        } else {
+            return Err(format!(
+                "{var:?} (value reference {vr}) is not computed by the model"
+            ));
+        };
+        Ok(Value::Real(value))
     }
 }
 
@@ -95,7 +266,7 @@ impl Model for FlexibleBeam {
         variables::build_info()
     }
 
-    fn build(values: &Values, start_time: f64) -> Result<Self, String> {
+    fn build(values: &Values, start_time: f64, interface: Interface) -> Result<Self, String> {
         let params = Self::parameters(values)?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
         let mut simulator = system.simulator();
@@ -111,14 +282,25 @@ impl Model for FlexibleBeam {
             cx: [0.0; Output::ALL.len()],
             d,
             system: Arc::new(system),
+            physical: Arc::new(OnceLock::new()),
             simulator,
+            x: match interface {
+                Interface::ModelExchange => Some([0.0; STATE_COUNT]),
+                Interface::CoSimulation => None,
+            },
         };
+        if model.x.is_some() {
+            // Model Exchange: outputs C z + D u of the physical system.
+            let mut d = [0.0; Output::ALL.len()];
+            d.copy_from_slice(model.physical().system.d.as_slice());
+            model.d = d;
+        }
         model.refresh_outputs();
         Ok(model)
     }
 
     #[inline]
-    fn compute(&self, vr: ValueReference, values: &Values) -> Result<Value, String> {
+    fn compute(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
         if let Some(row) = OUTPUT_ROW.get(vr as usize).copied().flatten() {
             let d = self.d[row];
             let feedthrough = if d == 0.0 {
@@ -128,20 +310,16 @@ impl Model for FlexibleBeam {
             };
             return Ok(Value::Real(self.cx[row] + feedthrough));
         }
-        match Var::from_vr(vr) {
-            Some(v @ (Var::Omega1 | Var::Omega2)) => {
-                // A mode the configured model does not have (k > n_modes) reads 0.
-                let k = OMEGAS.iter().position(|w| *w == v).unwrap_or(0);
-                let omega = self.system.model().frequencies();
-                Ok(Value::Real(omega.get(k).copied().unwrap_or(0.0)))
-            }
-            _ => Err(format!("value reference {vr} is not computed by the model")),
-        }
+        self.compute_other((vr, k), values)
     }
 
-    /// Time, the state vector, then the step sizes of the cached transitions
-    /// (a jittered step reuses a cached one, so the cache decides the last bits).
+    /// Co-Simulation: time, the modal state vector, then the step sizes of
+    /// the cached transitions (a jittered step reuses a cached one, so the
+    /// cache decides the last bits). Model Exchange: the state vector.
     fn export_state(&self) -> Vec<f64> {
+        if let Some(x) = &self.x {
+            return x.to_vec();
+        }
         let cached = self.simulator.cached_step_sizes();
         let mut v = Vec::with_capacity(2 + self.simulator.state().len() + cached.len());
         v.push(self.simulator.time());
@@ -151,6 +329,20 @@ impl Model for FlexibleBeam {
     }
 
     fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
+        if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
+            return Err(format!("model state holds a non-finite value {bad}"));
+        }
+        if let Some(x) = &mut self.x {
+            if state.len() != STATE_COUNT {
+                return Err(format!(
+                    "model state has {} entries; Model Exchange has {STATE_COUNT} states",
+                    state.len()
+                ));
+            }
+            x.copy_from_slice(state);
+            self.refresh_outputs();
+            return Ok(());
+        }
         let n = self.simulator.state().len();
         if state.len() < 1 + n {
             return Err(format!(
@@ -159,9 +351,6 @@ impl Model for FlexibleBeam {
                 self.system.model().n_modes(),
                 1 + n
             ));
-        }
-        if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
-            return Err(format!("model state holds a non-finite value {bad}"));
         }
         let (time, rest) = (state[0], &state[1..]);
         let (x, cached) = rest.split_at(n);
@@ -178,21 +367,47 @@ impl Model for FlexibleBeam {
         Ok(())
     }
 
-    fn partial_derivative(
-        &self,
-        unknown: ValueReference,
-        known: ValueReference,
-    ) -> Result<f64, String> {
-        let row = OUTPUT_ROW
-            .get(unknown as usize)
-            .copied()
-            .flatten()
-            .ok_or_else(|| format!("value reference {unknown} is not an output"))?;
-        if known != Var::TauIn.vr() {
-            return Err(format!("value reference {known} is not the input tau_in"));
+    /// The entries of A, B, C, D in physical coordinates (with the feedback
+    /// in closed loop); 0 for the entries of modes beyond `n_modes`.
+    fn partial_derivative(&self, unknown: Element, known: Element) -> Result<f64, String> {
+        let physical = self.physical();
+        let system = &physical.system;
+        // The column: the input (None) or a physical coordinate; a state of
+        // a mode beyond n_modes acts on nothing.
+        let column = if known.0 == Var::TauIn.vr() {
+            None
+        } else {
+            match physical.state(known) {
+                Some(Some(z)) => Some(z),
+                Some(None) => return Ok(0.0),
+                None => {
+                    return Err(format!(
+                        "value reference {} is neither tau_in nor a state",
+                        known.0
+                    ))
+                }
+            }
+        };
+        let output = OUTPUT_ROW.get(unknown.0 as usize).copied().flatten();
+        if let Some(row) = output {
+            return Ok(match column {
+                // The feedthrough the outputs use (the modal system's in
+                // Co-Simulation; they agree to rounding).
+                None => self.d[row],
+                Some(z) => system.c[(row, z)],
+            });
         }
-        // y = C x + D u: at a communication point only the feedthrough D acts.
-        Ok(self.d[row])
+        match physical.derivative(unknown) {
+            Some(Some(z)) => Ok(match column {
+                None => system.b[z],
+                Some(j) => system.a[(z, j)],
+            }),
+            Some(None) => Ok(0.0),
+            None => Err(format!(
+                "value reference {} is neither an output nor a derivative",
+                unknown.0
+            )),
+        }
     }
 
     fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
@@ -207,5 +422,50 @@ impl Model for FlexibleBeam {
             })?;
         self.refresh_outputs();
         Ok(())
+    }
+
+    fn continuous_states(&self, out: &mut [f64]) {
+        match &self.x {
+            Some(x) => out.copy_from_slice(x),
+            None => {
+                // Co-Simulation instances serve their state through getters
+                // only; the layer calls this for Model Exchange.
+                out.fill(0.0);
+                let physical = self.physical();
+                for (z, value) in self.physical_state().iter().enumerate() {
+                    out[physical.position[z]] = *value;
+                }
+            }
+        }
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        if let Some(state) = &mut self.x {
+            state.copy_from_slice(x);
+            self.refresh_outputs();
+        }
+    }
+
+    /// ż = A z + B u per physical coordinate; the entries of modes beyond
+    /// `n_modes` have derivative 0.
+    fn derivatives(&self, values: &Values, dx: &mut [f64]) {
+        dx.fill(0.0);
+        if self.x.is_none() {
+            return;
+        }
+        let dz = self.rates(values.real(Var::TauIn.vr()));
+        for (&p, &d) in self.physical().position.iter().zip(&dz) {
+            dx[p] = d;
+        }
+    }
+
+    /// Those of [`beam::state_space::physical_scales`] for this
+    /// configuration; the model description's for modes beyond `n_modes`.
+    fn nominals(&self, out: &mut [f64]) {
+        let physical = self.physical();
+        let scales = beam::state_space::physical_scales(self.system.model());
+        for (z, &p) in physical.position.iter().enumerate() {
+            out[p] = scales[z];
+        }
     }
 }

@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use beam::{BeamSystem, Output, Parameters};
 use fmi2::{
-    Capabilities, DefaultExperiment, ModelInfo, ModelTable, TableCell, Unit, ValueReference,
-    Variable,
+    on, Capabilities, DefaultExperiment, Dependency, ModelInfo, ModelTable, TableCell, Unit,
+    ValueReference, Variable,
 };
 
 /// Model identifier and name.
@@ -24,10 +24,40 @@ const STRUCTURAL: [ValueReference; 6] = [
     Var::NModes.vr(),
 ];
 
-/// τ = tau_in − K x: the outputs that see the input at a communication
-/// point (τ itself and the tip acceleration); the FMU starts at rest, so
-/// these are also their only initial dependencies.
-const DIRECT: [ValueReference; 1] = [Var::TauIn.vr()];
+/// The parameters the mass matrix depends on: at rest, the accelerations
+/// M⁻¹ b τ see these and the torque only.
+const INERTIAL: [ValueReference; 5] = [
+    Var::L.vr(),
+    Var::Rho.vr(),
+    Var::TipMass.vr(),
+    Var::HubInertia.vr(),
+    Var::NModes.vr(),
+];
+
+/// The input and every state: what an acceleration, and τ = tau_in − K x in
+/// closed loop, depends on (all of it for the largest closed-loop model).
+const EVERYTHING: [ValueReference; 5] = [
+    Var::TauIn.vr(),
+    Var::Theta.vr(),
+    Var::Q.vr(),
+    Var::QDot.vr(),
+    Var::ThetaDot.vr(),
+];
+
+/// `TauIn` with the inertial parameters: the initial dependencies of an
+/// acceleration (the FMU starts at rest).
+const fn inertial_and_input() -> [ValueReference; 6] {
+    let mut vrs = [Var::TauIn.vr(); 6];
+    let mut i = 0;
+    while i < INERTIAL.len() {
+        vrs[i + 1] = INERTIAL[i];
+        i += 1;
+    }
+    vrs
+}
+
+/// The largest number of modes, the size of the state arrays.
+const N: usize = beam::MAX_MODES;
 
 fmi2::variables! {
     /// The FlexibleBeam variables, in `ModelVariables` order.
@@ -37,22 +67,66 @@ fmi2::variables! {
         Rho => Variable::parameter("rho", Parameters::DEFAULT.rho, "Mass per unit length (> 0)").unit("kg/m"),
         TipMass => Variable::parameter("tip_mass", Parameters::DEFAULT.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", Parameters::DEFAULT.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
-        NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed clamped-free modes (1 to 20)").min(1.0).max(beam::MAX_MODES as f64),
+        NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed clamped-free modes (1 to 20)").min(1.0).max(N as f64),
         Zeta => Variable::parameter("zeta", Parameters::DEFAULT.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         ControlEnabled => Variable::parameter("control_enabled", Parameters::DEFAULT.control_enabled, "Pole-placement state feedback on (true) or off"),
         ZetaC => Variable::parameter("zeta_c", Parameters::DEFAULT.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
         OmegaR => Variable::parameter("omega_r", Parameters::DEFAULT.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
         TauIn => Variable::input("tau_in", 0.0, "Open loop: the joint torque. Closed loop: the reference input r, tau = r - K x").unit("N.m"),
-        TipPosition => Variable::output("tip_position", "Tip position along the arc, L theta + u(L, t)").unit("m"),
-        TipDeflection => Variable::output("tip_deflection", "Elastic tip deflection u(L, t)").unit("m"),
-        Theta => Variable::output("theta", "Hub angle").unit("rad"),
-        ThetaDot => Variable::output("theta_dot", "Hub angular rate").unit("rad/s"),
-        Tau => Variable::output("tau", "Applied joint torque").unit("N.m").direct(&DIRECT),
-        RigidTipPosition => Variable::output("rigid_tip_position", "Tip position L theta_r of the equivalent rigid link under the same torque").unit("m"),
-        RootMoment => Variable::output("root_moment", "Bending moment at the clamped root, EI d2u/deta2(0, t): what a strain gauge at the hub reads").unit("N.m"),
-        TipAcceleration => Variable::output("tip_acceleration", "Absolute tangential acceleration of the tip, d2/dt2 (L theta + u(L, t)): what a tip accelerometer reads").unit("m/s2").direct(&DIRECT),
-        Omega1 => Variable::calculated_parameter("omega[1]", "Natural frequency of flexible mode 1 of the configured assumed-modes model").unit("rad/s").initially(&STRUCTURAL),
-        Omega2 => Variable::calculated_parameter("omega[2]", "Natural frequency of flexible mode 2 of the configured assumed-modes model (0 when n_modes < 2)").unit("rad/s").initially(&STRUCTURAL),
+        TipPosition => Variable::output("tip_position", "Tip position along the arc, L theta + u(L, t)").unit("m")
+            .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
+        TipDeflection => Variable::output("tip_deflection", "Elastic tip deflection u(L, t)").unit("m")
+            .depends_on(on(&[Var::Q.vr()])),
+        Theta => Variable::output("theta", "Hub angle: a continuous state").unit("rad")
+            .depends_on(on(&[Var::Theta.vr()])),
+        ThetaDot => Variable::output("theta_dot", "Hub angular rate: a continuous state, the derivative of theta").unit("rad/s")
+            .derivative_of(Var::Theta.vr()).depends_on(on(&[Var::ThetaDot.vr()])),
+        Tau => Variable::output("tau", "Applied joint torque").unit("N.m")
+            .depends_on(on(&EVERYTHING)).initially(on(&[Var::TauIn.vr()])),
+        RigidTipPosition => Variable::output("rigid_tip_position", "Tip position L theta_r of the equivalent rigid link under the same torque (theta_r = theta + sum_k m_k,theta q_k / m_theta,theta: its momentum is the beam's)").unit("m")
+            .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
+        RootMoment => Variable::output("root_moment", "Bending moment at the clamped root, EI d2u/deta2(0, t): what a strain gauge at the hub reads").unit("N.m")
+            .depends_on(on(&[Var::Q.vr()])),
+        TipAcceleration => Variable::output("tip_acceleration", "Absolute tangential acceleration of the tip, d2/dt2 (L theta + u(L, t)): what a tip accelerometer reads").unit("m/s2")
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+        Omega[N] => Variable::calculated_parameter("omega", "Natural frequency of each flexible mode of the configured assumed-modes model (0 beyond n_modes)").unit("rad/s")
+            .array(Var::NModes.vr()).initially(on(&STRUCTURAL)),
+        Q[N] => Variable::local("q", "Amplitude of assumed mode k, u(eta, t) = sum_k phi_k(eta) q_k(t) with the clamped-free shapes, phi_k(L) = +-2: a continuous state (0 beyond n_modes)").unit("m")
+            .array(Var::NModes.vr()).nominal(nominals(Nominal::Amplitude)),
+        QDot[N] => Variable::local("q_dot", "Rate of the amplitude of assumed mode k: a continuous state, the derivative of q (0 beyond n_modes)").unit("m/s")
+            .array(Var::NModes.vr()).derivative_of(Var::Q.vr()).nominal(nominals(Nominal::Rate))
+            .depends_on(vec![Dependency::Element(Var::QDot.vr())]),
+        DerQDot[N] => Variable::local("der(q_dot)", "Acceleration of the amplitude of assumed mode k (0 beyond n_modes)").unit("m/s2")
+            .array(Var::NModes.vr()).derivative_of(Var::QDot.vr())
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+        DerThetaDot => Variable::local("der(theta_dot)", "Hub angular acceleration").unit("rad/s2")
+            .derivative_of(Var::ThetaDot.vr())
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+    }
+}
+
+/// Which nominal values.
+enum Nominal {
+    /// Of the amplitudes q.
+    Amplitude,
+    /// Of their rates q̇.
+    Rate,
+}
+
+/// The nominal values of the amplitudes or rates of the largest model with
+/// the default parameters ([`beam::state_space::physical_scales`]; the
+/// values of mode k do not depend on the number of modes). An instance
+/// returns those of its own parameters.
+fn nominals(which: Nominal) -> Vec<f64> {
+    let params = Parameters {
+        n_modes: N,
+        ..Parameters::DEFAULT
+    };
+    let model = beam::AssumedModesModel::new(&params).expect("the default parameters are valid");
+    let scales = beam::state_space::physical_scales(&model);
+    match which {
+        Nominal::Amplitude => scales[..N].to_vec(),
+        Nominal::Rate => scales[N + 1..2 * N + 1].to_vec(),
     }
 }
 
@@ -73,12 +147,12 @@ pub const fn output_variable(o: Output) -> Var {
 
 /// Per value reference, the model output it is (its row in `beam`'s output
 /// matrices), derived from [`output_variable`].
-pub const OUTPUT_ROW: [Option<usize>; Var::ALL.len()] = {
-    let mut rows = [None; Var::ALL.len()];
+pub const OUTPUT_ROW: [Option<usize>; Var::VR_COUNT] = {
+    let mut rows = [None; Var::VR_COUNT];
     let mut i = 0;
     while i < Output::ALL.len() {
         let o = Output::ALL[i];
-        rows[output_variable(o) as usize] = Some(o.index());
+        rows[output_variable(o).vr() as usize] = Some(o.index());
         i += 1;
     }
     rows
@@ -95,8 +169,29 @@ pub const fn outputs() -> [ValueReference; Output::ALL.len()] {
     vrs
 }
 
-/// The `omega[k]` calculated parameters, k = 1, 2 in order.
-pub const OMEGAS: [Var; 2] = [Var::Omega1, Var::Omega2];
+/// Where a continuous state's values start in the state vector: the states
+/// in the order of their derivatives in the table (θ, q, q̇, θ̇; a test checks
+/// this against the table).
+pub const fn state_offset(v: Var) -> Option<usize> {
+    match v {
+        Var::Theta => Some(0),
+        Var::Q => Some(1),
+        Var::QDot => Some(1 + N),
+        Var::ThetaDot => Some(1 + 2 * N),
+        _ => None,
+    }
+}
+
+/// Where the state a derivative belongs to starts in the state vector.
+pub const fn derivative_offset(v: Var) -> Option<usize> {
+    match v {
+        Var::ThetaDot => state_offset(Var::Theta),
+        Var::QDot => state_offset(Var::Q),
+        Var::DerQDot => state_offset(Var::QDot),
+        Var::DerThetaDot => state_offset(Var::ThetaDot),
+        _ => None,
+    }
+}
 
 /// Builds the FlexibleBeam model description (see [`table`]).
 pub fn build_info() -> ModelInfo {
@@ -118,9 +213,11 @@ pub fn build_info() -> ModelInfo {
             Unit::si("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0]),
             Unit::si("N.m", [1, 2, -2, 0, 0, 0, 0, 0]),
             Unit::si("N.m2", [1, 3, -2, 0, 0, 0, 0, 0]),
+            Unit::si("m/s", [0, 1, -1, 0, 0, 0, 0, 0]),
             Unit::si("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]),
             Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
             Unit::si("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
+            Unit::si("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1]),
             Unit::si("1", [0, 0, 0, 0, 0, 0, 0, 0]),
         ],
         default_experiment: Some(DefaultExperiment {
@@ -134,6 +231,7 @@ pub fn build_info() -> ModelInfo {
             fmu_state: true,
             serialize_fmu_state: true,
             directional_derivative: true,
+            model_exchange: true,
         },
         variables: Var::rows(),
     }
