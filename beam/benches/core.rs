@@ -1,13 +1,16 @@
 //! Speed of the model core: building a model (parameters to ready-to-step,
 //! including the transition for h = 0.003 s), one exact step, and that step
 //! against a bare dense matrix-vector product of the same size, measured in
-//! the same run. Run with `cargo bench -p beam`.
+//! the same run; the open-loop step block by block against the dense exact
+//! step of the same system; and, per basis and N = 1 to 10, the error of
+//! omega[1] and omega[2] against the exact beam with a payload, with the
+//! step's cost. Run with `cargo bench -p beam`.
 
 mod timer;
 
 use std::hint::black_box;
 
-use beam::{BeamSystem, Parameters};
+use beam::{exact_frequencies, Basis, BeamSystem, Parameters, Simulator};
 use nalgebra::{DMatrix, DVector};
 
 fn main() {
@@ -50,6 +53,83 @@ fn main() {
                 step.as_secs_f64() * 1e9,
                 bare.as_secs_f64() * 1e9,
                 step.as_secs_f64() / bare.as_secs_f64()
+            );
+        }
+    }
+    open_loop_steps();
+    fidelity();
+}
+
+/// The open-loop step block by block against the dense exact step of the
+/// same system (the baseline, measured in the same run).
+fn open_loop_steps() {
+    println!();
+    println!(
+        "{:>3} {:>16} {:>16} {:>10}",
+        "N", "blocks (ns)", "dense (ns)", "ratio"
+    );
+    for n in [2usize, 10, 20] {
+        let sys = BeamSystem::new(&Parameters {
+            n_modes: n,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut blocks = sys.simulator();
+        let mut dense = Simulator::dense(sys.system().clone());
+        blocks.step(0.1, 0.003).unwrap();
+        dense.step(0.1, 0.003).unwrap();
+        let b = timer::time_per_call(|| blocks.step(black_box(0.1), 0.003).unwrap());
+        let d = timer::time_per_call(|| dense.step(black_box(0.1), 0.003).unwrap());
+        println!(
+            "{n:>3} {:>16.1} {:>16.1} {:>10.3}",
+            b.as_secs_f64() * 1e9,
+            d.as_secs_f64() * 1e9,
+            b.as_secs_f64() / d.as_secs_f64()
+        );
+    }
+}
+
+/// The thesis beam with tip_mass 0.5 kg and hub_inertia 2 kg·m²: per basis
+/// and N, the relative error of the first two frequencies against the
+/// exact beam, and the open-loop step's cost.
+fn fidelity() {
+    let payload = Parameters {
+        tip_mass: 0.5,
+        hub_inertia: 2.0,
+        ..Default::default()
+    };
+    let exact = exact_frequencies(&payload, 2).unwrap();
+    println!();
+    println!(
+        "tip_mass 0.5 kg, hub_inertia 2 kg.m2: exact omega[1] = {:.6}, omega[2] = {:.6} rad/s",
+        exact[0], exact[1]
+    );
+    println!(
+        "{:>16} {:>3} {:>14} {:>14} {:>12}",
+        "basis", "N", "omega[1] err", "omega[2] err", "step (ns)"
+    );
+    for basis in Basis::ALL {
+        for n in 1..=10 {
+            let sys = BeamSystem::new(&Parameters {
+                n_modes: n,
+                basis,
+                ..payload
+            })
+            .unwrap();
+            let w = sys.model().frequencies();
+            let err = |k: usize| match w.get(k) {
+                Some(v) => format!("{:.2e}", (v - exact[k]) / exact[k]),
+                None => "-".into(),
+            };
+            let mut sim = sys.simulator();
+            sim.step(0.1, 0.003).unwrap();
+            let step = timer::time_per_call(|| sim.step(black_box(0.1), 0.003).unwrap());
+            println!(
+                "{:>16} {n:>3} {:>14} {:>14} {:>12.1}",
+                basis.name(),
+                err(0),
+                err(1),
+                step.as_secs_f64() * 1e9
             );
         }
     }

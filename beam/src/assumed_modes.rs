@@ -3,15 +3,15 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::params::Parameters;
-use crate::shapes::ClampedFreeShape;
+use crate::params::{Basis, Parameters};
+use crate::shapes::ClampedShape;
 use crate::ModelError;
 
 /// M q̈ + C q̇ + K q = e_{N+1} τ for one configuration, with its eigen-solution.
 #[derive(Debug, Clone)]
 pub struct AssumedModesModel {
     params: Parameters,
-    shapes: Vec<ClampedFreeShape>,
+    shapes: Vec<ClampedShape>,
     mass: DMatrix<f64>,
     stiffness: DMatrix<f64>,
     damping: DMatrix<f64>,
@@ -27,20 +27,38 @@ impl AssumedModesModel {
         let n = params.n_modes;
         let l = params.length;
         let mt = params.tip_mass;
-        let shapes: Vec<ClampedFreeShape> = (1..=n).map(|i| ClampedFreeShape::new(i, l)).collect();
+        // The payload basis carries the tip mass: its shapes are orthogonal
+        // with the mass of beam and tip together.
+        let (shapes, carries_tip): (Vec<ClampedShape>, bool) = match params.basis {
+            Basis::ClampedFree => (
+                (1..=n).map(|i| ClampedShape::clamped_free(i, l)).collect(),
+                false,
+            ),
+            Basis::ClampedPayload => {
+                let mu = mt / (params.rho * l);
+                (
+                    (1..=n)
+                        .map(|i| ClampedShape::clamped_payload(i, l, mu))
+                        .collect(),
+                    true,
+                )
+            }
+        };
         let tip: Vec<f64> = shapes.iter().map(|s| s.tip_value()).collect();
 
         let mut mass = DMatrix::zeros(n + 1, n + 1);
         let mut stiffness = DMatrix::zeros(n + 1, n + 1);
         for i in 0..n {
             for j in 0..n {
-                // Orthogonality of the uniform clamped-free shapes: ∫ rho φ_i φ_j = rho L δ_ij.
-                let beam = if i == j {
-                    params.rho * shapes[i].norm_squared()
-                } else {
+                mass[(i, j)] = if i == j {
+                    params.rho * shapes[i].norm_squared() + mt * tip[i] * tip[j]
+                } else if carries_tip {
+                    // ∫ρ φ_i φ_j + m φ_i(L) φ_j(L) = 0: the payload shapes' orthogonality.
                     0.0
+                } else {
+                    // Orthogonality of the uniform clamped-free shapes: ∫ρ φ_i φ_j = 0.
+                    mt * tip[i] * tip[j]
                 };
-                mass[(i, j)] = beam + mt * tip[i] * tip[j];
             }
             let coupling = params.rho * shapes[i].first_moment() + mt * l * tip[i];
             mass[(i, n)] = coupling;
@@ -85,8 +103,8 @@ impl AssumedModesModel {
         self.params.n_modes
     }
 
-    /// The clamped-free shape functions used.
-    pub fn shapes(&self) -> &[ClampedFreeShape] {
+    /// The shape functions of the basis.
+    pub fn shapes(&self) -> &[ClampedShape] {
         &self.shapes
     }
 

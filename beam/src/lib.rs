@@ -26,10 +26,10 @@ pub mod transfer;
 pub use assumed_modes::AssumedModesModel;
 pub use control::{place_poles, PolePlacement};
 pub use exact::{exact_frequencies, FidelityReport};
-pub use params::{ParameterError, Parameters, MAX_MODES};
+pub use params::{Basis, ParameterError, Parameters, MAX_MODES};
 pub use placement::robust_place;
 pub use sampled::{ControllerDesign, ControllerParameters, ControllerState, Sensors};
-pub use simulation::{Discretization, Simulator};
+pub use simulation::{BlockDiscretization, Discretization, Simulator};
 pub use state_space::{Output, StateSpace};
 pub use transfer::{transfer_function, Polynomial, TransferFunction};
 

@@ -5,6 +5,68 @@ use std::fmt;
 /// Largest number of assumed modes the model supports.
 pub const MAX_MODES: usize = 20;
 
+/// The assumed shapes of the beam's deflection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Basis {
+    /// The clamped-free beam's modes (the thesis's basis).
+    ClampedFree,
+    /// The modes of the clamped beam carrying the tip mass at its free end:
+    /// the clamped-free ones without a tip mass, and far faster to converge
+    /// with one.
+    ClampedPayload,
+}
+
+impl Basis {
+    /// Every basis, in the order of their interface values 1, 2.
+    pub const ALL: [Basis; 2] = [Basis::ClampedFree, Basis::ClampedPayload];
+
+    /// The interface name (`clamped_free`, `clamped_payload`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Basis::ClampedFree => "clamped_free",
+            Basis::ClampedPayload => "clamped_payload",
+        }
+    }
+
+    /// The interface value: its place in [`Basis::ALL`], from 1.
+    pub const fn value(self) -> i32 {
+        match self {
+            Basis::ClampedFree => 1,
+            Basis::ClampedPayload => 2,
+        }
+    }
+
+    /// The basis of an interface value; another value names the allowed items.
+    pub fn from_value(value: i32) -> Result<Basis, ParameterError> {
+        Basis::ALL
+            .into_iter()
+            .find(|b| b.value() == value)
+            .ok_or_else(|| ParameterError {
+                name: "basis",
+                value: value.to_string(),
+                allowed: "clamped_free (1), clamped_payload (2)",
+            })
+    }
+
+    /// What the choice is about, in a sentence.
+    pub const DESCRIPTION: &'static str = "The assumed shapes of the beam's deflection";
+
+    /// (name, value, description) of every basis, in order.
+    pub fn items() -> [(&'static str, i32, &'static str); 2] {
+        Basis::ALL.map(|b| (b.name(), b.value(), b.description()))
+    }
+
+    /// What it is, in a sentence.
+    pub const fn description(self) -> &'static str {
+        match self {
+            Basis::ClampedFree => "The clamped-free beam's modes (the thesis's basis)",
+            Basis::ClampedPayload => {
+                "The modes of the clamped beam carrying the tip mass at its end (the clamped-free ones without a tip mass)"
+            }
+        }
+    }
+}
+
 /// Everything that defines one configuration of the beam and its controller.
 ///
 /// Field names follow `shared/spec/fmu-interface.md`; the defaults are the
@@ -21,8 +83,10 @@ pub struct Parameters {
     pub tip_mass: f64,
     /// Hub and rotor inertia about the axis (kg·m²), ≥ 0.
     pub hub_inertia: f64,
-    /// Number of assumed clamped-free modes, 1 ..= [`MAX_MODES`].
+    /// Number of assumed modes, 1 ..= [`MAX_MODES`].
     pub n_modes: usize,
+    /// Which shapes the assumed modes are.
+    pub basis: Basis,
     /// Structural damping ratio of every flexible mode, 0 ≤ zeta < 1.
     pub zeta: f64,
     /// Whether the pole-placement state feedback is applied.
@@ -42,6 +106,7 @@ impl Parameters {
         tip_mass: 0.0,
         hub_inertia: 0.0,
         n_modes: 2,
+        basis: Basis::ClampedPayload,
         zeta: 0.01,
         control_enabled: false,
         zeta_c: 0.5,

@@ -1,9 +1,15 @@
 //! Exact stepping over a held input: x(t + h) = Φ(h) x(t) + Γ(h) u, with
 //! [[Φ, Γ], [0, 1]] = exp([[A, B], [0, 0]] h).
+//!
+//! A system whose A is block diagonal in 2×2 blocks (the open loop in modal
+//! coordinates: the rigid-body pair and N independent damped oscillators)
+//! is stepped block by block, each with its own 2×2 transition and forced
+//! response: O(N) per step instead of the dense O(N²) product, equal to it
+//! to rounding.
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3};
 
 use crate::state_space::{Output, StateSpace};
 use crate::ModelError;
@@ -70,6 +76,75 @@ impl Discretization {
     }
 }
 
+/// The exact transition of a system whose A is block diagonal in 2×2
+/// blocks: per block k (states 2k, 2k + 1), Φ_k (row-major) and Γ_k.
+#[derive(Debug, Clone)]
+pub struct BlockDiscretization {
+    /// The step size h (s).
+    pub h: f64,
+    /// Φ_k = e^{A_k h}, row-major [φ₀₀, φ₀₁, φ₁₀, φ₁₁].
+    pub phi: Vec<[f64; 4]>,
+    /// Γ_k = ∫₀ʰ e^{A_k s} ds B_k.
+    pub gamma: Vec<[f64; 2]>,
+}
+
+impl BlockDiscretization {
+    /// Exponential of each block's 3×3 augmented matrix. The system must be
+    /// block diagonal ([`StateSpace::is_block_diagonal`]).
+    pub fn new(system: &StateSpace, h: f64) -> Result<Self, ModelError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError::InvalidStep(h));
+        }
+        let blocks = system.order() / 2;
+        let (mut phi, mut gamma) = (Vec::with_capacity(blocks), Vec::with_capacity(blocks));
+        for k in 0..blocks {
+            let (i, j) = (2 * k, 2 * k + 1);
+            let (a, b) = (&system.a, &system.b);
+            let aug = Matrix3::new(
+                a[(i, i)] * h,
+                a[(i, j)] * h,
+                b[i] * h,
+                a[(j, i)] * h,
+                a[(j, j)] * h,
+                b[j] * h,
+                0.0,
+                0.0,
+                0.0,
+            );
+            // As for the dense step: refuse what overflows or would need
+            // an unbounded number of squarings.
+            if aug.iter().any(|v| !v.is_finite()) || aug.amax() > MAX_SCALED_NORM {
+                return Err(ModelError::InvalidStep(h));
+            }
+            let e = aug.exp();
+            if e.iter().any(|v| !v.is_finite()) {
+                return Err(ModelError::Numerical(format!(
+                    "state transition over h = {h} s is not finite"
+                )));
+            }
+            phi.push([e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]]);
+            gamma.push([e[(0, 2)], e[(1, 2)]]);
+        }
+        Ok(BlockDiscretization { h, phi, gamma })
+    }
+}
+
+/// A cached transition: dense, or per 2×2 block.
+#[derive(Debug)]
+enum Transition {
+    Dense(Discretization),
+    Blocks(BlockDiscretization),
+}
+
+impl Transition {
+    fn h(&self) -> f64 {
+        match self {
+            Transition::Dense(d) => d.h,
+            Transition::Blocks(d) => d.h,
+        }
+    }
+}
+
 /// Parlett–Reinsch balancing: replaces `a` by D⁻¹ a D, with D diagonal (powers
 /// of two, so exact) chosen so that each row and column have comparable norms.
 /// Returns the diagonal of D.
@@ -112,7 +187,8 @@ fn balance(a: &mut DMatrix<f64>) -> DVector<f64> {
     d
 }
 
-/// A system, its state and time, stepped exactly.
+/// A system, its state and time, stepped exactly: block by block when A is
+/// block diagonal in 2×2 blocks, else with the dense transition.
 ///
 /// The system and the cached transitions are shared between clones, so a
 /// clone (an FMU state) costs a copy of the state vector, and `clone_from`
@@ -120,16 +196,19 @@ fn balance(a: &mut DMatrix<f64>) -> DVector<f64> {
 #[derive(Debug)]
 pub struct Simulator {
     system: Arc<StateSpace>,
+    /// Whether steps go block by block.
+    blocks: bool,
     state: DVector<f64>,
     scratch: DVector<f64>,
     time: f64,
-    cache: Vec<Arc<Discretization>>,
+    cache: Vec<Arc<Transition>>,
 }
 
 impl Clone for Simulator {
     fn clone(&self) -> Self {
         Simulator {
             system: Arc::clone(&self.system),
+            blocks: self.blocks,
             state: self.state.clone(),
             scratch: self.scratch.clone(),
             time: self.time,
@@ -139,6 +218,7 @@ impl Clone for Simulator {
 
     fn clone_from(&mut self, source: &Self) {
         self.system.clone_from(&source.system);
+        self.blocks = source.blocks;
         if self.state.len() == source.state.len() {
             // The scratch vector's content does not matter.
             self.state.copy_from(&source.state);
@@ -152,12 +232,25 @@ impl Clone for Simulator {
 }
 
 impl Simulator {
-    /// At rest (x = 0) at t = 0.
+    /// At rest (x = 0) at t = 0; stepped block by block when the system is
+    /// block diagonal ([`StateSpace::is_block_diagonal`]).
     pub fn new(system: impl Into<Arc<StateSpace>>) -> Self {
         let system = system.into();
+        let blocks = system.is_block_diagonal();
+        Self::with_steps(system, blocks)
+    }
+
+    /// At rest at t = 0, always stepped with the dense transition (the
+    /// reference the block steps are measured against).
+    pub fn dense(system: impl Into<Arc<StateSpace>>) -> Self {
+        Self::with_steps(system.into(), false)
+    }
+
+    fn with_steps(system: Arc<StateSpace>, blocks: bool) -> Self {
         let n = system.order();
         Simulator {
             system,
+            blocks,
             state: DVector::zeros(n),
             scratch: DVector::zeros(n),
             time: 0.0,
@@ -203,9 +296,25 @@ impl Simulator {
             return Err(ModelError::InvalidInput(u));
         }
         let d = self.discretization(h)?;
-        let (phi, gamma) = (&self.cache[d].phi, &self.cache[d].gamma);
-        self.scratch.gemv(1.0, phi, &self.state, 0.0);
-        self.scratch.axpy(u, gamma, 1.0);
+        match &*self.cache[d] {
+            Transition::Dense(d) => {
+                self.scratch.gemv(1.0, &d.phi, &self.state, 0.0);
+                self.scratch.axpy(u, &d.gamma, 1.0);
+            }
+            Transition::Blocks(d) => {
+                let x = self.state.as_slice();
+                let next = self.scratch.as_mut_slice();
+                for (((next, x), phi), gamma) in next
+                    .chunks_exact_mut(2)
+                    .zip(x.chunks_exact(2))
+                    .zip(&d.phi)
+                    .zip(&d.gamma)
+                {
+                    next[0] = phi[0] * x[0] + phi[1] * x[1] + gamma[0] * u;
+                    next[1] = phi[2] * x[0] + phi[3] * x[1] + gamma[1] * u;
+                }
+            }
+        }
         // A huge (finite) input can overflow the state; refuse the step rather
         // than continue with infinities.
         if !self.scratch.iter().all(|v| v.is_finite()) {
@@ -227,10 +336,14 @@ impl Simulator {
     /// round-off level), and a fixed-step run pays for one transition.
     fn discretization(&mut self, h: f64) -> Result<usize, ModelError> {
         let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h.abs());
-        if let Some(i) = self.cache.iter().position(|d| (d.h - h).abs() <= tolerance) {
+        if let Some(i) = self
+            .cache
+            .iter()
+            .position(|d| (d.h() - h).abs() <= tolerance)
+        {
             return Ok(i);
         }
-        let d = Discretization::new(&self.system, h)?;
+        let d = self.transition(h)?;
         if self.cache.len() == CACHE_SIZE {
             self.cache.pop();
         }
@@ -238,12 +351,20 @@ impl Simulator {
         Ok(0)
     }
 
+    fn transition(&self, h: f64) -> Result<Transition, ModelError> {
+        Ok(if self.blocks {
+            Transition::Blocks(BlockDiscretization::new(&self.system, h)?)
+        } else {
+            Transition::Dense(Discretization::new(&self.system, h)?)
+        })
+    }
+
     /// The step sizes of the cached transitions, most recent first.
     ///
     /// Which transition a step of a jittered h reuses depends on them, so
     /// they are part of what makes a continuation bit-identical.
     pub fn cached_step_sizes(&self) -> Vec<f64> {
-        self.cache.iter().map(|d| d.h).collect()
+        self.cache.iter().map(|d| d.h()).collect()
     }
 
     /// Replaces the cache by the transitions for `step_sizes` (most recent
@@ -261,9 +382,9 @@ impl Simulator {
         let cache = step_sizes
             .iter()
             .map(
-                |&h| match self.cache.iter().find(|d| d.h.to_bits() == h.to_bits()) {
+                |&h| match self.cache.iter().find(|d| d.h().to_bits() == h.to_bits()) {
                     Some(d) => Ok(Arc::clone(d)),
-                    None => Discretization::new(&self.system, h).map(Arc::new),
+                    None => self.transition(h).map(Arc::new),
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;

@@ -208,6 +208,15 @@ impl StateSpace {
         self.a.nrows()
     }
 
+    /// Whether A is block diagonal in 2×2 blocks (states 2k, 2k + 1), as
+    /// the open loop in modal coordinates is: every entry outside the
+    /// blocks exactly zero.
+    pub fn is_block_diagonal(&self) -> bool {
+        let n = self.order();
+        n.is_multiple_of(2)
+            && (0..n).all(|j| (0..n).all(|i| i / 2 == j / 2 || self.a[(i, j)] == 0.0))
+    }
+
     /// The same system in the coordinates z = T x (T invertible):
     /// ż = T A T⁻¹ z + T B u, y = C T⁻¹ z + D u.
     pub fn transformed(&self, t: &DMatrix<f64>, t_inv: &DMatrix<f64>) -> Self {

@@ -1,8 +1,11 @@
 //! The spec's reference values (shared/spec/beam-model.md) and the closed forms
 //! behind the mass and stiffness matrices, checked against quadrature.
 
-use beam::shapes::{clamped_free_root, ClampedFreeShape};
+mod common;
+
+use beam::shapes::{clamped_free_root, ClampedShape};
 use beam::{exact_frequencies, AssumedModesModel, FidelityReport, Parameters};
+use common::quad;
 
 fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
@@ -11,38 +14,6 @@ fn rel(a: f64, b: f64) -> f64 {
 /// The spec prints 5 to 6 significant digits; 1e-5 relative is one unit in the
 /// last printed digit of the shortest (e.g. 21.869) and covers its rounding.
 const PRINTED: f64 = 1e-5;
-
-/// Composite 5-point Gauss-Legendre on [a, b]: exact for degree 9 per panel,
-/// 400 panels resolve the 20th mode (βL ≈ 61) to ~1e-14.
-fn quad(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
-    const X: [f64; 5] = [
-        0.0,
-        -0.538_469_310_105_683_1,
-        0.538_469_310_105_683_1,
-        -0.906_179_845_938_664,
-        0.906_179_845_938_664,
-    ];
-    const W: [f64; 5] = [
-        0.568_888_888_888_888_9,
-        0.478_628_670_499_366_5,
-        0.478_628_670_499_366_5,
-        0.236_926_885_056_189_1,
-        0.236_926_885_056_189_1,
-    ];
-    let panels = 400;
-    let h = (b - a) / panels as f64;
-    (0..panels)
-        .map(|p| {
-            let mid = a + (p as f64 + 0.5) * h;
-            X.iter()
-                .zip(W)
-                .map(|(x, w)| w * f(mid + 0.5 * h * x))
-                .sum::<f64>()
-                * 0.5
-                * h
-        })
-        .sum()
-}
 
 #[test]
 fn exact_frequencies_of_the_thesis_beam() {
@@ -145,7 +116,7 @@ fn assumed_modes_converge_from_above_and_the_report_says_so() {
 #[test]
 fn closed_form_integrals_match_quadrature() {
     let l = 5.0;
-    let shapes: Vec<_> = (1..=20).map(|i| ClampedFreeShape::new(i, l)).collect();
+    let shapes: Vec<_> = (1..=20).map(|i| ClampedShape::clamped_free(i, l)).collect();
     for (i, s) in shapes.iter().enumerate() {
         let sign = if i % 2 == 0 { 2.0 } else { -2.0 };
         assert!(

@@ -252,11 +252,24 @@ fn the_robustness_study_names_where_the_loop_is_stable() {
             radius(robust, extra)
         );
     }
-    // ... but not against the 0.2 kg payload, nor is any other choice.
+    // ... but not against the 0.2 kg payload. A slow observer on every
+    // sensor tolerates both payloads (modelled in the plant's own
+    // payload-aware basis) but no unmodelled mode: no choice is stable in
+    // every case of the study.
+    assert!(radius(robust, "+0.2 kg payload") > 1.0);
+    let slow_all = table
+        .choices
+        .iter()
+        .position(|c| c.label == "all sensors, observer x0.25")
+        .unwrap();
+    assert!(
+        radius(slow_all, "+0.05 kg payload") < 1.0 && radius(slow_all, "+0.2 kg payload") < 1.0
+    );
+    assert!(radius(slow_all, "+1 mode") > 1.0);
     for choice in 0..table.choices.len() {
         assert!(
-            radius(choice, "+0.2 kg payload") > 1.0,
-            "{}",
+            table.radius[choice].iter().any(|r| *r > 1.0),
+            "{} is stable in every case",
             table.choices[choice].label
         );
     }

@@ -24,7 +24,7 @@ use crate::logging::{Category, LogFilter};
 use crate::model::{type_name, Element, Model, StepError};
 use crate::snapshot::Snapshot;
 use crate::table::{ModelTable, Slot};
-use crate::variables::{Causality, ScalarType, Value, ValueReference};
+use crate::variables::{Causality, ScalarType, Value, ValueReference, Variable};
 
 /// fmi2Status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -575,6 +575,11 @@ impl<M: Model> Instance<M> {
                         ),
                     );
                 }
+                Ok(Value::Integer(i)) if var.declared_type.is_some() => {
+                    if let Err(s) = self.check_item(function, var, i) {
+                        return s;
+                    }
+                }
                 Ok(_) => {}
             }
             if let Err(e) = calling_sequence::may_set(self.core.state, var, slot.element, is_state)
@@ -599,6 +604,24 @@ impl<M: Model> Instance<M> {
             self.core.model = None;
         }
         Status::Ok
+    }
+
+    /// An Enumeration takes the values of its type's items only.
+    #[cold]
+    fn check_item(&self, function: Function, var: &Variable, value: i32) -> Result<(), Status> {
+        match self.table.info().enumeration_of(var) {
+            Some(e) if e.item(value).is_some() => Ok(()),
+            Some(e) => Err(self.refuse(
+                function,
+                &format!(
+                    "{} = {value} is not an item of {}: allowed {}",
+                    var.name,
+                    e.name,
+                    e.items_text()
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// Stores checked values of which some are continuous states (set by

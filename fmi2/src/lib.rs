@@ -25,6 +25,7 @@ pub use model::{Element, Model, StepError, Values};
 pub use snapshot::Snapshot;
 pub use table::{ModelTable, Slot, StateRow, TableCell};
 pub use variables::{
-    on, Capabilities, Causality, DefaultExperiment, Dependency, Dimension, Initial, ModelInfo,
-    ScalarType, Unit, Value, ValueReference, Variability, Variable, BASE_UNITS,
+    on, Capabilities, Causality, DefaultExperiment, Dependency, Dimension, EnumerationItem,
+    EnumerationType, Initial, ModelInfo, ScalarType, Unit, Value, ValueReference, Variability,
+    Variable, BASE_UNITS,
 };

@@ -145,6 +145,63 @@ pub struct Variable {
     pub dependencies: Vec<Dependency>,
     /// For initial unknowns: the parameters and inputs it depends on at initialization.
     pub initial_dependencies: Vec<Dependency>,
+    /// For an Enumeration: the name of its type in [`ModelInfo::enumerations`]
+    /// (the variable is an Integer to the API, its values the type's items).
+    pub declared_type: Option<String>,
+}
+
+/// An enumeration type (`<TypeDefinitions><SimpleType><Enumeration>`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnumerationType {
+    /// The type's name, which variables declare.
+    pub name: String,
+    /// What it chooses.
+    pub description: String,
+    /// Its items, in order.
+    pub items: Vec<EnumerationItem>,
+}
+
+/// One item of an [`EnumerationType`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnumerationItem {
+    /// The item's name.
+    pub name: String,
+    /// Its value, as fmi2GetInteger and fmi2SetInteger see it.
+    pub value: i32,
+    /// What it means.
+    pub description: String,
+}
+
+impl EnumerationType {
+    /// A type of these (name, value, description) items.
+    pub fn new(name: &str, description: &str, items: &[(&str, i32, &str)]) -> Self {
+        EnumerationType {
+            name: name.into(),
+            description: description.into(),
+            items: items
+                .iter()
+                .map(|&(name, value, description)| EnumerationItem {
+                    name: name.into(),
+                    value,
+                    description: description.into(),
+                })
+                .collect(),
+        }
+    }
+
+    /// The item of value `value`.
+    pub fn item(&self, value: i32) -> Option<&EnumerationItem> {
+        self.items.iter().find(|i| i.value == value)
+    }
+
+    /// The items as "name (value), ...", for messages.
+    pub fn items_text(&self) -> String {
+        self.items
+            .iter()
+            .map(|i| format!("{} ({})", i.name, i.value))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
 }
 
 /// An array variable's size.
@@ -207,6 +264,7 @@ impl Variable {
             derivative: None,
             dependencies: vec![],
             initial_dependencies: vec![],
+            declared_type: None,
         }
     }
 
@@ -222,6 +280,14 @@ impl Variable {
             start.scalar_type(),
             Some(start),
         )
+    }
+
+    /// A fixed parameter of the enumeration type `type_name` (of
+    /// [`ModelInfo::enumerations`]), its start the value of an item.
+    pub fn enumeration(name: &str, type_name: &str, start: i32, description: &str) -> Self {
+        let mut v = Self::parameter(name, start, description);
+        v.declared_type = Some(type_name.into());
+        v
     }
 
     /// A continuous Real input with its start value.
@@ -559,6 +625,8 @@ pub struct ModelInfo {
     pub default_experiment: Option<DefaultExperiment>,
     /// Optional capabilities.
     pub capabilities: Capabilities,
+    /// Enumeration types the variables declare.
+    pub enumerations: Vec<EnumerationType>,
     /// The variable table, in `ModelVariables` order.
     pub variables: Vec<Variable>,
 }
@@ -567,6 +635,12 @@ impl ModelInfo {
     /// The variable with value reference `vr`.
     pub fn variable(&self, vr: ValueReference) -> Option<&Variable> {
         self.variables.iter().find(|v| v.value_reference == vr)
+    }
+
+    /// The enumeration type a variable declares, if any.
+    pub fn enumeration_of(&self, v: &Variable) -> Option<&EnumerationType> {
+        let name = v.declared_type.as_deref()?;
+        self.enumerations.iter().find(|e| e.name == name)
     }
 
     /// Position of the variable named `name` in the table.
@@ -599,10 +673,13 @@ impl ModelInfo {
         for u in &self.units {
             let _ = write!(text, "unit:{}:{:?}:{:e}|", u.name, u.exponents, u.factor);
         }
+        for e in &self.enumerations {
+            let _ = write!(text, "enum:{}:{}:{:?}|", e.name, e.description, e.items);
+        }
         for v in &self.variables {
             let _ = write!(
                 text,
-                "var:{}:{}:{}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}|",
+                "var:{}:{}:{}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}:{:?}|",
                 v.name,
                 v.value_reference,
                 v.description,
@@ -618,7 +695,8 @@ impl ModelInfo {
                 v.dimension,
                 v.derivative,
                 v.dependencies,
-                v.initial_dependencies
+                v.initial_dependencies,
+                v.declared_type
             );
         }
         let id = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, text.as_bytes());
@@ -630,8 +708,28 @@ impl ModelInfo {
     /// takes its size), legal causality/variability/initial combinations,
     /// start values where required, declared units, arrays sized by Integer
     /// parameters, derivatives of continuous Real states of the same size,
-    /// and dependencies that name existing variables.
+    /// enumerations with distinct items that their variables' starts are
+    /// among, and dependencies that name existing variables.
     pub fn check(&self) -> Result<(), String> {
+        for (i, e) in self.enumerations.iter().enumerate() {
+            if self.enumerations[..i].iter().any(|f| f.name == e.name) {
+                return Err(format!("enumeration {}: declared twice", e.name));
+            }
+            if e.items.is_empty() {
+                return Err(format!("enumeration {}: no items", e.name));
+            }
+            for (k, item) in e.items.iter().enumerate() {
+                if e.items[..k]
+                    .iter()
+                    .any(|o| o.name == item.name || o.value == item.value)
+                {
+                    return Err(format!(
+                        "enumeration {}: item {} ({}) repeats a name or value",
+                        e.name, item.name, item.value
+                    ));
+                }
+            }
+        }
         let mut next_vr: ValueReference = 0;
         for (i, v) in self.variables.iter().enumerate() {
             let ctx = |msg: &str| format!("variable {} ({}): {msg}", v.name, v.value_reference);
@@ -686,6 +784,22 @@ impl ModelInfo {
                 }
                 if !self.units.iter().any(|d| &d.name == u) {
                     return Err(ctx(&format!("unit {u} is not declared")));
+                }
+            }
+            if let Some(t) = &v.declared_type {
+                let Some(e) = self.enumeration_of(v) else {
+                    return Err(ctx(&format!("its type {t} is not declared")));
+                };
+                if v.scalar_type != ScalarType::Integer {
+                    return Err(ctx("an Enumeration holds Integer values"));
+                }
+                if let Some(Value::Integer(s)) = v.start {
+                    if e.item(s).is_none() {
+                        return Err(ctx(&format!(
+                            "start {s} is not an item of {t}: allowed {}",
+                            e.items_text()
+                        )));
+                    }
                 }
             }
             if let Some(d) = v.dimension {

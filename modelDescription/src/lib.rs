@@ -115,6 +115,15 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                     },
                     derivative: v.derivative.map(|state| state as usize + k + 1),
                 }),
+                (ScalarType::Integer, start) if v.declared_type.is_some() => {
+                    TypeElement::Enumeration(EnumerationVariable {
+                        declared_type: v.declared_type.clone().unwrap_or_default(),
+                        start: match start {
+                            Some(Value::Integer(x)) => Some(x),
+                            _ => None,
+                        },
+                    })
+                }
                 (ScalarType::Integer, start) => TypeElement::Integer(IntegerType {
                     start: match start {
                         Some(Value::Integer(x)) => Some(x),
@@ -238,6 +247,28 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
             provides_directional_derivative: info.capabilities.directional_derivative,
         },
         unit_definitions: Some(UnitDefinitions { units }),
+        type_definitions: (!info.enumerations.is_empty()).then(|| TypeDefinitions {
+            types: info
+                .enumerations
+                .iter()
+                .map(|e| SimpleType {
+                    name: e.name.clone(),
+                    description: (!e.description.is_empty()).then(|| e.description.clone()),
+                    enumeration: EnumerationTypeDefinition {
+                        items: e
+                            .items
+                            .iter()
+                            .map(|i| Item {
+                                name: i.name.clone(),
+                                value: i.value,
+                                description: (!i.description.is_empty())
+                                    .then(|| i.description.clone()),
+                            })
+                            .collect(),
+                    },
+                })
+                .collect(),
+        }),
         log_categories: Some(LogCategories {
             categories: LOG_CATEGORIES
                 .iter()

@@ -1,5 +1,6 @@
 //! Serde types for the FMI 2.0 `modelDescription.xml` elements this project
-//! uses (Co-Simulation). Attribute fields are renamed `@name` for quick-xml.
+//! uses (Co-Simulation and Model Exchange). Attribute fields are renamed
+//! `@name` for quick-xml.
 
 use serde::{Deserialize, Serialize};
 
@@ -64,6 +65,13 @@ pub struct FmiModelDescription {
         skip_serializing_if = "Option::is_none"
     )]
     pub unit_definitions: Option<UnitDefinitions>,
+    /// `<TypeDefinitions>`.
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub type_definitions: Option<TypeDefinitions>,
     /// `<LogCategories>`.
     #[serde(
         rename = "LogCategories",
@@ -151,6 +159,58 @@ pub struct CoSimulation {
     /// providesDirectionalDerivative.
     #[serde(rename = "@providesDirectionalDerivative", default)]
     pub provides_directional_derivative: bool,
+}
+
+/// `<TypeDefinitions>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TypeDefinitions {
+    /// The types.
+    #[serde(rename = "SimpleType", default)]
+    pub types: Vec<SimpleType>,
+}
+
+/// `<SimpleType>`: here always an enumeration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimpleType {
+    /// The type's name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// description.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
+    /// `<Enumeration>`.
+    #[serde(rename = "Enumeration")]
+    pub enumeration: EnumerationTypeDefinition,
+}
+
+/// `<Enumeration>` of a type definition: its items.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnumerationTypeDefinition {
+    /// The items.
+    #[serde(rename = "Item", default)]
+    pub items: Vec<Item>,
+}
+
+/// `<Item>`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Item {
+    /// name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// value.
+    #[serde(rename = "@value")]
+    pub value: i32,
+    /// description.
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub description: Option<String>,
 }
 
 /// `<UnitDefinitions>`.
@@ -300,6 +360,8 @@ pub enum TypeElement {
     Integer(IntegerType),
     /// `<Boolean>`.
     Boolean(BooleanType),
+    /// `<Enumeration>`.
+    Enumeration(EnumerationVariable),
 }
 
 /// Attributes of `<Real>`.
@@ -341,6 +403,17 @@ pub struct IntegerType {
     /// max.
     #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
     pub max: Option<i32>,
+}
+
+/// Attributes of `<Enumeration>` in a ScalarVariable.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct EnumerationVariable {
+    /// The type it declares (a `<SimpleType>` name).
+    #[serde(rename = "@declaredType")]
+    pub declared_type: String,
+    /// start.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i32>,
 }
 
 /// Attributes of `<Boolean>`.

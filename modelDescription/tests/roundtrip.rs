@@ -70,7 +70,18 @@ fn every_variable_reads_back_as_in_the_table() {
                 assert_eq!(r.nominal, nominal, "{name}");
                 r.start.map(Value::Real)
             }
-            (TypeElement::Integer(i), ScalarType::Integer) => i.start.map(Value::Integer),
+            (TypeElement::Integer(i), ScalarType::Integer) => {
+                assert!(v.declared_type.is_none(), "{name}");
+                i.start.map(Value::Integer)
+            }
+            (TypeElement::Enumeration(e), ScalarType::Integer) => {
+                // An Enumeration names its declared type, whose items hold the start.
+                assert_eq!(Some(&e.declared_type), v.declared_type.as_ref(), "{name}");
+                let types = &md.type_definitions.as_ref().unwrap().types;
+                let t = types.iter().find(|t| t.name == e.declared_type).unwrap();
+                assert!(t.enumeration.items.iter().any(|i| Some(i.value) == e.start));
+                e.start.map(Value::Integer)
+            }
             (TypeElement::Boolean(b), ScalarType::Boolean) => b.start.map(Value::Boolean),
             other => panic!("{name}: type {other:?}"),
         };
@@ -117,6 +128,16 @@ fn every_variable_reads_back_as_in_the_table() {
     assert_eq!((nm.kg, nm.m, nm.s), (Some(1), Some(2), Some(-2)));
     let exp = md.default_experiment.unwrap();
     assert!((exp.stop_time.unwrap() - 2.756).abs() < 1e-3 && exp.step_size == Some(0.003));
+    // The basis's type: its items in order, the default the payload basis.
+    let types = md.type_definitions.unwrap().types;
+    assert_eq!(types.len(), 1);
+    let items: Vec<(&str, i32)> = types[0]
+        .enumeration
+        .items
+        .iter()
+        .map(|i| (i.name.as_str(), i.value))
+        .collect();
+    assert_eq!(items, [("clamped_free", 1), ("clamped_payload", 2)]);
 }
 
 #[test]
@@ -235,7 +256,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         expected
     );
     // At rest, the values that move depend on the torque and the inertia.
-    let inertial: Vec<usize> = ["L", "rho", "tip_mass", "hub_inertia", "n_modes"]
+    let inertial: Vec<usize> = ["L", "rho", "tip_mass", "hub_inertia", "n_modes", "basis"]
         .map(index)
         .to_vec();
     let structural = with(inertial.clone(), &[index("EI")]);

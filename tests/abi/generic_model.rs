@@ -53,6 +53,7 @@ fn var(
         derivative: None,
         dependencies: vec![],
         initial_dependencies: vec![],
+        declared_type: None,
     }
 }
 
@@ -71,6 +72,7 @@ impl Model for Integrator {
             units: vec![],
             default_experiment: None,
             capabilities: Capabilities::default(),
+            enumerations: vec![],
             variables: vec![
                 var(
                     "gain",
@@ -298,6 +300,7 @@ impl Model for Decay {
                 directional_derivative: true,
                 ..Capabilities::default()
             },
+            enumerations: vec![],
             variables: D::rows(),
         }
     }

@@ -802,3 +802,54 @@ fn log_categories_passed_to_set_debug_logging_take_effect() {
     assert!(log_on.records().iter().all(|r| r.category == "logCalls"));
     assert!(!log_on.records().is_empty());
 }
+
+#[test]
+fn the_basis_is_an_enumeration_whose_items_alone_are_accepted() {
+    let lib = Library::load();
+    let (inst, log) = lib.instantiate("basis");
+    for bad in [0, 3, -1] {
+        assert_eq!(inst.set_integer(&[Var::Basis.vr()], &[bad]), ERROR);
+        let m = log.last().unwrap().message;
+        assert!(
+            m.contains(&format!("basis = {bad} is not an item of Basis"))
+                && m.contains("clamped_free (1), clamped_payload (2)"),
+            "{m}"
+        );
+    }
+    // Refused with nothing changed: the default, the payload-aware basis (item 2).
+    unsafe {
+        assert_eq!(
+            (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
+            OK
+        );
+        assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
+    }
+    assert_eq!(inst.get_integer(&[Var::Basis.vr()]), (OK, vec![2]));
+    // Each item gives its own model.
+    let omega = |basis: i32| {
+        let (i, _l) = lib.instantiate("omega");
+        assert_eq!(
+            i.set_real(&[Var::TipMass.vr(), Var::HubInertia.vr()], &[0.5, 2.0]),
+            OK
+        );
+        assert_eq!(
+            i.set_integer(&[Var::NModes.vr(), Var::Basis.vr()], &[4, basis]),
+            OK
+        );
+        assert_eq!(i.initialize(), OK);
+        i.get_real(&[Var::Omega.vr()]).1[0]
+    };
+    let exact = beam::exact_frequencies(
+        &Parameters {
+            tip_mass: 0.5,
+            hub_inertia: 2.0,
+            ..Default::default()
+        },
+        1,
+    )
+    .unwrap()[0];
+    let (free, payload) = (omega(1), omega(2));
+    // 2.8e-4 and 1.3e-6 relative above the exact beam's (beam/tests/basis.rs).
+    assert!((free - exact) / exact > 2e-4 && (payload - exact) / exact < 2e-6);
+    assert!(payload > exact);
+}

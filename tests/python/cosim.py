@@ -31,7 +31,7 @@ class Unit:
         v = self.variables[name]
         if v.type == "Real":
             self.fmu.setReal([v.valueReference], [float(value)])
-        elif v.type == "Integer":
+        elif v.type in ("Integer", "Enumeration"):
             self.fmu.setInteger([v.valueReference], [int(value)])
         else:
             self.fmu.setBoolean([v.valueReference], [bool(value)])

@@ -24,14 +24,29 @@ class Params:
     control_enabled: bool = False
     zeta_c: float = 0.5
     omega_r: float = 2.0
+    basis: str = "clamped_payload"
 
     def start_values(self):
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+        values = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        values["basis"] = BASIS_ITEMS[self.basis]
+        return values
+
+
+# The items of the FMU's Enumeration type Basis (shared/spec: fmu-interface).
+BASIS_ITEMS = {"clamped_free": 1, "clamped_payload": 2}
 
 
 def clamped_free_roots(n):
     """First n roots of cos x cosh x = -1, by brentq in [(i-1)pi, i pi]."""
-    f = lambda x: np.cos(x) + 1.0 / np.cosh(x)
+    return clamped_mass_roots(n, 0.0)
+
+
+def clamped_mass_roots(n, mu):
+    """First n roots for the clamped beam with a point mass mu rho L at its
+    end: with phi''(L) = 0, the shear condition EI d3phi/dx3(L) = -m w^2 phi(L)
+    gives 1 + cos x cosh x + mu x (cos x sinh x - sin x cosh x) = 0, here
+    divided by cosh x; brentq in [(i-1)pi, i pi]."""
+    f = lambda x: np.cos(x) + 1.0 / np.cosh(x) + mu * x * (np.cos(x) * np.tanh(x) - np.sin(x))
     return np.array([optimize.brentq(f, max((i - 1) * np.pi, 1e-9), i * np.pi, xtol=1e-15, rtol=1e-15)
                      for i in range(1, n + 1)])
 
@@ -69,7 +84,10 @@ class Reference:
 
     def __post_init__(self):
         p, n = self.p, self.p.n_modes
-        betas = clamped_free_roots(n) / p.L
+        # The assumed shapes: the clamped-free beam's modes, or those of the
+        # clamped beam carrying the tip mass (the same form, other roots).
+        mu = p.tip_mass / (p.rho * p.L) if p.basis == "clamped_payload" else 0.0
+        betas = clamped_mass_roots(n, mu) / p.L
         shapes = [shape(b, p.L) for b in betas]
         tip = np.array([phi(p.L) for phi, _ in shapes])
         M = np.zeros((n + 1, n + 1))
@@ -166,3 +184,30 @@ class Reference:
 
 OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position",
            "root_moment", "tip_acceleration"]
+
+
+def exact_frequencies(p: Params, count: int):
+    """The continuous beam's flexible natural frequencies (shared/spec/beam-model.md):
+    the roots x = beta L of the 4x4 boundary determinant of Y = A cos + B sin +
+    C cosh + D sinh with Y(0) = 0, EI Y''(0) + hub_inertia w^2 Y'(0) = 0,
+    Y''(L) = 0, EI Y'''(L) + tip_mass w^2 Y(L) = 0 (columns C, D divided by
+    cosh x, which moves no root), found by a scan and brentq."""
+    j = p.hub_inertia / (p.rho * p.L**3)
+    mu = p.tip_mass / (p.rho * p.L)
+
+    def det(x):
+        c, s, t, sech = np.cos(x), np.sin(x), np.tanh(x), 1.0 / np.cosh(x)
+        m = np.array([
+            [1.0, 0.0, sech, 0.0],
+            [-1.0, j * x**3, sech, j * x**3 * sech],
+            [-c, -s, 1.0, t],
+            [s + mu * x * c, -c + mu * x * s, t + mu * x, 1.0 + mu * x * t],
+        ])
+        return np.linalg.det(m)
+
+    roots, x, step = [], 1e-3, 1e-3
+    while len(roots) < count:
+        if det(x) * det(x + step) < 0:
+            roots.append(optimize.brentq(det, x, x + step, xtol=1e-15, rtol=1e-15))
+        x += step
+    return np.array([(r / p.L) ** 2 * np.sqrt(p.EI / p.rho) for r in roots])

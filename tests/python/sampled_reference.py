@@ -11,6 +11,8 @@ coordinates, partial fractions, Kautsky-Nichols-Van Dooren with Tits-Yang
 pairs, Pade exponentials).
 """
 
+import dataclasses
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +35,7 @@ class SampledPlant:
     other outputs, sampled every T with a held input."""
 
     def __init__(self, p: Params, T: float):
-        self.p = Params(**{**p.start_values(), "control_enabled": False})
+        self.p = dataclasses.replace(p, control_enabled=False)
         self.ref = Reference(self.p)
         self.n = self.p.n_modes + 1
         A, B = self.ref.state_space()
@@ -84,7 +86,13 @@ class SampledController:
         self.K = signal.place_poles(Phi, Gamma.reshape(-1, 1), self.feedback_poles).gain_matrix.ravel()
         self.C = self.plant.sensors(c.use_root_moment)
         # Current estimator: the error obeys (Phi - L C Phi); place its dual.
-        dual = signal.place_poles(Phi.T, (self.C @ Phi).T, self.observer_poles, maxiter=100)
+        # With three sensors the gain is not unique; place_poles iterates
+        # towards the most robust one, and every iterate places the poles
+        # exactly: its "convergence not reached" (payload designs) is about
+        # the robustness measure only.
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Convergence was not reached")
+            dual = signal.place_poles(Phi.T, (self.C @ Phi).T, self.observer_poles, maxiter=100)
         self.L = dual.gain_matrix.T
         # The loop of (x, u) with u_{k+1} = v - K (Phi x_k + Gamma u_k):
         n = Phi.shape[0]

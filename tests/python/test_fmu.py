@@ -4,6 +4,7 @@ and refused calls."""
 
 import pathlib
 import zipfile
+from dataclasses import replace
 from xml.etree import ElementTree
 
 import fmpy
@@ -15,7 +16,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2Error
 from fmpy.validation import validate_fmu
 from lxml import etree
 
-from reference import OUTPUTS, Params, Reference
+from reference import BASIS_ITEMS, OUTPUTS, Params, Reference, exact_frequencies
 
 # The interface contract (shared/spec/fmu-interface.md): name -> (type, causality, variability, unit, start).
 CONTRACT = {
@@ -25,6 +26,7 @@ CONTRACT = {
     "tip_mass": ("Real", "parameter", "fixed", "kg", 0.0),
     "hub_inertia": ("Real", "parameter", "fixed", "kg.m2", 0.0),
     "n_modes": ("Integer", "parameter", "fixed", None, 2),
+    "basis": ("Enumeration", "parameter", "fixed", None, 2),
     "zeta": ("Real", "parameter", "fixed", "1", 0.01),
     "control_enabled": ("Boolean", "parameter", "fixed", None, False),
     "zeta_c": ("Real", "parameter", "fixed", "1", 0.5),
@@ -131,10 +133,13 @@ CASES = [
     Params(n_modes=6, control_enabled=True),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True),
+    # The thesis's basis with a payload (the default is the payload-aware one).
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, basis="clamped_free"),
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True, basis="clamped_free"),
 ]
 
 
-@pytest.mark.parametrize("params", CASES, ids=lambda p: f"N{p.n_modes}-tip{p.tip_mass}-hub{p.hub_inertia}-{'closed' if p.control_enabled else 'open'}")
+@pytest.mark.parametrize("params", CASES, ids=lambda p: f"N{p.n_modes}-tip{p.tip_mass}-hub{p.hub_inertia}-{'closed' if p.control_enabled else 'open'}-{p.basis}")
 def test_thesis_experiment_matches_the_independent_reference(fmu_path, params):
     result = run_fmu(fmu_path, params)
     ref = Reference(params)
@@ -213,6 +218,44 @@ def test_natural_frequencies_match_the_reference(fmu_path, params):
     fmu.exitInitializationMode()
     fmu.terminate()
     fmu.freeInstance()
+
+
+def frequencies(fmu_path, params):
+    fmu, vr = instantiate(fmu_path)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.setReal([vr["tip_mass"], vr["hub_inertia"]], [params.tip_mass, params.hub_inertia])
+    fmu.setInteger([vr["n_modes"], vr["basis"]], [params.n_modes, BASIS_ITEMS[params.basis]])
+    fmu.enterInitializationMode()
+    w = fmu.getReal([vr["omega[1]"], vr["omega[2]"]])
+    fmu.freeInstance()
+    return np.array(w)
+
+
+def test_the_payload_basis_converges_to_the_exact_beam(fmu_path):
+    params = Params(tip_mass=0.5, hub_inertia=2.0)
+    exact = exact_frequencies(params, 2)
+    # The spec's digits.
+    assert exact == pytest.approx([2.07504, 5.70189], rel=5e-6)
+    error = lambda n, basis: np.abs(frequencies(fmu_path, replace(params, n_modes=n, basis=basis)) - exact) / exact
+    # The issue's bounds for the payload basis (1.3e-6, 3.2e-6 and 7.4e-8,
+    # 1.8e-7 are reached) against the clamped-free basis there.
+    assert np.all(error(4, "clamped_payload") < 1e-5) and np.all(error(6, "clamped_payload") < 1e-6)
+    assert error(4, "clamped_free")[0] > 2e-4 and error(6, "clamped_free")[0] > 8e-5
+    # Without a tip mass the two bases are one.
+    thesis = Params(n_modes=6)
+    assert np.array_equal(frequencies(fmu_path, thesis), frequencies(fmu_path, replace(thesis, basis="clamped_free")))
+
+
+def test_a_basis_that_is_not_an_item_is_refused_naming_the_items(fmu_path, capfd):
+    fmu, vr = instantiate(fmu_path)
+    with pytest.raises(FMICallException):
+        fmu.setInteger([vr["basis"]], [3])
+    out = capfd.readouterr().out
+    assert "basis = 3 is not an item of Basis: allowed clamped_free (1), clamped_payload (2)" in out
+    fmu.freeInstance()
+    md = read_model_description(fmu_path)
+    basis = next(v for v in md.modelVariables if v.name == "basis")
+    assert [(i.name, int(i.value)) for i in basis.declaredType.items] == [("clamped_free", 1), ("clamped_payload", 2)]
 
 
 def test_refused_calls_raise_fmpy_errors_and_leave_python_running(fmu_path):

@@ -205,9 +205,10 @@ does not know. Below 1 the loop is stable; above 1 it grows until the torque lim
 sensor is destabilised by the first mode it does not model and by a 0.05 kg payload. Reading only the collocated
 sensors, with a slow observer (<code>observer_factor</code> 0.25) and little active damping of the flexible modes
 (<code>zeta_flex</code> 0.1), the loop stays stable against every unmodelled mode of the study and the 0.05 kg
-payload, but a 0.2 kg payload the design does not know still destabilises every choice. That is the thesis's
+payload, but not the 0.2 kg payload; a slow observer on every sensor tolerates both payloads (the plant modelled
+in its own payload-aware basis) but no unmodelled mode. No choice is stable in every case. That is the thesis's
 conclusion 2, "flexibility limits the system performance achieved by feedback control", made quantitative:
-robustness is bought with performance, and a model error in the payload is not tolerated at all.</p>
+robustness is bought with performance, and each choice trades one model error against another.</p>
 
 <h2>Limits</h2>
 <ul>

@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use beam::{exact_frequencies, AssumedModesModel, FidelityReport, Parameters};
+use beam::{exact_frequencies, AssumedModesModel, Basis, FidelityReport, Parameters};
 
 fn frequencies_row(label: &str, values: &[f64]) -> String {
     let cells: String = values.iter().map(|w| format!("<td>{w:.5}</td>")).collect();
@@ -33,22 +33,30 @@ fn sections() -> Result<String, String> {
         ..defaults
     };
     let payload_exact = exact_frequencies(&payload, 4).map_err(e)?;
-    let payload_report = FidelityReport::new(
-        &AssumedModesModel::new(&Parameters {
-            n_modes: 8,
-            ..payload
-        })
-        .map_err(e)?,
-    )
-    .map_err(e)?;
-
+    // Per basis and N, the relative error of omega[1] and omega[2].
     let mut fidelity = String::new();
-    for r in &payload_report.rows {
-        let _ = writeln!(
-            fidelity,
-            "<tr><td>{}</td><td>{:.5}</td><td>{:.5}</td><td>{:.2e}</td></tr>",
-            r.mode, r.assumed, r.exact, r.relative_error
-        );
+    for n in [1usize, 2, 3, 4, 6, 8, 10] {
+        let _ = write!(fidelity, "<tr><td>{n}</td>");
+        for basis in Basis::ALL {
+            let report = FidelityReport::new(
+                &AssumedModesModel::new(&Parameters {
+                    n_modes: n,
+                    basis,
+                    ..payload
+                })
+                .map_err(e)?,
+            )
+            .map_err(e)?;
+            for k in 0..2 {
+                match report.rows.get(k) {
+                    Some(r) => {
+                        let _ = write!(fidelity, "<td>{:.2e}</td>", r.relative_error);
+                    }
+                    None => fidelity.push_str("<td></td>"),
+                }
+            }
+        }
+        fidelity.push_str("</tr>\n");
     }
 
     Ok(format!(
@@ -57,14 +65,23 @@ fn sections() -> Result<String, String> {
 mass per length <code>rho</code>) clamped to a hub that rotates in a horizontal plane, with a
 point mass <code>tip_mass</code> at its free end and hub inertia <code>hub_inertia</code>.
 The elastic deflection in the rotating frame is expanded in <code>n_modes</code> = N
-clamped-free beam shapes, u(&eta;, t) = &Sigma; &phi;<sub>i</sub>(&eta;) q<sub>i</sub>(t); the hub
+assumed shapes, u(&eta;, t) = &Sigma; &phi;<sub>i</sub>(&eta;) q<sub>i</sub>(t); the hub
 angle is &theta; = q<sub>N+1</sub>. Lagrange's equations give</p>
 <pre>M q'' + C q' + K q = e_(N+1) tau
-m_ij = rho L delta_ij + tip_mass phi_i(L) phi_j(L)          (i, j &lt;= N)
-m_i,N+1 = 2 rho / beta_i^2 + tip_mass L phi_i(L)
+m_ij = rho int phi_i phi_j + tip_mass phi_i(L) phi_j(L)     (i, j &lt;= N)
+m_i,N+1 = rho int eta phi_i + tip_mass L phi_i(L)
 m_N+1,N+1 = rho L^3/3 + tip_mass L^2 + hub_inertia
-k_ij = EI beta_i^4 L delta_ij,   k_i,N+1 = 0
+k_ij = EI int phi_i'' phi_j'',   k_i,N+1 = 0
 C = M V diag(2 zeta omega_k) V^T M   (modal damping, rigid mode undamped)</pre>
+<p>The shapes (parameter <code>basis</code>, an Enumeration) are the modes of the beam clamped at the hub:
+<code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
+L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2</sup>, &int;&phi;<sub>i</sub>''&phi;<sub>j</sub>'' =
+&beta;<sub>i</sub><sup>4</sup>L &delta;<sub>ij</sub> with cos &beta;L cosh &beta;L = &minus;1; or <code>clamped_payload</code>
+(the default), those of the clamped beam carrying the tip mass, &beta;<sub>i</sub>L the roots of
+1 + cos &lambda; cosh &lambda; + &mu; &lambda; (cos &lambda; sinh &lambda; &minus; sin &lambda; cosh &lambda;) = 0,
+&mu; = tip_mass/(rho L), orthogonal with the mass of beam and tip together (M's flexible block and K are
+diagonal), their integrals in closed form. Without a tip mass both are the same shapes, bit for bit, so every
+thesis figure is unchanged; with one, the payload basis converges far faster (see below).</p>
 <p>Outputs: <code>tip_position</code> = L &theta; + u(L, t), <code>tip_deflection</code> = u(L, t),
 <code>theta</code>, <code>theta_dot</code>, the applied torque <code>tau</code>,
 <code>rigid_tip_position</code> = L &theta;<sub>r</sub> with
@@ -130,16 +147,23 @@ Flexible natural frequencies (rad/s):</p>
 <tr><th></th><th>mode 1</th><th>mode 2</th><th>mode 3</th><th>mode 4</th></tr>
 {row_exact}{row_n2}{row_n8}</table>
 <p>With tip_mass = 0.5 kg and hub_inertia = 2 kg&middot;m&sup2; the exact frequencies are
-{p0:.5}, {p1:.5}, {p2:.5}, {p3:.5} rad/s; the assumed-modes model with N = 8 gives:</p>
-<table><tr><th>mode</th><th>assumed modes</th><th>exact</th><th>relative error</th></tr>
+{p0:.5}, {p1:.5}, {p2:.5}, {p3:.5} rad/s; the relative errors of the assumed-modes model's first two, per
+basis and N:</p>
+<table><tr><th rowspan="2">N</th><th colspan="2"><code>clamped_free</code></th><th colspan="2"><code>clamped_payload</code></th></tr>
+<tr><th>omega[1]</th><th>omega[2]</th><th>omega[1]</th><th>omega[2]</th></tr>
 {fidelity}</table>
 
 <h2>Limits</h2>
 <ul>
 <li>Linear, small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e).</li>
 <li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
-mass they converge fast (about N<sup>&minus;7</sup>), with a tip mass only about as N<sup>&minus;3</sup>
-(clamped-free shapes carry no tip shear). The highest modes of any N are far off (see the table above).</li>
+mass they converge fast (about N<sup>&minus;7</sup>). With a tip mass the clamped-free shapes converge only about
+as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis, the default, converges as fast as without one
+(four modes give omega[1] to 1.3e-6). The hub inertia is in neither basis (it acts through &theta;). The highest
+modes of any N are far off.</li>
+<li>Open loop, a step costs O(N): the system is block diagonal in its modal coordinates and each rigid or flexible
+pair is stepped by its own exact 2&times;2 transition (about 90 ns at N = 20 against 420 ns for the dense
+step). The closed loop couples every mode and keeps the dense exact step.</li>
 <li>The feedback uses the full state, which a real arm does not measure; <code>BeamController.fmu</code>
 is the sampled, observer-based controller that sees only <code>theta</code>, <code>theta_dot</code> and
 <code>root_moment</code>. For N above about 12 the closed loop is strongly non-normal (large gains on weakly controllable high

@@ -7,7 +7,7 @@ pub mod flexible_beam;
 
 use std::fmt::Write;
 
-use fmi2::{ModelTable, Value, Variable};
+use fmi2::{EnumerationType, ModelTable, Value, Variable};
 
 /// Escapes text for HTML.
 pub fn escape(s: &str) -> String {
@@ -16,10 +16,13 @@ pub fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn start_text(v: &Variable) -> String {
+fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
     match v.start {
         Some(Value::Real(x)) => format!("{x}"),
-        Some(Value::Integer(x)) => format!("{x}"),
+        Some(Value::Integer(x)) => match enumeration.and_then(|e| e.item(x)) {
+            Some(item) => format!("{x} ({})", item.name),
+            None => format!("{x}"),
+        },
         Some(Value::Boolean(x)) => format!("{x}"),
         None => "(calculated)".into(),
     }
@@ -43,16 +46,21 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
                 ),
             ),
         };
+        // An Enumeration: its type and items.
+        let type_text = match info.enumeration_of(v) {
+            Some(e) => format!("Enumeration {}: {}", e.name, e.items_text()),
+            None => format!("{:?}", v.scalar_type),
+        };
         let _ = writeln!(
             vars,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&name),
             vr,
             v.causality,
             v.variability,
-            v.scalar_type,
+            escape(&type_text),
             escape(v.unit.as_deref().unwrap_or("")),
-            start_text(v),
+            start_text(v, info.enumeration_of(v)),
             escape(&v.description)
         );
     }

@@ -63,6 +63,8 @@ impl BeamController {
                 tip_mass: real(Var::TipMass),
                 hub_inertia: real(Var::HubInertia),
                 n_modes,
+                basis: beam::Basis::from_value(values.integer(Var::Basis.vr()))
+                    .map_err(|e| e.to_string())?,
                 zeta: real(Var::Zeta),
                 control_enabled: false,
                 zeta_c: real(Var::ZetaC),

@@ -6,24 +6,33 @@ use std::sync::Arc;
 
 use beam::{ControllerParameters, Parameters};
 use fmi2::{
-    on, Capabilities, DefaultExperiment, ModelInfo, ModelTable, TableCell, Unit, ValueReference,
-    Variable,
+    on, Capabilities, DefaultExperiment, EnumerationType, ModelInfo, ModelTable, TableCell, Unit,
+    ValueReference, Variable,
 };
 
 /// Model identifier and name.
 pub const MODEL_IDENTIFIER: &str = "BeamController";
 
+/// The name of the enumeration type of `basis`.
+pub const BASIS_TYPE: &str = "Basis";
+
+/// The enumeration type of `basis`: its items are [`beam::Basis::ALL`].
+pub fn basis_type() -> EnumerationType {
+    EnumerationType::new(BASIS_TYPE, beam::Basis::DESCRIPTION, &beam::Basis::items())
+}
+
 const D: Parameters = ControllerParameters::DEFAULT.design;
 const C: ControllerParameters = ControllerParameters::DEFAULT;
 
 /// Every parameter: the set-point gain is computed from all of them.
-const PARAMETERS: [ValueReference; 14] = [
+const PARAMETERS: [ValueReference; 15] = [
     Var::L.vr(),
     Var::Ei.vr(),
     Var::Rho.vr(),
     Var::TipMass.vr(),
     Var::HubInertia.vr(),
     Var::NModes.vr(),
+    Var::Basis.vr(),
     Var::Zeta.vr(),
     Var::ZetaC.vr(),
     Var::OmegaR.vr(),
@@ -43,6 +52,7 @@ fmi2::variables! {
         TipMass => Variable::parameter("tip_mass", D.tip_mass, "Design model: point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", D.hub_inertia, "Design model: hub and rotor inertia (>= 0)").unit("kg.m2").min(0.0),
         NModes => Variable::parameter("n_modes", D.n_modes as i32, "Design model: number of assumed modes (1 to 20)").min(1.0).max(beam::MAX_MODES as f64),
+        Basis => Variable::enumeration("basis", BASIS_TYPE, D.basis.value(), "Design model: the assumed shapes, clamped_free or clamped_payload (the clamped beam's modes with the tip mass)"),
         Zeta => Variable::parameter("zeta", D.zeta, "Design model: structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         ZetaC => Variable::parameter("zeta_c", D.zeta_c, "Closed-loop damping of the rigid-body pair (0 < zeta_c < 1)").unit("1"),
         OmegaR => Variable::parameter("omega_r", D.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
@@ -97,6 +107,7 @@ pub fn build_info() -> ModelInfo {
             directional_derivative: true,
             model_exchange: false,
         },
+        enumerations: vec![basis_type()],
         variables: Var::rows(),
     }
 }

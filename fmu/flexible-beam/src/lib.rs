@@ -126,6 +126,8 @@ impl FlexibleBeam {
         let n_modes = Parameters::n_modes_from_i64(i64::from(values.integer(Var::NModes.vr())))
             .map_err(|e| e.to_string())?;
         let real = |v: Var| values.real(v.vr());
+        let basis =
+            beam::Basis::from_value(values.integer(Var::Basis.vr())).map_err(|e| e.to_string())?;
         Ok(Parameters {
             length: real(Var::L),
             ei: real(Var::Ei),
@@ -133,6 +135,7 @@ impl FlexibleBeam {
             tip_mass: real(Var::TipMass),
             hub_inertia: real(Var::HubInertia),
             n_modes,
+            basis,
             zeta: real(Var::Zeta),
             control_enabled: values.boolean(Var::ControlEnabled.vr()),
             zeta_c: real(Var::ZetaC),

@@ -7,32 +7,42 @@ use std::sync::Arc;
 
 use beam::{BeamSystem, Output, Parameters};
 use fmi2::{
-    on, Capabilities, DefaultExperiment, Dependency, ModelInfo, ModelTable, TableCell, Unit,
-    ValueReference, Variable,
+    on, Capabilities, DefaultExperiment, Dependency, EnumerationType, ModelInfo, ModelTable,
+    TableCell, Unit, ValueReference, Variable,
 };
 
 /// Model identifier and name.
 pub const MODEL_IDENTIFIER: &str = "FlexibleBeam";
 
 /// The parameters the natural frequencies depend on.
-const STRUCTURAL: [ValueReference; 6] = [
+const STRUCTURAL: [ValueReference; 7] = [
     Var::L.vr(),
     Var::Ei.vr(),
     Var::Rho.vr(),
     Var::TipMass.vr(),
     Var::HubInertia.vr(),
     Var::NModes.vr(),
+    Var::Basis.vr(),
 ];
 
 /// The parameters the mass matrix depends on: at rest, the accelerations
 /// M⁻¹ b τ see these and the torque only.
-const INERTIAL: [ValueReference; 5] = [
+const INERTIAL: [ValueReference; 6] = [
     Var::L.vr(),
     Var::Rho.vr(),
     Var::TipMass.vr(),
     Var::HubInertia.vr(),
     Var::NModes.vr(),
+    Var::Basis.vr(),
 ];
+
+/// The name of the enumeration type of `basis`.
+pub const BASIS_TYPE: &str = "Basis";
+
+/// The enumeration type of `basis`: its items are [`beam::Basis::ALL`].
+pub fn basis_type() -> EnumerationType {
+    EnumerationType::new(BASIS_TYPE, beam::Basis::DESCRIPTION, &beam::Basis::items())
+}
 
 /// The input and every state: what an acceleration, and τ = tau_in − K x in
 /// closed loop, depends on (all of it for the largest closed-loop model).
@@ -46,8 +56,8 @@ const EVERYTHING: [ValueReference; 5] = [
 
 /// `TauIn` with the inertial parameters: the initial dependencies of an
 /// acceleration (the FMU starts at rest).
-const fn inertial_and_input() -> [ValueReference; 6] {
-    let mut vrs = [Var::TauIn.vr(); 6];
+const fn inertial_and_input() -> [ValueReference; 7] {
+    let mut vrs = [Var::TauIn.vr(); 7];
     let mut i = 0;
     while i < INERTIAL.len() {
         vrs[i + 1] = INERTIAL[i];
@@ -67,7 +77,8 @@ fmi2::variables! {
         Rho => Variable::parameter("rho", Parameters::DEFAULT.rho, "Mass per unit length (> 0)").unit("kg/m"),
         TipMass => Variable::parameter("tip_mass", Parameters::DEFAULT.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", Parameters::DEFAULT.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
-        NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed clamped-free modes (1 to 20)").min(1.0).max(N as f64),
+        NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed modes (1 to 20)").min(1.0).max(N as f64),
+        Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::DEFAULT.basis.value(), "The assumed shapes: clamped_free (the thesis's) or clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one)"),
         Zeta => Variable::parameter("zeta", Parameters::DEFAULT.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         ControlEnabled => Variable::parameter("control_enabled", Parameters::DEFAULT.control_enabled, "Pole-placement state feedback on (true) or off"),
         ZetaC => Variable::parameter("zeta_c", Parameters::DEFAULT.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
@@ -233,6 +244,7 @@ pub fn build_info() -> ModelInfo {
             directional_derivative: true,
             model_exchange: true,
         },
+        enumerations: vec![basis_type()],
         variables: Var::rows(),
     }
 }
