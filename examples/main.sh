@@ -1,16 +1,21 @@
 #!/usr/bin/env bash
 # The main job: builds the FMUs and the system (target/fmu/), then
-# - runs the thesis step-response experiment through fmpy
-#   (target/thesis/step_response.{csv,png}: the thesis's Figures 8, 9, 11);
-# - reads the open- and closed-loop poles from the FMU's Jacobian, as a Model
-#   Exchange FMU in fmpy (target/thesis/poles.{csv,png}: the thesis's Figure 10);
+# - runs the thesis's experiments through fmpy, each figure a file named after
+#   it under target/thesis/: the stiffness study (figure3.png, figure4.png,
+#   stiffness.csv), the step response (figure8.png, figure9.png,
+#   figure11.png, step_response.csv), and the open- and closed-loop poles from
+#   the FMU's Jacobian as a Model Exchange FMU (figure10.png, poles.csv);
 # - runs BeamSystem.ssp in libcosim: a 0.5 rad slew under the sampled
 #   controller and the thesis step co-simulated against the monolithic closed
-#   loop (target/system/slew.{csv,png}).
+#   loop (target/system/slew.{csv,png});
+# - runs the default design study on a local Dask cluster (125 closed-loop
+#   runs over zeta_c, omega_r and tip_mass: target/sweep/{results.csv,sweep.png}).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo run --release -p build-fmu
 python="$(bash scripts/python-env.sh)"
+"$python" examples/thesis_stiffness.py target/fmu/FlexibleBeam.fmu target/thesis
 "$python" examples/thesis_step_response.py target/fmu/FlexibleBeam.fmu target/thesis
 "$python" examples/thesis_poles.py target/fmu/FlexibleBeam.fmu target/thesis
 "$python" examples/system_slew.py target/fmu/BeamSystem.ssp target/fmu/FlexibleBeam.fmu target/system
+"$python" examples/sweep.py --out target/sweep

@@ -7,7 +7,7 @@ Model Exchange FMU (d derivatives / d states, one unit seed per state), not
 computed by the Rust crate. The entries of the modes beyond n_modes are inert
 (zero rows and columns) and are left out.
 
-Writes <out>/poles.csv and <out>/poles.png.
+Writes <out>/poles.csv and <out>/figure10.png.
 Usage: python examples/thesis_poles.py [path/to/FlexibleBeam.fmu] [out_dir] [n_modes]
 """
 
@@ -94,7 +94,7 @@ def main():
     ax.grid(True, alpha=0.3)
     ax.set_aspect("equal", adjustable="datalim")
     fig.tight_layout()
-    png = out / "poles.png"
+    png = out / "figure10.png"
     fig.savefig(png, dpi=110)
 
     for label, poles in (("open", open_poles), ("closed", closed_poles)):

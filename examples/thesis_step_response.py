@@ -2,7 +2,9 @@
 rest for two periods of the first flexible mode, sampled every 3 ms, open loop
 (thesis Fig. 8) and with pole placement to damping 0.5 (Fig. 9 and 11).
 
-Writes <out>/step_response.csv and <out>/step_response.png.
+Writes <out>/step_response.csv and <out>/figure8.png, figure9.png (tip position
+against the rigid-link trajectory, open and closed loop) and figure11.png (the
+applied torque).
 Usage: python examples/thesis_step_response.py [path/to/FlexibleBeam.fmu] [out_dir]
 """
 
@@ -39,33 +41,42 @@ def main():
     csv = out / "step_response.csv"
     np.savetxt(csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g")
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 10), sharex=True)
-    for ax, label, title in ((axes[0], "open", "Open loop (thesis Fig. 8)"),
-                             (axes[1], "closed", "Pole placement, damping 0.5 (thesis Fig. 9)")):
+    figures = []
+    for number, label, title in ((8, "open", "Open loop (thesis Fig. 8)"),
+                                 (9, "closed", "Pole placement, damping 0.5 (thesis Fig. 9)")):
         r = runs[label]
+        fig, ax = plt.subplots(figsize=(8, 4.5))
         ax.plot(t, r["rigid_tip_position"], "k--", label="rigid-link trajectory")
         ax.plot(t, r["tip_position"], "C0", label="tip position")
+        ax.set_xlabel("time (s)")
         ax.set_ylabel("tip position (m)")
-        ax.set_title(title)
+        ax.set_title(f"{title}: 0.1 N.m step, thesis beam (L = 5 m, N = 2 modes)", fontsize=10)
         ax.legend(loc="upper left")
         ax.grid(True, alpha=0.3)
-    axes[2].plot(t, runs["open"]["tau"], "C1", label="open loop")
-    axes[2].plot(t, runs["closed"]["tau"], "C2", label="closed loop")
-    axes[2].set_ylabel("applied torque (N.m)")
-    axes[2].set_title("Control effort (thesis Fig. 11)")
-    axes[2].set_xlabel("time (s)")
-    axes[2].legend()
-    axes[2].grid(True, alpha=0.3)
-    fig.suptitle("FlexibleBeam.fmu: 0.1 N.m step, thesis beam (L = 5 m, N = 2 modes)")
+        fig.tight_layout()
+        figures.append(out / f"figure{number}.png")
+        fig.savefig(figures[-1], dpi=110)
+        plt.close(fig)
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    ax.plot(t, runs["open"]["tau"], "C1", label="open loop")
+    ax.plot(t, runs["closed"]["tau"], "C2", label="closed loop")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("applied torque (N.m)")
+    ax.set_title("Control effort (thesis Fig. 11)")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    png = out / "step_response.png"
-    fig.savefig(png, dpi=110)
+    figures.append(out / "figure11.png")
+    fig.savefig(figures[-1], dpi=110)
+    plt.close(fig)
 
     for label, r in runs.items():
         lag = r["tip_position"] - r["rigid_tip_position"]
         print(f"{label:>6} loop: tip {r['tip_position'][-1]:.5f} m at t = {t[-1]:.4f} s, "
               f"rigid link {r['rigid_tip_position'][-1]:.5f} m, largest lag {-lag.min():.5f} m")
-    print(f"wrote {csv}\nwrote {png}")
+    print(f"wrote {csv}")
+    for png in figures:
+        print(f"wrote {png}")
 
 
 if __name__ == "__main__":

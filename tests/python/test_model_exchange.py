@@ -252,13 +252,13 @@ def test_fmu_states_continue_bit_identically_in_model_exchange(fmu_path):
 
 
 def test_the_poles_example_writes_the_placed_poles(fmu_path, tmp_path):
-    # The main job's target/thesis/poles.png: the example reads the poles from
+    # The main job's target/thesis/figure10.png: the example reads the poles from
     # the FMU's Jacobian; its CSV holds the open-loop poles of the reference
     # and the poles the spec places.
     script = pathlib.Path(__file__).resolve().parents[2] / "examples" / "thesis_poles.py"
     r = subprocess.run([sys.executable, str(script), fmu_path, str(tmp_path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert (tmp_path / "poles.png").stat().st_size > 10_000
+    assert (tmp_path / "figure10.png").stat().st_size > 10_000
     rows = np.genfromtxt(tmp_path / "poles.csv", delimiter=",", names=True, dtype=None, encoding=None)
     poles = {label: np.array([complex(x["real"], x["imag"]) for x in rows if x["loop"] == label])
              for label in ("open", "closed")}

@@ -1,0 +1,44 @@
+"""The main job's thesis figures: each example writes its figures, named after
+them, and its data, and the data say what the thesis says."""
+
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def run(script, fmu_path, out):
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / script), fmu_path, str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def table(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def test_figures_3_and_4_show_the_tip_converging_to_the_rigid_link_with_stiffness(fmu_path, tmp_path):
+    run("thesis_stiffness.py", fmu_path, tmp_path)
+    for n in (3, 4):
+        assert (tmp_path / f"figure{n}.png").stat().st_size > 10_000
+    t = table(tmp_path / "stiffness.csv")
+    # Figure 3: EI = 14.7917 N.m2; Figure 4: EI = 100.
+    lag = {n: np.max(np.abs(t[f"figure{n}_tip_position"] - t[f"figure{n}_rigid_tip_position"])) for n in (3, 4)}
+    # The rigid link is the same (the stiffness does not enter it) ...
+    assert np.array_equal(t["figure3_rigid_tip_position"], t["figure4_rigid_tip_position"])
+    # ... and the stiffer beam follows it closely: 2.1 mm against 14.4 mm.
+    assert lag[4] < lag[3] / 5
+
+
+def test_figures_8_9_and_11_from_the_thesis_experiment(fmu_path, tmp_path):
+    run("thesis_step_response.py", fmu_path, tmp_path)
+    for n in (8, 9, 11):
+        assert (tmp_path / f"figure{n}.png").stat().st_size > 10_000
+    t = table(tmp_path / "step_response.csv")
+    # Open loop the torque is the step; closed loop the feedback shapes it.
+    assert np.all(t["open_tau"] == 0.1)
+    assert np.ptp(t["closed_tau"]) > 0.05
