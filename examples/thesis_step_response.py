@@ -18,6 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
+from thesis_figures import tip_against_rigid_link, write_csv  # noqa: E402
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 OUTPUTS = ["tip_position", "tip_deflection", "theta", "tau", "rigid_tip_position"]
 
@@ -36,27 +38,15 @@ def main():
     t = runs["open"]["time"]
     assert np.array_equal(t, runs["closed"]["time"])
 
-    columns = ["time"] + [f"{label}_{name}" for label in runs for name in OUTPUTS]
-    table = np.column_stack([t] + [runs[label][name] for label in runs for name in OUTPUTS])
     csv = out / "step_response.csv"
-    np.savetxt(csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g")
+    write_csv(csv, t, runs, OUTPUTS)
 
     figures = []
     for number, label, title in ((8, "open", "Open loop (thesis Fig. 8)"),
                                  (9, "closed", "Pole placement, damping 0.5 (thesis Fig. 9)")):
-        r = runs[label]
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        ax.plot(t, r["rigid_tip_position"], "k--", label="rigid-link trajectory")
-        ax.plot(t, r["tip_position"], "C0", label="tip position")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("tip position (m)")
-        ax.set_title(f"{title}: 0.1 N.m step, thesis beam (L = 5 m, N = 2 modes)", fontsize=10)
-        ax.legend(loc="upper left")
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
         figures.append(out / f"figure{number}.png")
-        fig.savefig(figures[-1], dpi=110)
-        plt.close(fig)
+        tip_against_rigid_link(figures[-1], t, runs[label],
+                               f"{title}: 0.1 N.m step, thesis beam (L = 5 m, N = 2 modes)")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ax.plot(t, runs["open"]["tau"], "C1", label="open loop")
     ax.plot(t, runs["closed"]["tau"], "C2", label="closed loop")

@@ -12,12 +12,10 @@ Usage: python examples/thesis_stiffness.py [path/to/FlexibleBeam.fmu] [out_dir]
 import pathlib
 import sys
 
-import matplotlib
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from fmpy import read_model_description, simulate_fmu  # noqa: E402
+from thesis_figures import tip_against_rigid_link, write_csv
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 OUTPUTS = ["tip_position", "rigid_tip_position", "tip_deflection"]
@@ -36,25 +34,12 @@ def main():
             for _, ei, _ in FIGURES}
     t = runs[FIGURES[0][1]]["time"]
     # Columns figure3_... (EI = 14.7917) and figure4_... (EI = 100).
-    columns = ["time"] + [f"figure{number}_{name}" for number, _, _ in FIGURES for name in OUTPUTS]
-    table = np.column_stack([t] + [runs[ei][name] for _, ei, _ in FIGURES for name in OUTPUTS])
     csv = out / "stiffness.csv"
-    np.savetxt(csv, table, delimiter=",", header=",".join(columns), comments="", fmt="%.12g")
-
+    write_csv(csv, t, {f"figure{number}": runs[ei] for number, ei, _ in FIGURES}, OUTPUTS)
     for number, ei, title in FIGURES:
         r = runs[ei]
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        ax.plot(t, r["rigid_tip_position"], "k--", label="rigid link")
-        ax.plot(t, r["tip_position"], "C0", label="flexible beam: tip position")
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel("tip position (m)")
-        ax.set_title(f"{title} (thesis Fig. {number}): EI = {ei:g} N.m2, 0.1 N.m step, open loop", fontsize=10)
-        ax.legend(loc="upper left")
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
         png = out / f"figure{number}.png"
-        fig.savefig(png, dpi=110)
-        plt.close(fig)
+        tip_against_rigid_link(png, t, r, f"{title} (thesis Fig. {number}): EI = {ei:g} N.m2, 0.1 N.m step, open loop")
         lag = np.max(np.abs(r["tip_position"] - r["rigid_tip_position"]))
         print(f"EI = {ei:>8g}: largest |tip - rigid link| {lag:.5f} m of {r['rigid_tip_position'][-1]:.5f} m")
         print(f"wrote {png}")
