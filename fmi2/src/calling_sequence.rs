@@ -8,35 +8,8 @@
 
 use std::fmt;
 
-use crate::variables::{Causality, Initial, Variability, Variable};
-
-/// The interface an instance was created for (fmi2Type).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Interface {
-    /// fmi2ModelExchange: the importer integrates the model's derivatives.
-    ModelExchange = 0,
-    /// fmi2CoSimulation: the model steps itself.
-    CoSimulation = 1,
-}
-
-impl Interface {
-    /// From the C enumeration value.
-    pub fn from_raw(raw: i32) -> Option<Self> {
-        match raw {
-            0 => Some(Interface::ModelExchange),
-            1 => Some(Interface::CoSimulation),
-            _ => None,
-        }
-    }
-
-    /// The name the standard gives the interface.
-    pub fn name(self) -> &'static str {
-        match self {
-            Interface::ModelExchange => "Model Exchange",
-            Interface::CoSimulation => "Co-Simulation",
-        }
-    }
-}
+pub use fmi_core::Interface;
+use fmi_core::{Causality, Initial, Mode, Variability, Variable};
 
 /// States of the FMI 2.0 state machines (Co-Simulation and Model Exchange
 /// share instantiated, initializationMode, terminated and error).
@@ -345,4 +318,40 @@ fn not_settable(state: State, v: &Variable, element: usize) -> String {
         v.causality,
         v.variability
     )
+}
+
+impl Mode for State {
+    const MAGIC: &'static [u8; 8] = b"FMI2SNAP";
+    const INSTANTIATED: State = State::Instantiated;
+
+    fn code(self) -> u8 {
+        self as u8
+    }
+
+    fn from_code(code: u8) -> Option<State> {
+        State::ALL.get(usize::from(code)).copied()
+    }
+
+    fn fits(self, interface: Interface) -> bool {
+        match self {
+            State::StepComplete
+            | State::StepInProgress
+            | State::StepFailed
+            | State::StepCanceled => interface == Interface::CoSimulation,
+            State::EventMode | State::ContinuousTimeMode => interface == Interface::ModelExchange,
+            _ => true,
+        }
+    }
+
+    fn needs_model(self) -> bool {
+        matches!(
+            self,
+            State::StepComplete
+                | State::StepFailed
+                | State::StepCanceled
+                | State::Terminated
+                | State::EventMode
+                | State::ContinuousTimeMode
+        )
+    }
 }

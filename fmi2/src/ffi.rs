@@ -11,10 +11,8 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::calling_sequence::{Function, Interface};
-use crate::instance::{EventInfo, Instance, LogSink, Status};
-use crate::model::Model;
-use crate::snapshot::Snapshot;
-use crate::variables::ValueReference;
+use crate::instance::{EventInfo, Instance, LogSink, Snapshot};
+use fmi_core::{Model, Status, ValueReference};
 
 /// fmi2Component.
 pub type Component = *mut c_void;

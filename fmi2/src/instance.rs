@@ -20,29 +20,13 @@
 use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
-use crate::logging::{Category, LogFilter};
-use crate::model::{type_name, Element, Model, StepError};
-use crate::snapshot::Snapshot;
-use crate::table::{ModelTable, Slot};
-use crate::variables::{Causality, ScalarType, Value, ValueReference, Variable};
+use fmi_core::{
+    type_name, Category, Causality, Element, LogFilter, Model, ModelTable, ScalarType, Slot,
+    Status, StepError, Value, ValueReference, Variable,
+};
 
-/// fmi2Status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Status {
-    /// fmi2OK.
-    Ok = 0,
-    /// fmi2Warning.
-    Warning = 1,
-    /// fmi2Discard.
-    Discard = 2,
-    /// fmi2Error.
-    Error = 3,
-    /// fmi2Fatal.
-    Fatal = 4,
-    /// fmi2Pending.
-    Pending = 5,
-}
+/// What an FMU state of this layer holds: the core's snapshot with FMI 2.0's modes.
+pub type Snapshot<M> = fmi_core::Snapshot<M, State>;
 
 /// fmi2StatusKind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

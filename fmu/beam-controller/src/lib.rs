@@ -1,8 +1,8 @@
 //! The BeamController FMU: the digital controller of the `beam` crate
-//! ([`beam::ControllerDesign`]) served as an FMI 2.0 Co-Simulation FMU by
-//! the generic `fmi2` layer. This crate only maps the variable table to the
-//! controller; it has no unsafe code and exports no entry points
-//! (`beam-controller-cdylib` does).
+//! ([`beam::ControllerDesign`]) as a model of the version-neutral
+//! `fmi_core`, served as a Co-Simulation FMU by the FMI layers. This crate
+//! only maps the variable table to the controller; it has no unsafe code and
+//! exports no entry points (`beam-controller-cdylib` does).
 //!
 //! A communication step from t_k holds the inputs (the plant's sensors, the
 //! references) and runs one sample per sample period in it: the command put
@@ -18,7 +18,7 @@ pub mod variables;
 use std::sync::Arc;
 
 use beam::{ControllerDesign, ControllerParameters, ControllerState, Parameters, Sensors};
-use fmi2::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
+use fmi_core::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
 use nalgebra::DVector;
 
 use variables::*;

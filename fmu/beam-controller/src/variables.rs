@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use beam::{ControllerParameters, Parameters};
-use fmi2::{
+use fmi_core::{
     on, Capabilities, DefaultExperiment, EnumerationType, ModelInfo, ModelTable, TableCell, Unit,
     ValueReference, Variable,
 };
@@ -43,7 +43,7 @@ const PARAMETERS: [ValueReference; 15] = [
     Var::UseRootMoment.vr(),
 ];
 
-fmi2::variables! {
+fmi_core::variables! {
     /// The BeamController variables, in `ModelVariables` order.
     pub enum Var {
         L => Variable::parameter("L", D.length, "Design model: beam length (> 0)").unit("m"),

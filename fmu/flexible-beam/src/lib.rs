@@ -1,5 +1,6 @@
-//! The FlexibleBeam FMU: the beam model of the `beam` crate served as an FMI
-//! 2.0 FMU for Co-Simulation and Model Exchange by the generic `fmi2` layer.
+//! The FlexibleBeam FMU: the beam model of the `beam` crate as a model of the
+//! version-neutral `fmi_core`, served for Co-Simulation and Model Exchange by
+//! the FMI layers.
 //! This crate only maps the variable table to the model; it has no unsafe
 //! code, and exports no entry points (`flexible-beam-cdylib` does).
 //!
@@ -18,7 +19,7 @@ pub mod variables;
 use std::sync::{Arc, OnceLock};
 
 use beam::{BeamSystem, ModelError, Output, Parameters, Simulator, StateSpace};
-use fmi2::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
+use fmi_core::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
 use nalgebra::DVector;
 
 use variables::*;

@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use beam::{BeamSystem, Output, Parameters};
-use fmi2::{
+use fmi_core::{
     on, Capabilities, DefaultExperiment, Dependency, EnumerationType, ModelInfo, ModelTable,
     TableCell, Unit, ValueReference, Variable,
 };
@@ -69,7 +69,7 @@ const fn inertial_and_input() -> [ValueReference; 7] {
 /// The largest number of modes, the size of the state arrays.
 const N: usize = beam::MAX_MODES;
 
-fmi2::variables! {
+fmi_core::variables! {
     /// The FlexibleBeam variables, in `ModelVariables` order.
     pub enum Var {
         L => Variable::parameter("L", Parameters::DEFAULT.length, "Beam length (> 0)").unit("m"),

@@ -449,8 +449,8 @@ impl Variable {
 /// `Name::size`, `Name::from_vr` and `Name::rows()` (the table rows).
 ///
 /// ```
-/// use fmi2::{on, Variable};
-/// fmi2::variables! {
+/// use fmi_core::{on, Variable};
+/// fmi_core::variables! {
 ///     /// The variables of a toy model.
 ///     pub enum Var {
 ///         N => Variable::parameter("n", 3, "Length"),

@@ -2,11 +2,12 @@
 //! bit-identically (state-machine mode, times, parameter and input values,
 //! the built model with its state), and its serialized form.
 //!
-//! Byte format, version 2, little-endian:
+//! The state machine's mode is the FMI version's (a [`Mode`]); the rest is
+//! the same for every version. Byte format, version 2, little-endian:
 //!
 //! | bytes | content |
 //! |---|---|
-//! | 8 | magic `FMI2SNAP` |
+//! | 8 | magic of the FMI version ([`Mode::MAGIC`]: `FMI2SNAP`, `FMI3SNAP`) |
 //! | 4 | format version |
 //! | 4 + n | GUID length and UTF-8 bytes |
 //! | 1 | interface (0 Model Exchange, 1 Co-Simulation) |
@@ -21,29 +22,54 @@
 //! against the variable table, then rebuilds the model from the stored
 //! parameters (deterministically) and restores its state.
 
-use crate::calling_sequence::{Interface, State};
+use std::fmt;
+
+use crate::interface::Interface;
 use crate::model::{Model, Values};
 use crate::table::ModelTable;
 use crate::variables::{Causality, ScalarType, Value};
 
-/// The magic bytes that open a serialized FMU state.
-pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
 /// The serialization format this layer writes and reads.
 pub const FORMAT_VERSION: u32 = 2;
 
-/// A copy of an instance's state.
-pub struct Snapshot<M: Model> {
-    pub(crate) interface: Interface,
-    pub(crate) state: State,
-    pub(crate) values: Values,
-    pub(crate) model: Option<M>,
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
-    pub(crate) time: f64,
-    pub(crate) last_successful_time: f64,
+/// A state-machine mode of one FMI version, as a snapshot stores it.
+pub trait Mode: Copy + Eq + fmt::Display + 'static {
+    /// The magic bytes that open a serialized FMU state of this version.
+    const MAGIC: &'static [u8; 8];
+    /// The mode right after instantiation.
+    const INSTANTIATED: Self;
+    /// Its byte in the serialized form.
+    fn code(self) -> u8;
+    /// The mode of a byte, if any.
+    fn from_code(code: u8) -> Option<Self>;
+    /// Whether an instance of `interface` can be in this mode.
+    fn fits(self, interface: Interface) -> bool;
+    /// Whether the mode needs a built model (the run has started).
+    fn needs_model(self) -> bool;
 }
 
-impl<M: Model> Clone for Snapshot<M> {
+/// A copy of an instance's state. The fields are the instance's own: the
+/// version layers read and write them directly.
+pub struct Snapshot<M: Model, S: Mode> {
+    /// The interface of the instance.
+    pub interface: Interface,
+    /// The state-machine mode.
+    pub state: S,
+    /// Every parameter and input value.
+    pub values: Values,
+    /// The model, once built from the parameters.
+    pub model: Option<M>,
+    /// The experiment's start time.
+    pub start_time: f64,
+    /// The stop time, when one is defined.
+    pub stop_time: Option<f64>,
+    /// The instance's time.
+    pub time: f64,
+    /// The end of the last successful step or integrator step.
+    pub last_successful_time: f64,
+}
+
+impl<M: Model, S: Mode> Clone for Snapshot<M, S> {
     fn clone(&self) -> Self {
         Snapshot {
             interface: self.interface,
@@ -73,12 +99,12 @@ impl<M: Model> Clone for Snapshot<M> {
     }
 }
 
-impl<M: Model> Snapshot<M> {
+impl<M: Model, S: Mode> Snapshot<M, S> {
     /// The state right after instantiation: default values, no model, t = 0.
-    pub(crate) fn initial(table: &ModelTable, interface: Interface) -> Self {
+    pub fn initial(table: &ModelTable, interface: Interface) -> Self {
         Snapshot {
             interface,
-            state: State::Instantiated,
+            state: S::INSTANTIATED,
             values: Values::defaults(table),
             model: None,
             start_time: 0.0,
@@ -88,21 +114,16 @@ impl<M: Model> Snapshot<M> {
         }
     }
 
-    /// The state-machine mode it restores.
-    pub fn state(&self) -> State {
-        self.state
-    }
-
     /// The serialized bytes, for the model of `table`.
     pub fn serialize(&self, table: &ModelTable) -> Vec<u8> {
         let guid = table.guid();
         let mut b = Vec::with_capacity(256);
-        b.extend_from_slice(MAGIC);
+        b.extend_from_slice(S::MAGIC);
         b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         b.extend_from_slice(&(guid.len() as u32).to_le_bytes());
         b.extend_from_slice(guid.as_bytes());
         b.push(self.interface as u8);
-        b.push(self.state as u8);
+        b.push(self.state.code());
         for t in [self.start_time, self.time, self.last_successful_time] {
             b.extend_from_slice(&t.to_le_bytes());
         }
@@ -149,14 +170,15 @@ impl<M: Model> Snapshot<M> {
         table: &ModelTable,
         bytes: &[u8],
         interface: Interface,
-        like: Option<&Snapshot<M>>,
+        like: Option<&Snapshot<M, S>>,
     ) -> Result<Self, String> {
         let info = table.info();
-        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+        let magic = S::MAGIC;
+        if bytes.len() < magic.len() + 8 || &bytes[..magic.len()] != magic {
             return Err(format!(
                 "not a serialized FMU state of this layer ({} bytes, no {} header)",
                 bytes.len(),
-                String::from_utf8_lossy(MAGIC)
+                String::from_utf8_lossy(magic)
             ));
         }
         let (body, crc) = bytes.split_at(bytes.len() - 4);
@@ -169,7 +191,7 @@ impl<M: Model> Snapshot<M> {
         }
         let mut r = Reader {
             bytes: body,
-            at: MAGIC.len(),
+            at: magic.len(),
         };
         let version = r.u32()?;
         if version != FORMAT_VERSION {
@@ -192,18 +214,8 @@ impl<M: Model> Snapshot<M> {
                 interface.name()
             ));
         }
-        let state = *State::ALL
-            .get(usize::from(r.u8()?))
-            .ok_or("invalid state-machine mode")?;
-        let fits = match state {
-            State::StepComplete
-            | State::StepInProgress
-            | State::StepFailed
-            | State::StepCanceled => interface == Interface::CoSimulation,
-            State::EventMode | State::ContinuousTimeMode => interface == Interface::ModelExchange,
-            _ => true,
-        };
-        if !fits {
+        let state = S::from_code(r.u8()?).ok_or("invalid state-machine mode")?;
+        if !state.fits(interface) {
             return Err(format!("mode {state} is not a {} mode", interface.name()));
         }
         let start_time = r.f64()?;
@@ -283,15 +295,7 @@ impl<M: Model> Snapshot<M> {
             }
             _ => return Err("invalid model flag".into()),
         };
-        let needs_model = matches!(
-            state,
-            State::StepComplete
-                | State::StepFailed
-                | State::StepCanceled
-                | State::Terminated
-                | State::EventMode
-                | State::ContinuousTimeMode
-        );
+        let needs_model = state.needs_model();
         if needs_model && model.is_none() {
             return Err(format!("mode {state} without a built model"));
         }

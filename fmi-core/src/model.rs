@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use crate::calling_sequence::Interface;
+use crate::interface::Interface;
 use crate::table::{ModelTable, TableCell};
 use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
 
@@ -148,7 +148,7 @@ impl Values {
 
     /// Stores a value for `vr` (checked by the caller against the table).
     #[inline]
-    pub(crate) fn store(&mut self, vr: ValueReference, v: Value) {
+    pub fn store(&mut self, vr: ValueReference, v: Value) {
         self.values[vr as usize] = Some(v);
     }
 
@@ -179,7 +179,7 @@ impl Values {
 }
 
 /// The type name FMI uses in function names (`fmi2GetReal`, ...).
-pub(crate) fn type_name(t: ScalarType) -> &'static str {
+pub fn type_name(t: ScalarType) -> &'static str {
     match t {
         ScalarType::Real => "Real",
         ScalarType::Integer => "Integer",
