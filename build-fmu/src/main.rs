@@ -1,9 +1,11 @@
 //! `cargo run --release -p build-fmu`: builds the shared library of every
 //! model of the workspace in release mode and writes, into `target/fmu/`,
-//! one FMU per model (`modelDescription.xml`, `binaries/linux64/ID.so`,
+//! one FMU per model and FMI version (`modelDescription.xml`, the binary,
 //! `documentation/index.html`, all generated from the model's variable
-//! table) and the system archive that connects them (`BeamSystem.ssp`).
-//! `--model NAME` builds just that FMU.
+//! table): FMI 2.0 as `ID.fmu` (binary `binaries/linux64/ID.so`), FMI 3.0 as
+//! `fmi3/ID.fmu` (`binaries/x86_64-linux/ID.so`; the same library exports
+//! both versions' entry points), and the system archive that connects the
+//! FMI 2.0 FMUs (`BeamSystem.ssp`). `--model NAME` builds just that model's FMUs.
 
 #![forbid(unsafe_code)]
 
@@ -24,13 +26,13 @@ use models::{ModelEntry, MODELS};
 #[derive(Parser, Debug)]
 #[command(
     version,
-    about = "Builds the FMUs of the workspace (FMI 2.0 Co-Simulation) and the system that connects them"
+    about = "Builds the FMUs of the workspace (FMI 2.0 and FMI 3.0) and the system that connects them"
 )]
 struct Args {
     /// Build only this FMU (its model identifier, e.g. FlexibleBeam).
     #[arg(long)]
     model: Option<String>,
-    /// With --model: where to write the FMU (default: TARGET_DIR/fmu/ID.fmu).
+    /// With --model: where to write the FMI 2.0 FMU (default: TARGET_DIR/fmu/ID.fmu; the FMI 3.0 one goes to fmi3/ID.fmu beside it).
     #[arg(long, requires = "model")]
     out: Option<PathBuf>,
     /// Where to write the FMUs and the system (default: TARGET_DIR/fmu).
@@ -70,7 +72,25 @@ fn run(args: Args) -> Result<(), String> {
             Some(path) => path.clone(),
             None => out_dir.join(format!("{}.fmu", model.identifier)),
         };
-        write_fmu(model, library, &out, args.write_model_description)?;
+        write_fmu(
+            model,
+            library,
+            &out,
+            Version::Fmi2,
+            args.write_model_description,
+        )?;
+        let out3 = out
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join("fmi3")
+            .join(format!("{}.fmu", model.identifier));
+        write_fmu(
+            model,
+            library,
+            &out3,
+            Version::Fmi3,
+            args.write_model_description,
+        )?;
         fmus.push(out);
     }
     if args.model.is_none() {
@@ -100,23 +120,35 @@ fn write_system(out_dir: &Path, fmus: &[PathBuf]) -> Result<(), String> {
     Ok(())
 }
 
+/// The FMI versions an FMU is written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
+
 /// Writes one FMU: the model description, the binary and the documentation.
 fn write_fmu(
     model: &ModelEntry,
     library: &Path,
     out: &Path,
+    version: Version,
     write_model_description: bool,
 ) -> Result<(), String> {
     let table = (model.table)();
     let info = table.info();
     let binary =
         std::fs::read(library).map_err(|e| format!("reading {}: {e}", library.display()))?;
-    let xml = model_description::generate(info).map_err(|e| e.to_string())?;
+    let (xml, platform) = match version {
+        Version::Fmi2 => (model_description::generate(info), "linux64"),
+        Version::Fmi3 => (model_description::v3::generate(&table), "x86_64-linux"),
+    };
+    let xml = xml.map_err(|e| e.to_string())?;
     let html = (model.documentation)(&table)?;
     let entries = [
         ("modelDescription.xml".to_string(), xml.as_bytes()),
         (
-            format!("binaries/linux64/{}.so", info.model_identifier),
+            format!("binaries/{platform}/{}.so", info.model_identifier),
             &binary[..],
         ),
         ("documentation/index.html".to_string(), html.as_bytes()),

@@ -21,7 +21,7 @@ pub mod table;
 pub mod variables;
 
 pub use interface::Interface;
-pub use logging::{Category, LogFilter, LOG_CATEGORIES};
+pub use logging::{Category, LogFilter, LogSink, LOG_CATEGORIES};
 pub use model::{type_name, Element, Model, StepError, Values};
 pub use snapshot::{Mode, Snapshot};
 pub use status::Status;

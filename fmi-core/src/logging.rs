@@ -1,6 +1,11 @@
 //! Log categories and which of them an instance passes to the importer's
 //! logger (fmi2Instantiate's `loggingOn` and fmi2SetDebugLogging).
 
+use crate::status::Status;
+
+/// Receives (status, category, message) for the importer's logger.
+pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
+
 /// The log categories of the layer, as declared in `<LogCategories>`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Category {
@@ -62,6 +67,11 @@ impl LogFilter {
     /// What fmi2Instantiate with `logging_on` enables.
     pub fn at_instantiation(logging_on: bool) -> Self {
         LogFilter(if logging_on { ALL } else { STATUS })
+    }
+
+    /// Nothing logged (FMI 3.0 instantiation with `loggingOn = false`).
+    pub fn none() -> Self {
+        LogFilter(0)
     }
 
     /// Whether `category` is logged.

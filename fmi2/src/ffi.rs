@@ -11,7 +11,8 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::calling_sequence::{Function, Interface};
-use crate::instance::{EventInfo, Instance, LogSink, Snapshot};
+use crate::instance::{EventInfo, Instance, Snapshot};
+use fmi_core::LogSink;
 use fmi_core::{Model, Status, ValueReference};
 
 /// fmi2Component.

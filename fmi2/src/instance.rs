@@ -21,8 +21,8 @@ use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
 use fmi_core::{
-    type_name, Category, Causality, Element, LogFilter, Model, ModelTable, ScalarType, Slot,
-    Status, StepError, Value, ValueReference, Variable,
+    type_name, Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType,
+    Slot, Status, StepError, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 2.0's modes.
@@ -77,9 +77,6 @@ pub struct EventInfo {
     /// nextEventTimeDefined (and nextEventTime).
     pub next_event_time: Option<f64>,
 }
-
-/// Receives (status, category, message) for the importer's logger.
-pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
 
 /// A model instance with its state machine, values and logger.
 pub struct Instance<M: Model> {

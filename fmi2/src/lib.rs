@@ -13,6 +13,6 @@ pub mod ffi;
 pub mod instance;
 
 pub use calling_sequence::{Function, State};
-pub use instance::{EventInfo, Instance, LogSink, Snapshot};
+pub use instance::{EventInfo, Instance, Snapshot};
 // The version-neutral core, for the layer's users.
 pub use fmi_core::*;

@@ -1,11 +1,12 @@
-//! FMI 2.0 `modelDescription.xml` for a model of the `fmi2` layer: generated
-//! from its variable table (the one source of truth), written and read with
-//! quick-xml.
+//! `modelDescription.xml` for a model of the FMI layers, generated from its
+//! variable table (the one source of truth): FMI 2.0 (this module, with
+//! serde types written and read with quick-xml) and FMI 3.0 ([`v3`]).
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod schema;
+pub mod v3;
 
 use fmi2::{
     Causality, Dependency, Initial, ModelInfo, ScalarType, Value, Variability, LOG_CATEGORIES,

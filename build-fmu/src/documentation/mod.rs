@@ -33,7 +33,7 @@ fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
 pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, String> {
     let info = table.info();
     let mut vars = String::new();
-    for v in &info.variables {
+    for (position, v) in info.variables.iter().enumerate() {
         // An array row: its elements and their consecutive value references.
         let (name, vr) = match v.size() {
             1 => (v.name.clone(), v.value_reference.to_string()),
@@ -53,9 +53,10 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
         };
         let _ = writeln!(
             vars,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&name),
             vr,
+            fmi3::view::value_reference(position),
             v.causality,
             v.variability,
             escape(&type_text),
@@ -68,9 +69,24 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
         .default_experiment
         .ok_or("the model has no default experiment")?;
     let interfaces = if info.capabilities.model_exchange {
-        "FMI 2.0 Co-Simulation and Model Exchange"
+        "FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange"
     } else {
-        "FMI 2.0 Co-Simulation"
+        "FMI 2.0 and FMI 3.0 Co-Simulation"
+    };
+    let structural: Vec<String> = (0..info.variables.len())
+        .filter(|&p| fmi3::view::is_structural(table, p))
+        .map(|p| format!("<code>{}</code>", escape(&info.variables[p].name)))
+        .collect();
+    let structural = if structural.is_empty() {
+        "The model has no structural parameter (fmi3EnterConfigurationMode is refused, as section 2.3 requires).".to_owned()
+    } else {
+        format!(
+            "{} is a structural parameter (<code>UInt64</code>): it is set in Configuration Mode \
+(<code>fmi3EnterConfigurationMode</code> from Instantiated, then <code>fmi3ExitConfigurationMode</code>), \
+within its min and max, and sizes the arrays whose <code>&lt;Dimension&gt;</code> refers to it; Model Exchange \
+then has exactly as many continuous states as the configured model (<code>fmi3GetNumberOfContinuousStates</code>).",
+            structural.join(", ")
+        )
     };
     Ok(format!(
         r#"<!DOCTYPE html>
@@ -91,9 +107,21 @@ code, pre {{ background: #f4f4f4; }}
 {sections}
 <h2>Variables</h2>
 <table>
-<tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
+<tr><th>name</th><th>value reference (FMI 2.0)</th><th>value reference (FMI 3.0)</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
 {vars}</table>
 <p>Default experiment: start {start} s, stop {stop:.4} s, step {step} s.</p>
+
+<h2>FMI 2.0 and FMI 3.0</h2>
+<p>The FMI 2.0 FMU (<code>target/fmu/</code>) and the FMI 3.0 FMU (<code>target/fmu/fmi3/</code>) are built
+from the same variable table and the same binary; they have the same names, units, defaults and numbers. Through
+FMI 3.0 an array is one variable (its elements in order), the independent variable <code>time</code> has value
+reference 0 and every variable its own value reference (the column above), Enumerations are read and written
+with <code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>. {structural} Directional and adjoint derivatives
+are provided; Co-Simulation has no Event Mode (<code>eventModeUsed</code> must be false), no early return, no
+intermediate update; there are no clocks and no per-element dependencies (the <code>ModelStructure</code> lists
+them per variable). In FMI 3.0 every call that returns fmi3Error moves the instance to Terminated (section 2.3);
+<code>fmi3SetFMUState</code> or <code>fmi3Reset</code> lead on, as from the FMI 2.0 error state below; a discarded
+step leaves the instance as it was. With <code>loggingOn = false</code> nothing is logged (section 2.3).</p>
 
 <h2>Errors and recovery</h2>
 <p>Every call that does not succeed logs why (naming the function and what was wrong) under the log
@@ -137,5 +165,6 @@ off with <code>fmi2SetDebugLogging</code>; <code>logCalls</code> (every call and
         stop = exp.stop_time,
         step = exp.step_size,
         interfaces = interfaces,
+        structural = structural,
     ))
 }

@@ -1,0 +1,1038 @@
+//! One FMI 3.0 instance: the FMI 3.0 state machine around a [`Model`], in
+//! safe Rust. The C ABI in [`crate::ffi`] only converts arguments; which
+//! call is allowed when is decided by [`crate::calling_sequence`]; how the
+//! table looks through FMI 3.0 (one value reference per variable, arrays
+//! sized by the structural parameter) by [`crate::view`].
+//!
+//! How a call that does not succeed leaves the instance (FMI 3.0.2 section
+//! 2.2.3 and the super state FMU State Settable of section 2.3):
+//!
+//! | what | status | state afterwards |
+//! |---|---|---|
+//! | a call the state machine does not allow now, a bad argument, a variable that cannot be set now, a step past stopTime, parameters the model cannot be built from, a panic in the model | fmi3Error | Terminated: values are for debugging only; fmi3SetFMUState with an earlier state or fmi3Reset lead on |
+//! | a step the model cannot compute ([`StepError::Discard`]), a state too large for the model | fmi3Discard | unchanged (lastSuccessfulTime is the step's start) |
+//!
+//! Every refusal is logged with its reason when the category is on.
+
+use std::sync::Arc;
+
+use crate::calling_sequence::{self, Function, Interface, State};
+use crate::view;
+use fmi_core::{
+    Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType, Status,
+    StepError, Value, ValueReference, Variable,
+};
+
+/// What an FMU state of this layer holds: the core's snapshot with FMI 3.0's modes.
+pub type Snapshot<M> = fmi_core::Snapshot<M, State>;
+
+/// A call: the group of the calling-sequence table and the C name for messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Call {
+    /// Its row in the calling-sequence table.
+    pub function: Function,
+    /// The C function's name.
+    pub name: &'static str,
+}
+
+impl Call {
+    /// A call of `function` named `name`.
+    pub const fn new(function: Function, name: &'static str) -> Self {
+        Call { function, name }
+    }
+}
+
+/// The value types of FMI 3.0 that this layer's variables take, with their
+/// C representation.
+pub trait FmiType: Copy + Default {
+    /// The type's name in fmi3Get{Type}.
+    const NAME: &'static str;
+    /// The table value of a C value, or why it is none.
+    fn to_value(self) -> Result<Value, String>;
+    /// The C value of a table value.
+    fn from_value(v: Value) -> Self;
+}
+
+impl FmiType for f64 {
+    const NAME: &'static str = "Float64";
+    fn to_value(self) -> Result<Value, String> {
+        Ok(Value::Real(self))
+    }
+    fn from_value(v: Value) -> Self {
+        match v {
+            Value::Real(x) => x,
+            _ => f64::NAN,
+        }
+    }
+}
+
+impl FmiType for i32 {
+    const NAME: &'static str = "Int32";
+    fn to_value(self) -> Result<Value, String> {
+        Ok(Value::Integer(self))
+    }
+    fn from_value(v: Value) -> Self {
+        match v {
+            Value::Integer(x) => x,
+            _ => 0,
+        }
+    }
+}
+
+impl FmiType for i64 {
+    const NAME: &'static str = "Int64";
+    fn to_value(self) -> Result<Value, String> {
+        i32::try_from(self)
+            .map(Value::Integer)
+            .map_err(|_| format!("value {self} is outside the items' range"))
+    }
+    fn from_value(v: Value) -> Self {
+        i64::from(i32::from_value(v))
+    }
+}
+
+impl FmiType for u64 {
+    const NAME: &'static str = "UInt64";
+    fn to_value(self) -> Result<Value, String> {
+        i32::try_from(self)
+            .map(Value::Integer)
+            .map_err(|_| format!("value {self} is too large"))
+    }
+    fn from_value(v: Value) -> Self {
+        u64::try_from(i32::from_value(v)).unwrap_or(0)
+    }
+}
+
+/// fmi3Boolean as its byte: 0 false, 1 true, anything else refused.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct Boolean(pub u8);
+
+impl FmiType for Boolean {
+    const NAME: &'static str = "Boolean";
+    fn to_value(self) -> Result<Value, String> {
+        match self.0 {
+            0 => Ok(Value::Boolean(false)),
+            1 => Ok(Value::Boolean(true)),
+            other => Err(format!("byte {other} is not fmi3True (1) or fmi3False (0)")),
+        }
+    }
+    fn from_value(v: Value) -> Self {
+        Boolean(u8::from(matches!(v, Value::Boolean(true))))
+    }
+}
+
+/// What fmi3DoStep returns besides its status.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepResult {
+    /// eventHandlingNeeded (never: the model has no events).
+    pub event_handling_needed: bool,
+    /// terminateSimulation (never).
+    pub terminate_simulation: bool,
+    /// earlyReturn (never: early return is not offered).
+    pub early_return: bool,
+    /// lastSuccessfulTime.
+    pub last_successful_time: f64,
+}
+
+/// What fmi3UpdateDiscreteStates returns: every flag false (no discrete
+/// states, no events, no time events).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DiscreteUpdate {
+    /// discreteStatesNeedUpdate.
+    pub discrete_states_need_update: bool,
+    /// terminateSimulation.
+    pub terminate_simulation: bool,
+    /// nominalsOfContinuousStatesChanged.
+    pub nominals_of_continuous_states_changed: bool,
+    /// valuesOfContinuousStatesChanged.
+    pub values_of_continuous_states_changed: bool,
+    /// nextEventTimeDefined and nextEventTime.
+    pub next_event_time: Option<f64>,
+}
+
+/// The communication point a master passes may differ from the instance's
+/// time by the rounding of t + h: 1e-12 relative (thousands of ulps).
+const TIME_MATCH: f64 = 1e-12;
+
+/// A step may end past the stop time by this much, relative: fmpy decides
+/// that its last communication point is the stop time with `math.isclose`
+/// (1e-9 relative), so it may overshoot by that much.
+const STOP_MATCH: f64 = 1e-9;
+
+/// A model instance with its state machine, values and logger.
+pub struct Instance<M: Model> {
+    table: Arc<ModelTable>,
+    log: Option<LogSink>,
+    logging: LogFilter,
+    /// Everything an FMU state restores.
+    core: Snapshot<M>,
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance of `interface` in state Instantiated, with the default
+    /// values; `log` is None when the importer gave no logger.
+    pub fn new(
+        table: Arc<ModelTable>,
+        log: Option<LogSink>,
+        logging_on: bool,
+        interface: Interface,
+    ) -> Self {
+        Instance {
+            core: Snapshot::initial(&table, interface),
+            table,
+            log,
+            logging: if logging_on {
+                LogFilter::at_instantiation(true)
+            } else {
+                LogFilter::none()
+            },
+        }
+    }
+
+    /// The model's table.
+    pub fn table(&self) -> &ModelTable {
+        &self.table
+    }
+
+    /// Current state.
+    pub fn state(&self) -> State {
+        self.core.state
+    }
+
+    /// The interface the instance was created for.
+    pub fn interface(&self) -> Interface {
+        self.core.interface
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.core.time
+    }
+
+    fn log(&self, status: Status, category: Category, call: Call, message: &str) {
+        if let (Some(log), true) = (&self.log, self.logging.enabled(category)) {
+            log(
+                status,
+                category.name(),
+                &format!("{}: {message}", call.name),
+            );
+        }
+    }
+
+    /// Logs why `call` failed, moves to Terminated (every fmi3Error does,
+    /// section 2.3) and returns fmi3Error.
+    #[cold]
+    pub fn refuse(&mut self, call: Call, message: &str) -> Status {
+        self.log(Status::Error, Category::StatusError, call, message);
+        self.core.state = State::Terminated;
+        Status::Error
+    }
+
+    /// Logs why `call` was not computed and returns fmi3Discard; the state
+    /// is as before the call.
+    #[cold]
+    fn discard(&self, call: Call, message: &str) -> Status {
+        self.log(Status::Discard, Category::StatusDiscard, call, message);
+        Status::Discard
+    }
+
+    /// Reports a Rust panic caught at the C boundary.
+    #[cold]
+    pub fn panicked(&mut self, call: Call, message: &str) -> Status {
+        self.refuse(call, &format!("internal error (panic): {message}"))
+    }
+
+    /// Under logCalls, logs that `call` returned `status`.
+    #[inline]
+    pub fn trace_return(&self, call: Call, status: Status) {
+        if self.log.is_some() && self.logging.enabled(Category::Calls) {
+            let text = format!("returned {status:?} (state {})", self.core.state);
+            self.log(status, Category::Calls, call, &text);
+        }
+    }
+
+    /// fmi3Error (logged, Terminated) unless the calling sequence allows
+    /// `call` in the current state.
+    #[inline]
+    pub fn enter(&mut self, call: Call) -> Result<(), Status> {
+        match calling_sequence::check(
+            call.function,
+            call.name,
+            self.core.interface,
+            self.core.state,
+        ) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.refuse(call, &e)),
+        }
+    }
+
+    /// A function this FMU does not provide, refused after the calling
+    /// sequence with the model description's reason.
+    pub fn unsupported(&mut self, call: Call, reason: &str) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.refuse(call, &format!("not provided: {reason}"))
+    }
+
+    /// fmi3SetDebugLogging.
+    pub fn set_debug_logging(&mut self, call: Call, on: bool, categories: &[&str]) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        match self.logging.set(on, categories) {
+            Ok(()) => Status::Ok,
+            Err(e) => self.refuse(call, &e),
+        }
+    }
+
+    /// fmi3EnterConfigurationMode: only for a model with structural parameters.
+    pub fn enter_configuration_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        let table = Arc::clone(&self.table);
+        if !(0..table.info().variables.len()).any(|p| view::is_structural(&table, p)) {
+            return self.refuse(
+                call,
+                "the model has no structural parameter (section 2.3: it must not be called then)",
+            );
+        }
+        self.core.state = State::ConfigurationMode;
+        Status::Ok
+    }
+
+    /// fmi3ExitConfigurationMode: back to Instantiated.
+    pub fn exit_configuration_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core.state = State::Instantiated;
+        Status::Ok
+    }
+
+    /// fmi3EnterInitializationMode: the experiment's times.
+    pub fn enter_initialization_mode(
+        &mut self,
+        call: Call,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.refuse(call, &format!("startTime = {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.refuse(
+                    call,
+                    &format!("stopTime = {stop} must be finite and >= startTime = {start}"),
+                );
+            }
+        }
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t > 0.0) {
+                return self.refuse(call, &format!("tolerance = {t} must be finite and > 0"));
+            }
+        }
+        self.core.start_time = start;
+        self.core.stop_time = stop;
+        self.core.time = start;
+        self.core.last_successful_time = start;
+        self.core.model = None;
+        self.core.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    /// Builds the model from the current parameters unless it is built.
+    fn ensure_model(&mut self, call: Call) -> Result<&M, Status> {
+        if self.core.model.is_none() {
+            match M::build(&self.core.values, self.core.start_time, self.core.interface) {
+                Ok(m) => self.core.model = Some(m),
+                Err(e) => return Err(self.refuse(call, &e)),
+            }
+        }
+        Ok(self.core.model.as_ref().expect("built above"))
+    }
+
+    /// fmi3ExitInitializationMode: the model is built here at the latest;
+    /// Co-Simulation goes on to Step Mode, Model Exchange to Event Mode.
+    pub fn exit_initialization_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if let Err(s) = self.ensure_model(call) {
+            return s;
+        }
+        self.core.state = match self.core.interface {
+            Interface::CoSimulation => State::StepMode,
+            Interface::ModelExchange => State::EventMode,
+        };
+        Status::Ok
+    }
+
+    /// fmi3Terminate.
+    pub fn terminate(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core.state = State::Terminated;
+        Status::Ok
+    }
+
+    /// fmi3Reset: back to the state right after instantiation, default
+    /// values (the logging settings are kept).
+    pub fn reset(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core = Snapshot::initial(&self.table, self.core.interface);
+        Status::Ok
+    }
+
+    /// The row of FMI 3.0 value reference `vr`, checked to be of type `T`
+    /// (`vr` 0, time, is a Float64).
+    fn row<T: FmiType>(&mut self, call: Call, vr: ValueReference) -> Result<Option<usize>, Status> {
+        if vr == view::TIME {
+            return if T::NAME == "Float64" {
+                Ok(None)
+            } else {
+                Err(self.refuse(
+                    call,
+                    &format!("value reference 0 is time of type Float64, not {}", T::NAME),
+                ))
+            };
+        }
+        let Some(p) = view::position(&self.table, vr) else {
+            return Err(self.refuse(call, &format!("unknown value reference {vr}")));
+        };
+        let v = &self.table.info().variables[p];
+        let t = view::type_name(&self.table, p);
+        if t == T::NAME {
+            Ok(Some(p))
+        } else {
+            let text = format!(
+                "value reference {vr} is {} of type {t}, not {}",
+                v.name,
+                T::NAME
+            );
+            Err(self.refuse(call, &text))
+        }
+    }
+
+    /// The number of values of each value reference, or fmi3Error when
+    /// their sum is not `n`.
+    fn sizes(&mut self, call: Call, rows: &[Option<usize>], n: usize) -> Result<(), Status> {
+        let total: usize = rows.iter().map(|r| r.map_or(1, |p| self.len(p))).sum();
+        if total == n {
+            Ok(())
+        } else {
+            Err(self.refuse(
+                call,
+                &format!(
+                    "nValues = {n}, but the {} variables have {total} values",
+                    rows.len()
+                ),
+            ))
+        }
+    }
+
+    /// The actual number of values of row `p`.
+    fn len(&self, p: usize) -> usize {
+        view::len(&self.table.info().variables[p], &self.core.values)
+    }
+
+    /// fmi3Get{Type}: the values of `vrs`, each variable's values in a row
+    /// (arrays at their actual size). In Terminated after an fmi3Error
+    /// without a model, values are for debugging only: NaN, 0 or false.
+    pub fn get<T: FmiType>(&mut self, call: Call, vrs: &[ValueReference], out: &mut [T]) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        let mut rows = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            match self.row::<T>(call, vr) {
+                Ok(r) => rows.push(r),
+                Err(s) => return s,
+            }
+        }
+        if let Err(s) = self.sizes(call, &rows, out.len()) {
+            return s;
+        }
+        let mut at = 0;
+        for r in rows {
+            let Some(p) = r else {
+                out[at] = T::from_value(Value::Real(self.core.time));
+                at += 1;
+                continue;
+            };
+            let (vr, causality) = {
+                let v = &self.table.info().variables[p];
+                (v.value_reference, v.causality)
+            };
+            for k in 0..self.len(p) {
+                let value = if matches!(causality, Causality::Parameter | Causality::Input) {
+                    self.core.values.get(vr)
+                } else {
+                    match self.computed(call, (vr, k)) {
+                        Ok(v) => Some(v),
+                        Err(s) => return s,
+                    }
+                };
+                out[at] = value.map_or_else(T::default, T::from_value);
+                at += 1;
+            }
+        }
+        Status::Ok
+    }
+
+    /// A value the model computes, the model built when needed.
+    fn computed(&mut self, call: Call, element: Element) -> Result<Value, Status> {
+        if self.core.model.is_none() && self.core.state == State::Terminated {
+            return Ok(Value::Real(f64::NAN));
+        }
+        self.ensure_model(call)?;
+        let model = self.core.model.as_ref().expect("built above");
+        match model.compute(element, &self.core.values) {
+            Ok(Value::Real(x)) if !x.is_finite() => {
+                let name = self.element_name(element);
+                Err(self.discard(
+                    call,
+                    &format!(
+                        "{name} = {x} at the current state: the state is too large for the model"
+                    ),
+                ))
+            }
+            Ok(v) => Ok(v),
+            Err(e) => Err(self.refuse(call, &e)),
+        }
+    }
+
+    fn element_name(&self, (vr, k): Element) -> String {
+        self.table
+            .variable(vr)
+            .map(|v| v.element_name(k))
+            .unwrap_or_default()
+    }
+
+    /// fmi3Set{Type}: checks every value first, then stores them all.
+    pub fn set<T: FmiType>(&mut self, call: Call, vrs: &[ValueReference], values: &[T]) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        let mut rows = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            match self.row::<T>(call, vr) {
+                Ok(Some(p)) => rows.push(p),
+                Ok(None) => return self.refuse(call, "time (value reference 0) cannot be set: fmi3SetTime sets it in Continuous-Time Mode"),
+                Err(s) => return s,
+            }
+        }
+        let given: Vec<Option<usize>> = rows.iter().map(|&p| Some(p)).collect();
+        if let Err(s) = self.sizes(call, &given, values.len()) {
+            return s;
+        }
+        let table = Arc::clone(&self.table);
+        let mut structural_changed = false;
+        let mut parameters_changed = false;
+        for (&p, &x) in rows.iter().zip(values) {
+            let v = &table.info().variables[p];
+            let structural = view::is_structural(&table, p);
+            if let Err(e) = calling_sequence::may_set(self.core.state, v, structural) {
+                return self.refuse(call, &e);
+            }
+            if let Err(e) = self.check_value(&table, v, structural, x) {
+                return self.refuse(
+                    call,
+                    &format!(
+                        "{} (value reference {}): {e}",
+                        v.name,
+                        view::value_reference(p)
+                    ),
+                );
+            }
+            structural_changed |= structural;
+            parameters_changed |= v.causality == Causality::Parameter;
+        }
+        for (&p, &x) in rows.iter().zip(values) {
+            let vr = table.info().variables[p].value_reference;
+            let value = x.to_value().expect("checked above");
+            self.core.values.store(vr, value);
+        }
+        if parameters_changed || structural_changed {
+            // Rebuilt from the new values when next needed.
+            self.core.model = None;
+        }
+        Status::Ok
+    }
+
+    /// Why `x` is not a value of `v`, if it is not.
+    fn check_value<T: FmiType>(
+        &self,
+        table: &ModelTable,
+        v: &Variable,
+        structural: bool,
+        x: T,
+    ) -> Result<(), String> {
+        match x.to_value()? {
+            Value::Real(r) if v.causality == Causality::Input && !r.is_finite() => {
+                Err(format!("{r} is invalid: allowed finite values"))
+            }
+            Value::Integer(i) if v.declared_type.is_some() => {
+                match table.info().enumeration_of(v) {
+                    Some(e) if e.item(i).is_none() => Err(format!(
+                        "{i} is not an item of {}: allowed {}",
+                        e.name,
+                        e.items_text()
+                    )),
+                    _ => Ok(()),
+                }
+            }
+            Value::Integer(i) if structural => {
+                let (min, max) = (v.min.unwrap_or(1.0), v.max.unwrap_or(f64::MAX));
+                if f64::from(i) < min || f64::from(i) > max {
+                    Err(format!(
+                        "{i} is out of range: allowed {min} to {max} (it sizes the arrays)"
+                    ))
+                } else {
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// fmi3Get/SetString, fmi3Get/SetBinary, and the numeric types no
+    /// variable has: every value reference is refused with its variable's type.
+    pub fn no_values_of(&mut self, call: Call, type_name: &str, vrs: &[ValueReference]) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        match vrs.first() {
+            None => Status::Ok,
+            Some(&vr) if vr == view::TIME => self.refuse(
+                call,
+                &format!("value reference 0 is time of type Float64, not {type_name}"),
+            ),
+            Some(&vr) => match view::position(&self.table, vr) {
+                Some(p) => {
+                    let text = format!(
+                        "value reference {vr} is {} of type {}, not {type_name}",
+                        self.table.info().variables[p].name,
+                        view::type_name(&self.table, p)
+                    );
+                    self.refuse(call, &text)
+                }
+                None => self.refuse(call, &format!("unknown value reference {vr}")),
+            },
+        }
+    }
+
+    /// fmi3DoStep: exact step over [t, t + h] with the inputs held. A step
+    /// the model cannot compute returns fmi3Discard with the instance as
+    /// before and lastSuccessfulTime = t.
+    pub fn do_step(&mut self, call: Call, t: f64, h: f64) -> Result<StepResult, Status> {
+        self.enter(call)?;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(self.refuse(
+                call,
+                &format!("communicationStepSize = {h} is invalid: allowed finite and > 0"),
+            ));
+        }
+        let now = self.core.time;
+        if !t.is_finite() || (t - now).abs() > TIME_MATCH * t.abs().max(now.abs()) {
+            return Err(self.refuse(
+                call,
+                &format!("currentCommunicationPoint = {t} does not match the instance time {now}"),
+            ));
+        }
+        if let Some(stop) = self.core.stop_time {
+            if t + h > stop + STOP_MATCH * stop.abs().max(h) {
+                let text = format!(
+                    "the step from {t} by {h} ends at {}, past stopTime = {stop} given to fmi3EnterInitializationMode",
+                    t + h
+                );
+                return Err(self.refuse(call, &text));
+            }
+        }
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("Step Mode implies a built model")
+        };
+        match model.do_step(&self.core.values, h) {
+            Ok(()) => {
+                self.core.time = t + h;
+                self.core.last_successful_time = self.core.time;
+                Ok(StepResult {
+                    last_successful_time: self.core.time,
+                    ..StepResult::default()
+                })
+            }
+            Err(StepError::Refused(e)) => Err(self.refuse(call, &e)),
+            Err(StepError::Discard(e)) => {
+                let text = format!("{e}; nothing was computed (lastSuccessfulTime {t})");
+                Err(self.discard(call, &text))
+            }
+        }
+    }
+
+    /// The lastSuccessfulTime of a discarded step.
+    pub fn last_successful_time(&self) -> f64 {
+        self.core.last_successful_time
+    }
+
+    /// fmi3GetFMUState: a copy of everything needed to continue bit-identically.
+    pub fn snapshot(&mut self, call: Call) -> Result<Snapshot<M>, Status> {
+        self.enter(call)?;
+        Ok(self.core.clone())
+    }
+
+    /// fmi3GetFMUState into an existing state, reusing its buffers.
+    pub fn snapshot_into(&mut self, call: Call, target: &mut Snapshot<M>) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        target.clone_from(&self.core);
+        Status::Ok
+    }
+
+    /// fmi3DeserializeFMUState: parses bytes into a state of this model.
+    pub fn deserialize(&mut self, call: Call, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
+        self.enter(call)?;
+        Snapshot::deserialize(&self.table, bytes, self.core.interface, Some(&self.core))
+            .map_err(|e| self.refuse(call, &format!("refused: {e}")))
+    }
+
+    /// fmi3SetFMUState: the instance continues from `snapshot`, in its
+    /// state (allowed in every state, Terminated after an error included).
+    pub fn restore(&mut self, call: Call, snapshot: &Snapshot<M>) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core.clone_from(snapshot);
+        Status::Ok
+    }
+
+    /// The elements of `vrs` as unknowns (outputs, derivatives) or knowns
+    /// (inputs, continuous states), each variable at its actual size.
+    fn jacobian_elements(
+        &mut self,
+        call: Call,
+        vrs: &[ValueReference],
+        unknown: bool,
+    ) -> Result<Vec<Element>, Status> {
+        let table = Arc::clone(&self.table);
+        let mut out = Vec::new();
+        for &vr in vrs {
+            let Some(p) = view::position(&table, vr) else {
+                let what = if vr == view::TIME {
+                    "time"
+                } else {
+                    "an unknown value reference"
+                };
+                return Err(self.refuse(call, &format!("value reference {vr} is {what}: not a Real output, derivative, input or state")));
+            };
+            let v = &table.info().variables[p];
+            let fits = v.scalar_type == ScalarType::Real
+                && if unknown {
+                    v.causality == Causality::Output || table.derivative_of(p).is_some()
+                } else {
+                    v.causality == Causality::Input || table.state_of(p).is_some()
+                };
+            if !fits {
+                let text = if unknown {
+                    format!("{} (value reference {vr}) cannot be unknown: unknowns must be Float64 outputs or derivatives of states", v.name)
+                } else {
+                    format!("{} (value reference {vr}) cannot be known: knowns must be Float64 inputs or continuous states", v.name)
+                };
+                return Err(self.refuse(call, &text));
+            }
+            for k in 0..self.len(p) {
+                out.push((v.value_reference, k));
+            }
+        }
+        Ok(out)
+    }
+
+    /// fmi3GetDirectionalDerivative (`adjoint` false: sensitivity = J seed)
+    /// and fmi3GetAdjointDerivative (true: sensitivity = seedᵀ J), with
+    /// J_ij = ∂unknown_i/∂known_j at the current state.
+    pub fn derivative(
+        &mut self,
+        call: Call,
+        adjoint: bool,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        let u = match self.jacobian_elements(call, unknowns, true) {
+            Ok(e) => e,
+            Err(s) => return s,
+        };
+        let k = match self.jacobian_elements(call, knowns, false) {
+            Ok(e) => e,
+            Err(s) => return s,
+        };
+        let (seeded, sensed) = if adjoint { (&u, &k) } else { (&k, &u) };
+        if seed.len() != seeded.len() || sensitivity.len() != sensed.len() {
+            let text = format!(
+                "nSeed = {} and nSensitivity = {}: the {} have {} values and the {} {}",
+                seed.len(),
+                sensitivity.len(),
+                if adjoint { "unknowns" } else { "knowns" },
+                seeded.len(),
+                if adjoint { "knowns" } else { "unknowns" },
+                sensed.len()
+            );
+            return self.refuse(call, &text);
+        }
+        if let Some((i, x)) = seed.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return self.refuse(call, &format!("seed[{i}] = {x} is not finite"));
+        }
+        if self.core.model.is_none() && self.core.state == State::Terminated {
+            sensitivity.fill(f64::NAN);
+            return Status::Ok;
+        }
+        let model = match self.ensure_model(call) {
+            Ok(m) => m,
+            Err(s) => return s,
+        };
+        sensitivity.fill(0.0);
+        for (i, &unknown) in u.iter().enumerate() {
+            for (j, &known) in k.iter().enumerate() {
+                let d = match model.partial_derivative(unknown, known) {
+                    Ok(d) => d,
+                    Err(e) => return self.refuse(call, &e),
+                };
+                if adjoint {
+                    sensitivity[j] += seed[i] * d;
+                } else {
+                    sensitivity[i] += d * seed[j];
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    /// The continuous states at their actual sizes.
+    fn layout(&self) -> Vec<(fmi_core::StateRow, usize, usize)> {
+        view::states(&self.table, &self.core.values)
+    }
+
+    /// Checks a state-vector argument of `n` values.
+    fn state_vector(&mut self, call: Call, n: usize) -> Result<(), Status> {
+        let count = view::state_count(&self.table, &self.core.values);
+        if n == count {
+            Ok(())
+        } else {
+            let text = format!("nContinuousStates = {n}: the model has {count} continuous states with the current structural parameters");
+            Err(self.refuse(call, &text))
+        }
+    }
+
+    /// fmi3GetNumberOfContinuousStates: with the current structural parameters.
+    pub fn number_of_continuous_states(&mut self, call: Call) -> Result<usize, Status> {
+        self.enter(call)?;
+        Ok(view::state_count(&self.table, &self.core.values))
+    }
+
+    /// fmi3GetNumberOfEventIndicators: none.
+    pub fn number_of_event_indicators(&mut self, call: Call) -> Result<usize, Status> {
+        self.enter(call)?;
+        Ok(0)
+    }
+
+    /// fmi3EnterEventMode (Model Exchange; in Co-Simulation only with
+    /// eventModeUsed, which this layer does not offer).
+    pub fn enter_event_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if self.core.interface == Interface::CoSimulation {
+            return self.refuse(call, "Event Mode is not used: the instance was created with eventModeUsed = fmi3False (the model has no events)");
+        }
+        self.core.state = State::EventMode;
+        Status::Ok
+    }
+
+    /// fmi3UpdateDiscreteStates: nothing to update.
+    pub fn update_discrete_states(&mut self, call: Call) -> Result<DiscreteUpdate, Status> {
+        self.enter(call)?;
+        Ok(DiscreteUpdate::default())
+    }
+
+    /// fmi3EvaluateDiscreteStates: nothing to evaluate (no discrete states).
+    pub fn evaluate_discrete_states(&mut self, call: Call) -> Status {
+        match self.enter(call) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        }
+    }
+
+    /// fmi3EnterContinuousTimeMode.
+    pub fn enter_continuous_time_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core.state = State::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// fmi3CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false.
+    pub fn completed_integrator_step(&mut self, call: Call) -> Result<(bool, bool), Status> {
+        self.enter(call)?;
+        self.core.last_successful_time = self.core.time;
+        Ok((false, false))
+    }
+
+    /// fmi3SetTime: a finite time. Past stopTime it is accepted with
+    /// fmi3Warning, as the integrator's look-ahead (see the FMI 2.0 layer's
+    /// fmi2SetTime for why).
+    pub fn set_time(&mut self, call: Call, t: f64) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.refuse(call, &format!("time = {t} is not finite"));
+        }
+        self.core.time = t;
+        if let Some(stop) = self.core.stop_time {
+            if t > stop + STOP_MATCH * stop.abs().max(1.0) {
+                self.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    call,
+                    &format!("time = {t} is past stopTime = {stop}: accepted as an integrator's look-ahead; results past stopTime are not part of the experiment"),
+                );
+                return Status::Warning;
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi3SetContinuousStates: the compact state vector, all finite.
+    pub fn set_continuous_states(&mut self, call: Call, x: &[f64]) -> Status {
+        if let Err(s) = self
+            .enter(call)
+            .and_then(|_| self.state_vector(call, x.len()))
+        {
+            return s;
+        }
+        if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return self.refuse(call, &format!("x[{i}] = {v} is not finite"));
+        }
+        let layout = self.layout();
+        let mut padded = vec![0.0; self.table.state_count()];
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("Continuous-Time Mode implies a built model")
+        };
+        model.continuous_states(&mut padded);
+        view::expand(&layout, x, &mut padded);
+        model.set_continuous_states(&padded);
+        Status::Ok
+    }
+
+    /// The model for a call that reads it; None in Terminated without one.
+    fn model_for(&mut self, call: Call) -> Result<Option<&M>, Status> {
+        if self.core.model.is_none() && self.core.state == State::Terminated {
+            return Ok(None);
+        }
+        self.ensure_model(call).map(Some)
+    }
+
+    /// fmi3GetContinuousStates: compact.
+    pub fn get_continuous_states(&mut self, call: Call, out: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .enter(call)
+            .and_then(|_| self.state_vector(call, out.len()))
+        {
+            return s;
+        }
+        let layout = self.layout();
+        let mut padded = vec![0.0; self.table.state_count()];
+        match self.model_for(call) {
+            Ok(Some(m)) => m.continuous_states(&mut padded),
+            Ok(None) => padded.fill(f64::NAN),
+            Err(s) => return s,
+        }
+        view::compact(&layout, &padded, out);
+        Status::Ok
+    }
+
+    /// fmi3GetContinuousStateDerivatives: with the current inputs, compact.
+    pub fn get_derivatives(&mut self, call: Call, out: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .enter(call)
+            .and_then(|_| self.state_vector(call, out.len()))
+        {
+            return s;
+        }
+        let layout = self.layout();
+        let mut padded = vec![0.0; self.table.state_count()];
+        match self.model_for(call) {
+            Ok(Some(_)) => {
+                let model = self.core.model.as_ref().expect("built above");
+                model.derivatives(&self.core.values, &mut padded);
+            }
+            Ok(None) => padded.fill(f64::NAN),
+            Err(s) => return s,
+        }
+        view::compact(&layout, &padded, out);
+        if self.core.model.is_some() {
+            if let Some((i, x)) = out.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                let text = format!("the derivative of state {i} is {x} at the current state: the state is too large for the model");
+                return self.discard(call, &text);
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi3GetEventIndicators: the model has none (nEventIndicators must be 0).
+    pub fn get_event_indicators(&mut self, call: Call, out: &mut [f64]) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if !out.is_empty() {
+            let text = format!(
+                "nEventIndicators = {}: the model has no event indicators",
+                out.len()
+            );
+            return self.refuse(call, &text);
+        }
+        Status::Ok
+    }
+
+    /// fmi3GetNominalsOfContinuousStates: those of the model description,
+    /// refined by the model for its parameters once it is built; compact.
+    pub fn get_nominals(&mut self, call: Call, out: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .enter(call)
+            .and_then(|_| self.state_vector(call, out.len()))
+        {
+            return s;
+        }
+        let mut padded = vec![1.0; self.table.state_count()];
+        for s in self.table.states() {
+            let v = &self.table.info().variables[s.state];
+            for k in 0..s.size {
+                padded[s.offset + k] = match v.nominal.len() {
+                    0 => 1.0,
+                    1 => v.nominal[0],
+                    _ => v.nominal[k],
+                };
+            }
+        }
+        if let Some(m) = &self.core.model {
+            m.nominals(&mut padded);
+        }
+        view::compact(&self.layout(), &padded, out);
+        Status::Ok
+    }
+}

@@ -1,0 +1,97 @@
+//! The variable table as FMI 3.0 sees it: one value reference per row (an
+//! array is one variable whose length is the value of a structural
+//! parameter), the independent variable `time` at value reference 0, and
+//! the continuous states at their actual sizes.
+
+use fmi_core::{
+    Causality, ModelTable, ScalarType, StateRow, Value, ValueReference, Values, Variable,
+};
+
+/// The value reference of the independent variable `time`.
+pub const TIME: ValueReference = 0;
+
+/// The FMI 3.0 value reference of the table row at `position` (time is 0).
+pub const fn value_reference(position: usize) -> ValueReference {
+    position as ValueReference + 1
+}
+
+/// The table row of an FMI 3.0 value reference, if it is one (not time).
+pub fn position(table: &ModelTable, vr: ValueReference) -> Option<usize> {
+    let p = (vr as usize).checked_sub(1)?;
+    (p < table.info().variables.len()).then_some(p)
+}
+
+/// Whether the row at `position` is a structural parameter: an Integer
+/// parameter that gives an array's length.
+pub fn is_structural(table: &ModelTable, position: usize) -> bool {
+    let vars = &table.info().variables;
+    let v = &vars[position];
+    v.causality == Causality::Parameter
+        && v.scalar_type == ScalarType::Integer
+        && vars
+            .iter()
+            .any(|w| w.dimension.is_some_and(|d| d.length == v.value_reference))
+}
+
+/// The FMI 3.0 type of the row at `position`, as its getters and setters
+/// name it: a structural parameter is a UInt64 (section 2.4.7.5), an
+/// Enumeration is accessed as Int64.
+pub fn type_name(table: &ModelTable, position: usize) -> &'static str {
+    let v = &table.info().variables[position];
+    match (v.scalar_type, v.declared_type.is_some()) {
+        (ScalarType::Real, _) => "Float64",
+        (ScalarType::Integer, _) if is_structural(table, position) => "UInt64",
+        (ScalarType::Integer, true) => "Int64",
+        (ScalarType::Integer, false) => "Int32",
+        (ScalarType::Boolean, _) => "Boolean",
+    }
+}
+
+/// The number of values of variable `v` with the structural parameters in `values`.
+pub fn len(v: &Variable, values: &Values) -> usize {
+    match v.dimension {
+        None => 1,
+        Some(d) => match values.get(d.length) {
+            Some(Value::Integer(n)) if n >= 1 => (n as usize).min(d.max),
+            _ => d.max,
+        },
+    }
+}
+
+/// The continuous states at their actual sizes: for each state of the
+/// table, its rows, where its values are in the model's (largest-size)
+/// layout, where they go in the compact one, and how many there are.
+pub fn states(table: &ModelTable, values: &Values) -> Vec<(StateRow, usize, usize)> {
+    let mut at = 0;
+    table
+        .states()
+        .iter()
+        .map(|s| {
+            let n = len(&table.info().variables[s.state], values);
+            let entry = (*s, at, n);
+            at += n;
+            entry
+        })
+        .collect()
+}
+
+/// The number of continuous states with the structural parameters in `values`.
+pub fn state_count(table: &ModelTable, values: &Values) -> usize {
+    states(table, values).iter().map(|(_, _, n)| n).sum()
+}
+
+/// Copies the model's layout `padded` into the compact `out` (its length
+/// [`state_count`]).
+pub fn compact(layout: &[(StateRow, usize, usize)], padded: &[f64], out: &mut [f64]) {
+    for (row, at, n) in layout {
+        out[*at..at + n].copy_from_slice(&padded[row.offset..row.offset + n]);
+    }
+}
+
+/// Copies the compact `x` into the model's layout `padded` (the entries
+/// beyond the actual sizes left as they are).
+pub fn expand(layout: &[(StateRow, usize, usize)], x: &[f64], padded: &mut [f64]) {
+    for (row, at, n) in layout {
+        padded[row.offset..row.offset + n].copy_from_slice(&x[*at..at + n]);
+    }
+}

@@ -1,0 +1,352 @@
+//! FMI 3.0 `modelDescription.xml`, written from the same variable table as
+//! the FMI 2.0 one, as the `fmi3` layer serves it ([`fmi3::view`]): the
+//! independent variable `time` at value reference 0, each row a variable
+//! at value reference position + 1, arrays with a `<Dimension>` that
+//! refers to their structural parameter (a `UInt64`), enumerations
+//! accessed as `Int64`, dependencies between whole variables.
+
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+
+use fmi2::{
+    Causality, Dependency, Initial, ModelInfo, ModelTable, ScalarType, Value, Variability,
+    LOG_CATEGORIES,
+};
+use fmi3::view;
+
+use crate::Error;
+
+fn causality(table: &ModelTable, position: usize) -> &'static str {
+    if view::is_structural(table, position) {
+        return "structuralParameter";
+    }
+    match table.info().variables[position].causality {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+        Causality::Independent => "independent",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Approx => "approx",
+        Initial::Calculated => "calculated",
+    }
+}
+
+fn flag(b: bool) -> &'static str {
+    if b {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+/// An element with attributes (those with `None` left out).
+fn element<'a>(name: &'a str, attributes: &[(&'a str, Option<String>)]) -> BytesStart<'a> {
+    let mut e = BytesStart::new(name);
+    for (k, v) in attributes {
+        if let Some(v) = v {
+            e.push_attribute((*k, v.as_str()));
+        }
+    }
+    e
+}
+
+type Xml = Writer<Vec<u8>>;
+
+fn empty(w: &mut Xml, name: &str, attributes: &[(&str, Option<String>)]) -> Result<(), Error> {
+    w.write_event(Event::Empty(element(name, attributes)))
+        .map_err(|e| Error::Table(e.to_string()))
+}
+
+fn open(w: &mut Xml, name: &str, attributes: &[(&str, Option<String>)]) -> Result<(), Error> {
+    w.write_event(Event::Start(element(name, attributes)))
+        .map_err(|e| Error::Table(e.to_string()))
+}
+
+fn close(w: &mut Xml, name: &str) -> Result<(), Error> {
+    w.write_event(Event::End(BytesEnd::new(name)))
+        .map_err(|e| Error::Table(e.to_string()))
+}
+
+fn some(s: impl ToString) -> Option<String> {
+    Some(s.to_string())
+}
+
+/// The FMI 3.0 model description of `table`, its instantiationToken the
+/// table's GUID.
+pub fn generate(table: &ModelTable) -> Result<String, Error> {
+    let info: &ModelInfo = table.info();
+    info.check().map_err(Error::Table)?;
+    let vr3 = |table_vr: u32| -> Option<u32> {
+        info.variables
+            .iter()
+            .position(|v| v.value_reference == table_vr)
+            .map(view::value_reference)
+    };
+    let deps = |deps: &[Dependency]| -> String {
+        let mut vrs: Vec<u32> = deps.iter().filter_map(|d| vr3(d.on())).collect();
+        vrs.sort_unstable();
+        vrs.dedup();
+        vrs.iter().map(u32::to_string).collect::<Vec<_>>().join(" ")
+    };
+    let caps = &info.capabilities;
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .map_err(|e| Error::Table(e.to_string()))?;
+    open(
+        &mut w,
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", some("3.0")),
+            ("modelName", some(&info.model_name)),
+            ("instantiationToken", some(table.guid())),
+            ("description", some(&info.description)),
+            ("version", some(&info.version)),
+            ("generationTool", some(&info.generation_tool)),
+            ("variableNamingConvention", some("structured")),
+        ],
+    )?;
+    let common = |w: &mut Xml, name: &str, extra: &[(&str, Option<String>)]| {
+        let mut attributes = vec![
+            ("modelIdentifier", some(&info.model_identifier)),
+            ("canGetAndSetFMUState", some(flag(caps.fmu_state))),
+            ("canSerializeFMUState", some(flag(caps.serialize_fmu_state))),
+            (
+                "providesDirectionalDerivatives",
+                some(flag(caps.directional_derivative)),
+            ),
+            (
+                "providesAdjointDerivatives",
+                some(flag(caps.directional_derivative)),
+            ),
+        ];
+        attributes.extend_from_slice(extra);
+        empty(w, name, &attributes)
+    };
+    if caps.model_exchange {
+        // Nothing happens at a completed integrator step.
+        common(
+            &mut w,
+            "ModelExchange",
+            &[("needsCompletedIntegratorStep", some("false"))],
+        )?;
+    }
+    common(
+        &mut w,
+        "CoSimulation",
+        &[
+            (
+                "canHandleVariableCommunicationStepSize",
+                some(flag(caps.variable_step_size)),
+            ),
+            ("hasEventMode", some("false")),
+        ],
+    )?;
+
+    open(&mut w, "UnitDefinitions", &[])?;
+    for u in &info.units {
+        open(&mut w, "Unit", &[("name", some(&u.name))])?;
+        let mut base: Vec<(&str, Option<String>)> = fmi2::BASE_UNITS
+            .iter()
+            .zip(u.exponents)
+            .map(|(n, e)| (*n, (e != 0).then(|| e.to_string())))
+            .collect();
+        base.push(("factor", (u.factor != 1.0).then(|| u.factor.to_string())));
+        empty(&mut w, "BaseUnit", &base)?;
+        close(&mut w, "Unit")?;
+    }
+    close(&mut w, "UnitDefinitions")?;
+
+    if !info.enumerations.is_empty() {
+        open(&mut w, "TypeDefinitions", &[])?;
+        for e in &info.enumerations {
+            open(
+                &mut w,
+                "EnumerationType",
+                &[
+                    ("name", some(&e.name)),
+                    (
+                        "description",
+                        (!e.description.is_empty()).then(|| e.description.clone()),
+                    ),
+                ],
+            )?;
+            for i in &e.items {
+                empty(
+                    &mut w,
+                    "Item",
+                    &[
+                        ("name", some(&i.name)),
+                        ("value", some(i.value)),
+                        (
+                            "description",
+                            (!i.description.is_empty()).then(|| i.description.clone()),
+                        ),
+                    ],
+                )?;
+            }
+            close(&mut w, "EnumerationType")?;
+        }
+        close(&mut w, "TypeDefinitions")?;
+    }
+
+    open(&mut w, "LogCategories", &[])?;
+    for (name, description) in LOG_CATEGORIES {
+        let description = description.replace("fmi2", "fmi3");
+        empty(
+            &mut w,
+            "Category",
+            &[("name", some(name)), ("description", some(description))],
+        )?;
+    }
+    close(&mut w, "LogCategories")?;
+
+    if let Some(e) = &info.default_experiment {
+        empty(
+            &mut w,
+            "DefaultExperiment",
+            &[
+                ("startTime", some(e.start_time)),
+                ("stopTime", some(e.stop_time)),
+                ("stepSize", some(e.step_size)),
+            ],
+        )?;
+    }
+
+    open(&mut w, "ModelVariables", &[])?;
+    empty(
+        &mut w,
+        "Float64",
+        &[
+            ("name", some("time")),
+            ("valueReference", some(view::TIME)),
+            ("causality", some("independent")),
+            ("variability", some("continuous")),
+            ("description", some("Simulation time")),
+            (
+                "unit",
+                info.units
+                    .iter()
+                    .any(|u| u.name == "s")
+                    .then(|| "s".to_owned()),
+            ),
+        ],
+    )?;
+    for (p, v) in info.variables.iter().enumerate() {
+        let tag = match (v.scalar_type, v.declared_type.is_some()) {
+            (ScalarType::Integer, true) => "Enumeration",
+            _ => view::type_name(table, p),
+        };
+        let start = v.start.map(|s| match s {
+            Value::Real(x) => x.to_string(),
+            Value::Integer(i) => i.to_string(),
+            Value::Boolean(b) => flag(b).to_string(),
+        });
+        let numeric = v.scalar_type != ScalarType::Boolean && v.declared_type.is_none();
+        let bound = |b: Option<f64>| match v.scalar_type {
+            ScalarType::Integer => b.map(|x| (x as i64).to_string()),
+            _ => b.map(|x| x.to_string()),
+        };
+        let attributes = [
+            ("name", some(&v.name)),
+            ("valueReference", some(view::value_reference(p))),
+            (
+                "description",
+                (!v.description.is_empty()).then(|| v.description.clone()),
+            ),
+            ("causality", some(causality(table, p))),
+            ("variability", some(variability(v.variability))),
+            ("initial", v.initial.map(|i| initial(i).to_string())),
+            ("declaredType", v.declared_type.clone()),
+            ("unit", v.unit.clone().filter(|_| numeric)),
+            ("min", bound(v.min).filter(|_| numeric)),
+            ("max", bound(v.max).filter(|_| numeric)),
+            // Per element nominals are served by fmi3GetNominalsOfContinuousStates.
+            (
+                "nominal",
+                (v.nominal.len() == 1).then(|| v.nominal[0].to_string()),
+            ),
+            (
+                "derivative",
+                v.derivative.and_then(vr3).map(|x| x.to_string()),
+            ),
+            ("start", start),
+        ];
+        match v.dimension {
+            None => empty(&mut w, tag, &attributes)?,
+            Some(d) => {
+                let length = vr3(d.length).ok_or_else(|| {
+                    Error::Table(format!("{}: its dimension refers to no variable", v.name))
+                })?;
+                open(&mut w, tag, &attributes)?;
+                empty(&mut w, "Dimension", &[("valueReference", some(length))])?;
+                close(&mut w, tag)?;
+            }
+        }
+    }
+    close(&mut w, "ModelVariables")?;
+
+    let is_state = |p: usize| table.state_of(p).is_some();
+    open(&mut w, "ModelStructure", &[])?;
+    for (p, v) in info.variables.iter().enumerate() {
+        if v.causality == Causality::Output {
+            empty(
+                &mut w,
+                "Output",
+                &[
+                    ("valueReference", some(view::value_reference(p))),
+                    ("dependencies", some(deps(&v.dependencies))),
+                ],
+            )?;
+        }
+    }
+    for (p, v) in info.variables.iter().enumerate() {
+        if v.derivative.is_some() {
+            empty(
+                &mut w,
+                "ContinuousStateDerivative",
+                &[
+                    ("valueReference", some(view::value_reference(p))),
+                    ("dependencies", some(deps(&v.dependencies))),
+                ],
+            )?;
+        }
+    }
+    for (p, v) in info.variables.iter().enumerate() {
+        let approx_or_calculated = matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+        let initial_unknown = (v.causality == Causality::Output && approx_or_calculated)
+            || v.causality == Causality::CalculatedParameter
+            || ((is_state(p) || v.derivative.is_some()) && approx_or_calculated);
+        if initial_unknown {
+            empty(
+                &mut w,
+                "InitialUnknown",
+                &[
+                    ("valueReference", some(view::value_reference(p))),
+                    ("dependencies", some(deps(&v.initial_dependencies))),
+                ],
+            )?;
+        }
+    }
+    close(&mut w, "ModelStructure")?;
+    close(&mut w, "fmiModelDescription")?;
+    let mut xml = String::from_utf8(w.into_inner()).map_err(|e| Error::Table(e.to_string()))?;
+    xml.push('\n');
+    Ok(xml)
+}
