@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs the C ABI fuzzer (a bounded slice), the lifecycle / FMU-state cycles and
-# the FMU-state, second-model and controller tests under valgrind memcheck: any invalid
+# Runs the C ABI fuzzers (bounded slices), the lifecycle / FMU-state cycles and
+# the FMU-state, second-model, controller and FMI 3.0 tests under valgrind memcheck: any invalid
 # access, use of uninitialised memory or definitely/indirectly lost block fails
 # the run.
 #   FUZZ_SEEDS, FUZZ_ITERATIONS, CYCLES: size of the slice (defaults below).
@@ -11,14 +11,16 @@ if ! command -v valgrind >/dev/null; then
     apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
 fi
 # Optimised test binaries keep the valgrind run short; the checks are the same.
-executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --test controller --no-run --message-format=json 2>/dev/null \
+executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --test controller --test fmi3 --no-run --message-format=json 2>/dev/null \
     | python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller"):
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller", "fmi3"):
         print(m["executable"])')
 [ -n "$executables" ] || { echo "valgrind.sh: no test executables built" >&2; exit 1; }
 export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-10000}"
+# The FMI 3.0 fuzzer's slice.
+export FMI3_FUZZ_SEEDS="${FMI3_FUZZ_SEEDS:-10}" FMI3_FUZZ_CALLS="${FMI3_FUZZ_CALLS:-1500}"
 for exe in $executables; do
     echo "valgrind: $(basename "$exe") (FUZZ_SEEDS=$FUZZ_SEEDS FUZZ_ITERATIONS=$FUZZ_ITERATIONS CYCLES=$CYCLES)"
     valgrind --quiet --error-exitcode=99 --leak-check=full \

@@ -295,8 +295,19 @@ impl Simulator {
         if !u.is_finite() {
             return Err(ModelError::InvalidInput(u));
         }
-        let d = self.discretization(h)?;
-        match &*self.cache[d] {
+        // A transition computed for this step joins the cache only when the
+        // step is taken: a refused step leaves the simulator as it was.
+        let hit = self.cached(h);
+        let fresh = match hit {
+            Some(_) => None,
+            None => Some(Arc::new(self.transition(h)?)),
+        };
+        let transition: &Transition = match (&fresh, hit) {
+            (Some(t), _) => t,
+            (None, Some(i)) => &self.cache[i],
+            (None, None) => unreachable!("computed above"),
+        };
+        match transition {
             Transition::Dense(d) => {
                 self.scratch.gemv(1.0, &d.phi, &self.state, 0.0);
                 self.scratch.axpy(u, &d.gamma, 1.0);
@@ -322,33 +333,29 @@ impl Simulator {
                 "the state would overflow in this step (input tau_in = {u}, h = {h} s); the step was not taken"
             )));
         }
+        if let Some(t) = fresh {
+            if self.cache.len() == CACHE_SIZE {
+                self.cache.pop();
+            }
+            self.cache.insert(0, t);
+        }
         std::mem::swap(&mut self.scratch, &mut self.state);
         self.time += h;
         Ok(())
     }
 
-    /// Index of the cached transition for `h`, computing it when new (most recent first).
+    /// Index of the cached transition for `h`, if one is cached (most recent first).
     ///
     /// A master computes h = t_{k+1} − t_k from its time points, so a fixed
     /// step arrives with a last-bits jitter of ~ulp(t). A cached h within
     /// 4 ε (|t| + h) is reused: the difference is below the resolution of the
     /// time points themselves (its effect on the state, ~ω_max·4ε|t|, is at
     /// round-off level), and a fixed-step run pays for one transition.
-    fn discretization(&mut self, h: f64) -> Result<usize, ModelError> {
+    fn cached(&self, h: f64) -> Option<usize> {
         let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h.abs());
-        if let Some(i) = self
-            .cache
+        self.cache
             .iter()
             .position(|d| (d.h() - h).abs() <= tolerance)
-        {
-            return Ok(i);
-        }
-        let d = self.transition(h)?;
-        if self.cache.len() == CACHE_SIZE {
-            self.cache.pop();
-        }
-        self.cache.insert(0, Arc::new(d));
-        Ok(0)
     }
 
     fn transition(&self, h: f64) -> Result<Transition, ModelError> {

@@ -284,10 +284,14 @@ fn a_step_that_would_overflow_the_state_is_refused_and_changes_nothing() {
     let mut sim = sys.simulator();
     sim.step(0.1, 0.01).unwrap();
     let before = sim.state().clone();
+    let cached = sim.cached_step_sizes();
     // Over 100 s the rigid-body part of Γ is ~h²/(2J) ≫ 1: f64::MAX · Γ overflows.
     let err = sim.step(f64::MAX, 100.0).unwrap_err();
     assert!(err.to_string().contains("overflow"), "{err}");
     assert_eq!(sim.state(), &before);
+    // Nor does the transition of the refused step stay in the cache (it is
+    // part of what an FMU state holds).
+    assert_eq!(sim.cached_step_sizes(), cached);
     assert!((sim.time() - 0.01).abs() < 1e-16);
     sim.step(0.1, 0.01).unwrap();
 }

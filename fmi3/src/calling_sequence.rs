@@ -132,8 +132,11 @@ pub enum Function {
     Derivatives,
     /// fmi3GetNumberOfVariableDependencies, fmi3GetVariableDependencies.
     Dependencies,
-    /// fmi3GetClock, fmi3SetClock and the interval and shift functions.
+    /// fmi3GetClock, fmi3SetClock.
     Clocks,
+    /// fmi3GetIntervalDecimal, fmi3GetIntervalFraction, fmi3GetShiftDecimal,
+    /// fmi3GetShiftFraction and their setters.
+    IntervalsAndShifts,
     /// fmi3EvaluateDiscreteStates, fmi3UpdateDiscreteStates.
     DiscreteStates,
     /// fmi3EnterContinuousTimeMode.
@@ -173,9 +176,10 @@ const NONE: u8 = 0;
 /// equations). Configuration Mode: Set, fmi3ExitConfigurationMode.
 /// Initialization Mode: Set, Get, fmi3GetContinuousStates and
 /// ...Derivatives, fmi3GetNominals..., fmi3GetEventIndicators (ME), the
-/// derivatives, the clock functions, fmi3ExitInitializationMode.
+/// derivatives, the interval and shift functions, fmi3ExitInitializationMode.
 /// Initialized (Event, Step, Continuous-Time Mode): fmi3GetNominals...
-/// (ME), fmi3Terminate. Event Mode (ME): Set, Get, clocks, the derivatives,
+/// (ME), fmi3Terminate. Event Mode (ME): Set, Get, fmi3GetClock and
+/// fmi3SetClock, the interval functions, the derivatives,
 /// the state getters, fmi3GetNumberOf*, the discrete-state functions,
 /// fmi3EnterContinuousTimeMode. Continuous-Time Mode: fmi3SetTime, Set,
 /// Get, fmi3SetContinuousStates, the state getters,
@@ -183,9 +187,14 @@ const NONE: u8 = 0;
 /// Mode: Set, Get, fmi3GetOutputDerivatives, the derivatives, fmi3DoStep,
 /// fmi3EnterEventMode. Terminated: Get, the state getters and nominals
 /// (ME), the derivatives, fmi3GetOutputDerivatives (CS). The per-element
-/// dependencies may be asked for from initialization on.
+/// dependencies may be asked for from initialization on. The derivatives
+/// in Continuous-Time Mode: section 2.2.11 defines their unknowns there
+/// (the lists of section 3.2 omit them). fmi3EnterConfigurationMode from
+/// Event or Step Mode (to Reconfiguration Mode) needs a tunable structural
+/// parameter and fmi3EnterEventMode in Co-Simulation eventModeUsed; this
+/// layer has neither, so they are refused as out of sequence.
 #[rustfmt::skip]
-const RULES: [(Function, u8, u8); 25] = [
+const RULES: [(Function, u8, u8); 26] = [
     //                                    Co-Simulation                        Model Exchange
     (Function::SetDebugLogging,          EVERY,                               EVERY),
     (Function::FreeInstance,             EVERY,                               EVERY),
@@ -202,11 +211,12 @@ const RULES: [(Function, u8, u8); 25] = [
     (Function::GetNominals,              NONE,                                INIT | EVENT | CT | TERM),
     (Function::Derivatives,              INIT | STEP | TERM,                  INIT | EVENT | CT | TERM),
     (Function::Dependencies,             INIT | STEP | TERM,                  INIT | EVENT | CT | TERM),
-    (Function::Clocks,                   INIT,                                INIT | EVENT),
+    (Function::Clocks,                   NONE,                                EVENT),
+    (Function::IntervalsAndShifts,       INIT,                                INIT | EVENT),
     (Function::DiscreteStates,           NONE,                                EVENT),
     (Function::EnterContinuousTimeMode,  NONE,                                EVENT),
     (Function::EnterStepMode,            NONE,                                NONE),
-    (Function::EnterEventMode,           STEP,                                CT),
+    (Function::EnterEventMode,           NONE,                                CT),
     (Function::Terminate,                STEP,                                EVENT | CT),
     (Function::Integrate,                NONE,                                CT),
     (Function::DoStep,                   STEP,                                NONE),
@@ -214,7 +224,7 @@ const RULES: [(Function, u8, u8); 25] = [
     (Function::ActivateModelPartition,   NONE,                                NONE),
 ];
 
-static TABLE: [(Function, u8, u8); 25] = RULES;
+static TABLE: [(Function, u8, u8); 26] = RULES;
 
 // Each row sits at the index of its function.
 const _: () = {

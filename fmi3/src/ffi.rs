@@ -82,7 +82,7 @@ macro_rules! fmi3_functions {
             fn fmi3SetBinary(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, sizes: *const usize, values: *const *const u8, n: usize) -> $crate::ffi::StatusCode = set_binary;
             fn fmi3SetClock(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, values: *const u8) -> $crate::ffi::StatusCode = set_clock;
             fn fmi3GetNumberOfVariableDependencies(c: $crate::ffi::InstancePtr, vr: u32, n: *mut usize) -> $crate::ffi::StatusCode = get_number_of_variable_dependencies;
-            fn fmi3GetVariableDependencies(c: $crate::ffi::InstancePtr, dependent: u32, element_of_dependent: *mut usize, independents: *mut u32, element_of_independents: *mut usize, kinds: *mut c_int, n: usize) -> $crate::ffi::StatusCode = get_variable_dependencies;
+            fn fmi3GetVariableDependencies(c: $crate::ffi::InstancePtr, dependent: u32, element_of_dependent: *mut usize, independents: *mut u32, element_of_independents: *mut usize, kinds: *mut ::std::ffi::c_int, n: usize) -> $crate::ffi::StatusCode = get_variable_dependencies;
             fn fmi3GetFMUState(c: $crate::ffi::InstancePtr, state: *mut $crate::ffi::FmuState) -> $crate::ffi::StatusCode = get_fmu_state;
             fn fmi3SetFMUState(c: $crate::ffi::InstancePtr, state: $crate::ffi::FmuState) -> $crate::ffi::StatusCode = set_fmu_state;
             fn fmi3FreeFMUState(c: $crate::ffi::InstancePtr, state: *mut $crate::ffi::FmuState) -> $crate::ffi::StatusCode = free_fmu_state;
@@ -93,8 +93,8 @@ macro_rules! fmi3_functions {
             fn fmi3GetAdjointDerivative(c: $crate::ffi::InstancePtr, unknowns: *const u32, n_unknowns: usize, knowns: *const u32, n_knowns: usize, seed: *const f64, n_seed: usize, sensitivity: *mut f64, n_sensitivity: usize) -> $crate::ffi::StatusCode = get_adjoint_derivative;
             fn fmi3EnterConfigurationMode(c: $crate::ffi::InstancePtr) -> $crate::ffi::StatusCode = enter_configuration_mode;
             fn fmi3ExitConfigurationMode(c: $crate::ffi::InstancePtr) -> $crate::ffi::StatusCode = exit_configuration_mode;
-            fn fmi3GetIntervalDecimal(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, intervals: *mut f64, qualifiers: *mut c_int) -> $crate::ffi::StatusCode = get_interval_decimal;
-            fn fmi3GetIntervalFraction(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, counters: *mut u64, resolutions: *mut u64, qualifiers: *mut c_int) -> $crate::ffi::StatusCode = get_interval_fraction;
+            fn fmi3GetIntervalDecimal(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, intervals: *mut f64, qualifiers: *mut ::std::ffi::c_int) -> $crate::ffi::StatusCode = get_interval_decimal;
+            fn fmi3GetIntervalFraction(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, counters: *mut u64, resolutions: *mut u64, qualifiers: *mut ::std::ffi::c_int) -> $crate::ffi::StatusCode = get_interval_fraction;
             fn fmi3GetShiftDecimal(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, shifts: *mut f64) -> $crate::ffi::StatusCode = get_shift_decimal;
             fn fmi3GetShiftFraction(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, counters: *mut u64, resolutions: *mut u64) -> $crate::ffi::StatusCode = get_shift_fraction;
             fn fmi3SetIntervalDecimal(c: $crate::ffi::InstancePtr, vr: *const u32, nvr: usize, intervals: *const f64) -> $crate::ffi::StatusCode = set_interval_decimal;
@@ -137,7 +137,6 @@ macro_rules! __export_fmi3_functions {
         #[allow(non_snake_case, clippy::missing_safety_doc)]
         mod fmi3_entry_points {
             use super::*;
-            use ::std::ffi::c_int;
             $(
                 #[no_mangle]
                 pub unsafe extern "C" fn $name($($a: $t),*) -> $r {
@@ -170,7 +169,6 @@ macro_rules! fmi3_importer {
             /// # Safety
             /// `library` is an FMI 3.0 binary whose symbols have these signatures.
             pub unsafe fn load(library: &::libloading::Library) -> Result<Self, ::libloading::Error> {
-                use ::std::ffi::c_int;
                 Ok($api {
                     $(
                         $name: *library.get::<unsafe extern "C" fn($($t),*) -> $r>(
@@ -937,30 +935,30 @@ unsafe fn unsupported<M: Model>(c: InstancePtr, call: Call, reason: &'static str
 const NO_CLOCKS: &str = "the model has no clocks";
 
 macro_rules! clock_functions {
-    ($($fn:ident($($a:ident : $t:ty),*) $name:literal;)*) => {
+    ($($group:ident $fn:ident($($a:ident : $t:ty),*) $name:literal;)*) => {
         $(
             #[doc = concat!(stringify!($fn), ": the model has no clocks.")]
             ///
             /// # Safety
             /// `c` is NULL or an instance of this layer not yet freed.
             pub unsafe fn $fn<M: Model>(c: InstancePtr, $(_: $t),*) -> StatusCode {
-                unsupported::<M>(c, Call::new(Function::Clocks, $name), NO_CLOCKS)
+                unsupported::<M>(c, Call::new(Function::$group, $name), NO_CLOCKS)
             }
         )*
     };
 }
 
 clock_functions! {
-    get_clock(vr: *const u32, nvr: usize, values: *mut u8) "fmi3GetClock";
-    set_clock(vr: *const u32, nvr: usize, values: *const u8) "fmi3SetClock";
-    get_interval_decimal(vr: *const u32, nvr: usize, i: *mut f64, q: *mut c_int) "fmi3GetIntervalDecimal";
-    get_interval_fraction(vr: *const u32, nvr: usize, c: *mut u64, r: *mut u64, q: *mut c_int) "fmi3GetIntervalFraction";
-    get_shift_decimal(vr: *const u32, nvr: usize, s: *mut f64) "fmi3GetShiftDecimal";
-    get_shift_fraction(vr: *const u32, nvr: usize, c: *mut u64, r: *mut u64) "fmi3GetShiftFraction";
-    set_interval_decimal(vr: *const u32, nvr: usize, i: *const f64) "fmi3SetIntervalDecimal";
-    set_interval_fraction(vr: *const u32, nvr: usize, c: *const u64, r: *const u64) "fmi3SetIntervalFraction";
-    set_shift_decimal(vr: *const u32, nvr: usize, s: *const f64) "fmi3SetShiftDecimal";
-    set_shift_fraction(vr: *const u32, nvr: usize, c: *const u64, r: *const u64) "fmi3SetShiftFraction";
+    Clocks get_clock(vr: *const u32, nvr: usize, values: *mut u8) "fmi3GetClock";
+    Clocks set_clock(vr: *const u32, nvr: usize, values: *const u8) "fmi3SetClock";
+    IntervalsAndShifts get_interval_decimal(vr: *const u32, nvr: usize, i: *mut f64, q: *mut c_int) "fmi3GetIntervalDecimal";
+    IntervalsAndShifts get_interval_fraction(vr: *const u32, nvr: usize, c: *mut u64, r: *mut u64, q: *mut c_int) "fmi3GetIntervalFraction";
+    IntervalsAndShifts get_shift_decimal(vr: *const u32, nvr: usize, s: *mut f64) "fmi3GetShiftDecimal";
+    IntervalsAndShifts get_shift_fraction(vr: *const u32, nvr: usize, c: *mut u64, r: *mut u64) "fmi3GetShiftFraction";
+    IntervalsAndShifts set_interval_decimal(vr: *const u32, nvr: usize, i: *const f64) "fmi3SetIntervalDecimal";
+    IntervalsAndShifts set_interval_fraction(vr: *const u32, nvr: usize, c: *const u64, r: *const u64) "fmi3SetIntervalFraction";
+    IntervalsAndShifts set_shift_decimal(vr: *const u32, nvr: usize, s: *const f64) "fmi3SetShiftDecimal";
+    IntervalsAndShifts set_shift_fraction(vr: *const u32, nvr: usize, c: *const u64, r: *const u64) "fmi3SetShiftFraction";
 }
 
 const NO_PER_ELEMENT: &str =

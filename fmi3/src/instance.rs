@@ -850,13 +850,11 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi3EnterEventMode (Model Exchange; in Co-Simulation only with
-    /// eventModeUsed, which this layer does not offer).
+    /// eventModeUsed, which this layer does not offer: the calling
+    /// sequence refuses it there).
     pub fn enter_event_mode(&mut self, call: Call) -> Status {
         if let Err(s) = self.enter(call) {
             return s;
-        }
-        if self.core.interface == Interface::CoSimulation {
-            return self.refuse(call, "Event Mode is not used: the instance was created with eventModeUsed = fmi3False (the model has no events)");
         }
         self.core.state = State::EventMode;
         Status::Ok

@@ -4,6 +4,8 @@
 
 #![allow(clippy::missing_safety_doc)]
 
+pub mod harness3;
+
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
