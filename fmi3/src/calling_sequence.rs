@@ -279,6 +279,7 @@ pub fn check(
 /// - Initialization Mode: a non-constant variable with initial exact that
 ///   is not a structural parameter, or an input.
 /// - Event, Step and Continuous-Time Mode: an input.
+#[inline]
 pub fn may_set(state: State, v: &Variable, structural: bool) -> Result<(), String> {
     let not_constant = v.variability != Variability::Constant;
     let input = v.causality == Causality::Input;
@@ -298,15 +299,22 @@ pub fn may_set(state: State, v: &Variable, structural: bool) -> Result<(), Strin
     };
     if allowed {
         Ok(())
-    } else if structural {
-        Err(format!(
+    } else {
+        Err(not_settable(state, v, structural))
+    }
+}
+
+#[cold]
+fn not_settable(state: State, v: &Variable, structural: bool) -> String {
+    if structural {
+        format!(
             "{} is a structural parameter: it can be set in Configuration Mode only (fmi3EnterConfigurationMode from Instantiated), not in state {state}",
             v.name
-        ))
+        )
     } else {
-        Err(format!(
+        format!(
             "{} ({:?}, {:?}) cannot be set in state {state}",
             v.name, v.causality, v.variability
-        ))
+        )
     }
 }

@@ -17,10 +17,10 @@
 use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
-use crate::view;
+use crate::view::{self, Type3, View};
 use fmi_core::{
-    Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType, Status,
-    StepError, Value, ValueReference, Variable,
+    Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType, StateRow,
+    Status, StepError, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 3.0's modes.
@@ -45,8 +45,8 @@ impl Call {
 /// The value types of FMI 3.0 that this layer's variables take, with their
 /// C representation.
 pub trait FmiType: Copy + Default {
-    /// The type's name in fmi3Get{Type}.
-    const NAME: &'static str;
+    /// The type.
+    const TYPE: Type3;
     /// The table value of a C value, or why it is none.
     fn to_value(self) -> Result<Value, String>;
     /// The C value of a table value.
@@ -54,7 +54,7 @@ pub trait FmiType: Copy + Default {
 }
 
 impl FmiType for f64 {
-    const NAME: &'static str = "Float64";
+    const TYPE: Type3 = Type3::Float64;
     fn to_value(self) -> Result<Value, String> {
         Ok(Value::Real(self))
     }
@@ -67,7 +67,7 @@ impl FmiType for f64 {
 }
 
 impl FmiType for i32 {
-    const NAME: &'static str = "Int32";
+    const TYPE: Type3 = Type3::Int32;
     fn to_value(self) -> Result<Value, String> {
         Ok(Value::Integer(self))
     }
@@ -80,7 +80,7 @@ impl FmiType for i32 {
 }
 
 impl FmiType for i64 {
-    const NAME: &'static str = "Int64";
+    const TYPE: Type3 = Type3::Int64;
     fn to_value(self) -> Result<Value, String> {
         i32::try_from(self)
             .map(Value::Integer)
@@ -92,7 +92,7 @@ impl FmiType for i64 {
 }
 
 impl FmiType for u64 {
-    const NAME: &'static str = "UInt64";
+    const TYPE: Type3 = Type3::UInt64;
     fn to_value(self) -> Result<Value, String> {
         i32::try_from(self)
             .map(Value::Integer)
@@ -109,7 +109,7 @@ impl FmiType for u64 {
 pub struct Boolean(pub u8);
 
 impl FmiType for Boolean {
-    const NAME: &'static str = "Boolean";
+    const TYPE: Type3 = Type3::Boolean;
     fn to_value(self) -> Result<Value, String> {
         match self.0 {
             0 => Ok(Value::Boolean(false)),
@@ -163,10 +163,16 @@ const STOP_MATCH: f64 = 1e-9;
 /// A model instance with its state machine, values and logger.
 pub struct Instance<M: Model> {
     table: Arc<ModelTable>,
+    view: View,
     log: Option<LogSink>,
     logging: LogFilter,
     /// Everything an FMU state restores.
     core: Snapshot<M>,
+    /// The continuous states at their actual sizes (follows the structural
+    /// parameters in `core`).
+    layout: Vec<(StateRow, usize, usize)>,
+    /// The state vector in the model's (largest-size) layout, reused.
+    padded: Vec<f64>,
 }
 
 impl<M: Model> Instance<M> {
@@ -178,8 +184,12 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         interface: Interface,
     ) -> Self {
+        let core = Snapshot::initial(&table, interface);
         Instance {
-            core: Snapshot::initial(&table, interface),
+            view: View::new(&table),
+            layout: view::states(&table, &core.values),
+            padded: vec![0.0; table.state_count()],
+            core,
             table,
             log,
             logging: if logging_on {
@@ -292,8 +302,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        let table = Arc::clone(&self.table);
-        if !(0..table.info().variables.len()).any(|p| view::is_structural(&table, p)) {
+        if !self.view.has_structural() {
             return self.refuse(
                 call,
                 "the model has no structural parameter (section 2.3: it must not be called then)",
@@ -349,14 +358,23 @@ impl<M: Model> Instance<M> {
     }
 
     /// Builds the model from the current parameters unless it is built.
+    #[inline]
     fn ensure_model(&mut self, call: Call) -> Result<&M, Status> {
         if self.core.model.is_none() {
-            match M::build(&self.core.values, self.core.start_time, self.core.interface) {
-                Ok(m) => self.core.model = Some(m),
-                Err(e) => return Err(self.refuse(call, &e)),
-            }
+            self.build_model(call)?;
         }
         Ok(self.core.model.as_ref().expect("built above"))
+    }
+
+    #[cold]
+    fn build_model(&mut self, call: Call) -> Result<(), Status> {
+        match M::build(&self.core.values, self.core.start_time, self.core.interface) {
+            Ok(m) => {
+                self.core.model = Some(m);
+                Ok(())
+            }
+            Err(e) => Err(self.refuse(call, &e)),
+        }
     }
 
     /// fmi3ExitInitializationMode: the model is built here at the latest;
@@ -391,57 +409,61 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.core = Snapshot::initial(&self.table, self.core.interface);
+        self.refresh_layout();
         Status::Ok
     }
 
+    /// Recomputes the state layout from the structural parameters.
+    fn refresh_layout(&mut self) {
+        self.layout = view::states(&self.table, &self.core.values);
+    }
+
     /// The row of FMI 3.0 value reference `vr`, checked to be of type `T`
-    /// (`vr` 0, time, is a Float64).
+    /// (`vr` 0, time, is a Float64: `None`).
+    #[inline(always)]
     fn row<T: FmiType>(&mut self, call: Call, vr: ValueReference) -> Result<Option<usize>, Status> {
-        if vr == view::TIME {
-            return if T::NAME == "Float64" {
-                Ok(None)
-            } else {
-                Err(self.refuse(
-                    call,
-                    &format!("value reference 0 is time of type Float64, not {}", T::NAME),
-                ))
-            };
-        }
-        let Some(p) = view::position(&self.table, vr) else {
-            return Err(self.refuse(call, &format!("unknown value reference {vr}")));
-        };
-        let v = &self.table.info().variables[p];
-        let t = view::type_name(&self.table, p);
-        if t == T::NAME {
-            Ok(Some(p))
-        } else {
-            let text = format!(
-                "value reference {vr} is {} of type {t}, not {}",
-                v.name,
-                T::NAME
-            );
-            Err(self.refuse(call, &text))
+        match view::position(&self.table, vr) {
+            Some(p) if self.view.type_of(p) == T::TYPE => Ok(Some(p)),
+            None if vr == view::TIME && T::TYPE == Type3::Float64 => Ok(None),
+            _ => Err(self.wrong_row::<T>(call, vr)),
         }
     }
 
-    /// The number of values of each value reference, or fmi3Error when
-    /// their sum is not `n`.
-    fn sizes(&mut self, call: Call, rows: &[Option<usize>], n: usize) -> Result<(), Status> {
-        let total: usize = rows.iter().map(|r| r.map_or(1, |p| self.len(p))).sum();
-        if total == n {
-            Ok(())
-        } else {
-            Err(self.refuse(
-                call,
-                &format!(
-                    "nValues = {n}, but the {} variables have {total} values",
-                    rows.len()
-                ),
-            ))
-        }
+    #[cold]
+    fn wrong_row<T: FmiType>(&mut self, call: Call, vr: ValueReference) -> Status {
+        let want = T::TYPE.name();
+        let text = match view::position(&self.table, vr) {
+            Some(p) => format!(
+                "value reference {vr} is {} of type {}, not {want}",
+                self.table.info().variables[p].name,
+                self.view.type_of(p).name()
+            ),
+            None if vr == view::TIME => {
+                format!("value reference 0 is time of type Float64, not {want}")
+            }
+            None => format!("unknown value reference {vr}"),
+        };
+        self.refuse(call, &text)
+    }
+
+    #[cold]
+    fn time_not_settable(&mut self, call: Call) -> Status {
+        self.refuse(
+            call,
+            "time (value reference 0) cannot be set: fmi3SetTime sets it in Continuous-Time Mode",
+        )
+    }
+
+    #[cold]
+    fn wrong_count(&mut self, call: Call, variables: usize, n: usize, total: usize) -> Status {
+        self.refuse(
+            call,
+            &format!("nValues = {n}, but the {variables} variables have {total} values"),
+        )
     }
 
     /// The actual number of values of row `p`.
+    #[inline]
     fn len(&self, p: usize) -> usize {
         view::len(&self.table.info().variables[p], &self.core.values)
     }
@@ -453,32 +475,37 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        let mut rows = Vec::with_capacity(vrs.len());
-        for &vr in vrs {
-            match self.row::<T>(call, vr) {
-                Ok(r) => rows.push(r),
-                Err(s) => return s,
-            }
-        }
-        if let Err(s) = self.sizes(call, &rows, out.len()) {
-            return s;
-        }
+        // One pass: check each value reference and write its values while
+        // they fit; a count that does not match is refused at the end (the
+        // outputs of a refused call are undefined, section 2.2.3).
+        let n = out.len();
         let mut at = 0;
-        for r in rows {
-            let Some(p) = r else {
-                out[at] = T::from_value(Value::Real(self.core.time));
-                at += 1;
-                continue;
+        for &vr in vrs {
+            let p = match self.row::<T>(call, vr) {
+                Ok(Some(p)) => p,
+                Ok(None) => {
+                    if at < n {
+                        out[at] = T::from_value(Value::Real(self.core.time));
+                    }
+                    at += 1;
+                    continue;
+                }
+                Err(s) => return s,
             };
-            let (vr, causality) = {
+            let (row_vr, causality) = {
                 let v = &self.table.info().variables[p];
                 (v.value_reference, v.causality)
             };
-            for k in 0..self.len(p) {
+            let len = self.len(p);
+            if at + len > n {
+                at += len;
+                continue;
+            }
+            for k in 0..len {
                 let value = if matches!(causality, Causality::Parameter | Causality::Input) {
-                    self.core.values.get(vr)
+                    self.core.values.get(row_vr)
                 } else {
-                    match self.computed(call, (vr, k)) {
+                    match self.computed(call, (row_vr, k)) {
                         Ok(v) => Some(v),
                         Err(s) => return s,
                     }
@@ -487,10 +514,15 @@ impl<M: Model> Instance<M> {
                 at += 1;
             }
         }
-        Status::Ok
+        if at == n {
+            Status::Ok
+        } else {
+            self.wrong_count(call, vrs.len(), n, at)
+        }
     }
 
     /// A value the model computes, the model built when needed.
+    #[inline(always)]
     fn computed(&mut self, call: Call, element: Element) -> Result<Value, Status> {
         if self.core.model.is_none() && self.core.state == State::Terminated {
             return Ok(Value::Real(f64::NAN));
@@ -524,86 +556,49 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        let mut rows = Vec::with_capacity(vrs.len());
-        for &vr in vrs {
-            match self.row::<T>(call, vr) {
-                Ok(Some(p)) => rows.push(p),
-                Ok(None) => return self.refuse(call, "time (value reference 0) cannot be set: fmi3SetTime sets it in Continuous-Time Mode"),
-                Err(s) => return s,
-            }
-        }
-        let given: Vec<Option<usize>> = rows.iter().map(|&p| Some(p)).collect();
-        if let Err(s) = self.sizes(call, &given, values.len()) {
-            return s;
-        }
-        let table = Arc::clone(&self.table);
+        // Every settable variable is a scalar (arrays are computed): a
+        // value reference pairs with one value; an array is refused as not
+        // settable, a count that does not match before anything is stored.
         let mut structural_changed = false;
         let mut parameters_changed = false;
-        for (&p, &x) in rows.iter().zip(values) {
-            let v = &table.info().variables[p];
-            let structural = view::is_structural(&table, p);
+        let mut count = 0;
+        for (i, &vr) in vrs.iter().enumerate() {
+            let p = match self.row::<T>(call, vr) {
+                Ok(Some(p)) => p,
+                Ok(None) => return self.time_not_settable(call),
+                Err(s) => return s,
+            };
+            count += self.len(p);
+            let structural = self.view.is_structural(p);
+            let v = &self.table.info().variables[p];
             if let Err(e) = calling_sequence::may_set(self.core.state, v, structural) {
                 return self.refuse(call, &e);
             }
-            if let Err(e) = self.check_value(&table, v, structural, x) {
-                return self.refuse(
-                    call,
-                    &format!(
-                        "{} (value reference {}): {e}",
-                        v.name,
-                        view::value_reference(p)
-                    ),
-                );
+            let Some(&x) = values.get(i) else { continue };
+            if let Err(e) = check_value(&self.table, v, structural, x) {
+                let text = format!("{} (value reference {vr}): {e}", v.name);
+                return self.refuse(call, &text);
             }
             structural_changed |= structural;
             parameters_changed |= v.causality == Causality::Parameter;
         }
-        for (&p, &x) in rows.iter().zip(values) {
-            let vr = table.info().variables[p].value_reference;
+        if count != values.len() {
+            return self.wrong_count(call, vrs.len(), values.len(), count);
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let p = view::position(&self.table, vr).expect("checked above");
+            let row_vr = self.table.info().variables[p].value_reference;
             let value = x.to_value().expect("checked above");
-            self.core.values.store(vr, value);
+            self.core.values.store(row_vr, value);
         }
         if parameters_changed || structural_changed {
             // Rebuilt from the new values when next needed.
             self.core.model = None;
         }
-        Status::Ok
-    }
-
-    /// Why `x` is not a value of `v`, if it is not.
-    fn check_value<T: FmiType>(
-        &self,
-        table: &ModelTable,
-        v: &Variable,
-        structural: bool,
-        x: T,
-    ) -> Result<(), String> {
-        match x.to_value()? {
-            Value::Real(r) if v.causality == Causality::Input && !r.is_finite() => {
-                Err(format!("{r} is invalid: allowed finite values"))
-            }
-            Value::Integer(i) if v.declared_type.is_some() => {
-                match table.info().enumeration_of(v) {
-                    Some(e) if e.item(i).is_none() => Err(format!(
-                        "{i} is not an item of {}: allowed {}",
-                        e.name,
-                        e.items_text()
-                    )),
-                    _ => Ok(()),
-                }
-            }
-            Value::Integer(i) if structural => {
-                let (min, max) = (v.min.unwrap_or(1.0), v.max.unwrap_or(f64::MAX));
-                if f64::from(i) < min || f64::from(i) > max {
-                    Err(format!(
-                        "{i} is out of range: allowed {min} to {max} (it sizes the arrays)"
-                    ))
-                } else {
-                    Ok(())
-                }
-            }
-            _ => Ok(()),
+        if structural_changed {
+            self.refresh_layout();
         }
+        Status::Ok
     }
 
     /// fmi3Get/SetString, fmi3Get/SetBinary, and the numeric types no
@@ -623,7 +618,7 @@ impl<M: Model> Instance<M> {
                     let text = format!(
                         "value reference {vr} is {} of type {}, not {type_name}",
                         self.table.info().variables[p].name,
-                        view::type_name(&self.table, p)
+                        self.view.type_of(p).name()
                     );
                     self.refuse(call, &text)
                 }
@@ -713,6 +708,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.core.clone_from(snapshot);
+        self.refresh_layout();
         Status::Ok
     }
 
@@ -821,14 +817,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// The continuous states at their actual sizes.
-    fn layout(&self) -> Vec<(fmi_core::StateRow, usize, usize)> {
-        view::states(&self.table, &self.core.values)
-    }
-
     /// Checks a state-vector argument of `n` values.
     fn state_vector(&mut self, call: Call, n: usize) -> Result<(), Status> {
-        let count = view::state_count(&self.table, &self.core.values);
+        let count: usize = self.layout.iter().map(|(_, _, n)| n).sum();
         if n == count {
             Ok(())
         } else {
@@ -840,7 +831,7 @@ impl<M: Model> Instance<M> {
     /// fmi3GetNumberOfContinuousStates: with the current structural parameters.
     pub fn number_of_continuous_states(&mut self, call: Call) -> Result<usize, Status> {
         self.enter(call)?;
-        Ok(view::state_count(&self.table, &self.core.values))
+        Ok(self.layout.iter().map(|(_, _, n)| n).sum())
     }
 
     /// fmi3GetNumberOfEventIndicators: none.
@@ -926,14 +917,12 @@ impl<M: Model> Instance<M> {
         if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return self.refuse(call, &format!("x[{i}] = {v} is not finite"));
         }
-        let layout = self.layout();
-        let mut padded = vec![0.0; self.table.state_count()];
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("Continuous-Time Mode implies a built model")
         };
-        model.continuous_states(&mut padded);
-        view::expand(&layout, x, &mut padded);
-        model.set_continuous_states(&padded);
+        model.continuous_states(&mut self.padded);
+        view::expand(&self.layout, x, &mut self.padded);
+        model.set_continuous_states(&self.padded);
         Status::Ok
     }
 
@@ -953,14 +942,15 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        let layout = self.layout();
-        let mut padded = vec![0.0; self.table.state_count()];
         match self.model_for(call) {
-            Ok(Some(m)) => m.continuous_states(&mut padded),
-            Ok(None) => padded.fill(f64::NAN),
+            Ok(Some(_)) => {
+                let model = self.core.model.as_ref().expect("built above");
+                model.continuous_states(&mut self.padded);
+            }
+            Ok(None) => self.padded.fill(f64::NAN),
             Err(s) => return s,
         }
-        view::compact(&layout, &padded, out);
+        view::compact(&self.layout, &self.padded, out);
         Status::Ok
     }
 
@@ -972,17 +962,15 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        let layout = self.layout();
-        let mut padded = vec![0.0; self.table.state_count()];
         match self.model_for(call) {
             Ok(Some(_)) => {
                 let model = self.core.model.as_ref().expect("built above");
-                model.derivatives(&self.core.values, &mut padded);
+                model.derivatives(&self.core.values, &mut self.padded);
             }
-            Ok(None) => padded.fill(f64::NAN),
+            Ok(None) => self.padded.fill(f64::NAN),
             Err(s) => return s,
         }
-        view::compact(&layout, &padded, out);
+        view::compact(&self.layout, &self.padded, out);
         if self.core.model.is_some() {
             if let Some((i, x)) = out.iter().enumerate().find(|(_, x)| !x.is_finite()) {
                 let text = format!("the derivative of state {i} is {x} at the current state: the state is too large for the model");
@@ -1016,7 +1004,7 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        let mut padded = vec![1.0; self.table.state_count()];
+        let padded = &mut self.padded;
         for s in self.table.states() {
             let v = &self.table.info().variables[s.state];
             for k in 0..s.size {
@@ -1028,9 +1016,43 @@ impl<M: Model> Instance<M> {
             }
         }
         if let Some(m) = &self.core.model {
-            m.nominals(&mut padded);
+            m.nominals(padded);
         }
-        view::compact(&self.layout(), &padded, out);
+        view::compact(&self.layout, &self.padded, out);
         Status::Ok
+    }
+}
+
+/// Why `x` is not a value of `v`, if it is not.
+#[inline]
+fn check_value<T: FmiType>(
+    table: &ModelTable,
+    v: &Variable,
+    structural: bool,
+    x: T,
+) -> Result<(), String> {
+    match x.to_value()? {
+        Value::Real(r) if v.causality == Causality::Input && !r.is_finite() => {
+            Err(format!("{r} is invalid: allowed finite values"))
+        }
+        Value::Integer(i) if v.declared_type.is_some() => match table.info().enumeration_of(v) {
+            Some(e) if e.item(i).is_none() => Err(format!(
+                "{i} is not an item of {}: allowed {}",
+                e.name,
+                e.items_text()
+            )),
+            _ => Ok(()),
+        },
+        Value::Integer(i) if structural => {
+            let (min, max) = (v.min.unwrap_or(1.0), v.max.unwrap_or(f64::MAX));
+            if f64::from(i) < min || f64::from(i) > max {
+                Err(format!(
+                    "{i} is out of range: allowed {min} to {max} (it sizes the arrays)"
+                ))
+            } else {
+                Ok(())
+            }
+        }
+        _ => Ok(()),
     }
 }

@@ -16,6 +16,7 @@ pub const fn value_reference(position: usize) -> ValueReference {
 }
 
 /// The table row of an FMI 3.0 value reference, if it is one (not time).
+#[inline]
 pub fn position(table: &ModelTable, vr: ValueReference) -> Option<usize> {
     let p = (vr as usize).checked_sub(1)?;
     (p < table.info().variables.len()).then_some(p)
@@ -33,21 +34,88 @@ pub fn is_structural(table: &ModelTable, position: usize) -> bool {
             .any(|w| w.dimension.is_some_and(|d| d.length == v.value_reference))
 }
 
-/// The FMI 3.0 type of the row at `position`, as its getters and setters
-/// name it: a structural parameter is a UInt64 (section 2.4.7.5), an
-/// Enumeration is accessed as Int64.
-pub fn type_name(table: &ModelTable, position: usize) -> &'static str {
+/// The FMI 3.0 types of this layer's variables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Type3 {
+    /// Float64 (Real).
+    Float64,
+    /// Int32 (Integer).
+    Int32,
+    /// Int64 (an Enumeration is read and written as Int64).
+    Int64,
+    /// UInt64 (a structural parameter, section 2.4.7.5).
+    UInt64,
+    /// Boolean.
+    Boolean,
+}
+
+impl Type3 {
+    /// The name in fmi3Get{Type} and in the model description.
+    pub fn name(self) -> &'static str {
+        match self {
+            Type3::Float64 => "Float64",
+            Type3::Int32 => "Int32",
+            Type3::Int64 => "Int64",
+            Type3::UInt64 => "UInt64",
+            Type3::Boolean => "Boolean",
+        }
+    }
+}
+
+/// The FMI 3.0 type of the row at `position`.
+pub fn type_of(table: &ModelTable, position: usize) -> Type3 {
     let v = &table.info().variables[position];
     match (v.scalar_type, v.declared_type.is_some()) {
-        (ScalarType::Real, _) => "Float64",
-        (ScalarType::Integer, _) if is_structural(table, position) => "UInt64",
-        (ScalarType::Integer, true) => "Int64",
-        (ScalarType::Integer, false) => "Int32",
-        (ScalarType::Boolean, _) => "Boolean",
+        (ScalarType::Real, _) => Type3::Float64,
+        (ScalarType::Integer, _) if is_structural(table, position) => Type3::UInt64,
+        (ScalarType::Integer, true) => Type3::Int64,
+        (ScalarType::Integer, false) => Type3::Int32,
+        (ScalarType::Boolean, _) => Type3::Boolean,
+    }
+}
+
+/// The FMI 3.0 type name of the row at `position`, as its getters and
+/// setters name it.
+pub fn type_name(table: &ModelTable, position: usize) -> &'static str {
+    type_of(table, position).name()
+}
+
+/// Per row, what the layer asks on every get and set: its type and whether
+/// it is a structural parameter (computed once per instance).
+#[derive(Debug, Clone)]
+pub struct View {
+    rows: Vec<(Type3, bool)>,
+}
+
+impl View {
+    /// The view of `table`.
+    pub fn new(table: &ModelTable) -> Self {
+        let rows = (0..table.info().variables.len())
+            .map(|p| (type_of(table, p), is_structural(table, p)))
+            .collect();
+        View { rows }
+    }
+
+    /// The type of row `position`.
+    #[inline]
+    pub fn type_of(&self, position: usize) -> Type3 {
+        self.rows[position].0
+    }
+
+    /// Whether row `position` is a structural parameter.
+    #[inline]
+    pub fn is_structural(&self, position: usize) -> bool {
+        self.rows[position].1
+    }
+
+    /// Whether the model has a structural parameter.
+    pub fn has_structural(&self) -> bool {
+        self.rows.iter().any(|r| r.1)
     }
 }
 
 /// The number of values of variable `v` with the structural parameters in `values`.
+#[inline]
 pub fn len(v: &Variable, values: &Values) -> usize {
     match v.dimension {
         None => 1,

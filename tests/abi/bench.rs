@@ -12,7 +12,13 @@
 //! Then one Model Exchange right-hand side through the C ABI (fmi2SetTime,
 //! fmi2SetContinuousStates of the 42 states, fmi2GetDerivatives) beside a
 //! bare dense matrix-vector product of the configured model's size, measured
-//! in the same run. Run with `cargo bench -p fmu-tests`.
+//! in the same run.
+//!
+//! Then the same communication step and right-hand side through the FMI 3.0
+//! ABI (fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64; fmi3SetTime,
+//! fmi3SetContinuousStates and fmi3GetContinuousStateDerivatives of the
+//! 2 n_modes + 2 states) beside the FMI 2.0 one, measured in the same run.
+//! Run with `cargo bench -p fmu-tests`.
 
 #[path = "../../beam/benches/timer.rs"]
 mod timer;
@@ -98,6 +104,136 @@ fn main() {
     }
     fmu_states(&lib);
     model_exchange(&lib);
+    fmi3_against_fmi2(&lib);
+}
+
+/// The FMI 3.0 ABI beside the FMI 2.0 one, for the same model and work.
+fn fmi3_against_fmi2(lib: &Library) {
+    use fmu_tests::harness3::{Kind, Library3};
+    let lib3 = Library3::load(&fmu_tests::FLEXIBLE_BEAM);
+    let ns = |d: std::time::Duration| d.as_secs_f64() * 1e9;
+    println!();
+    println!(
+        "FMI 3.0 against FMI 2.0, one communication step (set input, step, get the six outputs)"
+    );
+    println!(" and one Model Exchange right-hand side (set time, set states, get derivatives):");
+    println!(
+        "{:>3} {:>7} {:>12} {:>12} {:>7} {:>12} {:>12} {:>7}",
+        "N", "loop", "CS 2.0 (ns)", "CS 3.0 (ns)", "ratio", "ME 2.0 (ns)", "ME 3.0 (ns)", "ratio"
+    );
+    let outputs2: Vec<u32> = (0..6).map(|i| Var::TipPosition.vr() + i).collect();
+    let names = [
+        "tip_position",
+        "tip_deflection",
+        "theta",
+        "theta_dot",
+        "tau",
+        "rigid_tip_position",
+    ];
+    let outputs3: Vec<u32> = names.iter().map(|n| lib3.vr(n)).collect();
+    let tau3 = [lib3.vr("tau_in")];
+    const NX2: usize = 2 * beam::MAX_MODES + 2;
+    let mut breakdown = Vec::new();
+    for n in [2usize, 20] {
+        for control in [false, true] {
+            let h = 0.003;
+            let (two, _log) = lib.instantiate("bench2");
+            assert_eq!(two.set_integer(&[Var::NModes.vr()], &[n as i32]), OK);
+            assert_eq!(
+                two.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
+                OK
+            );
+            assert_eq!(two.initialize(), OK);
+            let (three, _log3) = lib3.instantiate_with(Kind::CoSimulation, false);
+            assert_eq!(three.configure_modes(n as u64), OK);
+            assert_eq!(
+                three.set_bool(&[lib3.vr("control_enabled")], &[control]),
+                OK
+            );
+            assert_eq!(three.initialize(), OK);
+            let (api2, api3) = (two.api(), three.api());
+            let (mut t2, mut t3) = (0.0, 0.0);
+            let mut y = [0.0f64; 6];
+            let cs2 = timer::time_per_call(|| unsafe {
+                (api2.fmi2SetReal)(two.c, [Var::TauIn.vr()].as_ptr(), 1, [0.1].as_ptr());
+                (api2.fmi2DoStep)(two.c, t2, h, 1);
+                (api2.fmi2GetReal)(two.c, outputs2.as_ptr(), 6, y.as_mut_ptr());
+                t2 += h;
+                black_box(&y);
+            });
+            let (mut a, mut b, mut c, mut last) = (0u8, 0u8, 0u8, 0.0);
+            let cs3 = timer::time_per_call(|| unsafe {
+                (api3.fmi3SetFloat64)(three.c, tau3.as_ptr(), 1, [0.1].as_ptr(), 1);
+                (api3.fmi3DoStep)(three.c, t3, h, 1, &mut a, &mut b, &mut c, &mut last);
+                (api3.fmi3GetFloat64)(three.c, outputs3.as_ptr(), 6, y.as_mut_ptr(), 6);
+                t3 += h;
+                black_box(&y);
+            });
+
+            let set3 = timer::time_per_call(|| unsafe {
+                (api3.fmi3SetFloat64)(three.c, tau3.as_ptr(), 1, [0.1].as_ptr(), 1);
+            });
+            let step3 = timer::time_per_call(|| unsafe {
+                (api3.fmi3DoStep)(three.c, t3, h, 1, &mut a, &mut b, &mut c, &mut last);
+                t3 += h;
+            });
+            let get3 = timer::time_per_call(|| unsafe {
+                (api3.fmi3GetFloat64)(three.c, outputs3.as_ptr(), 6, y.as_mut_ptr(), 6);
+            });
+            breakdown.push(format!(
+                "{n:>3} {:>7} {:.0} / {:.0} / {:.0}",
+                if control { "closed" } else { "open" },
+                ns(set3),
+                ns(step3),
+                ns(get3)
+            ));
+            let (me2, _l) = lib.instantiate_me("bench-me2");
+            assert_eq!(me2.set_integer(&[Var::NModes.vr()], &[n as i32]), OK);
+            assert_eq!(
+                me2.set_boolean(&[Var::ControlEnabled.vr()], &[i32::from(control)]),
+                OK
+            );
+            assert_eq!(me2.initialize_me(), OK);
+            let (me3, _l3) = lib3.instantiate_with(Kind::ModelExchange, false);
+            assert_eq!(me3.configure_modes(n as u64), OK);
+            assert_eq!(me3.set_bool(&[lib3.vr("control_enabled")], &[control]), OK);
+            assert_eq!(me3.initialize(), OK);
+            let nx3 = 2 * n + 2;
+            unsafe { assert_eq!((me3.api().fmi3EnterContinuousTimeMode)(me3.c), OK) };
+            let (x2, x3) = ([1e-3; NX2], vec![1e-3; nx3]);
+            let (mut dx2, mut dx3) = ([0.0; NX2], vec![0.0; nx3]);
+            let (mut s2, mut s3) = (0.0, 0.0);
+            let (mapi2, mapi3) = (me2.api(), me3.api());
+            let rhs2 = timer::time_per_call(|| unsafe {
+                s2 += 1e-6;
+                (mapi2.fmi2SetTime)(me2.c, s2);
+                (mapi2.fmi2SetContinuousStates)(me2.c, x2.as_ptr(), NX2);
+                (mapi2.fmi2GetDerivatives)(me2.c, dx2.as_mut_ptr(), NX2);
+                black_box(&dx2);
+            });
+            let rhs3 = timer::time_per_call(|| unsafe {
+                s3 += 1e-6;
+                (mapi3.fmi3SetTime)(me3.c, s3);
+                (mapi3.fmi3SetContinuousStates)(me3.c, x3.as_ptr(), nx3);
+                (mapi3.fmi3GetContinuousStateDerivatives)(me3.c, dx3.as_mut_ptr(), nx3);
+                black_box(&dx3);
+            });
+            println!(
+                "{n:>3} {:>7} {:>12.1} {:>12.1} {:>7.2} {:>12.1} {:>12.1} {:>7.2}",
+                if control { "closed" } else { "open" },
+                ns(cs2),
+                ns(cs3),
+                ns(cs3) / ns(cs2),
+                ns(rhs2),
+                ns(rhs3),
+                ns(rhs3) / ns(rhs2)
+            );
+        }
+    }
+    println!("FMI 3.0 set / step / get6 (ns), timed one by one:");
+    for line in breakdown {
+        println!("{line}");
+    }
 }
 
 /// One right-hand side evaluation as an integrator makes it, at n_modes 2 and 20.
