@@ -2,9 +2,12 @@
 //! project. Each function checks its pointers, converts its arguments, catches
 //! any panic, and hands over to the safe [`Instance`].
 //!
-//! A model crate exports the 34 co-simulation entry points with
-//! [`export_fmi2!`](crate::export_fmi2), which expands to thin `extern "C"`
-//! wrappers around the generic functions here.
+//! Every entry point's C signature is written once, in
+//! [`fmi2_functions!`](crate::fmi2_functions):
+//! [`export_fmi2!`](crate::export_fmi2) expands it into a model's exported
+//! `extern "C"` functions (thin wrappers around the generic functions
+//! here), an importer (the tests) into the table of function pointers it
+//! loads.
 
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -221,12 +224,12 @@ unsafe fn output_slice<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 }
 
 /// fmi2GetTypesPlatform.
-pub fn get_types_platform() -> FmiString {
+pub fn get_types_platform<M: Model>() -> FmiString {
     c"default".as_ptr()
 }
 
 /// fmi2GetVersion.
-pub fn get_version() -> FmiString {
+pub fn get_version<M: Model>() -> FmiString {
     c"2.0".as_ptr()
 }
 
@@ -1109,361 +1112,197 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     })
 }
 
-/// Exports the 44 FMI 2.0 entry points (the 34 of Co-Simulation and the 10
-/// of Model Exchange) for a [`Model`] type.
-/// Invoke once, in the crate that builds the `cdylib`.
+/// fmi2SetRealInputDerivatives: not provided.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: Component,
+    _vr: *const ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> c_int {
+    unsupported::<M>(
+        c,
+        Function::SetRealInputDerivatives,
+        "canInterpolateInputs=\"false\"",
+    )
+}
+
+/// fmi2GetRealOutputDerivatives: not provided.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: Component,
+    _vr: *const ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> c_int {
+    unsupported::<M>(
+        c,
+        Function::GetRealOutputDerivatives,
+        "maxOutputDerivativeOrder=\"0\"",
+    )
+}
+
+/// fmi2CancelStep: steps are synchronous.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn cancel_step<M: Model>(c: Component) -> c_int {
+    unsupported::<M>(
+        c,
+        Function::CancelStep,
+        "canRunAsynchronuously=\"false\" (fmi2DoStep never returns fmi2Pending)",
+    )
+}
+
+/// fmi2GetIntegerStatus: the standard defines no Integer status.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
+    no_status::<M>(c, Function::GetIntegerStatus, kind)
+}
+
+/// fmi2GetStringStatus: fmi2PendingStatus exists only for asynchronous steps.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+pub unsafe fn get_string_status<M: Model>(
+    c: Component,
+    kind: c_int,
+    _value: *mut FmiString,
+) -> c_int {
+    no_status::<M>(c, Function::GetStringStatus, kind)
+}
+
+/// Every FMI 2.0 entry point (the 34 of Co-Simulation, the 10 of Model
+/// Exchange), each signature once, as `fn name(args) -> ret = generic;`
+/// where `generic` is the function of this module that implements it.
+/// Calls `$apply!` with `$arg` and the list. The types `Component`,
+/// `FmiString`, `FmuState`, `CallbackFunctions`, `EventInfo` and `c_int`
+/// are named as the expansion site has them: the export uses this crate's
+/// ([`CallbackFunctions`], [`CEventInfo`]); an importer may bring its own
+/// `#[repr(C)]` structs.
+#[macro_export]
+macro_rules! fmi2_functions {
+    ($apply:ident ! ($($arg:tt)*)) => {
+        $crate::$apply! { ($($arg)*)
+            fn fmi2GetTypesPlatform() -> FmiString = get_types_platform;
+            fn fmi2GetVersion() -> FmiString = get_version;
+            fn fmi2SetDebugLogging(c: Component, on: c_int, n: usize, categories: *const FmiString) -> c_int = set_debug_logging;
+            fn fmi2Instantiate(name: FmiString, fmu_type: c_int, guid: FmiString, resources: FmiString, functions: *const CallbackFunctions, visible: c_int, logging_on: c_int) -> Component = instantiate;
+            fn fmi2FreeInstance(c: Component) -> () = free_instance;
+            fn fmi2SetupExperiment(c: Component, tolerance_defined: c_int, tolerance: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int = setup_experiment;
+            fn fmi2EnterInitializationMode(c: Component) -> c_int = enter_initialization_mode;
+            fn fmi2ExitInitializationMode(c: Component) -> c_int = exit_initialization_mode;
+            fn fmi2Terminate(c: Component) -> c_int = terminate;
+            fn fmi2Reset(c: Component) -> c_int = reset;
+            fn fmi2GetReal(c: Component, vr: *const u32, n: usize, value: *mut f64) -> c_int = get_real;
+            fn fmi2GetInteger(c: Component, vr: *const u32, n: usize, value: *mut c_int) -> c_int = get_integer;
+            fn fmi2GetBoolean(c: Component, vr: *const u32, n: usize, value: *mut c_int) -> c_int = get_boolean;
+            fn fmi2GetString(c: Component, vr: *const u32, n: usize, value: *mut FmiString) -> c_int = get_string;
+            fn fmi2SetReal(c: Component, vr: *const u32, n: usize, value: *const f64) -> c_int = set_real;
+            fn fmi2SetInteger(c: Component, vr: *const u32, n: usize, value: *const c_int) -> c_int = set_integer;
+            fn fmi2SetBoolean(c: Component, vr: *const u32, n: usize, value: *const c_int) -> c_int = set_boolean;
+            fn fmi2SetString(c: Component, vr: *const u32, n: usize, value: *const FmiString) -> c_int = set_string;
+            fn fmi2GetFMUstate(c: Component, state: *mut FmuState) -> c_int = get_fmu_state;
+            fn fmi2SetFMUstate(c: Component, state: FmuState) -> c_int = set_fmu_state;
+            fn fmi2FreeFMUstate(c: Component, state: *mut FmuState) -> c_int = free_fmu_state;
+            fn fmi2SerializedFMUstateSize(c: Component, state: FmuState, size: *mut usize) -> c_int = serialized_fmu_state_size;
+            fn fmi2SerializeFMUstate(c: Component, state: FmuState, bytes: *mut ::std::ffi::c_char, size: usize) -> c_int = serialize_fmu_state;
+            fn fmi2DeSerializeFMUstate(c: Component, bytes: *const ::std::ffi::c_char, size: usize, state: *mut FmuState) -> c_int = deserialize_fmu_state;
+            fn fmi2GetDirectionalDerivative(c: Component, unknown: *const u32, n_unknown: usize, known: *const u32, n_known: usize, dv_known: *const f64, dv_unknown: *mut f64) -> c_int = get_directional_derivative;
+            fn fmi2SetRealInputDerivatives(c: Component, vr: *const u32, n: usize, order: *const c_int, value: *const f64) -> c_int = set_real_input_derivatives;
+            fn fmi2GetRealOutputDerivatives(c: Component, vr: *const u32, n: usize, order: *const c_int, value: *mut f64) -> c_int = get_real_output_derivatives;
+            fn fmi2DoStep(c: Component, t: f64, h: f64, no_set_prior: c_int) -> c_int = do_step;
+            fn fmi2CancelStep(c: Component) -> c_int = cancel_step;
+            fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> c_int = get_status;
+            fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut f64) -> c_int = get_real_status;
+            fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: *mut c_int) -> c_int = get_integer_status;
+            fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut c_int) -> c_int = get_boolean_status;
+            fn fmi2GetStringStatus(c: Component, kind: c_int, value: *mut FmiString) -> c_int = get_string_status;
+            fn fmi2EnterEventMode(c: Component) -> c_int = enter_event_mode;
+            fn fmi2NewDiscreteStates(c: Component, info: *mut EventInfo) -> c_int = new_discrete_states;
+            fn fmi2EnterContinuousTimeMode(c: Component) -> c_int = enter_continuous_time_mode;
+            fn fmi2CompletedIntegratorStep(c: Component, no_set_prior: c_int, enter_event_mode: *mut c_int, terminate: *mut c_int) -> c_int = completed_integrator_step;
+            fn fmi2SetTime(c: Component, time: f64) -> c_int = set_time;
+            fn fmi2SetContinuousStates(c: Component, x: *const f64, nx: usize) -> c_int = set_continuous_states;
+            fn fmi2GetEventIndicators(c: Component, z: *mut f64, ni: usize) -> c_int = get_event_indicators;
+            fn fmi2GetContinuousStates(c: Component, x: *mut f64, nx: usize) -> c_int = get_continuous_states;
+            fn fmi2GetDerivatives(c: Component, dx: *mut f64, nx: usize) -> c_int = get_derivatives;
+            fn fmi2GetNominalsOfContinuousStates(c: Component, x: *mut f64, nx: usize) -> c_int = get_nominals_of_continuous_states;
+        }
+    };
+}
+
+/// Exports the 44 FMI 2.0 entry points for a [`Model`] type (one line in
+/// the model's `cdylib` crate: `fmi2::export_fmi2!(MyModel);`).
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
+        $crate::fmi2_functions!(__export_fmi2_functions!($model));
+    };
+}
+
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __export_fmi2_functions {
+    (($model:ty) $(fn $name:ident($($a:ident : $t:ty),*) -> $r:ty = $f:ident;)*) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
         mod fmi2_entry_points {
-            #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
-            use ::std::ffi::{c_char, c_int, c_void};
-            use $crate::ffi::{self as f, CallbackFunctions, Component, FmiString, FmuState};
-            use $crate::Function;
-            type M = $model;
+            use ::std::ffi::c_int;
+            use $crate::ffi::{CallbackFunctions, CEventInfo as EventInfo, Component, FmiString, FmuState};
+            $(
+                #[no_mangle]
+                pub unsafe extern "C" fn $name($($a: $t),*) -> $r {
+                    $crate::ffi::$f::<$model>($($a),*)
+                }
+            )*
+        }
+    };
+}
 
-            #[no_mangle]
-            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-                f::get_types_platform()
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetVersion() -> *const c_char {
-                f::get_version()
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(
-                c: Component,
-                on: c_int,
-                n: usize,
-                cat: *const FmiString,
-            ) -> c_int {
-                f::set_debug_logging::<M>(c, on, n, cat)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(
-                name: FmiString,
-                fmu_type: c_int,
-                guid: FmiString,
-                resources: FmiString,
-                functions: *const CallbackFunctions,
-                visible: c_int,
-                logging_on: c_int,
-            ) -> Component {
-                f::instantiate::<M>(
-                    name, fmu_type, guid, resources, functions, visible, logging_on,
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-                f::free_instance::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(
-                c: Component,
-                tol_defined: c_int,
-                tol: f64,
-                start: f64,
-                stop_defined: c_int,
-                stop: f64,
-            ) -> c_int {
-                f::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> c_int {
-                f::enter_initialization_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> c_int {
-                f::exit_initialization_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Terminate(c: Component) -> c_int {
-                f::terminate::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2Reset(c: Component) -> c_int {
-                f::reset::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *mut f64,
-            ) -> c_int {
-                f::get_real::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *mut c_int,
-            ) -> c_int {
-                f::get_integer::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *mut c_int,
-            ) -> c_int {
-                f::get_boolean::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *mut FmiString,
-            ) -> c_int {
-                f::get_string::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *const f64,
-            ) -> c_int {
-                f::set_real::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *const c_int,
-            ) -> c_int {
-                f::set_integer::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *const c_int,
-            ) -> c_int {
-                f::set_boolean::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(
-                c: Component,
-                vr: *const u32,
-                n: usize,
-                v: *const FmiString,
-            ) -> c_int {
-                f::set_string::<M>(c, vr, n, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> c_int {
-                f::get_fmu_state::<M>(c, s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> c_int {
-                f::set_fmu_state::<M>(c, s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> c_int {
-                f::free_fmu_state::<M>(c, s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-                c: Component,
-                s: FmuState,
-                n: *mut usize,
-            ) -> c_int {
-                f::serialized_fmu_state_size::<M>(c, s, n)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(
-                c: Component,
-                s: FmuState,
-                b: *mut c_char,
-                n: usize,
-            ) -> c_int {
-                f::serialize_fmu_state::<M>(c, s, b, n)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-                c: Component,
-                b: *const c_char,
-                n: usize,
-                s: *mut FmuState,
-            ) -> c_int {
-                f::deserialize_fmu_state::<M>(c, b, n, s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-                c: Component,
-                unknown: *const u32,
-                nu: usize,
-                known: *const u32,
-                nk: usize,
-                dv_known: *const f64,
-                dv_unknown: *mut f64,
-            ) -> c_int {
-                f::get_directional_derivative::<M>(c, unknown, nu, known, nk, dv_known, dv_unknown)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-                c: Component,
-                _vr: *const u32,
-                _n: usize,
-                _order: *const c_int,
-                _v: *const f64,
-            ) -> c_int {
-                f::unsupported::<M>(
-                    c,
-                    Function::SetRealInputDerivatives,
-                    "canInterpolateInputs=\"false\"",
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-                c: Component,
-                _vr: *const u32,
-                _n: usize,
-                _order: *const c_int,
-                _v: *mut f64,
-            ) -> c_int {
-                f::unsupported::<M>(
-                    c,
-                    Function::GetRealOutputDerivatives,
-                    "maxOutputDerivativeOrder=\"0\"",
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(
-                c: Component,
-                t: f64,
-                h: f64,
-                no_prior: c_int,
-            ) -> c_int {
-                f::do_step::<M>(c, t, h, no_prior)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> c_int {
-                f::unsupported::<M>(
-                    c,
-                    Function::CancelStep,
-                    "canRunAsynchronuously=\"false\" (fmi2DoStep never returns fmi2Pending)",
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(
-                c: Component,
-                kind: c_int,
-                v: *mut c_int,
-            ) -> c_int {
-                f::get_status::<M>(c, kind, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(
-                c: Component,
-                kind: c_int,
-                v: *mut f64,
-            ) -> c_int {
-                f::get_real_status::<M>(c, kind, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(
-                c: Component,
-                kind: c_int,
-                _v: *mut c_int,
-            ) -> c_int {
-                f::no_status::<M>(c, Function::GetIntegerStatus, kind)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(
-                c: Component,
-                kind: c_int,
-                v: *mut c_int,
-            ) -> c_int {
-                f::get_boolean_status::<M>(c, kind, v)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(
-                c: Component,
-                kind: c_int,
-                _v: *mut FmiString,
-            ) -> c_int {
-                f::no_status::<M>(c, Function::GetStringStatus, kind)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterEventMode(c: Component) -> c_int {
-                f::enter_event_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2NewDiscreteStates(
-                c: Component,
-                info: *mut f::CEventInfo,
-            ) -> c_int {
-                f::new_discrete_states::<M>(c, info)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Component) -> c_int {
-                f::enter_continuous_time_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-                c: Component,
-                no_prior: c_int,
-                enter_event_mode: *mut c_int,
-                terminate: *mut c_int,
-            ) -> c_int {
-                f::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetTime(c: Component, time: f64) -> c_int {
-                f::set_time::<M>(c, time)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetContinuousStates(
-                c: Component,
-                x: *const f64,
-                nx: usize,
-            ) -> c_int {
-                f::set_continuous_states::<M>(c, x, nx)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDerivatives(
-                c: Component,
-                dx: *mut f64,
-                nx: usize,
-            ) -> c_int {
-                f::get_derivatives::<M>(c, dx, nx)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetEventIndicators(
-                c: Component,
-                z: *mut f64,
-                ni: usize,
-            ) -> c_int {
-                f::get_event_indicators::<M>(c, z, ni)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetContinuousStates(
-                c: Component,
-                x: *mut f64,
-                nx: usize,
-            ) -> c_int {
-                f::get_continuous_states::<M>(c, x, nx)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-                c: Component,
-                x: *mut f64,
-                nx: usize,
-            ) -> c_int {
-                f::get_nominals_of_continuous_states::<M>(c, x, nx)
-            }
+/// The table of every FMI 2.0 entry point, loaded from a shared library by
+/// `libloading` (in the crate that expands it, where `Component`,
+/// `FmiString`, `FmuState`, `CallbackFunctions`, `EventInfo` and `c_int`
+/// are in scope): `fmi2::fmi2_functions!(fmi2_importer!(Api))` defines
+/// `struct Api` with a field per function, `Api::load(&library)` and
+/// `Api::NAMES`.
+#[macro_export]
+macro_rules! fmi2_importer {
+    (($api:ident) $(fn $name:ident($($a:ident : $t:ty),*) -> $r:ty = $f:ident;)*) => {
+        /// The FMI 2.0 entry points of a loaded library.
+        #[allow(non_snake_case, dead_code)]
+        pub struct $api {
+            $(
+                #[doc = stringify!($name)]
+                pub $name: unsafe extern "C" fn($($t),*) -> $r,
+            )*
+        }
 
-            /// Keeps `c_void` in use for the signatures above.
-            #[allow(dead_code)]
-            type Unused = *mut c_void;
+        impl $api {
+            /// The names of the entry points, in the list's order.
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($name)),*];
+
+            /// Resolves every entry point of `library`.
+            ///
+            /// # Safety
+            /// `library` is an FMI 2.0 binary whose symbols have these signatures.
+            pub unsafe fn load(library: &::libloading::Library) -> Result<Self, ::libloading::Error> {
+                Ok($api {
+                    $(
+                        $name: *library.get::<unsafe extern "C" fn($($t),*) -> $r>(
+                            concat!(stringify!($name), "\0").as_bytes(),
+                        )?,
+                    )*
+                })
+            }
         }
     };
 }

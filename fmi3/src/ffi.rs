@@ -2,7 +2,7 @@
 //! the FMI 3.0 layer. Each function checks its pointers, converts its
 //! arguments, catches any panic, and hands over to the safe [`Instance`].
 //!
-//! Every entry point's C signature is written once, in [`fmi3_functions!`]:
+//! Every entry point's C signature is written once, in [`fmi3_functions!`](crate::fmi3_functions):
 //! [`export_fmi3!`](crate::export_fmi3) expands it into the exported
 //! `extern "C"` functions of a model, and an importer (the tests) into the
 //! table of function pointers it loads.

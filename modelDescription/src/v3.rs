@@ -173,8 +173,35 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
     }
     close(&mut w, "UnitDefinitions")?;
 
-    if !info.enumerations.is_empty() {
+    // The units of Float64 variables are those of their declared types, one
+    // per unit, named after it (`declaredType="m"`): readers that accept
+    // units only through a type (rust-fmi's fmi-schema) read them as well
+    // as those that resolve the type (fmpy).
+    let time_unit = info
+        .units
+        .iter()
+        .any(|u| u.name == "s")
+        .then(|| "s".to_owned());
+    let mut float_units: Vec<String> = Vec::new();
+    for unit in time_unit.iter().chain(
+        info.variables
+            .iter()
+            .filter(|v| v.scalar_type == ScalarType::Real)
+            .filter_map(|v| v.unit.as_ref()),
+    ) {
+        if !float_units.contains(unit) {
+            float_units.push(unit.clone());
+        }
+    }
+    if !info.enumerations.is_empty() || !float_units.is_empty() {
         open(&mut w, "TypeDefinitions", &[])?;
+        for unit in &float_units {
+            empty(
+                &mut w,
+                "Float64Type",
+                &[("name", some(unit)), ("unit", some(unit))],
+            )?;
+        }
         for e in &info.enumerations {
             open(
                 &mut w,
@@ -239,13 +266,7 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             ("causality", some("independent")),
             ("variability", some("continuous")),
             ("description", some("Simulation time")),
-            (
-                "unit",
-                info.units
-                    .iter()
-                    .any(|u| u.name == "s")
-                    .then(|| "s".to_owned()),
-            ),
+            ("declaredType", time_unit.clone()),
         ],
     )?;
     for (p, v) in info.variables.iter().enumerate() {
@@ -273,8 +294,13 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             ("causality", some(causality(table, p))),
             ("variability", some(variability(v.variability))),
             ("initial", v.initial.map(|i| initial(i).to_string())),
-            ("declaredType", v.declared_type.clone()),
-            ("unit", v.unit.clone().filter(|_| numeric)),
+            (
+                "declaredType",
+                match v.scalar_type {
+                    ScalarType::Real => v.unit.clone(),
+                    _ => v.declared_type.clone(),
+                },
+            ),
             ("min", bound(v.min).filter(|_| numeric)),
             ("max", bound(v.max).filter(|_| numeric)),
             // Per element nominals are served by fmi3GetNominalsOfContinuousStates.

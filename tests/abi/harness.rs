@@ -149,70 +149,19 @@ unsafe extern "C" fn free(p: *mut c_void) {
     c_free(p)
 }
 
-type C = *mut c_void;
-type Vr = *const u32;
-
-/// Every entry point, resolved once.
-#[allow(non_snake_case, missing_docs)]
-pub struct Api {
-    pub fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
-    pub fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
-    pub fmi2SetDebugLogging: unsafe extern "C" fn(C, c_int, usize, *const *const c_char) -> c_int,
-    pub fmi2Instantiate: unsafe extern "C" fn(
-        *const c_char,
-        c_int,
-        *const c_char,
-        *const c_char,
-        *const CallbackFunctions,
-        c_int,
-        c_int,
-    ) -> C,
-    pub fmi2FreeInstance: unsafe extern "C" fn(C),
-    pub fmi2SetupExperiment: unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> c_int,
-    pub fmi2EnterInitializationMode: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2ExitInitializationMode: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2Terminate: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2Reset: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2GetReal: unsafe extern "C" fn(C, Vr, usize, *mut f64) -> c_int,
-    pub fmi2GetInteger: unsafe extern "C" fn(C, Vr, usize, *mut c_int) -> c_int,
-    pub fmi2GetBoolean: unsafe extern "C" fn(C, Vr, usize, *mut c_int) -> c_int,
-    pub fmi2GetString: unsafe extern "C" fn(C, Vr, usize, *mut *const c_char) -> c_int,
-    pub fmi2SetReal: unsafe extern "C" fn(C, Vr, usize, *const f64) -> c_int,
-    pub fmi2SetInteger: unsafe extern "C" fn(C, Vr, usize, *const c_int) -> c_int,
-    pub fmi2SetBoolean: unsafe extern "C" fn(C, Vr, usize, *const c_int) -> c_int,
-    pub fmi2SetString: unsafe extern "C" fn(C, Vr, usize, *const *const c_char) -> c_int,
-    pub fmi2GetFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> c_int,
-    pub fmi2SetFMUstate: unsafe extern "C" fn(C, *mut c_void) -> c_int,
-    pub fmi2FreeFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> c_int,
-    pub fmi2SerializedFMUstateSize: unsafe extern "C" fn(C, *mut c_void, *mut usize) -> c_int,
-    pub fmi2SerializeFMUstate: unsafe extern "C" fn(C, *mut c_void, *mut c_char, usize) -> c_int,
-    pub fmi2DeSerializeFMUstate:
-        unsafe extern "C" fn(C, *const c_char, usize, *mut *mut c_void) -> c_int,
-    pub fmi2GetDirectionalDerivative:
-        unsafe extern "C" fn(C, Vr, usize, Vr, usize, *const f64, *mut f64) -> c_int,
-    pub fmi2SetRealInputDerivatives:
-        unsafe extern "C" fn(C, Vr, usize, *const c_int, *const f64) -> c_int,
-    pub fmi2GetRealOutputDerivatives:
-        unsafe extern "C" fn(C, Vr, usize, *const c_int, *mut f64) -> c_int,
-    pub fmi2DoStep: unsafe extern "C" fn(C, f64, f64, c_int) -> c_int,
-    pub fmi2CancelStep: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2GetStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    pub fmi2GetRealStatus: unsafe extern "C" fn(C, c_int, *mut f64) -> c_int,
-    pub fmi2GetIntegerStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    pub fmi2GetBooleanStatus: unsafe extern "C" fn(C, c_int, *mut c_int) -> c_int,
-    pub fmi2GetStringStatus: unsafe extern "C" fn(C, c_int, *mut *const c_char) -> c_int,
-    pub fmi2EnterEventMode: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2NewDiscreteStates: unsafe extern "C" fn(C, *mut EventInfo) -> c_int,
-    pub fmi2EnterContinuousTimeMode: unsafe extern "C" fn(C) -> c_int,
-    pub fmi2CompletedIntegratorStep:
-        unsafe extern "C" fn(C, c_int, *mut c_int, *mut c_int) -> c_int,
-    pub fmi2SetTime: unsafe extern "C" fn(C, f64) -> c_int,
-    pub fmi2SetContinuousStates: unsafe extern "C" fn(C, *const f64, usize) -> c_int,
-    pub fmi2GetEventIndicators: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    pub fmi2GetContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    pub fmi2GetDerivatives: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
-    pub fmi2GetNominalsOfContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> c_int,
+/// Every entry point, resolved once: the table is expanded from the same
+/// signatures the libraries export (`fmi2::fmi2_functions!`), with the
+/// importer's own names for the C types (and its own `CallbackFunctions`
+/// and `EventInfo`).
+mod c_api {
+    use super::{CallbackFunctions, EventInfo};
+    use std::ffi::{c_char, c_int, c_void};
+    type Component = *mut c_void;
+    type FmiString = *const c_char;
+    type FmuState = *mut c_void;
+    fmi2::fmi2_functions!(fmi2_importer!(Api));
 }
+pub use c_api::Api;
 
 /// fmi2EventInfo, as in fmi2FunctionTypes.h.
 #[repr(C)]
@@ -358,12 +307,6 @@ pub fn library_path(model: &Model) -> PathBuf {
     );
 }
 
-macro_rules! resolve {
-    ($lib:expr, $($name:ident),* $(,)?) => {
-        Api { $($name: *$lib.get(concat!(stringify!($name), "\0").as_bytes()).unwrap_or_else(|e| panic!("missing {}: {e}", stringify!($name))),)* }
-    };
-}
-
 impl Library {
     /// Loads FlexibleBeam's library and resolves all 44 entry points.
     pub fn load() -> Library {
@@ -377,53 +320,7 @@ impl Library {
         unsafe {
             let lib = libloading::Library::new(&path)
                 .unwrap_or_else(|e| panic!("loading {}: {e}", path.display()));
-            let api = resolve!(
-                lib,
-                fmi2GetTypesPlatform,
-                fmi2GetVersion,
-                fmi2SetDebugLogging,
-                fmi2Instantiate,
-                fmi2FreeInstance,
-                fmi2SetupExperiment,
-                fmi2EnterInitializationMode,
-                fmi2ExitInitializationMode,
-                fmi2Terminate,
-                fmi2Reset,
-                fmi2GetReal,
-                fmi2GetInteger,
-                fmi2GetBoolean,
-                fmi2GetString,
-                fmi2SetReal,
-                fmi2SetInteger,
-                fmi2SetBoolean,
-                fmi2SetString,
-                fmi2GetFMUstate,
-                fmi2SetFMUstate,
-                fmi2FreeFMUstate,
-                fmi2SerializedFMUstateSize,
-                fmi2SerializeFMUstate,
-                fmi2DeSerializeFMUstate,
-                fmi2GetDirectionalDerivative,
-                fmi2SetRealInputDerivatives,
-                fmi2GetRealOutputDerivatives,
-                fmi2DoStep,
-                fmi2CancelStep,
-                fmi2GetStatus,
-                fmi2GetRealStatus,
-                fmi2GetIntegerStatus,
-                fmi2GetBooleanStatus,
-                fmi2GetStringStatus,
-                fmi2EnterEventMode,
-                fmi2NewDiscreteStates,
-                fmi2EnterContinuousTimeMode,
-                fmi2CompletedIntegratorStep,
-                fmi2SetTime,
-                fmi2SetContinuousStates,
-                fmi2GetEventIndicators,
-                fmi2GetContinuousStates,
-                fmi2GetDerivatives,
-                fmi2GetNominalsOfContinuousStates,
-            );
+            let api = Api::load(&lib).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             Library {
                 lib,
                 api,

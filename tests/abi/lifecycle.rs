@@ -22,6 +22,13 @@ fn exports_all_entry_points_and_identifies_itself() {
             "{name} exported"
         );
     }
+    // The signature list the exports and this importer are expanded from
+    // names exactly the standard's functions.
+    let mut listed: Vec<&str> = fmu_tests::Api::NAMES.to_vec();
+    let mut standard: Vec<&str> = ENTRY_POINTS.to_vec();
+    listed.sort_unstable();
+    standard.sort_unstable();
+    assert_eq!(listed, standard);
     unsafe {
         assert_eq!(
             CStr::from_ptr((lib.api.fmi2GetTypesPlatform)())

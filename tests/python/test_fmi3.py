@@ -99,7 +99,10 @@ def test_the_model_description_is_fmi3s_view_of_the_same_table(fmu3_path, fmu_pa
     # The states, exactly as many as the configured model has: 2 n_modes + 2.
     assert md3.numberOfContinuousStates == 6
     assert [d.variable.name for d in md3.derivatives] == ["theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)"]
-    # The same names, units and defaults as the FMI 2.0 FMU.
+    # The same names, units and defaults as the FMI 2.0 FMU. A Float64's unit
+    # is its declared type's (one type per unit, named after it).
+    def unit(v):
+        return v.unit if v.unit is not None or v.declaredType is None else v.declaredType.unit
     v2 = {v.name: v for v in md2.modelVariables}
     for v in md3.modelVariables:
         if v.name == "time":
@@ -107,10 +110,11 @@ def test_the_model_description_is_fmi3s_view_of_the_same_table(fmu3_path, fmu_pa
         if v.dimensions:
             # Its first element in FMI 2.0: q[1], der(q_dot[1]).
             first = v2.get(f"{v.name}[1]") or v2[v.name.replace(")", "[1])")]
-            assert first.unit == v.unit, v.name
+            assert first.unit == unit(v), v.name
             continue
         w = v2[v.name]
-        assert (w.unit, w.causality if v.name != "n_modes" else "parameter") == (v.unit, w.causality), v.name
+        assert w.unit == (unit(v) if v.type == "Float64" else None), v.name
+        assert w.causality == (v.causality if v.name != "n_modes" else "parameter"), v.name
         if v.type == "Float64":
             assert w.start == v.start, v.name
     assert v3["basis"].type == "Enumeration" and v3["basis"].declaredType.name == "Basis"
