@@ -32,7 +32,7 @@ struct Args {
     /// Build only this FMU (its model identifier, e.g. FlexibleBeam).
     #[arg(long)]
     model: Option<String>,
-    /// With --model: where to write the FMI 2.0 FMU (default: TARGET_DIR/fmu/ID.fmu; the FMI 3.0 one goes to fmi3/ID.fmu beside it).
+    /// With --model: where to write the FMI 2.0 FMU (default: TARGET_DIR/fmu/ID.fmu; the FMI 3.0 one goes to fmi3/ beside it, with the same file name).
     #[arg(long, requires = "model")]
     out: Option<PathBuf>,
     /// Where to write the FMUs and the system (default: TARGET_DIR/fmu).
@@ -79,11 +79,12 @@ fn run(args: Args) -> Result<(), String> {
             Version::Fmi2,
             args.write_model_description,
         )?;
+        // The FMI 3.0 FMU: the same file name in `fmi3/` beside it.
         let out3 = out
             .parent()
             .unwrap_or(Path::new("."))
             .join("fmi3")
-            .join(format!("{}.fmu", model.identifier));
+            .join(out.file_name().unwrap_or_default());
         write_fmu(
             model,
             library,

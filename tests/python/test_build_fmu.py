@@ -32,6 +32,12 @@ def test_two_builds_give_the_same_model_description_and_guid(tmp_path):
     assert names == ["binaries/linux64/FlexibleBeam.so", "documentation/index.html", "modelDescription.xml"]
     # Same source, same compiler: the whole archive is byte-identical (fixed zip dates).
     assert outs[0].read_bytes() == outs[1].read_bytes()
+    # The FMI 3.0 FMU of each build, beside it in fmi3/ with the same name.
+    fmi3 = [tmp_path / "fmi3" / o.name for o in outs]
+    assert sorted(zipfile.ZipFile(fmi3[0]).namelist()) == [
+        "binaries/x86_64-linux/FlexibleBeam.so", "documentation/index.html", "modelDescription.xml"]
+    assert zipfile.ZipFile(fmi3[0]).read("modelDescription.xml") == zipfile.ZipFile(fmi3[1]).read("modelDescription.xml")
+    assert fmi3[0].read_bytes() == fmi3[1].read_bytes()
 
 
 def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
@@ -73,7 +79,8 @@ def test_a_missing_cargo_is_a_clear_error():
 def test_every_model_and_the_system_by_default(tmp_path):
     r = build("--out-dir", str(tmp_path))
     assert r.returncode == 0, r.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["BeamController.fmu", "BeamSystem.ssp", "FlexibleBeam.fmu"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["BeamController.fmu", "BeamSystem.ssp", "FlexibleBeam.fmu", "fmi3"]
+    assert sorted(p.name for p in (tmp_path / "fmi3").iterdir()) == ["BeamController.fmu", "FlexibleBeam.fmu"]
     with zipfile.ZipFile(tmp_path / "BeamSystem.ssp") as z:
         # The system carries the very FMUs built beside it.
         assert z.read("resources/FlexibleBeam.fmu") == (tmp_path / "FlexibleBeam.fmu").read_bytes()
