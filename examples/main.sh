@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job: builds the FMUs and the system (target/fmu/), then
+# The main job: builds the FMUs (FMI 2.0 in target/fmu/, FMI 3.0 in
+# target/fmu/fmi3/) and the system (target/fmu/BeamSystem.ssp), then
 # - runs the thesis's experiments through fmpy, each figure a file named after
 #   it under target/thesis/: the stiffness study (figure3.png, figure4.png,
 #   stiffness.csv), the step response (figure8.png, figure9.png,
