@@ -12,6 +12,7 @@
 
 #![warn(missing_docs)]
 
+pub mod experiment;
 pub mod interface;
 pub mod logging;
 pub mod model;

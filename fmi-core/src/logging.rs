@@ -1,6 +1,8 @@
 //! Log categories and which of them an instance passes to the importer's
 //! logger (fmi2Instantiate's `loggingOn` and fmi2SetDebugLogging).
 
+use std::ffi::CString;
+
 use crate::status::Status;
 
 /// Receives (status, category, message) for the importer's logger.
@@ -105,5 +107,22 @@ impl LogFilter {
             self.0 &= !mask;
         }
         Ok(())
+    }
+}
+
+/// A message as a C string for the importer's logger (a NUL inside it,
+/// which C cannot carry, becomes U+FFFD).
+pub fn to_cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+/// The text of a caught panic's payload.
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_owned()
     }
 }

@@ -114,6 +114,15 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
         }
     }
 
+    /// Starts the experiment at `start` (checked by
+    /// [`crate::experiment::check`]), with its stop time when defined.
+    pub fn start_experiment(&mut self, start: f64, stop: Option<f64>) {
+        self.start_time = start;
+        self.stop_time = stop;
+        self.time = start;
+        self.last_successful_time = start;
+    }
+
     /// The serialized bytes, for the model of `table`.
     pub fn serialize(&self, table: &ModelTable) -> Vec<u8> {
         let guid = table.guid();

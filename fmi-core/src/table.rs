@@ -130,6 +130,21 @@ impl ModelTable {
         self.state_count
     }
 
+    /// The nominal value of every continuous state as the model description
+    /// declares it (1 where none is), in the state-vector layout.
+    pub fn declared_nominals(&self, out: &mut [f64]) {
+        for s in &self.states {
+            let v = &self.info.variables[s.state];
+            for k in 0..s.size {
+                out[s.offset + k] = match v.nominal.len() {
+                    0 => 1.0,
+                    1 => v.nominal[0],
+                    _ => v.nominal[k],
+                };
+            }
+        }
+    }
+
     /// Where row `position`'s values are in the state vector, when it is a state.
     pub fn state_of(&self, position: usize) -> Option<&StateRow> {
         self.states.iter().find(|s| s.state == position)

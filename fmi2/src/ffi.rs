@@ -15,6 +15,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::calling_sequence::{Function, Interface};
 use crate::instance::{EventInfo, Instance, Snapshot};
+use fmi_core::logging::{panic_text, to_cstring};
 use fmi_core::LogSink;
 use fmi_core::{Model, Status, ValueReference};
 
@@ -115,20 +116,6 @@ impl ImporterLogger {
                 message.as_ptr(),
             );
         }
-    }
-}
-
-fn to_cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
-}
-
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_owned()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".to_owned()
     }
 }
 

@@ -248,26 +248,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(F) {
             return s;
         }
-        if !start.is_finite() {
-            return self.refuse(F, &format!("startTime = {start} is not finite"));
+        if let Err(e) = fmi_core::experiment::check(tolerance, start, stop) {
+            return self.refuse(F, &e);
         }
-        if let Some(stop) = stop {
-            if !(stop.is_finite() && stop >= start) {
-                return self.refuse(
-                    F,
-                    &format!("stopTime = {stop} must be finite and >= startTime = {start}"),
-                );
-            }
-        }
-        if let Some(t) = tolerance {
-            if !(t.is_finite() && t > 0.0) {
-                return self.refuse(F, &format!("tolerance = {t} must be finite and > 0"));
-            }
-        }
-        self.core.start_time = start;
-        self.core.stop_time = stop;
-        self.core.time = start;
-        self.core.last_successful_time = start;
+        self.core.start_experiment(start, stop);
         self.trace(F, || {
             format!("start {start}, stop {stop:?} (steps are exact; tolerance unused)")
         });
@@ -1045,16 +1029,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(F).and_then(|_| self.state_vector(F, out.len())) {
             return s;
         }
-        for s in self.table.states() {
-            let v = &self.table.info().variables[s.state];
-            for k in 0..s.size {
-                out[s.offset + k] = match v.nominal.len() {
-                    0 => 1.0,
-                    1 => v.nominal[0],
-                    _ => v.nominal[k],
-                };
-            }
-        }
+        self.table.declared_nominals(out);
         if let Some(m) = &self.core.model {
             m.nominals(out);
         }

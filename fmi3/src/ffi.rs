@@ -8,12 +8,13 @@
 //! table of function pointers it loads.
 
 use std::collections::HashSet;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr};
 use std::marker::PhantomData;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::calling_sequence::{Function, Interface};
 use crate::instance::{Boolean, Call, FmiType, Instance, Snapshot};
+use fmi_core::logging::{panic_text, to_cstring};
 use fmi_core::{LogSink, Model, Status, ValueReference};
 
 /// fmi3Instance.
@@ -228,20 +229,6 @@ impl ImporterLogger {
     }
 }
 
-fn to_cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
-}
-
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_owned()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".to_owned()
-    }
-}
-
 /// The instance behind `c`, if it is a live instance of this model (the
 /// header is read by value before a reference is formed).
 ///
@@ -287,8 +274,8 @@ unsafe fn with_states<M: Model>(
     }
 }
 
-/// As [`with_states`], for calls that do not touch FMU states; checks the
-/// calling sequence first.
+/// As [`with_states`], for calls that do not touch FMU states (the
+/// instance's method checks the calling sequence).
 ///
 /// # Safety
 /// As [`with_states`].
@@ -297,10 +284,7 @@ unsafe fn with<M: Model>(
     call: Call,
     f: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> StatusCode {
-    with_states::<M>(c, call, |inst, _| match inst.enter(call) {
-        Ok(()) => f(inst),
-        Err(s) => s,
-    })
+    with_states::<M>(c, call, |inst, _| f(inst))
 }
 
 /// A slice from a C array; None when it is NULL with n > 0.

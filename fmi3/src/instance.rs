@@ -185,9 +185,9 @@ impl<M: Model> Instance<M> {
         interface: Interface,
     ) -> Self {
         let core = Snapshot::initial(&table, interface);
-        Instance {
+        let mut instance = Instance {
             view: View::new(&table),
-            layout: view::states(&table, &core.values),
+            layout: Vec::with_capacity(table.states().len()),
             padded: vec![0.0; table.state_count()],
             core,
             table,
@@ -197,7 +197,9 @@ impl<M: Model> Instance<M> {
             } else {
                 LogFilter::none()
             },
-        }
+        };
+        instance.refresh_layout();
+        instance
     }
 
     /// The model's table.
@@ -277,6 +279,16 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// A call whose only effect is to move to state `to`, when the calling
+    /// sequence allows it.
+    fn transition(&mut self, call: Call, to: State) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        self.core.state = to;
+        Status::Ok
+    }
+
     /// A function this FMU does not provide, refused after the calling
     /// sequence with the model description's reason.
     pub fn unsupported(&mut self, call: Call, reason: &str) -> Status {
@@ -314,11 +326,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi3ExitConfigurationMode: back to Instantiated.
     pub fn exit_configuration_mode(&mut self, call: Call) -> Status {
-        if let Err(s) = self.enter(call) {
-            return s;
-        }
-        self.core.state = State::Instantiated;
-        Status::Ok
+        self.transition(call, State::Instantiated)
     }
 
     /// fmi3EnterInitializationMode: the experiment's times.
@@ -332,26 +340,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        if !start.is_finite() {
-            return self.refuse(call, &format!("startTime = {start} is not finite"));
+        if let Err(e) = fmi_core::experiment::check(tolerance, start, stop) {
+            return self.refuse(call, &e);
         }
-        if let Some(stop) = stop {
-            if !(stop.is_finite() && stop >= start) {
-                return self.refuse(
-                    call,
-                    &format!("stopTime = {stop} must be finite and >= startTime = {start}"),
-                );
-            }
-        }
-        if let Some(t) = tolerance {
-            if !(t.is_finite() && t > 0.0) {
-                return self.refuse(call, &format!("tolerance = {t} must be finite and > 0"));
-            }
-        }
-        self.core.start_time = start;
-        self.core.stop_time = stop;
-        self.core.time = start;
-        self.core.last_successful_time = start;
+        self.core.start_experiment(start, stop);
         self.core.model = None;
         self.core.state = State::InitializationMode;
         Status::Ok
@@ -395,11 +387,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi3Terminate.
     pub fn terminate(&mut self, call: Call) -> Status {
-        if let Err(s) = self.enter(call) {
-            return s;
-        }
-        self.core.state = State::Terminated;
-        Status::Ok
+        self.transition(call, State::Terminated)
     }
 
     /// fmi3Reset: back to the state right after instantiation, default
@@ -415,7 +403,7 @@ impl<M: Model> Instance<M> {
 
     /// Recomputes the state layout from the structural parameters.
     fn refresh_layout(&mut self) {
-        self.layout = view::states(&self.table, &self.core.values);
+        view::states(&self.table, &self.core.values, &mut self.layout);
     }
 
     /// The row of FMI 3.0 value reference `vr`, checked to be of type `T`
@@ -844,11 +832,7 @@ impl<M: Model> Instance<M> {
     /// eventModeUsed, which this layer does not offer: the calling
     /// sequence refuses it there).
     pub fn enter_event_mode(&mut self, call: Call) -> Status {
-        if let Err(s) = self.enter(call) {
-            return s;
-        }
-        self.core.state = State::EventMode;
-        Status::Ok
+        self.transition(call, State::EventMode)
     }
 
     /// fmi3UpdateDiscreteStates: nothing to update.
@@ -867,11 +851,7 @@ impl<M: Model> Instance<M> {
 
     /// fmi3EnterContinuousTimeMode.
     pub fn enter_continuous_time_mode(&mut self, call: Call) -> Status {
-        if let Err(s) = self.enter(call) {
-            return s;
-        }
-        self.core.state = State::ContinuousTimeMode;
-        Status::Ok
+        self.transition(call, State::ContinuousTimeMode)
     }
 
     /// fmi3CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false.
@@ -1004,19 +984,9 @@ impl<M: Model> Instance<M> {
         {
             return s;
         }
-        let padded = &mut self.padded;
-        for s in self.table.states() {
-            let v = &self.table.info().variables[s.state];
-            for k in 0..s.size {
-                padded[s.offset + k] = match v.nominal.len() {
-                    0 => 1.0,
-                    1 => v.nominal[0],
-                    _ => v.nominal[k],
-                };
-            }
-        }
+        self.table.declared_nominals(&mut self.padded);
         if let Some(m) = &self.core.model {
-            m.nominals(padded);
+            m.nominals(&mut self.padded);
         }
         view::compact(&self.layout, &self.padded, out);
         Status::Ok

@@ -126,30 +126,22 @@ pub fn len(v: &Variable, values: &Values) -> usize {
     }
 }
 
-/// The continuous states at their actual sizes: for each state of the
-/// table, its rows, where its values are in the model's (largest-size)
-/// layout, where they go in the compact one, and how many there are.
-pub fn states(table: &ModelTable, values: &Values) -> Vec<(StateRow, usize, usize)> {
+/// The continuous states at their actual sizes, into `out` (its buffer
+/// reused): for each state of the table, its rows, where its values are in
+/// the model's (largest-size) layout, where they go in the compact one, and
+/// how many there are.
+pub fn states(table: &ModelTable, values: &Values, out: &mut Vec<(StateRow, usize, usize)>) {
+    out.clear();
     let mut at = 0;
-    table
-        .states()
-        .iter()
-        .map(|s| {
-            let n = len(&table.info().variables[s.state], values);
-            let entry = (*s, at, n);
-            at += n;
-            entry
-        })
-        .collect()
-}
-
-/// The number of continuous states with the structural parameters in `values`.
-pub fn state_count(table: &ModelTable, values: &Values) -> usize {
-    states(table, values).iter().map(|(_, _, n)| n).sum()
+    for s in table.states() {
+        let n = len(&table.info().variables[s.state], values);
+        out.push((*s, at, n));
+        at += n;
+    }
 }
 
 /// Copies the model's layout `padded` into the compact `out` (its length
-/// [`state_count`]).
+/// the sum of the sizes in `layout`).
 pub fn compact(layout: &[(StateRow, usize, usize)], padded: &[f64], out: &mut [f64]) {
     for (row, at, n) in layout {
         out[*at..at + n].copy_from_slice(&padded[row.offset..row.offset + n]);

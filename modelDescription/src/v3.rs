@@ -9,8 +9,7 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
 use fmi2::{
-    Causality, Dependency, Initial, ModelInfo, ModelTable, ScalarType, Value, Variability,
-    LOG_CATEGORIES,
+    Causality, Dependency, Initial, ModelInfo, ModelTable, ScalarType, Value, LOG_CATEGORIES,
 };
 use fmi3::view;
 
@@ -18,33 +17,9 @@ use crate::Error;
 
 fn causality(table: &ModelTable, position: usize) -> &'static str {
     if view::is_structural(table, position) {
-        return "structuralParameter";
-    }
-    match table.info().variables[position].causality {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
+        "structuralParameter"
+    } else {
+        crate::causality(table.info().variables[position].causality)
     }
 }
 
@@ -292,8 +267,8 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
                 (!v.description.is_empty()).then(|| v.description.clone()),
             ),
             ("causality", some(causality(table, p))),
-            ("variability", some(variability(v.variability))),
-            ("initial", v.initial.map(|i| initial(i).to_string())),
+            ("variability", some(crate::variability(v.variability))),
+            ("initial", v.initial.map(|i| crate::initial(i).to_string())),
             (
                 "declaredType",
                 match v.scalar_type {

@@ -12,14 +12,8 @@ use crate::{library_path, Model};
 
 fmi3::fmi3_functions!(fmi3_importer!(Api3));
 
-/// fmi3OK.
-pub const OK: i32 = 0;
-/// fmi3Warning.
-pub const WARNING: i32 = 1;
-/// fmi3Discard.
-pub const DISCARD: i32 = 2;
-/// fmi3Error.
-pub const ERROR: i32 = 3;
+// fmi3Status has fmi2Status's values (OK 0 to Error 3).
+pub use crate::{DISCARD, ERROR, OK, WARNING};
 
 /// One call of the logger: status, category, message.
 #[derive(Debug, Clone, PartialEq)]

@@ -31,3 +31,15 @@ def controller_path():
 def ssp_path():
     """$BEAM_SYSTEM_SSP, else target/fmu/BeamSystem.ssp."""
     return built("BEAM_SYSTEM_SSP", "BeamSystem.ssp")
+
+
+@pytest.fixture(scope="session")
+def fmu3_path():
+    """$FLEXIBLE_BEAM_FMU3, else target/fmu/fmi3/FlexibleBeam.fmu."""
+    return built("FLEXIBLE_BEAM_FMU3", "fmi3/FlexibleBeam.fmu")
+
+
+@pytest.fixture(scope="session")
+def controller3_path():
+    """$BEAM_CONTROLLER_FMU3, else target/fmu/fmi3/BeamController.fmu."""
+    return built("BEAM_CONTROLLER_FMU3", "fmi3/BeamController.fmu")

@@ -21,27 +21,10 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT
 from reference import OUTPUTS, Params, Reference
 
 TAU = 0.1
 STEP = 0.003
-
-
-@pytest.fixture(scope="session")
-def fmu3_path():
-    """$FLEXIBLE_BEAM_FMU3, else target/fmu/fmi3/FlexibleBeam.fmu."""
-    path = pathlib.Path(os.environ.get("FLEXIBLE_BEAM_FMU3", ROOT / "target" / "fmu" / "fmi3" / "FlexibleBeam.fmu"))
-    assert path.exists(), f"{path} does not exist: run `cargo run --release -p build-fmu` first"
-    return str(path)
-
-
-@pytest.fixture(scope="session")
-def controller3_path():
-    """$BEAM_CONTROLLER_FMU3, else target/fmu/fmi3/BeamController.fmu."""
-    path = pathlib.Path(os.environ.get("BEAM_CONTROLLER_FMU3", ROOT / "target" / "fmu" / "fmi3" / "BeamController.fmu"))
-    assert path.exists(), f"{path} does not exist: run `cargo run --release -p build-fmu` first"
-    return str(path)
 
 
 @pytest.fixture(scope="session")

@@ -29,13 +29,6 @@ def fmi_sim():
     return str(path)
 
 
-@pytest.fixture(scope="session")
-def fmu3():
-    path = ROOT / "target" / "fmu" / "fmi3" / "FlexibleBeam.fmu"
-    assert path.exists(), f"{path} does not exist: run `cargo run --release -p build-fmu` first"
-    return str(path)
-
-
 def run(fmi_sim, fmu, tmp_path, interface, interval, closed):
     out = tmp_path / f"{interface}-{interval}-{closed}.csv"
     args = [fmi_sim, "--model", fmu, "-o", str(out), interface, "-f", str(STOP),
@@ -56,8 +49,8 @@ def exact(fmu_path, closed):
 
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_co_simulation_gives_the_fmi2_numbers_in_fmpy(fmi_sim, fmu3, fmu_path, tmp_path, closed):
-    got = run(fmi_sim, fmu3, tmp_path, "co-simulation", STEP, closed)
+def test_co_simulation_gives_the_fmi2_numbers_in_fmpy(fmi_sim, fmu3_path, fmu_path, tmp_path, closed):
+    got = run(fmi_sim, fmu3_path, tmp_path, "co-simulation", STEP, closed)
     ref = exact(fmu_path, closed)
     assert np.allclose(got["time"], ref["time"], rtol=0, atol=1e-12)
     for o in OUTPUTS:
@@ -68,11 +61,11 @@ def test_co_simulation_gives_the_fmi2_numbers_in_fmpy(fmi_sim, fmu3, fmu_path, t
 
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
-def test_model_exchange_with_forward_euler_converges_at_first_order(fmi_sim, fmu3, fmu_path, tmp_path, closed):
+def test_model_exchange_with_forward_euler_converges_at_first_order(fmi_sim, fmu3_path, fmu_path, tmp_path, closed):
     ref = exact(fmu_path, closed)
     errors = []
     for h, every in ((2e-4, 15), (1e-4, 30)):
-        got = run(fmi_sim, fmu3, tmp_path, "model-exchange", h, closed)
+        got = run(fmi_sim, fmu3_path, tmp_path, "model-exchange", h, closed)
         # fmi-sim's Euler steps at the output interval: keep the 3 ms points.
         points = {o: got[o][::every][:len(ref["time"])] for o in ["time"] + OUTPUTS}
         assert np.allclose(points["time"], ref["time"], rtol=0, atol=1e-9)
