@@ -113,10 +113,32 @@ impl AssumedModesModel {
         self.shapes.iter().map(|s| s.tip_value()).collect()
     }
 
-    /// φ_i''(0) for i = 1..N: the root curvature of each shape (EI times it
-    /// is the root bending moment per unit q_i).
-    pub fn root_curvature_values(&self) -> Vec<f64> {
-        self.shapes.iter().map(|s| s.curvature(0.0)).collect()
+    /// φ_i''(η) for i = 1..N: each shape's curvature at η (EI times it is
+    /// the mode-displacement bending moment per unit q_i, which converges
+    /// slowly with N: the sensors use [`AssumedModesModel::moment_weights`]).
+    pub fn curvature_values(&self, eta: f64) -> Vec<f64> {
+        self.shapes.iter().map(|s| s.curvature(eta)).collect()
+    }
+
+    /// The bending moment at η by force summation (the mode-acceleration
+    /// method): the moment about η of the inertial loads of the beam beyond
+    /// η and of the payload, M(η) = ∫_η^L ρ (ξ − η) a(ξ) dξ + m (L − η) a(L)
+    /// with a(ξ) = ξ θ̈ + Σ φ_i(ξ) q̈_i, is w(η)ᵀ q̈ with these weights (θ
+    /// last), in closed form ([`ClampedShape::moment_beyond`]). At the root
+    /// w(0) is the θ row of M less the hub inertia, so M(0) = τ − J_h θ̈
+    /// exactly, for any N.
+    pub fn moment_weights(&self, eta: f64) -> DVector<f64> {
+        let p = &self.params;
+        let (l, rho, mt) = (p.length, p.rho, p.tip_mass);
+        let n = self.n_modes();
+        let arm = l - eta;
+        let mut w = DVector::zeros(n + 1);
+        for (i, s) in self.shapes.iter().enumerate() {
+            w[i] = rho * s.moment_beyond(eta) + mt * arm * s.tip_value();
+        }
+        // ∫_η^L (ξ − η) ξ dξ = L³/3 − η L²/2 + η³/6.
+        w[n] = rho * (l.powi(3) / 3.0 - eta * l * l / 2.0 + eta.powi(3) / 6.0) + mt * arm * l;
+        w
     }
 
     /// Mass matrix M, (N+1)×(N+1), θ last.

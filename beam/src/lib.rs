@@ -12,26 +12,33 @@
 use std::sync::Arc;
 
 pub mod assumed_modes;
+pub mod closed_loop;
+pub mod collocated;
 pub mod control;
 pub mod exact;
+pub mod loop_modes;
 pub mod params;
 pub mod placement;
+pub mod reference;
 pub mod robustness;
 pub mod sampled;
 pub mod shapes;
 pub mod simulation;
 pub mod state_space;
 pub mod transfer;
+pub mod validity;
 
 pub use assumed_modes::AssumedModesModel;
 pub use control::{place_poles, PolePlacement};
 pub use exact::{exact_frequencies, FidelityReport};
 pub use params::{Basis, ParameterError, Parameters, MAX_MODES};
 pub use placement::robust_place;
-pub use sampled::{ControllerDesign, ControllerParameters, ControllerState, Sensors};
+pub use reference::Shaper;
+pub use sampled::{ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs};
 pub use simulation::{BlockDiscretization, Discretization, Simulator};
 pub use state_space::{Output, StateSpace};
 pub use transfer::{transfer_function, Polynomial, TransferFunction};
+pub use validity::{Envelope, Excursion};
 
 /// Why a model could not be built or stepped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -95,6 +95,9 @@ pub struct Parameters {
     pub zeta_c: f64,
     /// Closed-loop natural frequency of the rigid-body pair (rad/s), > 0.
     pub omega_r: f64,
+    /// Where the strain gauge of [`crate::Output::GaugeMoment`] sits, m from
+    /// the root, 0 ≤ gauge_position ≤ L.
+    pub gauge_position: f64,
 }
 
 impl Parameters {
@@ -111,6 +114,7 @@ impl Parameters {
         control_enabled: false,
         zeta_c: 0.5,
         omega_r: 2.0,
+        gauge_position: 0.5,
     };
 }
 
@@ -207,6 +211,14 @@ impl Parameters {
         check("zeta", self.zeta, Range::HalfOpenUnit)?;
         check("zeta_c", self.zeta_c, Range::OpenUnit)?;
         check("omega_r", self.omega_r, Range::Positive)?;
+        let g = self.gauge_position;
+        if !(g.is_finite() && (0.0..=self.length).contains(&g)) {
+            return Err(ParameterError {
+                name: "gauge_position",
+                value: format!("{g}"),
+                allowed: "0 <= gauge_position <= L",
+            });
+        }
         Ok(())
     }
 

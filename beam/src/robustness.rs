@@ -1,30 +1,32 @@
 //! How far the digital controller tolerates a plant that is not its design
-//! model: the spectral radius of the sampled loop (plant, delay, observer,
-//! feedback) for plants with more modes than the design (spill-over) and
-//! with a payload the design does not know, for the controller's choices.
-//! Below 1 the loop is stable, above 1 it grows (until the torque limit).
+//! model: the spectral radius of the sampled loop (plant, delay, feedback,
+//! observer) below 1 is stable, above 1 it grows (until the torque limit).
+//!
+//! The robustness set of `shared/spec/system.md`: FlexibleBeam with
+//! `n_modes` from the design's to 20, a payload of 0 to 0.5 kg the design
+//! does not know, both bases, at the hub inertia the design knows. Its
+//! converged plants (20 modes) are the physical beam; the truncated ones
+//! carry in their highest assumed mode an artefact (at N = 8 it sits at
+//! 336 rad/s where the beam's 8th mode is 198, with 25 times the hub
+//! residue), which a plant FMU run at that `n_modes` has too.
 //!
 //! This makes the thesis's conclusion 2 ("flexibility limits the system
 //! performance achieved by feedback control") quantitative: the thesis's
-//! pole choice with a fast observer that reads every sensor is destabilised
-//! by the first mode it does not model; robustness is bought by giving up
-//! performance (collocated sensors only, a slow observer, little active
-//! damping), and a payload error still destabilises it.
+//! pole choice through an observer is destabilised by the modes it does not
+//! model; the collocated law holds everywhere, at a damping the hub's
+//! inertia decides ([`crate::collocated`]).
 
 use std::fmt;
 
-use crate::params::Parameters;
-use crate::sampled::{ControllerDesign, ControllerParameters, Sensors};
-use crate::{BeamSystem, ModelError};
+use crate::params::{Basis, Parameters};
+use crate::sampled::{ControllerDesign, ControllerParameters, DesignMethod};
+use crate::{BeamSystem, ModelError, MAX_MODES};
 
-/// A controller variant of the study.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Choice {
-    /// What it is, in words.
-    pub label: &'static str,
-    /// Its parameters.
-    pub params: ControllerParameters,
-}
+/// The payloads (kg, beyond the design's) of the robustness set.
+pub const PAYLOADS: [f64; 7] = [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5];
+
+/// The payloads of the converged-plant columns.
+pub const CONVERGED_PAYLOADS: [f64; 3] = [0.0, 0.2, 0.5];
 
 /// A plant of the study.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,128 +37,129 @@ pub struct Case {
     pub plant: Parameters,
 }
 
-/// The study: spectral radius per choice (rows) and case (columns).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Table {
-    /// The controller variants.
-    pub choices: Vec<Choice>,
-    /// The plants.
-    pub cases: Vec<Case>,
-    /// The spectral radius, `radius[choice][case]`.
-    pub radius: Vec<Vec<f64>>,
-}
-
-/// The controller variants compared: the default design (the thesis's pole
-/// choice, every sensor, observer 4× the design poles), a slower observer,
-/// the collocated sensors only, and their combination with less active
-/// damping of the flexible modes.
-pub fn choices(base: &ControllerParameters) -> Vec<Choice> {
-    let with = |label, f: f64, sensors: Sensors, zeta_flex: f64| Choice {
-        label,
-        params: ControllerParameters {
-            observer_factor: f,
-            sensors,
-            flexible_damping: zeta_flex,
-            ..*base
+/// The plant of the design model with `n_modes`, `basis` and `payload` more
+/// at the tip.
+fn case(design: &Parameters, n_modes: usize, basis: Basis, payload: f64) -> Case {
+    Case {
+        label: format!("n_modes {n_modes}, {}, +{payload} kg", basis.name()),
+        plant: Parameters {
+            n_modes,
+            basis,
+            tip_mass: design.tip_mass + payload,
+            control_enabled: false,
+            ..*design
         },
-    };
-    let zeta_c = base.design.zeta_c;
-    vec![
-        with(
-            "default: all sensors, observer x4, zeta_flex = zeta_c",
-            base.observer_factor,
-            Sensors::All,
-            zeta_c,
-        ),
-        with("all sensors, observer x1", 1.0, Sensors::All, zeta_c),
-        with("all sensors, observer x0.25", 0.25, Sensors::All, zeta_c),
-        with(
-            "collocated (theta, theta_dot), observer x4",
-            base.observer_factor,
-            Sensors::Collocated,
-            zeta_c,
-        ),
-        with(
-            "collocated, observer x0.25",
-            0.25,
-            Sensors::Collocated,
-            zeta_c,
-        ),
-        with(
-            "collocated, observer x0.25, zeta_flex = 0.1",
-            0.25,
-            Sensors::Collocated,
-            0.1,
-        ),
-    ]
+    }
 }
 
-/// The plants compared: the design model with 1 to 6 more modes, and with
-/// 0.05 kg and 0.2 kg more payload at the tip.
-pub fn cases(design: &Parameters) -> Vec<Case> {
-    let mut cases: Vec<Case> = (1..=6)
-        .filter(|extra| design.n_modes + extra <= crate::MAX_MODES)
-        .map(|extra| Case {
-            label: format!("+{extra} mode{}", if extra == 1 { "" } else { "s" }),
-            plant: Parameters {
-                n_modes: design.n_modes + extra,
-                control_enabled: false,
-                ..*design
-            },
-        })
-        .collect();
-    for payload in [0.05, 0.2] {
-        cases.push(Case {
-            label: format!("+{payload} kg payload"),
-            plant: Parameters {
-                tip_mass: design.tip_mass + payload,
-                control_enabled: false,
-                ..*design
-            },
-        });
+/// The converged plants: 20 modes in the payload basis, with each of
+/// [`CONVERGED_PAYLOADS`].
+pub fn converged_plants(design: &Parameters) -> Vec<Case> {
+    CONVERGED_PAYLOADS
+        .iter()
+        .map(|&m| case(design, MAX_MODES, Basis::ClampedPayload, m))
+        .collect()
+}
+
+/// The robustness set: every `n_modes` from the design's to 20, both bases,
+/// every payload of [`PAYLOADS`].
+pub fn robustness_set(design: &Parameters) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for basis in Basis::ALL {
+        for &m in &PAYLOADS {
+            for n in design.n_modes..=MAX_MODES {
+                cases.push(case(design, n, basis, m));
+            }
+        }
     }
     cases
 }
 
-/// The spectral radius of every choice against every case.
-pub fn study(base: &ControllerParameters) -> Result<Table, ModelError> {
-    let choices = choices(base);
-    let cases = cases(&base.design);
-    let plants = cases
+/// One controller against the plants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The controller.
+    pub params: ControllerParameters,
+    /// The spectral radius against each converged plant.
+    pub converged: Vec<f64>,
+    /// The largest spectral radius over the robustness set, and its plant.
+    pub worst: (f64, String),
+}
+
+/// The study: a row per controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// The controllers, each with its results.
+    pub rows: Vec<Row>,
+}
+
+/// The controllers of the study: both laws at their defaults, on the design
+/// model of `base` at each of `hub_inertias`.
+pub fn controllers(base: &ControllerParameters, hub_inertias: &[f64]) -> Vec<ControllerParameters> {
+    let mut out = Vec::new();
+    for &hub_inertia in hub_inertias {
+        for method in DesignMethod::ALL {
+            out.push(ControllerParameters {
+                method,
+                design: Parameters {
+                    hub_inertia,
+                    ..base.design
+                },
+                ..*base
+            });
+        }
+    }
+    out
+}
+
+/// The spectral radius of each controller against the converged plants and
+/// the worst over the robustness set.
+pub fn study(controllers: &[ControllerParameters]) -> Result<Table, ModelError> {
+    let rows = controllers
         .iter()
-        .map(|c| BeamSystem::new(&c.plant))
-        .collect::<Result<Vec<_>, _>>()?;
-    let radius = choices
-        .iter()
-        .map(|choice| {
-            let controller = ControllerDesign::new(&choice.params)?;
-            plants
+        .map(|params| {
+            let controller = ControllerDesign::new(params)?;
+            let radius = |c: &Case| controller.spectral_radius(&BeamSystem::new(&c.plant)?);
+            let converged = converged_plants(&params.design)
                 .iter()
-                .map(|p| controller.spectral_radius(p))
-                .collect::<Result<Vec<_>, _>>()
+                .map(radius)
+                .collect::<Result<Vec<_>, _>>()?;
+            let mut worst = (0.0, String::new());
+            for c in robustness_set(&params.design) {
+                let r = radius(&c)?;
+                if r > worst.0 {
+                    worst = (r, c.label);
+                }
+            }
+            Ok(Row {
+                params: *params,
+                converged,
+                worst,
+            })
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(Table {
-        choices,
-        cases,
-        radius,
-    })
+        .collect::<Result<Vec<_>, ModelError>>()?;
+    Ok(Table { rows })
 }
 
 impl fmt::Display for Table {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{:<52}", "controller")?;
-        for c in &self.cases {
-            write!(f, " {:>17}", c.label)?;
+        write!(f, "{:<16} {:>12}", "design", "hub_inertia")?;
+        for m in CONVERGED_PAYLOADS {
+            write!(f, " {:>18}", format!("N=20, +{m} kg"))?;
         }
-        writeln!(f)?;
-        for (choice, row) in self.choices.iter().zip(&self.radius) {
-            write!(f, "{:<52}", choice.label)?;
-            for r in row {
+        writeln!(f, "  worst over the robustness set")?;
+        for row in &self.rows {
+            write!(
+                f,
+                "{:<16} {:>12}",
+                row.params.method.name(),
+                row.params.design.hub_inertia
+            )?;
+            for r in &row.converged {
                 let verdict = if *r < 1.0 { "stable" } else { "UNSTABLE" };
-                write!(f, " {:>8.5} {:>8}", r, verdict)?;
+                write!(f, " {r:>9.6} {verdict:>8}")?;
             }
-            writeln!(f)?;
+            writeln!(f, "  {:.6} ({})", row.worst.0, row.worst.1)?;
         }
         Ok(())
     }

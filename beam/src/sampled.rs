@@ -1,101 +1,170 @@
 //! The digital controller of `shared/spec/system.md`: the beam sampled every
-//! T with one sample of computation delay, a delay-aware state feedback
-//! whose sampled closed loop has exactly the poles z = exp(s_i T) of the
-//! continuous design (and z = 0 for the delay), a full-order observer that
-//! estimates the modal state from the sensors, and a set-point gain.
+//! T with one sample of computation delay, one of two feedback laws
+//! designed from a design model, a set-point profile with the design
+//! model's rigid-body feedforward, and an estimate of the tip deflection.
 //!
-//! Timing. At t_k the controller samples y_k = C x_k and puts out the
-//! command u_{k+1} computed from it from t_{k+1} on; over [t_k, t_{k+1}] the
-//! plant sees u_k, computed one sample before. With the sampled plant
-//! x_{k+1} = Φ x_k + Γ u_k (exact for a held input), the state of the loop
-//! is z_k = (x_k, u_k), and the law
+//! Timing. The samples are t_k = t₀ + k T. At t_k the controller samples
+//! its inputs y_k and computes the command u_{k+1}, put out from t_{k+1}
+//! on: over [t_k, t_{k+1}) the plant sees u_k, computed one sample before.
+//! [`ControllerDesign::advance`] takes every sample inside a span of time
+//! with the inputs held, so any communication step works and the commands
+//! at the sample points do not depend on it.
 //!
-//! ```text
-//! u_{k+1} = r + N θ_ref − K (Φ x̄_k + Γ u_k)
-//! ```
+//! Laws ([`DesignMethod`]):
+//! - collocated ([`crate::collocated`]): hub-angle and hub-rate feedback,
+//!   its gains derived from the design model, stable on every plant of the
+//!   robustness study ([`crate::robustness`]);
+//! - pole placement: the thesis's poles through a full-order observer.
+//!   With the sampled plant x_{k+1} = Φ x_k + Γ u_k (exact for a held
+//!   input) the law u_{k+1} = r + u_ff + K (x_ref(t_{k+1}) − (Φ x̄_k + Γ u_k))
+//!   feeds back the prediction of the state at t_{k+1}, when the command
+//!   takes effect: with K the gain that places eig(Φ − Γ K) at exp(s_i T),
+//!   the loop matrix [[Φ, Γ], [−KΦ, −KΓ]] = [I; −K] [Φ Γ] has the
+//!   eigenvalues of [Φ Γ][I; −K] = Φ − Γ K and one more at 0. x_ref is the
+//!   beam at rest, undeflected, at the reference angle and rate.
+//!   Observer (full order, current estimate): x̂_k is the prediction of x_k
+//!   from the samples up to t_{k−1}; the sample y_k = C x_k + D u_{k−1}
+//!   corrects it, x̄_k = x̂_k + L (y_k − C x̂_k − D u_{k−1}), and x̂_{k+1} =
+//!   Φ x̄_k + Γ u_k. The error obeys e_{k+1} = (Φ − L C Φ) e_k, whose
+//!   eigenvalues are placed at exp(f s_i T) (f = `observer_factor`). The
+//!   sensors are θ, θ̇ and the gauge's bending moment (the root moment is
+//!   τ − J_h θ̈: with the thesis's J_h = 0 it is the torque, which the
+//!   controller knows). The gauge moment sees the torque directly (D ≠ 0);
+//!   it is sampled just before the command changes at t_k, as masters that
+//!   read every output before setting the inputs (libcosim, Ecos, fmpy's
+//!   `simulate_ssp`) hand it over. Full order rather than the thesis's
+//!   reduced observer: the sensors are combinations of every modal
+//!   coordinate, so a reduced observer needs an ill-conditioned change of
+//!   coordinates and passes the sensors' noise straight into the command.
+//!   K by partial fractions in the modal blocks of Φ (as the continuous
+//!   design in [`crate::control`]: well conditioned for any number of
+//!   modes); L by robust placement ([`crate::placement`]) on the dual.
 //!
-//! feeds back the prediction of the state at t_{k+1}, when the command takes
-//! effect: with K the gain that places eig(Φ − Γ K) at exp(s_i T), the loop
-//! matrix [[Φ, Γ], [−KΦ, −KΓ]] = [I; −K] [Φ Γ] has the eigenvalues of
-//! [Φ Γ][I; −K] = Φ − Γ K and one more at 0.
-//!
-//! Observer (full order, current estimate). x̂_k is the prediction of x_k
-//! from the samples up to t_{k−1}; the sample y_k corrects it,
-//! x̄_k = x̂_k + L (y_k − C x̂_k), and x̂_{k+1} = Φ x̄_k + Γ u_k. The error
-//! obeys e_{k+1} = (Φ − L C Φ) e_k, whose eigenvalues are placed at
-//! exp(f s_i T) (f = `observer_factor`). Full order rather than the
-//! thesis's reduced observer: the sensors (θ, θ̇, EI u''(0)) are
-//! combinations of every modal coordinate, not states, so a reduced observer
-//! needs a change of coordinates that grows ill-conditioned with the number
-//! of modes, and it passes the sensors' noise straight into the command;
-//! the full-order estimate filters every sensor and its poles are the
-//! design's, scaled, as the spec states them. Its cost, a (2N+2)² product
-//! per sample, is nothing at 3 ms.
-//!
-//! The gains: K by partial fractions in the modal blocks of Φ (exactly as
-//! the continuous design in [`crate::control`]: well conditioned for any
-//! number of modes); L by robust placement ([`crate::placement`]) on the
-//! dual, since with several sensors it is not unique.
+//! Reference ([`crate::reference`]): every change of `theta_ref` sampled
+//! at t_k is reached from t_{k+1} along the cycloid of `slew_time`, through
+//! the shaper; the feedforward is the design model's rigid inertia times
+//! the reference's mean acceleration over the hold of each command.
 
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
+use crate::collocated::{self, CollocatedDesign, HubDrivenBeam, SampledPlant};
 use crate::control::{design_poles, open_loop_poles};
+use crate::loop_modes::{spectral_radius, LoopMode};
 use crate::params::{ParameterError, Parameters};
 use crate::placement::robust_place;
+use crate::reference::{Profile, ReferenceState, Shaper, MAX_SLEW_TIME};
 use crate::simulation::Discretization;
-use crate::state_space::{Output, StateSpace};
+use crate::state_space::{modal_from_physical, Output, StateSpace};
 use crate::{BeamSystem, ModelError};
 
 type C64 = Complex<f64>;
 
-/// Which sensors the observer uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Sensors {
-    /// Hub angle, hub rate and root bending moment.
-    All,
-    /// The collocated sensors only: hub angle and hub rate.
+/// A sample time t_k belongs to a span [a, b) when a − ε ≤ t_k < b − ε with
+/// ε this fraction of T: a master's time points, sums of its steps, drift
+/// from the exact grid by rounding (about 1e-9 of T after 10⁴ steps).
+const GRID_TOLERANCE: f64 = 1e-6;
+
+/// The feedback law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DesignMethod {
+    /// Hub-angle and hub-rate feedback, gains from the design model.
     Collocated,
+    /// The thesis's pole choice through a sampled observer.
+    PolePlacement,
 }
 
-impl Sensors {
-    /// The plant outputs the observer reads, in order.
-    pub fn outputs(self) -> &'static [Output] {
+impl DesignMethod {
+    /// Every method, in the order of their interface values 1, 2.
+    pub const ALL: [DesignMethod; 2] = [DesignMethod::Collocated, DesignMethod::PolePlacement];
+
+    /// What the choice is about, in a sentence.
+    pub const DESCRIPTION: &'static str = "The feedback law of the digital controller";
+
+    /// The interface name.
+    pub const fn name(self) -> &'static str {
         match self {
-            Sensors::All => &[Output::Theta, Output::ThetaDot, Output::RootMoment],
-            Sensors::Collocated => &[Output::Theta, Output::ThetaDot],
+            DesignMethod::Collocated => "collocated",
+            DesignMethod::PolePlacement => "pole_placement",
         }
     }
+
+    /// The interface value, from 1.
+    pub const fn value(self) -> i32 {
+        match self {
+            DesignMethod::Collocated => 1,
+            DesignMethod::PolePlacement => 2,
+        }
+    }
+
+    /// What it is, in a sentence.
+    pub const fn description(self) -> &'static str {
+        match self {
+            DesignMethod::Collocated => {
+                "Hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study"
+            }
+            DesignMethod::PolePlacement => {
+                "The thesis's pole choice through a full-order observer on theta, theta_dot and gauge_moment"
+            }
+        }
+    }
+
+    /// (name, value, description) of every method, in order.
+    pub fn items() -> [(&'static str, i32, &'static str); 2] {
+        DesignMethod::ALL.map(|m| (m.name(), m.value(), m.description()))
+    }
+
+    /// The method of an interface value; another value names the items.
+    pub fn from_value(value: i32) -> Result<DesignMethod, ParameterError> {
+        DesignMethod::ALL
+            .into_iter()
+            .find(|m| m.value() == value)
+            .ok_or_else(|| ParameterError {
+                name: "design",
+                value: value.to_string(),
+                allowed: "collocated (1), pole_placement (2)",
+            })
+    }
 }
+
+/// The observer's sensors, in order.
+pub const OBSERVER_SENSORS: [Output; 3] = [Output::Theta, Output::ThetaDot, Output::GaugeMoment];
 
 /// Everything that defines one digital controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerParameters {
-    /// The design model and the continuous pole choice (`zeta_c`, `omega_r`);
-    /// `control_enabled` is not used.
+    /// The design model, with `zeta_c` (both laws) and `omega_r` (pole
+    /// placement); `control_enabled` is not used.
     pub design: Parameters,
+    /// The feedback law.
+    pub method: DesignMethod,
     /// T (s), > 0.
     pub sample_period: f64,
-    /// The observer's poles are exp(f s_i T) for the design poles s_i; f > 0.
+    /// Pole placement: the observer's poles are exp(f s_i T) for the
+    /// design poles s_i; f > 0.
     pub observer_factor: f64,
     /// The command is clipped to ±torque_limit (N·m), > 0.
     pub torque_limit: f64,
-    /// The sensors the observer uses.
-    pub sensors: Sensors,
-    /// The damping the feedback gives every flexible mode (the thesis's
-    /// choice, and the default: `zeta_c`); the structural `zeta` leaves the
-    /// flexible poles where they are.
+    /// Pole placement: the damping the feedback gives every flexible mode
+    /// (the thesis's choice, and the default: `zeta_c`).
     pub flexible_damping: f64,
+    /// The duration of the set-point profile (s), 0 (a step) to
+    /// [`MAX_SLEW_TIME`].
+    pub slew_time: f64,
+    /// The input shaper on the set-point.
+    pub shaper: Shaper,
 }
 
 impl ControllerParameters {
     /// The defaults of `shared/spec/system.md`.
     pub const DEFAULT: ControllerParameters = ControllerParameters {
         design: Parameters::DEFAULT,
+        method: DesignMethod::Collocated,
         sample_period: 0.003,
         observer_factor: 4.0,
-        torque_limit: 10.0,
-        sensors: Sensors::All,
+        torque_limit: 1.0,
         flexible_damping: Parameters::DEFAULT.zeta_c,
+        slew_time: 10.0,
+        shaper: Shaper::None,
     };
 
     /// Checks every parameter; the first violation is returned.
@@ -123,6 +192,14 @@ impl ControllerParameters {
                 allowed: "0 < value < 1",
             });
         }
+        let s = self.slew_time;
+        if !(s.is_finite() && (0.0..=MAX_SLEW_TIME).contains(&s)) {
+            return Err(ParameterError {
+                name: "slew_time",
+                value: format!("{s}"),
+                allowed: "0 <= slew_time <= 1000",
+            });
+        }
         Ok(())
     }
 }
@@ -133,20 +210,30 @@ impl Default for ControllerParameters {
     }
 }
 
-/// The controller designed from its parameters: sampled design model,
-/// gains, observer.
+/// What the controller reads at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Inputs {
+    /// Hub angle (rad).
+    pub theta: f64,
+    /// Hub rate (rad/s).
+    pub theta_dot: f64,
+    /// Bending moment at the gauge (N·m).
+    pub gauge_moment: f64,
+    /// The thesis's reference input (N·m), added to the command.
+    pub r: f64,
+    /// The hub-angle set-point (rad).
+    pub theta_ref: f64,
+}
+
+/// The pole-placement law: gains and observer.
 #[derive(Debug, Clone)]
-pub struct ControllerDesign {
-    params: ControllerParameters,
-    system: BeamSystem,
+pub struct ObserverLaw {
+    /// Φ and Γ of the sampled design model.
     phi: DMatrix<f64>,
     gamma: DVector<f64>,
-    /// The sensor rows of the design model.
+    /// The sensor rows and feedthrough of the design model.
     c: DMatrix<f64>,
-    /// The design model's tip deflection row.
-    deflection: RowDVector<f64>,
-    /// The design model's hub angle row.
-    theta: RowDVector<f64>,
+    d: DVector<f64>,
     /// K with eig(Φ − Γ K) = exp(s_i T).
     k: RowDVector<f64>,
     /// K Φ and K Γ: the feedback on (x̄_k, u_k).
@@ -154,10 +241,58 @@ pub struct ControllerDesign {
     k_u: f64,
     /// The current-estimate gain.
     l: DMatrix<f64>,
-    /// N: θ settles at θ_ref when the design model is the plant.
-    set_point_gain: f64,
+    /// K x_ref per unit reference angle and per unit reference rate.
+    angle_gain: f64,
+    rate_gain: f64,
+    /// The design model's tip deflection row.
+    deflection: RowDVector<f64>,
     feedback_poles: Vec<C64>,
     observer_poles: Vec<C64>,
+}
+
+/// The collocated law with its estimate.
+#[derive(Debug, Clone)]
+pub struct CollocatedLaw {
+    /// The gains and the loop's first mode.
+    design: CollocatedDesign,
+    /// The deflection driven by the measured hub motion.
+    estimate: HubDrivenBeam,
+}
+
+/// The law of a design.
+#[derive(Debug, Clone)]
+enum Law {
+    Collocated(CollocatedLaw),
+    PolePlacement(ObserverLaw),
+}
+
+/// The controller designed from its parameters.
+#[derive(Debug, Clone)]
+pub struct ControllerDesign {
+    params: ControllerParameters,
+    system: BeamSystem,
+    law: Law,
+    profile: Profile,
+    /// The design model's rigid inertia: the feedforward's.
+    inertia: f64,
+    first_mode: LoopMode,
+}
+
+/// What evolves in a digital controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerState {
+    /// k: the next sample to take.
+    pub sample: u64,
+    /// u_{k−1} and u_k: the command in effect until t_k and from t_k on.
+    pub commands: [f64; 2],
+    /// The estimated tip deflection until t_k and from t_k on.
+    pub estimates: [f64; 2],
+    /// The law's own state: collocated, the estimate's state (q, v), then
+    /// the last sampled θ̇ and the filtered rate error; pole placement,
+    /// x̂_k.
+    pub law: DVector<f64>,
+    /// The set-point's history.
+    pub reference: ReferenceState,
 }
 
 impl ControllerDesign {
@@ -169,6 +304,238 @@ impl ControllerDesign {
             ..params.design
         };
         let system = BeamSystem::new(&design)?;
+        let t = params.sample_period;
+        let (law, first_mode) = match params.method {
+            DesignMethod::Collocated => {
+                let d = collocated::design(&system, t, design.zeta_c)?;
+                let law = CollocatedLaw {
+                    estimate: HubDrivenBeam::new(system.model(), t)?,
+                    design: d,
+                };
+                (Law::Collocated(law), d.first_mode)
+            }
+            DesignMethod::PolePlacement => {
+                let law = ObserverLaw::new(&system, params)?;
+                let w = system.model().frequencies()[0];
+                let z = params.flexible_damping;
+                (Law::PolePlacement(law), LoopMode { omega: w, zeta: z })
+            }
+        };
+        let profile = Profile {
+            slew_time: params.slew_time,
+            impulses: params.shaper.impulses(first_mode.omega, first_mode.zeta),
+        };
+        Ok(ControllerDesign {
+            params: *params,
+            inertia: design.rigid_inertia(),
+            system,
+            law,
+            profile,
+            first_mode,
+        })
+    }
+
+    /// The parameters it was designed from.
+    pub fn params(&self) -> &ControllerParameters {
+        &self.params
+    }
+
+    /// The design model.
+    pub fn system(&self) -> &BeamSystem {
+        &self.system
+    }
+
+    /// The design loop's first flexible mode: the shaper's tuning (for pole
+    /// placement, the design pole of the first flexible mode).
+    pub fn first_mode(&self) -> LoopMode {
+        self.first_mode
+    }
+
+    /// The set-point's profile and shaper.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The collocated design, when that is the law.
+    pub fn collocated(&self) -> Option<&CollocatedDesign> {
+        match &self.law {
+            Law::Collocated(c) => Some(&c.design),
+            Law::PolePlacement(_) => None,
+        }
+    }
+
+    /// The pole-placement law, when that is the law.
+    pub fn observer(&self) -> Option<&ObserverLaw> {
+        match &self.law {
+            Law::PolePlacement(o) => Some(o),
+            Law::Collocated(_) => None,
+        }
+    }
+
+    /// The static gain from the reference angle to the command: kp
+    /// (collocated) or K x_ref (pole placement).
+    pub fn set_point_gain(&self) -> f64 {
+        match &self.law {
+            Law::Collocated(c) => c.design.gains.kp,
+            Law::PolePlacement(o) => o.angle_gain,
+        }
+    }
+
+    /// The state at rest at the first sample (t₀).
+    pub fn rest(&self) -> ControllerState {
+        let law = match &self.law {
+            Law::Collocated(c) => {
+                let mut x = c.estimate.rest().as_slice().to_vec();
+                x.extend([0.0, 0.0]);
+                DVector::from_vec(x)
+            }
+            Law::PolePlacement(o) => DVector::zeros(o.phi.nrows()),
+        };
+        ControllerState {
+            sample: 0,
+            commands: [0.0; 2],
+            estimates: [0.0; 2],
+            law,
+            reference: ReferenceState::default(),
+        }
+    }
+
+    /// The number of entries [`ControllerState::law`] has.
+    pub fn law_state_len(&self) -> usize {
+        self.rest().law.len()
+    }
+
+    /// Takes every sample t_k = t₀ + k T not yet taken with t_k < t₀ +
+    /// `until` (times from t₀; a sample within 1e-6 T of `until` belongs to
+    /// the next span), with `inputs` held. Returns how many were taken.
+    pub fn advance(&self, state: &mut ControllerState, inputs: &Inputs, until: f64) -> u64 {
+        let t = self.params.sample_period;
+        let mut taken = 0;
+        while (state.sample as f64) * t < until - GRID_TOLERANCE * t {
+            self.sample(state, inputs);
+            taken += 1;
+        }
+        taken
+    }
+
+    /// The command in effect at `time` (from t₀), once every sample before
+    /// it is taken.
+    pub fn command_at(&self, state: &ControllerState, time: f64) -> f64 {
+        state.commands[self.current(state, time)]
+    }
+
+    /// The estimated tip deflection at `time` (from t₀).
+    pub fn estimate_at(&self, state: &ControllerState, time: f64) -> f64 {
+        state.estimates[self.current(state, time)]
+    }
+
+    /// 1 when `time` has reached the next sample t_k (within the grid's
+    /// tolerance), 0 before.
+    fn current(&self, state: &ControllerState, time: f64) -> usize {
+        let t = self.params.sample_period;
+        usize::from((state.sample as f64) * t <= time + GRID_TOLERANCE * t)
+    }
+
+    /// One sample at t_k (k = `state.sample`): computes u_{k+1} (clipped to
+    /// ±torque_limit) and the estimate for t_{k+1}.
+    pub fn sample(&self, state: &mut ControllerState, inputs: &Inputs) {
+        let t = self.params.sample_period;
+        let k = state.sample;
+        let (now, next) = (k as f64 * t, (k + 1) as f64 * t);
+        state
+            .reference
+            .sample(inputs.theta_ref, inputs.theta, next, &self.profile);
+        let (previous, current) = (state.commands[0], state.commands[1]);
+        // The feedforward: the rigid inertia times the mean acceleration
+        // over [t_{k+1}, t_{k+2}), when u_{k+1} is held (none for a step).
+        let feedforward = if self.profile.slew_time > 0.0 {
+            let (_, v1) = state.reference.at(next, &self.profile);
+            let (_, v2) = state.reference.at(next + t, &self.profile);
+            self.inertia * (v2 - v1) / t
+        } else {
+            0.0
+        };
+        let (raw, estimate) = match &self.law {
+            Law::Collocated(c) => {
+                let g = &c.design.gains;
+                let n = state.law.len() - 2;
+                let (angle, rate) = state.reference.at(now, &self.profile);
+                let error_rate = rate - inputs.theta_dot;
+                let last_rate = if k == 0 {
+                    inputs.theta_dot
+                } else {
+                    state.law[n]
+                };
+                let filtered = match g.filter_pole(t) {
+                    None => error_rate,
+                    Some(a) => a * state.law[n + 1] + (1.0 - a) * error_rate,
+                };
+                // The estimate: advance to t_k with θ̇ linear over the last
+                // sample, then predict t_{k+1} with θ̇ extrapolated.
+                let x = state.law.rows(0, n).clone_owned();
+                let x = if k == 0 {
+                    x
+                } else {
+                    c.estimate.advance(&x, last_rate, inputs.theta_dot)
+                };
+                let predicted =
+                    c.estimate
+                        .advance(&x, inputs.theta_dot, 2.0 * inputs.theta_dot - last_rate);
+                state.law.rows_mut(0, n).copy_from(&x);
+                state.law[n] = inputs.theta_dot;
+                state.law[n + 1] = filtered;
+                let u = inputs.r + feedforward + g.kp * (angle - inputs.theta) + g.kd * filtered;
+                (u, c.estimate.tip_deflection(&predicted))
+            }
+            Law::PolePlacement(o) => {
+                let y = DVector::from_column_slice(&[
+                    inputs.theta,
+                    inputs.theta_dot,
+                    inputs.gauge_moment,
+                ]);
+                let innovation = y - &o.c * &state.law - &o.d * previous;
+                let corrected = &state.law + &o.l * innovation;
+                let (angle, rate) = state.reference.at(next, &self.profile);
+                let u = inputs.r + feedforward + o.angle_gain * angle + o.rate_gain * rate
+                    - o.k_x.dot(&corrected.transpose())
+                    - o.k_u * current;
+                let predicted = &o.phi * corrected + &o.gamma * current;
+                let estimate = o.deflection.dot(&predicted.transpose());
+                state.law = predicted;
+                (u, estimate)
+            }
+        };
+        let limit = self.params.torque_limit;
+        state.commands = [current, raw.clamp(-limit, limit)];
+        state.estimates = [state.estimates[1], estimate];
+        state.sample = k + 1;
+    }
+
+    /// The sampled loop of `plant` (open loop), this controller's feedback
+    /// and the delay, without reference and clipping. With the design model
+    /// as plant, pole placement's eigenvalues are the feedback poles, 0
+    /// (twice: the delay and the previous command) and the observer poles.
+    pub fn sampled_loop(&self, plant: &BeamSystem) -> Result<DMatrix<f64>, ModelError> {
+        let t = self.params.sample_period;
+        match &self.law {
+            Law::Collocated(c) => Ok(collocated::loop_matrix(
+                &SampledPlant::new(plant, t)?,
+                &c.design.gains,
+                t,
+            )),
+            Law::PolePlacement(o) => o.sampled_loop(plant, t),
+        }
+    }
+
+    /// The largest |z| of [`ControllerDesign::sampled_loop`]: below 1 the
+    /// loop is stable.
+    pub fn spectral_radius(&self, plant: &BeamSystem) -> Result<f64, ModelError> {
+        Ok(spectral_radius(&self.sampled_loop(plant)?))
+    }
+}
+
+impl ObserverLaw {
+    fn new(system: &BeamSystem, params: &ControllerParameters) -> Result<Self, ModelError> {
         let open = system.open_loop();
         let t = params.sample_period;
         let d = Discretization::new(open, t)?;
@@ -181,11 +548,11 @@ impl ControllerDesign {
             .map(|s| (s * (params.observer_factor * t)).exp())
             .collect();
 
-        let k = place_sampled(&system, &phi, &gamma, t, &feedback_poles)?;
+        let k = place_sampled(system, &phi, &gamma, t, &feedback_poles)?;
         let k_x = &k * &phi;
         let k_u = (&k * &gamma)[0];
 
-        let c = sensor_rows(open, params.sensors);
+        let (c, dd) = sensor_rows(open);
         // Dual problem: eig(Φᵀ − (CΦ)ᵀ F) = eig(Φ − L C Φ) with L = Fᵀ.
         let f = robust_place(&phi.transpose(), &(&c * &phi).transpose(), &observer_poles).map_err(
             |e| {
@@ -195,61 +562,26 @@ impl ControllerDesign {
                 ))
             },
         )?;
-        let l = f.transpose();
-
-        let mut controller = ControllerDesign {
-            params: *params,
+        // The reference state: at rest, undeflected, at unit angle or rate.
+        let n = system.model().n_modes();
+        let to_modal = modal_from_physical(system.model());
+        let angle_gain = k.dot(&to_modal.column(n).transpose());
+        let rate_gain = k.dot(&to_modal.column(2 * n + 1).transpose());
+        Ok(ObserverLaw {
             deflection: open.c.row(Output::TipDeflection.index()).clone_owned(),
-            theta: open.c.row(Output::Theta.index()).clone_owned(),
-            system,
             phi,
             gamma,
             c,
+            d: dd,
             k,
             k_x,
             k_u,
-            l,
-            set_point_gain: 1.0,
+            l: f.transpose(),
+            angle_gain,
+            rate_gain,
             feedback_poles,
             observer_poles,
-        };
-        controller.set_point_gain = controller.compute_set_point_gain()?;
-        Ok(controller)
-    }
-
-    /// N = 1 / (θ row of (I − Φ_cl)⁻¹ Γ_v): the static gain from the
-    /// command offset to θ of the sampled loop with the design model as
-    /// plant (the observer error is 0 in the steady state).
-    fn compute_set_point_gain(&self) -> Result<f64, ModelError> {
-        let n = self.phi.nrows();
-        let mut loop_ = DMatrix::zeros(n + 1, n + 1);
-        loop_.view_mut((0, 0), (n, n)).copy_from(&self.phi);
-        loop_.view_mut((0, n), (n, 1)).copy_from(&self.gamma);
-        loop_.view_mut((n, 0), (1, n)).copy_from(&(-&self.k_x));
-        loop_[(n, n)] = -self.k_u;
-        let mut v = DVector::zeros(n + 1);
-        v[n] = 1.0;
-        let steady = (DMatrix::identity(n + 1, n + 1) - loop_)
-            .lu()
-            .solve(&v)
-            .ok_or_else(|| ModelError::Numerical("the sampled loop has a pole at z = 1".into()))?;
-        let gain = self.theta.dot(&steady.rows(0, n).transpose());
-        if !(gain.is_finite() && gain.abs() > 0.0) {
-            return Err(ModelError::Numerical(format!(
-                "the sampled loop's static gain to theta is {gain}"
-            )));
-        }
-        Ok(1.0 / gain)
-    }
-
-    /// The parameters it was designed from.
-    pub fn params(&self) -> &ControllerParameters {
-        &self.params
-    }
-
-    /// The design model.
-    pub fn system(&self) -> &BeamSystem {
-        &self.system
+        })
     }
 
     /// Φ and Γ of the sampled design model.
@@ -267,14 +599,9 @@ impl ControllerDesign {
         &self.l
     }
 
-    /// The sensor rows C of the design model.
+    /// The sensor rows C of the design model ([`OBSERVER_SENSORS`]).
     pub fn sensor_rows(&self) -> &DMatrix<f64> {
         &self.c
-    }
-
-    /// N, the set-point gain of `theta_ref`.
-    pub fn set_point_gain(&self) -> f64 {
-        self.set_point_gain
     }
 
     /// exp(s_i T) of the design poles: where the feedback puts the loop.
@@ -287,87 +614,38 @@ impl ControllerDesign {
         &self.observer_poles
     }
 
-    /// Number of modal states of the design model.
-    pub fn order(&self) -> usize {
-        self.phi.nrows()
-    }
-
-    /// The state at rest: no estimate, no command.
-    pub fn rest(&self) -> ControllerState {
-        ControllerState {
-            estimate: DVector::zeros(self.order()),
-            command: 0.0,
-        }
-    }
-
-    /// One sample at t_k: `sensors` are y_k (in [`Sensors::outputs`] order),
-    /// `r` the reference input and `theta_ref` the hub-angle set-point. The
-    /// state's command becomes u_{k+1}, clipped to ±torque_limit, and its
-    /// estimate the prediction of x_{k+1}.
-    pub fn sample(&self, state: &mut ControllerState, sensors: &[f64], r: f64, theta_ref: f64) {
-        let innovation: DVector<f64> =
-            DVector::from_column_slice(sensors) - &self.c * &state.estimate;
-        let corrected = &state.estimate + &self.l * innovation;
-        let raw = r + self.set_point_gain * theta_ref
-            - self.k_x.dot(&corrected.transpose())
-            - self.k_u * state.command;
-        let limit = self.params.torque_limit;
-        let next = raw.clamp(-limit, limit);
-        state.estimate = &self.phi * corrected + &self.gamma * state.command;
-        state.command = next;
-    }
-
-    /// The observer's estimate of the tip deflection u(L, t) in `state`.
-    pub fn tip_deflection_estimate(&self, state: &ControllerState) -> f64 {
-        self.deflection.dot(&state.estimate.transpose())
-    }
-
-    /// The sampled loop of `plant` (open loop), this controller and the
-    /// delay, without clipping: w_{k+1} = G w_k for w = (x_p, u, x̂). With
-    /// the design model as plant its eigenvalues are the feedback poles, 0
-    /// and the observer poles.
-    pub fn sampled_loop(&self, plant: &BeamSystem) -> Result<DMatrix<f64>, ModelError> {
+    /// The loop w = (x_p, u_{k−1}, u_k, x̂) of `plant` and this law.
+    fn sampled_loop(&self, plant: &BeamSystem, t: f64) -> Result<DMatrix<f64>, ModelError> {
         let open = plant.open_loop();
-        let d = Discretization::new(open, self.params.sample_period)?;
-        let (np, nd) = (d.phi.nrows(), self.order());
-        let lcp = &self.l * sensor_rows(open, self.params.sensors); // nd × np
-        let correct = DMatrix::identity(nd, nd) - &self.l * &self.c; // x̄ = correct x̂ + lcp x_p
-        let size = np + 1 + nd;
+        let d = Discretization::new(open, t)?;
+        let (np, nd) = (d.phi.nrows(), self.phi.nrows());
+        let (cp, dp) = sensor_rows(open);
+        let lcp = &self.l * cp; // nd × np
+        let ld = &self.l * (dp - &self.d); // nd: the feedthrough the design gets wrong
+        let correct = DMatrix::identity(nd, nd) - &self.l * &self.c; // x̄ = correct x̂ + lcp x_p + ld u_{k−1}
+        let (prev, cur, est) = (np, np + 1, np + 2);
+        let size = np + 2 + nd;
         let mut g = DMatrix::zeros(size, size);
         g.view_mut((0, 0), (np, np)).copy_from(&d.phi);
-        g.view_mut((0, np), (np, 1)).copy_from(&d.gamma);
-        g.view_mut((np, 0), (1, np))
+        g.view_mut((0, cur), (np, 1)).copy_from(&d.gamma);
+        g[(prev, cur)] = 1.0;
+        // u_{k+1} = −K_x x̄_k − K_u u_k.
+        g.view_mut((cur, 0), (1, np))
             .copy_from(&(-(&self.k_x * &lcp)));
-        g[(np, np)] = -self.k_u;
-        g.view_mut((np, np + 1), (1, nd))
+        g[(cur, prev)] = -(&self.k_x * &ld)[0];
+        g[(cur, cur)] = -self.k_u;
+        g.view_mut((cur, est), (1, nd))
             .copy_from(&(-(&self.k_x * &correct)));
-        g.view_mut((np + 1, 0), (nd, np))
+        // x̂_{k+1} = Φ x̄_k + Γ u_k.
+        g.view_mut((est, 0), (nd, np))
             .copy_from(&(&self.phi * &lcp));
-        g.view_mut((np + 1, np), (nd, 1)).copy_from(&self.gamma);
-        g.view_mut((np + 1, np + 1), (nd, nd))
+        g.view_mut((est, prev), (nd, 1))
+            .copy_from(&(&self.phi * &ld));
+        g.view_mut((est, cur), (nd, 1)).copy_from(&self.gamma);
+        g.view_mut((est, est), (nd, nd))
             .copy_from(&(&self.phi * &correct));
         Ok(g)
     }
-
-    /// The largest |z| of [`ControllerDesign::sampled_loop`]: below 1 the
-    /// loop is stable.
-    pub fn spectral_radius(&self, plant: &BeamSystem) -> Result<f64, ModelError> {
-        let g = self.sampled_loop(plant)?;
-        Ok(g.complex_eigenvalues()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max))
-    }
-}
-
-/// What evolves in a digital controller.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ControllerState {
-    /// x̂_k: the estimate of the design model's modal state at the current
-    /// sample (predicted from the samples before it).
-    pub estimate: DVector<f64>,
-    /// u_k: the command applied until the next sample.
-    pub command: f64,
 }
 
 /// K with eig(Φ − Γ K) = `desired` for the sampled modal system of `system`
@@ -455,13 +733,16 @@ fn place_sampled(
     Ok(k)
 }
 
-/// The open-loop state space's sensor rows, in `sensors` order.
-pub fn sensor_rows(open: &StateSpace, sensors: Sensors) -> DMatrix<f64> {
-    DMatrix::from_rows(
-        &sensors
-            .outputs()
-            .iter()
-            .map(|o| open.c.row(o.index()).clone_owned())
-            .collect::<Vec<_>>(),
-    )
+/// The open loop's rows and feedthrough of the observer's sensors
+/// ([`OBSERVER_SENSORS`]).
+pub fn sensor_rows(open: &StateSpace) -> (DMatrix<f64>, DVector<f64>) {
+    let rows: Vec<_> = OBSERVER_SENSORS
+        .iter()
+        .map(|o| open.c.row(o.index()).clone_owned())
+        .collect();
+    let d = DVector::from_iterator(
+        OBSERVER_SENSORS.len(),
+        OBSERVER_SENSORS.iter().map(|o| open.d[o.index()]),
+    );
+    (DMatrix::from_rows(&rows), d)
 }

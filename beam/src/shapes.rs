@@ -168,7 +168,7 @@ impl ClampedShape {
     }
 
     /// φ'''(L) = −μ λ β³ φ(L): the shear the end mass asks for (0 when free).
-    fn tip_shear(&self) -> f64 {
+    pub fn tip_shear(&self) -> f64 {
         -self.mu * self.lambda * self.beta.powi(3) * self.tip_value()
     }
 
@@ -218,6 +218,14 @@ impl ClampedShape {
             - 2.0 * c * fc
             + 2.0 * c * sigma * fs
             - 2.0 * sigma * cs
+    }
+
+    /// ∫_η^L (ξ − η) φ(ξ) dξ, the moment about η of the shape beyond it:
+    /// with φ'''' = β⁴ φ, by parts, [(ξ − η) φ''' − φ'']_η^L / β⁴ =
+    /// ((L − η) φ'''(L) + φ''(η)) / β⁴ (φ''(L) = 0). At η = 0 it is
+    /// [`ClampedShape::first_moment`].
+    pub fn moment_beyond(&self, eta: f64) -> f64 {
+        ((self.length - eta) * self.tip_shear() + self.curvature(eta)) / self.beta.powi(4)
     }
 
     /// ∫₀ᴸ (φ'')² dη = β⁴ ∫φ² − φ(L) φ'''(L) (by parts twice; β⁴ L when free).

@@ -403,4 +403,28 @@ impl Simulator {
     pub fn output(&self, which: Output, u: f64) -> f64 {
         self.system.output(which, &self.state, u)
     }
+
+    /// The states a step of `h` with the input held at `u` passes through
+    /// at h j / `parts` (j = 1 … parts − 1, with their offsets from the
+    /// step's start), each exact, without taking the step or touching the
+    /// cache: for what must be watched inside a long step.
+    pub fn interior_states(
+        &self,
+        u: f64,
+        h: f64,
+        parts: usize,
+    ) -> Result<Vec<(f64, DVector<f64>)>, ModelError> {
+        if parts < 2 {
+            return Ok(Vec::new());
+        }
+        let part = h / parts as f64;
+        let d = Discretization::new(&self.system, part)?;
+        let mut x = self.state.clone();
+        let mut out = Vec::with_capacity(parts - 1);
+        for j in 1..parts {
+            x = &d.phi * &x + &d.gamma * u;
+            out.push((part * j as f64, x.clone()));
+        }
+        Ok(out)
+    }
 }

@@ -26,17 +26,21 @@ pub enum Output {
     Tau,
     /// L θ_r of the equivalent rigid link under the same τ (m).
     RigidTipPosition,
-    /// Bending moment at the clamped root, EI ∂²u/∂η²(0, t) (N·m): what a
-    /// strain gauge at the hub reads.
+    /// Bending moment at the clamped root (N·m), by force summation
+    /// ([`AssumedModesModel::moment_weights`]): τ − J_h θ̈, what a strain
+    /// gauge at the hub reads. It sees the torque directly.
     RootMoment,
     /// Absolute tangential acceleration of the tip, d²/dt² (L θ + u(L, t))
     /// (m/s²): what a tip accelerometer reads. It sees the torque directly.
     TipAcceleration,
+    /// Bending moment at `gauge_position` (N·m), by force summation: what a
+    /// strain gauge on the beam reads. It sees the torque directly.
+    GaugeMoment,
 }
 
 impl Output {
     /// All outputs, in row order of [`StateSpace::c`].
-    pub const ALL: [Output; 8] = [
+    pub const ALL: [Output; 9] = [
         Output::TipPosition,
         Output::TipDeflection,
         Output::Theta,
@@ -45,6 +49,7 @@ impl Output {
         Output::RigidTipPosition,
         Output::RootMoment,
         Output::TipAcceleration,
+        Output::GaugeMoment,
     ];
 
     /// Row index in the output matrices.
@@ -53,14 +58,14 @@ impl Output {
     }
 }
 
-/// A linear time-invariant single-input system with the six outputs of [`Output`].
+/// A linear time-invariant single-input system with the outputs of [`Output`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateSpace {
     /// System matrix, n×n with n = 2N + 2.
     pub a: DMatrix<f64>,
     /// Input vector (torque, or reference input in closed loop).
     pub b: DVector<f64>,
-    /// Output matrix, 8×n, rows in [`Output::ALL`] order.
+    /// Output matrix, one row per output, in [`Output::ALL`] order.
     pub c: DMatrix<f64>,
     /// Feedthrough, one entry per output.
     pub d: DVector<f64>,
@@ -79,12 +84,6 @@ impl StateSpace {
         // u(L) = Σ_i φ_i(L) q_i = Σ_j t_j p_j with t_j = Σ_i φ_i(L) V_ij.
         let tip_modal: Vec<f64> = (0..=n_modes)
             .map(|j| (0..n_modes).map(|i| tip[i] * v[(i, j)]).sum())
-            .collect();
-        // EI u''(0) = EI Σ_i φ_i''(0) q_i = Σ_j m_j p_j.
-        let root = model.root_curvature_values();
-        let ei = model.params().ei;
-        let moment_modal: Vec<f64> = (0..=n_modes)
-            .map(|j| ei * (0..n_modes).map(|i| root[i] * v[(i, j)]).sum::<f64>())
             .collect();
 
         let mut a = DMatrix::zeros(n, n);
@@ -110,26 +109,37 @@ impl StateSpace {
             c[(rows(Output::ThetaDot), iv)] = v[(theta_row, k)];
             c[(rows(Output::TipDeflection), ip)] = tip_modal[k] / w;
             c[(rows(Output::TipPosition), ip)] = (l * v[(theta_row, k)] + tip_modal[k]) / w;
-            c[(rows(Output::RootMoment), ip)] = moment_modal[k] / w;
         }
         d[rows(Output::Tau)] = 1.0;
-        // Ü = Σ_j g_j p̈_j with g_j the tip-position weight of mode j; the p̈_j
-        // are the rows of ẋ = A x + B u at the rates (odd indices).
-        let acc = rows(Output::TipAcceleration);
-        let tip_row = rows(Output::TipPosition);
-        for j in 0..=n_modes {
-            let g = if j == 0 {
-                c[(tip_row, 0)]
-            } else {
-                c[(tip_row, 2 * j)] * omega[j - 1]
-            };
-            let rate = 2 * j + 1;
-            for col in 0..n {
-                c[(acc, col)] += g * a[(rate, col)];
-            }
-            d[acc] += g * b[rate];
+        let mut system = StateSpace { a, b, c, d };
+        // The accelerations q̈ = V p̈, and p̈_j is the row of ẋ = A x + B u
+        // at the rate of mode j (odd indices): an output wᵀ q̈ weighs those
+        // rows with (Vᵀ w)_j.
+        let rates: Vec<usize> = (0..=n_modes).map(|j| 2 * j + 1).collect();
+        for (output, weights) in acceleration_outputs(model) {
+            system.set_acceleration_row(output, &(v.transpose() * weights), &rates);
         }
-        StateSpace { a, b, c, d }
+        system.d[Output::RootMoment.index()] += 1.0;
+        system
+    }
+
+    /// Sets the row of `output` to Σ_j g_j ẋ_{rates[j]}: a weighted sum of
+    /// the rows of ẋ = A x + B u, with its feedthrough.
+    fn set_acceleration_row(&mut self, output: Output, g: &DVector<f64>, rates: &[usize]) {
+        let row = output.index();
+        let n = self.order();
+        for col in 0..n {
+            self.c[(row, col)] = rates
+                .iter()
+                .zip(g.iter())
+                .map(|(&r, &gj)| gj * self.a[(r, col)])
+                .sum();
+        }
+        self.d[row] = rates
+            .iter()
+            .zip(g.iter())
+            .map(|(&r, &gj)| gj * self.b[r])
+            .sum();
     }
 
     /// The open-loop system in physical coordinates z = (q₁ … q_N, θ, q̇₁ …
@@ -162,9 +172,7 @@ impl StateSpace {
         }
 
         let l = model.params().length;
-        let ei = model.params().ei;
         let tip = model.tip_shape_values();
-        let root = model.root_curvature_values();
         let m = model.mass();
         let mut c = DMatrix::zeros(Output::ALL.len(), n);
         let mut d = DVector::zeros(Output::ALL.len());
@@ -178,19 +186,16 @@ impl StateSpace {
             c[(row(Output::TipDeflection), k)] = tip[k];
             c[(row(Output::TipPosition), k)] = tip[k];
             c[(row(Output::RigidTipPosition), k)] = l * m[(k, n_modes)] / m[(n_modes, n_modes)];
-            c[(row(Output::RootMoment), k)] = ei * root[k];
         }
         d[row(Output::Tau)] = 1.0;
-        // Ü = Σ_i g_i q̈_i with g = (φ_1(L), …, φ_N(L), L).
-        let acc = row(Output::TipAcceleration);
-        for i in 0..nq {
-            let g = if i == n_modes { l } else { tip[i] };
-            for col in 0..n {
-                c[(acc, col)] += g * a[(nq + i, col)];
-            }
-            d[acc] += g * b[nq + i];
+        let mut system = StateSpace { a, b, c, d };
+        // An output wᵀ q̈ weighs the acceleration rows (nq + i) of ż = A z + B u.
+        let rates: Vec<usize> = (nq..n).collect();
+        for (output, weights) in acceleration_outputs(model) {
+            system.set_acceleration_row(output, &weights, &rates);
         }
-        StateSpace { a, b, c, d }
+        system.d[Output::RootMoment.index()] += 1.0;
+        system
     }
 
     /// The closed loop under τ = u − K x (K in the coordinates of this system).
@@ -233,6 +238,28 @@ impl StateSpace {
         let i = which.index();
         self.c.row(i).transpose().dot(x) + self.d[i] * u
     }
+}
+
+/// The outputs that are weighted sums wᵀ q̈ of the accelerations of the
+/// physical coordinates (q₁ … q_N, θ), with their weights: the tip
+/// acceleration, w = (φ_1(L), …, φ_N(L), L), the bending moment at the
+/// gauge by force summation, and the root moment less the torque: by force
+/// summation the root moment is w(0)ᵀ q̈ with w(0) the θ row of M less the
+/// hub inertia, that is τ − J_h θ̈ (the θ row of M q̈ = τ), so its weights
+/// are −J_h e_θ and the torque is added ([`StateSpace::add_torque`]): exact,
+/// the torque itself when J_h = 0.
+fn acceleration_outputs(model: &AssumedModesModel) -> [(Output, DVector<f64>); 3] {
+    let n = model.n_modes();
+    let mut hub = DVector::zeros(n + 1);
+    hub[n] = -model.params().hub_inertia;
+    [
+        (Output::TipAcceleration, model.tip_position_vector()),
+        (Output::RootMoment, hub),
+        (
+            Output::GaugeMoment,
+            model.moment_weights(model.params().gauge_position),
+        ),
+    ]
 }
 
 /// The system in physical coordinates (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇): the

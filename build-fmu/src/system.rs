@@ -9,16 +9,28 @@ use crate::ssp::{Component, Connection, System};
 pub const NAME: &str = "BeamSystem";
 
 /// The parameters the plant and the design model share; the system gives
-/// both the plant's values (equal by default).
+/// both the plant's values (equal by default), but for the hub inertia.
 const SHARED: [&str; 7] = [
     "L",
     "EI",
     "rho",
     "tip_mass",
-    "hub_inertia",
     "n_modes",
     "zeta",
+    "gauge_position",
 ];
+
+/// The motor and hub of the system, on plant and design model (kg·m²): the
+/// thesis's direct drive (0) leaves the collocated feedback little to damp
+/// with (`shared/spec/system.md`).
+const HUB_INERTIA: f64 = 0.5;
+
+/// The torque limit of the system's controller (N·m): the default slew
+/// needs 0.37.
+const TORQUE_LIMIT: f64 = 1.0;
+
+/// The set-point of the default slew (rad).
+const THETA_REF: f64 = 0.5;
 
 fn start(info: &ModelInfo, name: &str) -> Result<Value, String> {
     info.variables
@@ -40,27 +52,29 @@ pub fn beam_system<'a>(
         plant.push((name, v));
         design.push((name, v));
     }
+    plant.push(("hub_inertia", Value::Real(HUB_INERTIA)));
+    design.push(("hub_inertia", Value::Real(HUB_INERTIA)));
     // The plant runs open loop: the controller closes the loop.
     plant.push(("control_enabled", Value::Boolean(false)));
     for name in [
         "zeta_c",
         "omega_r",
-        "sample_period",
-        "observer_factor",
-        "torque_limit",
         "zeta_flex",
-        "use_root_moment",
+        "observer_factor",
+        "sample_period",
+        "slew_time",
     ] {
         design.push((name, start(controller, name)?));
     }
-    // Opening the system in any master shows a slew of 0.5 rad.
+    design.push(("torque_limit", Value::Real(TORQUE_LIMIT)));
+    // Opening the system in any master shows the default slew.
     design.push(("r", Value::Real(0.0)));
-    design.push(("theta_ref", Value::Real(0.5)));
+    design.push(("theta_ref", Value::Real(THETA_REF)));
     let step_size = match start(controller, "sample_period")? {
         Value::Real(t) => t,
         other => return Err(format!("sample_period is {other:?}")),
     };
-    let sensors = ["theta", "theta_dot", "root_moment"];
+    let sensors = ["theta", "theta_dot", "gauge_moment"];
     let mut connections: Vec<Connection> = sensors
         .iter()
         .map(|s| Connection {
@@ -85,13 +99,49 @@ pub fn beam_system<'a>(
                 name: "controller",
                 info: controller,
                 bindings: design,
-                observed: vec!["tip_deflection_est"],
+                observed: vec!["tip_deflection_est", "theta_set"],
             },
         ],
         connections,
         start_time: 0.0,
-        // A 0.5 rad slew settles in about 4 / (zeta_c omega_r) = 4 s.
-        stop_time: 6.0,
+        // The default slew (10 s) and its settling.
+        stop_time: 25.0,
         step_size,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_system_binds_a_hub_and_the_limit_and_connects_the_sensors() {
+        let (b, c) = (
+            flexible_beam::variables::build_info(),
+            beam_controller::variables::build_info(),
+        );
+        let system = beam_system(&b, &c).unwrap();
+        crate::ssp::check(&system).unwrap();
+        let binding = |component: usize, name: &str| {
+            system.components[component]
+                .bindings
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, v)| *v)
+        };
+        for component in [0, 1] {
+            assert_eq!(binding(component, "hub_inertia"), Some(Value::Real(0.5)));
+            assert_eq!(binding(component, "gauge_position"), Some(Value::Real(0.5)));
+        }
+        assert_eq!(binding(1, "torque_limit"), Some(Value::Real(1.0)));
+        assert_eq!(binding(1, "theta_ref"), Some(Value::Real(0.5)));
+        assert_eq!(binding(0, "control_enabled"), Some(Value::Boolean(false)));
+        let inputs: Vec<&str> = system
+            .connections
+            .iter()
+            .filter(|c| c.to.0 == "controller")
+            .map(|c| c.to.1)
+            .collect();
+        assert_eq!(inputs, ["theta", "theta_dot", "gauge_moment"]);
+    }
 }

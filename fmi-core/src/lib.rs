@@ -23,7 +23,7 @@ pub mod variables;
 
 pub use interface::Interface;
 pub use logging::{Category, LogFilter, LogSink, LOG_CATEGORIES};
-pub use model::{type_name, Element, Model, StepError, Values};
+pub use model::{type_name, Element, Model, StepError, StepOutcome, Values};
 pub use snapshot::{Mode, Snapshot};
 pub use status::Status;
 pub use table::{ModelTable, Slot, StateRow, TableCell};

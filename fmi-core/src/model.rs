@@ -24,6 +24,28 @@ pub enum StepError {
     Discard(String),
 }
 
+/// What a model reports of a step it took (a Co-Simulation step, or a
+/// Model Exchange integrator step it was told of).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct StepOutcome {
+    /// Something the importer should know, though the step is taken (the
+    /// model left the range where it holds, say): logged under
+    /// `logStatusWarning`, and the call returns fmi2Warning (fmi3Warning).
+    pub warning: Option<String>,
+}
+
+impl StepOutcome {
+    /// A step with nothing to report.
+    pub const OK: StepOutcome = StepOutcome { warning: None };
+
+    /// A step taken with a warning.
+    pub fn warning(text: String) -> Self {
+        StepOutcome {
+            warning: Some(text),
+        }
+    }
+}
+
 /// A model: a variable table, a constructor from parameter values, outputs
 /// at the current state, a step over a held input (Co-Simulation), and its
 /// continuous states and their derivatives (Model Exchange, when the table
@@ -58,7 +80,7 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn compute(&self, variable: Element, values: &Values) -> Result<Value, String>;
 
     /// Advances by `h` > 0 with the inputs in `values` held constant.
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError>;
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError>;
 
     /// Everything that evolves in time, or that the results depend on
     /// besides the parameters (the model's own time and state, caches whose
@@ -86,6 +108,13 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// Model Exchange: the derivatives of the continuous states with the
     /// current inputs, in the same layout.
     fn derivatives(&self, _values: &Values, _dx: &mut [f64]) {}
+
+    /// Model Exchange: the integrator completed a step at the current state
+    /// (fmi2CompletedIntegratorStep, fmi3CompletedIntegratorStep). By
+    /// default nothing to report.
+    fn completed_integrator_step(&mut self, _values: &Values) -> StepOutcome {
+        StepOutcome::OK
+    }
 
     /// Model Exchange: the nominal value of each continuous state (> 0), in
     /// the same layout. `out` holds those of the model description; a model

@@ -1,10 +1,11 @@
 //! The status a call returns.
 
 /// The status of a call (fmi2Status, fmi3Status: the same values; Pending is FMI 2.0 only).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(i32)]
 pub enum Status {
     /// OK.
+    #[default]
     Ok = 0,
     /// Warning.
     Warning = 1,

@@ -998,10 +998,10 @@ pub unsafe fn completed_integrator_step<M: Model>(
             return inst.refuse(F, "enterEventMode or terminateSimulation is NULL");
         }
         match inst.completed_integrator_step() {
-            Ok((event, stop)) => {
+            Ok((event, stop, status)) => {
                 *enter_event_mode = c_int::from(event);
                 *terminate = c_int::from(stop);
-                Status::Ok
+                status
             }
             Err(s) => s,
         }

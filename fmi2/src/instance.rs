@@ -8,6 +8,7 @@
 //! |---|---|---|
 //! | a call the calling sequence does not allow now | fmi2Error | unchanged |
 //! | a bad argument (unknown or mistyped value reference, NULL array, non-finite input, h ≤ 0, a communication point that is not the instance's time, a variable that cannot be set now) | fmi2Error | unchanged: the call had no effect |
+//! | a step the model takes but reports on ([`StepOutcome::warning`]; also fmi2CompletedIntegratorStep) | fmi2Warning, the report logged | the step is taken |
 //! | a step the model refuses for its arguments ([`StepError::Refused`]) | fmi2Error | unchanged |
 //! | a step the model cannot compute ([`StepError::Discard`]) | fmi2Discard | stepFailed (nothing computed; fmi2LastSuccessfulTime is the step's start) |
 //! | a step past the stop time given to fmi2SetupExperiment | fmi2Error | error (as FMI 2.0 section 2.1.6 requires) |
@@ -22,7 +23,7 @@ use std::sync::Arc;
 use crate::calling_sequence::{self, Function, Interface, State};
 use fmi_core::{
     type_name, Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType,
-    Slot, Status, StepError, Value, ValueReference, Variable,
+    Slot, Status, StepError, StepOutcome, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 2.0's modes.
@@ -705,10 +706,10 @@ impl<M: Model> Instance<M> {
             unreachable!("stepComplete implies a built model")
         };
         match model.do_step(&self.core.values, h) {
-            Ok(()) => {
+            Ok(outcome) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = self.core.time;
-                Status::Ok
+                self.report(F, outcome)
             }
             Err(StepError::Refused(e)) => self.refuse(F, &e),
             Err(StepError::Discard(e)) => self.discard(
@@ -902,11 +903,28 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation),
-    /// both false (nothing happens at a completed step).
-    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
-        self.enter(Function::CompletedIntegratorStep)?;
+    /// both false, and the status of what the model reports of the step.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool, Status), Status> {
+        const F: Function = Function::CompletedIntegratorStep;
+        self.enter(F)?;
         self.core.last_successful_time = self.core.time;
-        Ok((false, false))
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("continuousTimeMode implies a built model")
+        };
+        let outcome = model.completed_integrator_step(&self.core.values);
+        Ok((false, false, self.report(F, outcome)))
+    }
+
+    /// The status of a step the model took: fmi2Warning, logged, when it
+    /// reports one.
+    fn report(&self, function: Function, outcome: StepOutcome) -> Status {
+        match outcome.warning {
+            None => Status::Ok,
+            Some(text) => {
+                self.log(Status::Warning, Category::StatusWarning, function, &text);
+                Status::Warning
+            }
+        }
     }
 
     /// fmi2SetTime: a finite time. A time past the stop time given to

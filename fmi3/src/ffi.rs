@@ -1356,10 +1356,10 @@ pub unsafe fn completed_integrator_step<M: Model>(
             return inst.refuse(F, "enterEventMode or terminateSimulation is NULL");
         }
         match inst.completed_integrator_step(F) {
-            Ok((event, stop)) => {
+            Ok((event, stop, status)) => {
                 *enter_event = u8::from(event);
                 *terminate = u8::from(stop);
-                Status::Ok
+                status
             }
             Err(s) => s,
         }
@@ -1532,7 +1532,7 @@ pub unsafe fn do_step<M: Model>(
             return inst.refuse(F, "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL");
         }
         let (status, r) = match inst.do_step(F, t, h) {
-            Ok(r) => (Status::Ok, r),
+            Ok(r) => (r.status, r),
             Err(s) => (
                 s,
                 crate::instance::StepResult {

@@ -11,6 +11,7 @@
 //! |---|---|---|
 //! | a call the state machine does not allow now, a bad argument, a variable that cannot be set now, a step past stopTime, parameters the model cannot be built from, a panic in the model | fmi3Error | Terminated: values are for debugging only; fmi3SetFMUState with an earlier state or fmi3Reset lead on |
 //! | a step the model cannot compute ([`StepError::Discard`]), a state too large for the model | fmi3Discard | unchanged (lastSuccessfulTime is the step's start) |
+//! | a step the model takes but reports on ([`StepOutcome::warning`]; also fmi3CompletedIntegratorStep) | fmi3Warning, the report logged | the step is taken |
 //!
 //! Every refusal is logged with its reason when the category is on.
 
@@ -20,7 +21,7 @@ use crate::calling_sequence::{self, Function, Interface, State};
 use crate::view::{self, Type3, View};
 use fmi_core::{
     Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType, StateRow,
-    Status, StepError, Value, ValueReference, Variable,
+    Status, StepError, StepOutcome, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 3.0's modes.
@@ -133,6 +134,8 @@ pub struct StepResult {
     pub early_return: bool,
     /// lastSuccessfulTime.
     pub last_successful_time: f64,
+    /// The step's status: fmi3OK, or fmi3Warning when the model reports one.
+    pub status: Status,
 }
 
 /// What fmi3UpdateDiscreteStates returns: every flag false (no discrete
@@ -646,11 +649,12 @@ impl<M: Model> Instance<M> {
             unreachable!("Step Mode implies a built model")
         };
         match model.do_step(&self.core.values, h) {
-            Ok(()) => {
+            Ok(outcome) => {
                 self.core.time = t + h;
                 self.core.last_successful_time = self.core.time;
                 Ok(StepResult {
                     last_successful_time: self.core.time,
+                    status: self.report(call, outcome),
                     ..StepResult::default()
                 })
             }
@@ -854,11 +858,31 @@ impl<M: Model> Instance<M> {
         self.transition(call, State::ContinuousTimeMode)
     }
 
-    /// fmi3CompletedIntegratorStep: (enterEventMode, terminateSimulation), both false.
-    pub fn completed_integrator_step(&mut self, call: Call) -> Result<(bool, bool), Status> {
+    /// fmi3CompletedIntegratorStep: (enterEventMode, terminateSimulation),
+    /// both false, and the status of what the model reports of the step.
+    pub fn completed_integrator_step(
+        &mut self,
+        call: Call,
+    ) -> Result<(bool, bool, Status), Status> {
         self.enter(call)?;
         self.core.last_successful_time = self.core.time;
-        Ok((false, false))
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("Continuous-Time Mode implies a built model")
+        };
+        let outcome = model.completed_integrator_step(&self.core.values);
+        Ok((false, false, self.report(call, outcome)))
+    }
+
+    /// The status of a step the model took: fmi3Warning, logged, when it
+    /// reports one.
+    fn report(&self, call: Call, outcome: StepOutcome) -> Status {
+        match outcome.warning {
+            None => Status::Ok,
+            Some(text) => {
+                self.log(Status::Warning, Category::StatusWarning, call, &text);
+                Status::Warning
+            }
+        }
     }
 
     /// fmi3SetTime: a finite time. Past stopTime it is accepted with

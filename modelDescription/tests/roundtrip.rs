@@ -181,6 +181,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         "rigid_tip_position",
         "root_moment",
         "tip_acceleration",
+        "gauge_moment",
     ];
     assert_eq!(
         outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
@@ -199,7 +200,9 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         vec![theta_dot],
         everything.clone(),
         with(q.clone(), &[theta]),
-        q.clone(),
+        // The moments are the inertial loads: the accelerations, everything.
+        everything.clone(),
+        everything.clone(),
         everything.clone(),
     ];
     for (u, e) in outputs.iter().zip(expected) {
@@ -264,10 +267,13 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         let e = if u.index == index("tau") {
             vec![tau_in]
         } else if u.index == index("tip_acceleration")
+            || u.index == index("root_moment")
             || der_q_dot.contains(&u.index)
             || u.index == index("der(theta_dot)")
         {
             with(inertial.clone(), &[tau_in])
+        } else if u.index == index("gauge_moment") {
+            with(inertial.clone(), &[tau_in, index("gauge_position")])
         } else if elements("omega").contains(&u.index) {
             structural.clone()
         } else {

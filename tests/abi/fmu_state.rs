@@ -5,7 +5,7 @@ use flexible_beam::variables::*;
 use fmu_tests::{Instance, Library, ERROR, OK};
 
 /// Every output, in the order of `beam::Output::ALL`.
-const OUTPUTS: [u32; 8] = outputs();
+const OUTPUTS: [u32; beam::Output::ALL.len()] = outputs();
 const H: f64 = 0.003;
 
 /// Steps from step index `from` to `to` with a varying input, returning
@@ -332,10 +332,12 @@ fn directional_derivatives_are_the_exact_feedthrough() {
         run(&inst, 0, 20);
         let (s, d) = inst.directional_derivative(&OUTPUTS, &[Var::TauIn.vr()], &[1.0]);
         assert_eq!(s, OK);
-        // tau = tau_in − K x: ∂tau/∂tau_in = 1; the tip acceleration sees the
-        // torque through cᵀ M⁻¹ e_θ (its feedthrough in the model core);
-        // every position, rate and the root moment respond only through the
-        // state, so their partials at a communication point are 0.
+        // tau = tau_in − K x: ∂tau/∂tau_in = 1; the tip acceleration and the
+        // moments (force summation: the beam's inertial loads) see the torque
+        // through wᵀ M⁻¹ e_θ (their feedthrough in the model core; the root
+        // moment's is 1 without hub inertia); every position and rate
+        // responds only through the state, so their partials at a
+        // communication point are 0.
         let core = beam::BeamSystem::new(&beam::Parameters {
             n_modes: 4,
             tip_mass: 0.2,
@@ -343,9 +345,20 @@ fn directional_derivatives_are_the_exact_feedthrough() {
             ..Default::default()
         })
         .unwrap();
-        let accel = core.system().d[beam::Output::TipAcceleration.index()];
+        let feedthrough = |o: beam::Output| core.system().d[o.index()];
+        let accel = feedthrough(beam::Output::TipAcceleration);
         assert!(accel > 0.0);
-        assert_eq!(d, vec![0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, accel]);
+        assert!((feedthrough(beam::Output::RootMoment) - 1.0).abs() < 1e-14);
+        let mut want = vec![0.0; OUTPUTS.len()];
+        for o in [
+            beam::Output::Tau,
+            beam::Output::RootMoment,
+            beam::Output::TipAcceleration,
+            beam::Output::GaugeMoment,
+        ] {
+            want[o.index()] = feedthrough(o);
+        }
+        assert_eq!(d, want);
         let (_, d2) = inst.directional_derivative(&[Var::Tau.vr()], &[Var::TauIn.vr()], &[2.5]);
         assert_eq!(d2, vec![2.5]);
         // It agrees with a finite difference of the output itself.

@@ -3,14 +3,16 @@
 //! cdylib). Its `explode` input makes the model panic in a step, which the
 //! boundary must turn into fmi2Error with a message: the instance is then in
 //! the error state, reached from a running model, and fmi2SetFMUstate with a
-//! state taken before (FMI 2.0 section 2.1.3) or fmi2Reset lead on.
+//! state taken before (FMI 2.0 section 2.1.3) or fmi2Reset lead on. The
+//! step in which y first passes 10 is taken with a warning the model
+//! reports: fmi2Warning, logged, and the run goes on.
 
 use std::ffi::c_int;
 
 use fmi2::ffi::{self, CallbackFunctions, FmuState};
 use fmi2::{
     Capabilities, Causality, Element, Initial, Interface, Model, ModelInfo, ScalarType, StepError,
-    TableCell, Value, ValueReference, Values, Variability, Variable,
+    StepOutcome, TableCell, Value, ValueReference, Values, Variability, Variable,
 };
 use fmu_tests::LogStore;
 
@@ -23,6 +25,8 @@ const Y: ValueReference = 3;
 struct Integrator {
     y: f64,
     time: f64,
+    /// Whether y has passed 10 (reported once).
+    warned: bool,
 }
 
 static TABLE: TableCell = TableCell::new();
@@ -124,6 +128,7 @@ impl Model for Integrator {
         Ok(Integrator {
             y: 0.0,
             time: start_time,
+            warned: false,
         })
     }
 
@@ -131,26 +136,30 @@ impl Model for Integrator {
         Ok(Value::Real(self.y))
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
         if values.boolean(EXPLODE) {
             panic!("the integrator exploded");
         }
         self.y += values.real(GAIN) * values.real(U) * h;
         self.time += h;
-        Ok(())
+        if self.y.abs() > 10.0 && !self.warned {
+            self.warned = true;
+            return Ok(StepOutcome::warning(format!("y = {} passed 10", self.y)));
+        }
+        Ok(StepOutcome::OK)
     }
 
     fn export_state(&self) -> Vec<f64> {
-        vec![self.time, self.y]
+        vec![self.time, self.y, f64::from(u8::from(self.warned))]
     }
 
     fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
         match state {
-            [t, y] => {
-                (self.time, self.y) = (*t, *y);
+            [t, y, w] => {
+                (self.time, self.y, self.warned) = (*t, *y, *w == 1.0);
                 Ok(())
             }
-            _ => Err("two entries expected".into()),
+            _ => Err("three entries expected".into()),
         }
     }
 
@@ -259,6 +268,52 @@ fn a_second_model_is_served_and_its_panic_is_contained() {
     }
 }
 
+#[test]
+fn a_step_the_model_reports_on_returns_a_warning_and_the_run_goes_on() {
+    let log = Box::<LogStore>::default();
+    let callbacks = callbacks(&log);
+    let ok = fmi2::Status::Ok as c_int;
+    let warning = fmi2::Status::Warning as c_int;
+    unsafe {
+        let c = instantiate::<Integrator>(c"toy", 1, &callbacks);
+        assert_eq!(
+            ffi::set_real::<Integrator>(c, [U].as_ptr(), 1, [3.0].as_ptr()),
+            ok
+        );
+        assert_eq!(ffi::enter_initialization_mode::<Integrator>(c), ok);
+        assert_eq!(ffi::exit_initialization_mode::<Integrator>(c), ok);
+        // y = 6 t: it passes 10 in the step from 1.5 to 2.
+        let mut saved: FmuState = std::ptr::null_mut();
+        for k in 0..3 {
+            assert_eq!(
+                ffi::do_step::<Integrator>(c, 0.5 * f64::from(k), 0.5, 0),
+                ok
+            );
+        }
+        assert_eq!(ffi::get_fmu_state::<Integrator>(c, &mut saved), ok);
+        assert_eq!(ffi::do_step::<Integrator>(c, 1.5, 0.5, 0), warning);
+        let record = log.last().unwrap();
+        assert_eq!(record.status, warning);
+        assert_eq!(record.category, "logStatusWarning");
+        assert!(
+            record.message.contains("fmi2DoStep") && record.message.contains("y = 12 passed 10"),
+            "{}",
+            record.message
+        );
+        // The step was taken (stepComplete): the run goes on, and the model
+        // reports once.
+        // fmi2LastSuccessfulTime (kind 2): the step's end.
+        let mut last = f64::NAN;
+        assert_eq!(ffi::get_real_status::<Integrator>(c, 2, &mut last), ok);
+        assert_eq!(last, 2.0);
+        assert_eq!(ffi::do_step::<Integrator>(c, 2.0, 0.5, 0), ok);
+        // A state taken before the step restores the report.
+        assert_eq!(ffi::set_fmu_state::<Integrator>(c, saved), ok);
+        assert_eq!(ffi::do_step::<Integrator>(c, 1.5, 0.5, 0), warning);
+        ffi::free_instance::<Integrator>(c);
+    }
+}
+
 /// A second model, served for Model Exchange too: x' = −k x + u, y = x, with
 /// the state, its derivative, a nominal and the dependencies declared in the
 /// table; nothing of it is FlexibleBeam's.
@@ -320,11 +375,11 @@ impl Model for Decay {
         }
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
         let u = values.real(D::U.vr());
         let e = (-self.k * h).exp();
         self.x = e * self.x + (1.0 - e) * u / self.k;
-        Ok(())
+        Ok(StepOutcome::OK)
     }
 
     fn export_state(&self) -> Vec<f64> {

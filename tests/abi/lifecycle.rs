@@ -9,7 +9,7 @@ use flexible_beam::variables::*;
 use fmu_tests::{Library, CO_SIMULATION, DISCARD, ENTRY_POINTS, ERROR, OK};
 
 /// Every output, in the order of `beam::Output::ALL`.
-const OUTPUTS: [u32; 8] = outputs();
+const OUTPUTS: [u32; Output::ALL.len()] = outputs();
 
 #[test]
 fn exports_all_entry_points_and_identifies_itself() {
@@ -151,7 +151,8 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
         "{w8:?}"
     );
     // Outputs at rest: zero, tau = tau_in, and the tip accelerates at once
-    // (its feedthrough cᵀ M⁻¹ e_θ times tau_in).
+    // (its feedthrough cᵀ M⁻¹ e_θ times tau_in), and so do the moments of
+    // the beam's inertial loads (without hub inertia the root's is tau).
     assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.25]), OK);
     let (_, y) = inst.get_real(&OUTPUTS);
     let core = BeamSystem::new(&Parameters {
@@ -159,8 +160,18 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
         ..Default::default()
     })
     .unwrap();
-    let accel = 0.25 * core.system().d[Output::TipAcceleration.index()];
-    assert_eq!(y, vec![0.0, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, accel]);
+    let d = |o: Output| 0.25 * core.system().d[o.index()];
+    let mut want = vec![0.0; OUTPUTS.len()];
+    for o in [
+        Output::Tau,
+        Output::RootMoment,
+        Output::TipAcceleration,
+        Output::GaugeMoment,
+    ] {
+        want[o.index()] = d(o);
+    }
+    assert_eq!(y, want);
+    assert!((y[Output::RootMoment.index()] - 0.25).abs() < 1e-15);
     unsafe {
         assert_eq!((inst.api().fmi2ExitInitializationMode)(inst.c), OK);
     }

@@ -507,8 +507,8 @@ fn bad_model_exchange_arguments_are_refused_naming_what_was_wrong() {
     };
     discarded(inst.derivatives(NX).0, &["fmi2GetDerivatives", "too large"]);
     discarded(
-        inst.get_real(&[Var::RootMoment.vr()]).0,
-        &["root_moment = ", "inf"],
+        inst.get_real(&[Var::GaugeMoment.vr()]).0,
+        &["gauge_moment = ", "inf"],
     );
     assert_eq!(inst.set_continuous_states(&x), OK);
     assert_eq!(inst.derivatives(NX).0, OK);

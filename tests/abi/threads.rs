@@ -5,7 +5,7 @@ use flexible_beam::variables::*;
 use fmu_tests::{Library, OK};
 
 /// Every output, in the order of `beam::Output::ALL`.
-const OUTPUTS: [u32; 8] = outputs();
+const OUTPUTS: [u32; beam::Output::ALL.len()] = outputs();
 
 /// One run, configured by its index: its own parameters and input signal.
 fn run(lib: &Library, k: usize) -> Vec<u64> {

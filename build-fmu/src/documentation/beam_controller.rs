@@ -1,14 +1,15 @@
 //! BeamController's documentation: what the controller does, its timing,
-//! its poles, how well they are placed, where it is robust and where not
-//! (computed by the `beam` crate at packaging time), and its limits.
+//! the set-point profile and shapers, the collocated design and its limit,
+//! the pole-placement design and how well its poles are placed, where each
+//! is robust (computed by the `beam` crate at packaging time), and its
+//! limits.
 
 use std::fmt::Write;
 
+use beam::closed_loop;
 use beam::robustness;
-use beam::{ControllerDesign, ControllerParameters, Parameters};
+use beam::{BeamSystem, ControllerDesign, ControllerParameters, DesignMethod, Parameters, Shaper};
 use nalgebra::Complex;
-
-use super::escape;
 
 /// BeamController's page.
 pub fn index_html(table: &fmi2::ModelTable) -> Result<String, String> {
@@ -48,19 +49,57 @@ fn placed(m: &nalgebra::DMatrix<f64>, wanted: &[Complex<f64>]) -> f64 {
     worst
 }
 
-fn sections() -> Result<String, String> {
-    let e = |err: beam::ModelError| err.to_string();
-    let defaults = ControllerParameters::DEFAULT;
-    let design = ControllerDesign::new(&defaults).map_err(e)?;
-    let t = defaults.sample_period;
+/// The defaults with another law, hub inertia or shaper.
+fn with(method: DesignMethod, hub_inertia: f64, shaper: Shaper) -> ControllerParameters {
+    let d = ControllerParameters::DEFAULT;
+    ControllerParameters {
+        method,
+        shaper,
+        design: Parameters {
+            hub_inertia,
+            ..d.design
+        },
+        ..d
+    }
+}
 
+/// The collocated design for several hub inertias.
+fn collocated_table() -> Result<String, String> {
+    let mut rows = String::new();
+    for hub_inertia in [0.0, 0.1, 0.2, 0.5, 1.0, 2.0] {
+        let c = ControllerDesign::new(&with(DesignMethod::Collocated, hub_inertia, Shaper::None))
+            .map_err(|e| e.to_string())?;
+        let d = c.collocated().ok_or("the collocated design has no gains")?;
+        let _ = writeln!(
+            rows,
+            "<tr><td>{hub_inertia}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{:.3}</td><td>{:.4}</td></tr>",
+            d.gains.kp,
+            d.gains.kd,
+            d.gains
+                .rate_filter
+                .map_or("none".into(), |w| format!("{w:.4}")),
+            d.first_mode.omega,
+            d.first_mode.zeta,
+        );
+    }
+    Ok(rows)
+}
+
+/// The pole-placement poles of the default design model and how well they
+/// are placed for 1 to 10 modes.
+fn pole_placement_tables() -> Result<(String, String, String), String> {
+    let e = |err: beam::ModelError| err.to_string();
+    let defaults = with(DesignMethod::PolePlacement, 0.0, Shaper::None);
+    let t = defaults.sample_period;
+    let design = ControllerDesign::new(&defaults).map_err(e)?;
+    let o = design.observer().ok_or("pole placement has no observer")?;
     let mut poles = String::new();
     let continuous =
         beam::control::design_poles(design.system().model(), defaults.flexible_damping);
-    for ((s, z), o) in continuous
+    for ((s, z), w) in continuous
         .iter()
-        .zip(design.feedback_poles())
-        .zip(design.observer_poles())
+        .zip(o.feedback_poles())
+        .zip(o.observer_poles())
         .step_by(2)
     {
         let _ = writeln!(
@@ -68,11 +107,9 @@ fn sections() -> Result<String, String> {
             "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
             pole(s),
             pole(z),
-            pole(o)
+            pole(w)
         );
     }
-
-    // How well the poles are placed, and where the observer outruns the sampling.
     let mut accuracy = String::new();
     let mut nyquist_first = None;
     for n in 1..=10 {
@@ -84,28 +121,26 @@ fn sections() -> Result<String, String> {
             ..defaults
         })
         .map_err(e)?;
-        let (phi, gamma) = c.sampled_plant();
-        let fb = placed(&(phi - gamma * c.feedback_gain()), c.feedback_poles());
+        let o = c.observer().ok_or("pole placement has no observer")?;
+        let (phi, gamma) = o.sampled_plant();
+        let fb = placed(&(phi - gamma * o.feedback_gain()), o.feedback_poles());
         let ob = placed(
-            &(phi - c.observer_gain() * c.sensor_rows() * phi),
-            c.observer_poles(),
+            &(phi - o.observer_gain() * o.sensor_rows() * phi),
+            o.observer_poles(),
         );
         let highest = beam::control::design_poles(c.system().model(), defaults.flexible_damping)
             .iter()
             .map(|s| s.im.abs())
             .fold(0.0, f64::max);
         let angle = defaults.observer_factor * highest * t;
-        if angle > std::f64::consts::PI && nyquist_first.is_none() {
+        let past = angle > std::f64::consts::PI;
+        if past && nyquist_first.is_none() {
             nyquist_first = Some(n);
         }
         let _ = writeln!(
             accuracy,
             "<tr><td>{n}</td><td>{fb:.1e}</td><td>{ob:.1e}</td><td>{angle:.2}{}</td></tr>",
-            if angle > std::f64::consts::PI {
-                " (past Nyquist)"
-            } else {
-                ""
-            }
+            if past { " (past Nyquist)" } else { "" }
         );
     }
     let nyquist = match nyquist_first {
@@ -117,111 +152,236 @@ shorter <code>sample_period</code> moves the limit."
         ),
         None => "Up to n_modes = 10 every observer pole lies below the Nyquist frequency.".into(),
     };
+    Ok((poles, accuracy, nyquist))
+}
 
-    let study = robustness::study(&defaults).map_err(e)?;
-    let mut robust = String::from("<tr><th>controller</th>");
-    for c in &study.cases {
-        let _ = write!(robust, "<th>{}</th>", escape(&c.label));
+/// The robustness study: both laws at both hub inertias.
+fn robustness_table() -> Result<String, String> {
+    let controllers = robustness::controllers(&ControllerParameters::DEFAULT, &[0.0, 0.5]);
+    let study = robustness::study(&controllers).map_err(|e| e.to_string())?;
+    let mut rows = String::from("<tr><th>design</th><th>hub_inertia (kg&middot;m&sup2;)</th>");
+    for m in robustness::CONVERGED_PAYLOADS {
+        let _ = write!(rows, "<th>n_modes 20, +{m} kg</th>");
     }
-    robust.push_str("</tr>\n");
-    for (choice, row) in study.choices.iter().zip(&study.radius) {
-        let _ = write!(robust, "<tr><td>{}</td>", escape(choice.label));
-        for r in row {
-            let _ = write!(
-                robust,
-                "<td>{r:.5} {}</td>",
-                if *r < 1.0 {
-                    "stable"
+    rows.push_str("<th>worst over the robustness set</th></tr>\n");
+    let verdict = |r: f64| if r < 1.0 { "stable" } else { "<b>unstable</b>" };
+    for row in &study.rows {
+        let _ = write!(
+            rows,
+            "<tr><td><code>{}</code></td><td>{}</td>",
+            row.params.method.name(),
+            row.params.design.hub_inertia
+        );
+        for &r in &row.converged {
+            let _ = write!(rows, "<td>{r:.6} {}</td>", verdict(r));
+        }
+        let _ = writeln!(
+            rows,
+            "<td>{:.6} {} ({})</td></tr>",
+            row.worst.0,
+            verdict(row.worst.0),
+            super::escape(&row.worst.1)
+        );
+    }
+    Ok(rows)
+}
+
+/// The residual vibration of the default 0.5 rad slew per shaper, on the
+/// converged plant and with a payload the design does not know.
+fn shaper_table() -> Result<String, String> {
+    let e = |err: beam::ModelError| err.to_string();
+    let mut rows = String::new();
+    for hub_inertia in [0.5, 0.0] {
+        for payload in [0.0, 0.2] {
+            let mut cells = Vec::new();
+            let mut unshaped = 0.0;
+            for shaper in Shaper::ALL {
+                let p = with(DesignMethod::Collocated, hub_inertia, shaper);
+                let c = ControllerDesign::new(&p).map_err(e)?;
+                let plant = BeamSystem::new(&Parameters {
+                    n_modes: beam::MAX_MODES,
+                    tip_mass: p.design.tip_mass + payload,
+                    ..p.design
+                })
+                .map_err(e)?;
+                let samples = (30.0 / p.sample_period) as usize;
+                let rows = closed_loop::run(&plant, &c, samples, 0.0, 0.5, |_| 0.0).map_err(e)?;
+                let r = closed_loop::residual_vibration(&rows, &c);
+                if shaper == Shaper::None {
+                    unshaped = r;
+                    cells.push(format!("{r:.2e} m"));
                 } else {
-                    "<b>unstable</b>"
+                    cells.push(format!("{r:.2e} m ({:.0} %)", 100.0 * r / unshaped));
                 }
+            }
+            let _ = writeln!(
+                rows,
+                "<tr><td>{hub_inertia}</td><td>+{payload} kg</td><td>{}</td></tr>",
+                cells.join("</td><td>")
             );
         }
-        robust.push_str("</tr>\n");
     }
+    Ok(rows)
+}
 
+fn sections() -> Result<String, String> {
+    let d = ControllerParameters::DEFAULT;
+    let t = d.sample_period;
+    let collocated = collocated_table()?;
+    let (poles, accuracy, nyquist) = pole_placement_tables()?;
+    let robust = robustness_table()?;
+    let shapers = shaper_table()?;
     Ok(format!(
         r#"
 <h2>What it does</h2>
 <p>A digital controller for the flexible slewing beam (<code>FlexibleBeam.fmu</code>) that sees only what a rig
-measures: the hub angle <code>theta</code>, the hub rate <code>theta_dot</code> and the root bending moment
-<code>root_moment</code> (a strain gauge at the hub). It is designed on a design model given by its own parameters
-(<code>L</code>, <code>EI</code>, <code>rho</code>, <code>tip_mass</code>, <code>hub_inertia</code>, <code>n_modes</code>,
-<code>zeta</code>: the plant's by default, but they need not match) and puts out the torque command <code>tau</code>,
-clipped to &plusmn;<code>torque_limit</code> (never refused), and <code>tip_deflection_est</code>, the observer's
-estimate of the tip deflection u(L, t).</p>
-<p>The command is u<sub>k+1</sub> = r + N &theta;<sub>ref</sub> &minus; K (&Phi; x&#772;<sub>k</sub> + &Gamma; u<sub>k</sub>):
-<code>r</code> is the thesis's reference input (&tau; = r &minus; K x, as in FlexibleBeam with <code>control_enabled</code>),
-<code>theta_ref</code> a hub-angle set-point with the static gain N (<code>set_point_gain</code>) that makes &theta;
-settle at <code>theta_ref</code> when the design model is the plant.</p>
+measures: the hub angle <code>theta</code> and rate <code>theta_dot</code> and, for <code>pole_placement</code>, the
+bending moment <code>gauge_moment</code> of a strain gauge at <code>gauge_position</code> (inputs of the plant's output
+names). It is designed on a design model given by its own parameters (<code>L</code>, <code>EI</code>,
+<code>rho</code>, <code>tip_mass</code>, <code>hub_inertia</code>, <code>n_modes</code>, <code>basis</code>,
+<code>zeta</code>, <code>gauge_position</code>: the plant's by default, but they need not match), and puts out the
+torque command <code>tau</code>, clipped to &plusmn;<code>torque_limit</code> (a limit the interface declares: never
+refused), an estimate <code>tip_deflection_est</code> of the tip deflection u(L, t), and the set-point it follows,
+<code>theta_set</code>. The gains it derived are calculated parameters: <code>kp</code>, <code>kd</code>,
+<code>rate_filter</code>, <code>set_point_gain</code>, and the design loop's first flexible mode
+<code>omega_1</code>, <code>zeta_1</code> (the shaper's tuning).</p>
+<p><code>design</code> chooses the law: <code>collocated</code> (the default), hub-angle and hub-rate feedback whose
+gains are derived from the design model and which holds on every plant of the robustness study below; or
+<code>pole_placement</code>, the thesis's pole choice through a sampled observer, which holds on its design model
+only.</p>
 
 <h2>Timing</h2>
 <p>The controller samples its inputs at t<sub>k</sub> = t<sub>0</sub> + k T (T = <code>sample_period</code>, default
 {t} s, the thesis's) and puts out the command computed from those samples from t<sub>k+1</sub> on: one sample of
 computation delay. No output depends on an input set at the same communication point (<code>ModelStructure</code>
-lists no such dependency), so Jacobi and Gauss-Seidel masters give the same result. A communication step must be
-a whole number of sample periods (1e-9 relative; otherwise it is refused, naming the step and the period); a
-step of m periods runs m samples with the inputs held, as FMI prescribes.</p>
+lists no such dependency), so Jacobi and Gauss-Seidel masters give the same result. Any communication step h &gt; 0
+is taken: the controller takes every sample t<sub>k</sub> inside [t, t + h) with the inputs held as the master set
+them at t, and puts out the command in effect at t + h; so the commands at the sample points do not depend on h
+(a master that shortens its last step, as fmpy does, or steps a fraction of T, is served as one that steps T).
+The gauge moment sees the torque directly (it is the moment of the beam's inertial loads); it is taken as sampled
+just before the command changes at t<sub>k</sub>, which is what a master that reads every output before setting
+the inputs (libcosim, Ecos, fmpy's <code>simulate_ssp</code>) hands over.</p>
 
-<h2>Design</h2>
+<h2>Set-point: profile, feedforward, shaper</h2>
+<p>A change of <code>theta_ref</code> sampled at t<sub>k</sub> is reached from t<sub>k+1</sub> along a rest-to-rest
+cycloid of duration <code>slew_time</code> (default {slew} s), c(s) = s &minus; sin(2&pi;s)/(2&pi;): at rest, with
+zero acceleration, at both ends; its peak rate is 2&Delta;/T<sub>s</sub> and its peak acceleration
+2&pi;&Delta;/T<sub>s</sub>&sup2;. The feedforward is the design model's rigid-body torque, its rigid inertia times the
+set-point's mean acceleration over the hold of each command; <code>slew_time</code> = 0 makes the set-point a
+step, without feedforward. <code>shaper</code> convolves the set-point with an input shaper tuned to the design
+loop's first flexible mode (<code>omega_1</code>, <code>zeta_1</code>): <code>zv</code> two impulses half a damped
+period apart, <code>zvd</code> three over a period, robust to an error of the mode's frequency (Singer and Seering,
+1990). On the thesis beam a 0.5 rad slew over 10 s has a peak acceleration of 0.031 rad/s&sup2;: it bends the
+5 m strip by about 5.25 m per rad/s&sup2; (11 &rho; L<sup>5</sup> / (120 EI)), 0.17 m, 3.5 % of its length, turns
+the hub at 0.086 rad/s (the validity limit is 0.26) and needs 0.37 N&middot;m.</p>
+<p>Residual vibration of that slew (the largest |u(L)| once the set-point has come to rest) on the converged plant
+(20 modes), on the design model's beam and with a payload the design does not know:</p>
+<table><tr><th>hub_inertia (kg&middot;m&sup2;)</th><th>plant</th><th><code>none</code></th><th><code>zv</code></th><th><code>zvd</code></th></tr>
+{shapers}</table>
+<p>With a hub the feedback damps the first flexible mode to <code>zeta_c</code> and leaves little for a shaper; the
+residual of an unknown payload is mostly the hub's slow return past the target. Without one the feedback
+damps little, and the shaper takes out most of what the profile excites: ZVD tolerates the payload's frequency
+error better than ZV.</p>
+
+<h2>Collocated design</h2>
+<p>At the sample t<sub>k</sub>, with e = &theta;<sub>set</sub> &minus; &theta; and &edot; = &theta;&#775;<sub>set</sub>
+&minus; &theta;&#775;, u<sub>k+1</sub> = r + u<sub>ff</sub> + kp e<sub>k</sub> + kd w<sub>k</sub>, w the rate error,
+through a first-order low-pass of corner <code>rate_filter</code> when the design needs one. The gains follow
+from the design model, without tuning:</p>
+<ol>
+<li>kp = kd&sup2; / (4 &zeta;<sub>c</sub>&sup2; J), J the design model's rigid inertia: the rigid-body pair has
+damping <code>zeta_c</code>.</li>
+<li>kd: the smallest rate gain that gives the design loop's first flexible mode (the closed-loop pole whose
+eigenvector lies most in that mode) the damping <code>zeta_c</code>; where none does, the gain of its largest
+damping.</li>
+<li>Robustness: the design beam with every number of modes from the design's to 20 (the converged beam, and the
+truncated ones whose highest mode is an artefact with a far larger hub residue, as the plant FMU run at that
+<code>n_modes</code> has too) must stay stable with the gains doubled. Where it does not, the rate goes through a
+low-pass at the design model's first flexible frequency and kd is the largest (by bisection) that keeps the
+margin.</li>
+</ol>
+<p>The design for the thesis beam (T = {t} s, <code>zeta_c</code> = 0.5) against the hub inertia:</p>
+<table><tr><th>hub_inertia (kg&middot;m&sup2;)</th><th>kp (N&middot;m/rad)</th><th>kd (N&middot;m&middot;s/rad)</th><th>rate_filter (rad/s)</th><th>omega_1 (rad/s)</th><th>zeta_1</th></tr>
+{collocated}</table>
+<p>What limits it. Continuous collocated feedback is passive and stable on any beam; sampled with one sample of
+delay it is not. Each flexible mode k shows in the hub's admittance &theta;&#775;/&tau; as
+r<sub>k</sub>s/(s&sup2; + 2&zeta;&omega;<sub>k</sub>s + &omega;<sub>k</sub>&sup2;), with a resonance peak
+r<sub>k</sub>/(2&zeta;&omega;<sub>k</sub>); the delay and the hold turn the phase by about 1.5 &omega;T, past
+90&deg; from about 350 rad/s, where the rate feedback feeds the mode instead of damping it. With a hub of
+0.1 kg&middot;m&sup2; or more the high modes barely move the hub (small r<sub>k</sub>) and nothing binds: the first
+flexible mode gets <code>zeta_c</code> from 0.5 kg&middot;m&sup2; on; below, the first two modes' root loci interact
+and 0.27 is the most a PD gives it at 0.1 kg&middot;m&sup2;. Without a hub (the thesis's direct drive) every mode of
+the pinned-free beam has the same peak, r<sub>k</sub> &asymp; 2&omega;<sub>k</sub>/(L&radic;(&rho; EI)), so
+r<sub>k</sub>/(2&zeta;&omega;<sub>k</sub>) &asymp; 10 rad/(N&middot;m&middot;s), up to and past the Nyquist frequency,
+and the highest mode of a truncated model has up to 25 times that: the rate gain there must stay below about 0.1,
+which a low-pass reaches only with so little gain at &omega;<sub>1</sub> that the first mode's damping rises from
+the structural 0.01 to about 0.02, and the hub's position loop is slow (about 0.03 rad/s). There the vibration
+must be kept out by the set-point: the profile and a shaper.</p>
+<p>The estimate of the deflection needs no observer: the deflection relative to the hub obeys the flexible rows
+of the model, M<sub>ff</sub> q&#776; + C<sub>ff</sub> q&#775; + K<sub>ff</sub> q = &minus;m<sub>f&theta;</sub>
+&theta;&#776; (the beam clamped to a hub whose motion is measured), driven by the measured hub rate with a
+first-order hold between samples and predicted one sample ahead. It needs no torque, no hub inertia, no
+payload: only the beam.</p>
+
+<h2>Pole-placement design</h2>
 <p>The design model is sampled exactly (&Phi; = e<sup>AT</sup>, &Gamma; = &int;e<sup>As</sup>ds B). The state feedback K
 places eig(&Phi; &minus; &Gamma;K) at z = exp(s<sub>i</sub> T) for the 2N+2 continuous design poles s<sub>i</sub> (the rigid
 pair at <code>omega_r</code> with damping <code>zeta_c</code>; each flexible mode at its own &omega;<sub>k</sub> with damping
 <code>zeta_flex</code>, by default <code>zeta_c</code>: the thesis's choice), by partial fractions in the modal blocks of
-&Phi; (well conditioned for any number of modes). Feeding back the prediction &Phi;x&#772;<sub>k</sub> + &Gamma;u<sub>k</sub>
-of the state at t<sub>k+1</sub> compensates the delay: the sampled loop of plant and delay has exactly those
-eigenvalues and one more at z = 0.</p>
-<p>The observer is full order, in current-estimate form: the sample y<sub>k</sub> corrects the prediction,
-x&#772;<sub>k</sub> = x&#770;<sub>k</sub> + L (y<sub>k</sub> &minus; C x&#770;<sub>k</sub>), and x&#770;<sub>k+1</sub> =
-&Phi;x&#772;<sub>k</sub> + &Gamma;u<sub>k</sub>. Its error obeys e<sub>k+1</sub> = (&Phi; &minus; LC&Phi;) e<sub>k</sub>, with poles
-exp(f s<sub>i</sub> T), f = <code>observer_factor</code>. Full order rather than the thesis's reduced observer: the
-sensors are combinations of every modal coordinate, not states, so a reduced observer needs a change of coordinates
-that grows ill-conditioned with the number of modes and passes the sensors' noise straight into the command; the
-full-order estimate filters every sensor, and its cost (a (2N+2)&sup2; product per sample) is nothing at 3 ms. With
-three sensors L is not unique: it is chosen by robust pole placement (Kautsky, Nichols and Van Dooren, with Tits and
-Yang's update of complex pairs), which makes the closed-loop eigenvectors as nearly orthogonal as the model allows.
-With <code>use_root_moment</code> false the observer reads only the collocated <code>theta</code> and
-<code>theta_dot</code>.</p>
-<p>The poles of the default design (n_modes = 2, T = {t} s, observer_factor = {f}), one of each conjugate pair:</p>
+&Phi; (well conditioned for any number of modes). The command is u<sub>k+1</sub> = r + u<sub>ff</sub> +
+K (x<sub>set</sub>(t<sub>k+1</sub>) &minus; (&Phi; x&#772;<sub>k</sub> + &Gamma; u<sub>k</sub>)): the prediction of the state
+at t<sub>k+1</sub>, when the command takes effect, against the beam at rest and undeflected at the set-point
+(<code>set_point_gain</code> is K x<sub>set</sub> per radian). So the sampled loop of plant and delay has exactly
+those eigenvalues and one more at z = 0.</p>
+<p>The observer is full order, in current-estimate form, on <code>theta</code>, <code>theta_dot</code> and
+<code>gauge_moment</code> (the root moment is &tau; &minus; J<sub>h</sub>&theta;&#776;: with no hub it is the torque, which
+the controller knows, so it carries no information): the sample y<sub>k</sub> = C x<sub>k</sub> + D u<sub>k&minus;1</sub>
+corrects the prediction, x&#772;<sub>k</sub> = x&#770;<sub>k</sub> + L (y<sub>k</sub> &minus; C x&#770;<sub>k</sub> &minus;
+D u<sub>k&minus;1</sub>), and x&#770;<sub>k+1</sub> = &Phi;x&#772;<sub>k</sub> + &Gamma;u<sub>k</sub>. Its error obeys
+e<sub>k+1</sub> = (&Phi; &minus; LC&Phi;) e<sub>k</sub>, with poles exp(f s<sub>i</sub> T), f = <code>observer_factor</code>.
+Full order rather than the thesis's reduced observer: the sensors are combinations of every modal coordinate, not
+states, so a reduced observer needs a change of coordinates that grows ill-conditioned with the number of modes
+and passes the sensors' noise straight into the command. With three sensors L is not unique: it is chosen by
+robust pole placement (Kautsky, Nichols and Van Dooren, with Tits and Yang's update of complex pairs).</p>
+<p>The poles of the default design model (n_modes = 2, T = {t} s, observer_factor = {f}), one of each conjugate pair:</p>
 <table><tr><th>continuous design pole s</th><th>feedback z = exp(sT)</th><th>observer z = exp(f s T)</th></tr>
 {poles}</table>
-<p>With the design model as plant, the sampled loop of plant, delay, observer and feedback has exactly these
-eigenvalues, their conjugates, and z = 0.</p>
-
-<h2>How well the poles are placed</h2>
 <p>Worst relative error of the computed eigenvalues of &Phi; &minus; &Gamma;K and &Phi; &minus; LC&Phi; against the requested
-ones, for the default parameters and each n_modes, and the angle f &middot; max|Im s| &middot; T of the highest observer pole:</p>
+ones, for each n_modes, and the angle f &middot; max|Im s| &middot; T of the highest observer pole:</p>
 <table><tr><th>n_modes</th><th>feedback</th><th>observer</th><th>highest observer angle (rad)</th></tr>
 {accuracy}</table>
 <p>{nyquist}</p>
 
-<h2>Robustness: a plant that is not the design model</h2>
-<p>The spectral radius of the sampled loop (plant, delay, observer, feedback; no clipping) for a design on the
-default model (n_modes = 2, no payload) against plants with more modes (spill-over) and with a payload the design
-does not know. Below 1 the loop is stable; above 1 it grows until the torque limit.</p>
+<h2>Robustness: plants that are not the design model</h2>
+<p>The spectral radius of the sampled loop (plant, delay, feedback, observer; no clipping) of each design on the
+default design model (n_modes 2, no payload) at each hub inertia, against the converged plant (20 modes, the
+payload basis) with the payload the design does not know, and the worst over the robustness set: every
+<code>n_modes</code> from the design's to 20, both bases, payloads 0 to 0.5 kg. Below 1 the loop is stable; above 1
+it grows until the torque limit.</p>
 <table>
 {robust}</table>
-<p>The thesis's pole choice (every flexible mode to &zeta;<sub>c</sub> = 0.5) with a fast observer that reads every
-sensor is destabilised by the first mode it does not model and by a 0.05 kg payload. Reading only the collocated
-sensors, with a slow observer (<code>observer_factor</code> 0.25) and little active damping of the flexible modes
-(<code>zeta_flex</code> 0.1), the loop stays stable against every unmodelled mode of the study and the 0.05 kg
-payload, but not the 0.2 kg payload; a slow observer on every sensor tolerates both payloads (the plant modelled
-in its own payload-aware basis) but no unmodelled mode. No choice is stable in every case. That is the thesis's
-conclusion 2, "flexibility limits the system performance achieved by feedback control", made quantitative:
-robustness is bought with performance, and each choice trades one model error against another.</p>
+<p>The thesis's pole choice through an observer holds on its design model and on no converged plant: the modes it
+does not model, fed by an observer that believes in two, destabilise it. The collocated law holds everywhere; what
+it pays is the damping a hub allows. That is the thesis's conclusion 2, "flexibility limits the system performance
+achieved by feedback control", made quantitative.</p>
 
 <h2>Limits</h2>
 <ul>
-<li>Linear design model: the limits of <code>FlexibleBeam.fmu</code> apply to it.</li>
-<li>The margins are thin even where the loop is stable (spectral radius 0.9993 to 0.9997): the lightly damped
-flexible modes stay close to the unit circle.</li>
-<li>The clipping is a saturation of the command; the design does not account for it (no anti-windup is needed:
-the controller has no integrator, but a loop that saturates is no longer the designed one).</li>
-<li>The observer's poles are placed to the accuracy of the table above: where the sampling is too slow for the
-observer speed, they are placed only coarsely.</li>
+<li>Linear design model: the limits of <code>FlexibleBeam.fmu</code> apply to it, and the default slew is sized to
+stay in its range.</li>
+<li>The margins are thin even where the loop is stable (spectral radius 0.9995 to 0.99998): the slow rigid-body
+pair and the lightly damped modes stay close to the unit circle.</li>
+<li>The feedforward is the rigid body's: the flexible beam leaves the hub about 0.02 rad past the target of the
+default slew, which the position loop takes back.</li>
+<li>The clipping is a saturation of the command; the design does not account for it (the controller has no
+integrator, but a loop that saturates is no longer the designed one).</li>
+<li>The set-point keeps every change of <code>theta_ref</code> of the last <code>slew_time</code> plus the shaper's
+length (<code>slew_time</code> at most 1000 s): a <code>theta_ref</code> that changes at every sample costs one
+term per sample of that window.</li>
 <li>Parameters are <code>fixed</code>: they are set before <code>fmi2ExitInitializationMode</code>.</li>
 </ul>
 "#,
-        f = defaults.observer_factor,
+        f = d.observer_factor,
+        slew = d.slew_time,
     ))
 }

@@ -33,6 +33,7 @@ fn sections() -> Result<String, String> {
         ..defaults
     };
     let payload_exact = exact_frequencies(&payload, 4).map_err(e)?;
+    let envelope = beam::Envelope::new(&defaults);
     // Per basis and N, the relative error of omega[1] and omega[2].
     let mut fidelity = String::new();
     for n in [1usize, 2, 3, 4, 6, 8, 10] {
@@ -86,10 +87,46 @@ thesis figure is unchanged; with one, the payload basis converges far faster (se
 <code>theta</code>, <code>theta_dot</code>, the applied torque <code>tau</code>,
 <code>rigid_tip_position</code> = L &theta;<sub>r</sub> with
 (rho L&sup3;/3 + tip_mass L&sup2; + hub_inertia) &theta;<sub>r</sub>'' = &tau;, the tip of a rigid link
-under the same torque, and the sensors a rig has: <code>root_moment</code> = EI &part;&sup2;u/&part;&eta;&sup2;(0, t), the
-bending moment a strain gauge at the hub reads, and <code>tip_acceleration</code> = d&sup2;/dt&sup2; (L &theta; + u(L, t)),
-what a tip accelerometer reads. The tip acceleration (like &tau;) depends on <code>tau_in</code> directly, as
-<code>ModelStructure</code> says; every value is exact at communication points.</p>
+under the same torque, and the sensors a rig has: the bending moments <code>root_moment</code> at the clamped root
+and <code>gauge_moment</code> at <code>gauge_position</code> (m from the root, default 0.1 L), what strain gauges
+read, and <code>tip_acceleration</code> = d&sup2;/dt&sup2; (L &theta; + u(L, t)), what a tip accelerometer reads.</p>
+<p>The moments are computed by force summation (the mode-acceleration method): the moment about the section of the
+inertial loads of the beam beyond it and of the payload,
+M(&eta;) = &int;<sub>&eta;</sub><sup>L</sup> &rho; (&xi; &minus; &eta;) a(&xi;) d&xi; + tip_mass (L &minus; &eta;) a(L),
+a(&xi;) = &xi; &theta;'' + &Sigma; &phi;<sub>i</sub>(&xi;) q<sub>i</sub>'', with the weights of the accelerations in closed
+form (&int;<sub>&eta;</sub><sup>L</sup>(&xi; &minus; &eta;)&phi;(&xi;)d&xi; = ((L &minus; &eta;)&phi;'''(L) + &phi;''(&eta;))/&beta;<sup>4</sup>).
+At the root this is exactly &tau; &minus; <code>hub_inertia</code> &theta;'' at any N (moment equilibrium of the hub;
+with the thesis's hub_inertia = 0 the root moment is the torque), and under a steady angular acceleration it is the
+exact load at every section. The mode-displacement sum EI &Sigma; &phi;<sub>i</sub>''(&eta;) q<sub>i</sub>, the curvature
+of the truncated expansion, converges slowly (a second derivative of the assumed shapes: at the root 4.6e-3 off at
+N = 2, 2.4e-5 at N = 12 under a steady torque) and is not used. The moments and the tip acceleration (like &tau;)
+depend on <code>tau_in</code> directly, as <code>ModelStructure</code> says; every value is exact at communication
+points.</p>
+
+<h2>Where the linear model holds</h2>
+<p>The model is linear: it has no geometric (centrifugal) stiffening and assumes small deflections. Against a
+consistent first-order rotating-beam model its natural frequencies err, for the thesis beam, by (own study,
+<code>shared/spec/system.md</code>):</p>
+<table><tr><th>&theta;' (rad/s)</th><th>0.1</th><th>0.25</th><th>0.5</th><th>1</th><th>2</th></tr>
+<tr><td>hub locked</td><td>&minus;0.09 %</td><td>&minus;0.55 %</td><td>&minus;2.1 %</td><td>&minus;7.5 %</td><td>&minus;20 %</td></tr>
+<tr><td>free hub</td><td>&minus;0.13 %</td><td>&minus;0.8 %</td><td>&minus;3.1 %</td><td>&minus;10.9 %</td><td>&minus;30 %</td></tr></table>
+<p>The envelope, for the configured beam and payload: |&theta;'<sub>r</sub>| &le; &omega;<sub>c1</sub>/4, a quarter of
+the hub-locked first frequency (the first mode of the beam clamped at the hub with its tip mass; {w_c:.4} rad/s for
+the thesis beam, so {rate:.4} rad/s: the frequencies then err by about 1 %), and |u(L)| &le; 0.1 L ({defl} m). The
+rate is the beam's, &theta;'<sub>r</sub> = (M q')<sub>&theta;</sub> / m<sub>&theta;&theta;</sub>, its angular momentum over its
+rigid inertia (the rate of <code>rigid_tip_position</code> / L): in a steady spin it is the hub rate, but in a transient
+the hub rate rings at the high modes' frequencies, the more the lighter the hub (with no hub inertia the thesis
+step's &theta;' peaks at 0.1 rad/s with 2 modes, 0.34 with 8, 0.85 with 20, while &theta;'<sub>r</sub> rises smoothly to
+0.024 rad/s at any N). The step during
+which the model first leaves it returns <code>fmi2Warning</code> (<code>fmi3Warning</code>) and logs, under
+<code>logStatusWarning</code>, which quantity, its value, the limit and the step's end; once per run (an FMU state
+taken before restores the check, so a master that rolls back is told again). The step is taken, and the numbers are
+those of the linear model. In Co-Simulation the envelope is checked at the end of every step and, in a step longer
+than a twentieth of the first flexible period, at points that far apart inside it; in Model Exchange at
+<code>fmi2CompletedIntegratorStep</code> (<code>fmi3CompletedIntegratorStep</code>), when the importer calls it. The
+thesis experiment (0.1 N&middot;m for 2.76 s) never leaves it. The quasi-static tip deflection
+of the thesis beam is 0.465 m per N&middot;m of hub torque (11 &rho; L<sup>5</sup> / (120 EI) = 5.25 m per rad/s&sup2; of
+hub acceleration): torques and slews are sized by that.</p>
 
 <h2>Control</h2>
 <p>With <code>control_enabled</code>, full state feedback &tau; = <code>tau_in</code> &minus; K x places
@@ -131,8 +168,8 @@ factors 42&times;42 matrices whatever N is.</p>
 <code>fmi2GetNominalsOfContinuousStates</code> for the configured ones): q<sub>k</sub> is scaled by its
 quasi-static amplitude while the hub accelerates at 1 rad/s&sup2;, |m<sub>k,N+1</sub>| / k<sub>kk</sub>, and
 q_dot<sub>k</sub> by that amplitude times &radic;(k<sub>kk</sub> / m<sub>kk</sub>); angles 1 rad, rates 1 rad/s.
-The model has no event indicators and no time events; nothing happens at a completed integrator step
-(<code>completedIntegratorStepNotNeeded</code>).</p>
+The model has no event indicators and no time events; its numbers do not need a completed integrator step
+(<code>completedIntegratorStepNotNeeded</code>), which only checks the validity envelope.</p>
 <p><code>fmi2GetDirectionalDerivative</code> answers, in both interfaces, for the input <code>tau_in</code>
 and the states as knowns and the derivatives and outputs as unknowns: the entries of the model's A, B, C, D
 in these coordinates (A &minus; B K and C &minus; D K in closed loop), exact. <code>ModelStructure</code> lists
@@ -155,7 +192,8 @@ basis and N:</p>
 
 <h2>Limits</h2>
 <ul>
-<li>Linear, small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e).</li>
+<li>Linear, small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e),
+no centrifugal stiffening; a step that leaves the envelope above is reported with a warning.</li>
 <li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
 mass they converge fast (about N<sup>&minus;7</sup>). With a tip mass the clamped-free shapes converge only about
 as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis, the default, converges as fast as without one
@@ -165,8 +203,8 @@ modes of any N are far off.</li>
 pair is stepped by its own exact 2&times;2 transition (about 90 ns at N = 20 against 420 ns for the dense
 step). The closed loop couples every mode and keeps the dense exact step.</li>
 <li>The feedback uses the full state, which a real arm does not measure; <code>BeamController.fmu</code>
-is the sampled, observer-based controller that sees only <code>theta</code>, <code>theta_dot</code> and
-<code>root_moment</code>. For N above about 12 the closed loop is strongly non-normal (large gains on weakly controllable high
+is the sampled controller that sees only <code>theta</code>, <code>theta_dot</code> and
+<code>gauge_moment</code>. For N above about 12 the closed loop is strongly non-normal (large gains on weakly controllable high
 modes): results stay exact to about 1e-10 relative rather than 1e-13.</li>
 <li>Parameters are <code>fixed</code>: they are set before <code>fmi2ExitInitializationMode</code>.</li>
 <li>Provided: variable communication step sizes, FMU state get/set and serialization (a checksummed
@@ -187,5 +225,8 @@ derivatives, asynchronous steps (fmi2CancelStep is out of sequence in every stat
         p2 = payload_exact[2],
         p3 = payload_exact[3],
         fidelity = fidelity,
+        w_c = envelope.hub_locked_frequency,
+        rate = envelope.rate_limit,
+        defl = envelope.deflection_limit,
     ))
 }

@@ -134,6 +134,8 @@ interface in every state)</td><td>fmi2Error</td><td>unchanged</td></tr>
 a Boolean other than 0 or 1, a step size that is not finite and positive (or that the model refuses, as
 its sections above say), a communication point that is not the FMU's time, a variable that cannot be set
 in the current state</td><td>fmi2Error</td><td>unchanged (the call had no effect)</td></tr>
+<tr><td>a step the model takes but reports on (as its sections above say)</td><td>fmi2Warning, logged under
+<code>logStatusWarning</code></td><td>stepComplete: the step is taken</td></tr>
 <tr><td>a step the model cannot compute (as its sections above say)</td><td>fmi2Discard</td><td>stepFailed: nothing was
 computed, fmi2LastSuccessfulTime is the step's start; fmi2SetFMUstate, fmi2Terminate or fmi2Reset lead on</td></tr>
 <tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative); in Model Exchange, a time

@@ -4,11 +4,12 @@
 //! only maps the variable table to the controller; it has no unsafe code and
 //! exports no entry points (`beam-controller-cdylib` does).
 //!
-//! A communication step from t_k holds the inputs (the plant's sensors, the
-//! references) and runs one sample per sample period in it: the command put
-//! out at t_{k+1} is computed from the inputs at t_k (one sample of
-//! computation delay), so no output depends on an input set at the same
-//! communication point.
+//! A communication step of any length holds the inputs (the plant's
+//! sensors, the references) and takes every sample t_k = t₀ + k T inside
+//! it: the command put out from t_{k+1} is computed from the inputs at
+//! t_k (one sample of computation delay), so no output depends on an input
+//! set at the same communication point, and the commands at the sample
+//! points do not depend on the step.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -17,21 +18,25 @@ pub mod variables;
 
 use std::sync::Arc;
 
-use beam::{ControllerDesign, ControllerParameters, ControllerState, Parameters, Sensors};
-use fmi_core::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
+use beam::reference::ReferenceState;
+use beam::{
+    ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs, Parameters,
+    Shaper,
+};
+use fmi_core::{
+    Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+};
 use nalgebra::DVector;
 
 use variables::*;
-
-/// A communication step must be a whole number of sample periods to this
-/// relative precision (shared/spec/system.md).
-const WHOLE_SAMPLES: f64 = 1e-9;
 
 /// One configured controller with its state (the design is shared between
 /// clones: an FMU state copies only what evolves).
 pub struct BeamController {
     design: Arc<ControllerDesign>,
     state: ControllerState,
+    /// Time since the start (s): the controller's own clock.
+    time: f64,
 }
 
 impl Clone for BeamController {
@@ -39,13 +44,16 @@ impl Clone for BeamController {
         BeamController {
             design: Arc::clone(&self.design),
             state: self.state.clone(),
+            time: self.time,
         }
     }
 
-    /// Reuses the target's buffers: restoring an FMU state allocates nothing.
+    /// Reuses the target's buffers: restoring an FMU state allocates nothing
+    /// (but for a set-point history that grew).
     fn clone_from(&mut self, source: &Self) {
         self.design.clone_from(&source.design);
         self.state.clone_from(&source.state);
+        self.time = source.time;
     }
 }
 
@@ -55,6 +63,7 @@ impl BeamController {
         let n_modes = Parameters::n_modes_from_i64(i64::from(values.integer(Var::NModes.vr())))
             .map_err(|e| e.to_string())?;
         let real = |v: Var| values.real(v.vr());
+        let text = |e: beam::ParameterError| e.to_string();
         Ok(ControllerParameters {
             design: Parameters {
                 length: real(Var::L),
@@ -63,36 +72,32 @@ impl BeamController {
                 tip_mass: real(Var::TipMass),
                 hub_inertia: real(Var::HubInertia),
                 n_modes,
-                basis: beam::Basis::from_value(values.integer(Var::Basis.vr()))
-                    .map_err(|e| e.to_string())?,
+                basis: beam::Basis::from_value(values.integer(Var::Basis.vr())).map_err(text)?,
                 zeta: real(Var::Zeta),
                 control_enabled: false,
                 zeta_c: real(Var::ZetaC),
                 omega_r: real(Var::OmegaR),
+                gauge_position: real(Var::GaugePosition),
             },
+            method: DesignMethod::from_value(values.integer(Var::Design.vr())).map_err(text)?,
             sample_period: real(Var::SamplePeriod),
             observer_factor: real(Var::ObserverFactor),
             torque_limit: real(Var::TorqueLimit),
             flexible_damping: real(Var::ZetaFlex),
-            sensors: if values.boolean(Var::UseRootMoment.vr()) {
-                Sensors::All
-            } else {
-                Sensors::Collocated
-            },
+            slew_time: real(Var::SlewTime),
+            shaper: Shaper::from_value(values.integer(Var::Shaper.vr())).map_err(text)?,
         })
     }
 
-    /// The number of samples in a step of `h`, or why `h` is not a whole
-    /// number of sample periods.
-    fn samples(&self, h: f64) -> Result<u64, String> {
-        let t = self.design.params().sample_period;
-        let m = (h / t).round();
-        if m >= 1.0 && (h - m * t).abs() <= WHOLE_SAMPLES * h {
-            Ok(m as u64)
-        } else {
-            Err(format!(
-                "communicationStepSize = {h} is not a whole multiple of sample_period = {t} (to 1e-9 relative): the controller samples every sample_period"
-            ))
+    /// The inputs as the master set them.
+    fn inputs(values: &Values) -> Inputs {
+        let input = |v: Var| values.real(v.vr());
+        Inputs {
+            theta: input(Var::Theta),
+            theta_dot: input(Var::ThetaDot),
+            gauge_moment: input(Var::GaugeMoment),
+            r: input(Var::R),
+            theta_ref: input(Var::ThetaRef),
         }
     }
 }
@@ -112,67 +117,107 @@ impl Model for BeamController {
         Ok(BeamController {
             state: design.rest(),
             design: Arc::new(design),
+            time: 0.0,
         })
     }
 
     fn compute(&self, (vr, _): Element, _values: &Values) -> Result<Value, String> {
-        match Var::from_vr(vr) {
-            Some(Var::Tau) => Ok(Value::Real(self.state.command)),
-            Some(Var::TipDeflectionEst) => Ok(Value::Real(
-                self.design.tip_deflection_estimate(&self.state),
-            )),
-            Some(Var::SetPointGain) => Ok(Value::Real(self.design.set_point_gain())),
-            _ => Err(format!("value reference {vr} is not computed by the model")),
-        }
+        let design = &self.design;
+        let gains = design.collocated().map(|c| c.gains);
+        let value = match Var::from_vr(vr) {
+            Some(Var::Tau) => design.command_at(&self.state, self.time),
+            Some(Var::TipDeflectionEst) => design.estimate_at(&self.state, self.time),
+            Some(Var::ThetaSet) => self.state.reference.at(self.time, design.profile()).0,
+            Some(Var::SetPointGain) => design.set_point_gain(),
+            Some(Var::Kp) => gains.map_or(0.0, |g| g.kp),
+            Some(Var::Kd) => gains.map_or(0.0, |g| g.kd),
+            Some(Var::RateFilter) => gains.and_then(|g| g.rate_filter).unwrap_or(0.0),
+            Some(Var::Omega1) => design.first_mode().omega,
+            Some(Var::Zeta1) => design.first_mode().zeta,
+            _ => return Err(format!("value reference {vr} is not computed by the model")),
+        };
+        Ok(Value::Real(value))
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
-        let samples = self.samples(h).map_err(StepError::Refused)?;
-        let input = |v: Var| values.real(v.vr());
-        let sensors: Vec<f64> = match self.design.params().sensors {
-            Sensors::All => vec![
-                input(Var::Theta),
-                input(Var::ThetaDot),
-                input(Var::RootMoment),
-            ],
-            Sensors::Collocated => vec![input(Var::Theta), input(Var::ThetaDot)],
-        };
-        let (r, theta_ref) = (input(Var::R), input(Var::ThetaRef));
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+        let inputs = Self::inputs(values);
+        let until = self.time + h;
         let mut next = self.state.clone();
-        for _ in 0..samples {
-            self.design.sample(&mut next, &sensors, r, theta_ref);
-        }
-        if !(next.command.is_finite() && next.estimate.iter().all(|x| x.is_finite())) {
+        self.design.advance(&mut next, &inputs, until);
+        let finite = next.commands.iter().all(|x| x.is_finite())
+            && next.estimates.iter().all(|x| x.is_finite())
+            && next.law.iter().all(|x| x.is_finite())
+            && next
+                .reference
+                .at(until, self.design.profile())
+                .0
+                .is_finite();
+        if !finite {
             return Err(StepError::Discard(format!(
-                "the observer's estimate would overflow (sensors {sensors:?}); the step was not taken"
+                "the controller's state would overflow (inputs {inputs:?}); the step was not taken"
             )));
         }
         self.state = next;
-        Ok(())
+        self.time = until;
+        Ok(StepOutcome::OK)
     }
 
-    /// The estimate, then the command.
+    /// The clock, the next sample, the commands and estimates, the law's
+    /// state, then the set-point's history (started, origin, last value,
+    /// then each change's start and size).
     fn export_state(&self) -> Vec<f64> {
-        let mut v = self.state.estimate.as_slice().to_vec();
-        v.push(self.state.command);
+        let s = &self.state;
+        let r = &s.reference;
+        let mut v = vec![self.time, s.sample as f64];
+        v.extend(s.commands);
+        v.extend(s.estimates);
+        v.extend(s.law.iter());
+        v.extend([f64::from(u8::from(r.started)), r.origin, r.last]);
+        for &(t0, delta) in &r.changes {
+            v.extend([t0, delta]);
+        }
         v
     }
 
     fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
-        let n = self.design.order();
-        if state.len() != n + 1 {
-            return Err(format!(
-                "controller state has {} entries; its design model needs {}",
-                state.len(),
-                n + 1
-            ));
-        }
         if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
             return Err(format!("controller state holds a non-finite value {bad}"));
         }
+        let n = self.design.law_state_len();
+        let fixed = 6 + n + 3;
+        if state.len() < fixed || !(state.len() - fixed).is_multiple_of(2) {
+            return Err(format!(
+                "controller state has {} entries; its design needs {fixed} and two per set-point change",
+                state.len()
+            ));
+        }
+        let sample = state[1];
+        if !(sample >= 0.0 && sample.fract() == 0.0 && sample < 2f64.powi(53)) {
+            return Err(format!(
+                "controller state's sample index {sample} is not a count"
+            ));
+        }
+        let started = state[6 + n];
+        if started != 0.0 && started != 1.0 {
+            return Err(format!(
+                "controller state's started flag is {started}, neither 0 nor 1"
+            ));
+        }
+        self.time = state[0];
         self.state = ControllerState {
-            estimate: DVector::from_column_slice(&state[..n]),
-            command: state[n],
+            sample: sample as u64,
+            commands: [state[2], state[3]],
+            estimates: [state[4], state[5]],
+            law: DVector::from_column_slice(&state[6..6 + n]),
+            reference: ReferenceState {
+                started: started == 1.0,
+                origin: state[7 + n],
+                last: state[8 + n],
+                changes: state[fixed..]
+                    .chunks_exact(2)
+                    .map(|c| (c[0], c[1]))
+                    .collect(),
+            },
         };
         Ok(())
     }
@@ -185,7 +230,7 @@ impl Model for BeamController {
         match (Var::from_vr(unknown), Var::from_vr(known)) {
             // The outputs are computed from earlier samples: no input reaches
             // them at the same communication point.
-            (Some(Var::Tau | Var::TipDeflectionEst), Some(_)) => Ok(0.0),
+            (Some(Var::Tau | Var::TipDeflectionEst | Var::ThetaSet), Some(_)) => Ok(0.0),
             _ => Err(format!(
                 "the pair ({unknown}, {known}) is not an output and an input"
             )),

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use beam::{ControllerParameters, Parameters};
+use beam::{ControllerParameters, DesignMethod, Parameters, Shaper};
 use fmi_core::{
     on, Capabilities, DefaultExperiment, EnumerationType, ModelInfo, ModelTable, TableCell, Unit,
     ValueReference, Variable,
@@ -16,15 +16,31 @@ pub const MODEL_IDENTIFIER: &str = "BeamController";
 /// The name of the enumeration type of `basis`.
 pub const BASIS_TYPE: &str = "Basis";
 
-/// The enumeration type of `basis`: its items are [`beam::Basis::ALL`].
-pub fn basis_type() -> EnumerationType {
-    EnumerationType::new(BASIS_TYPE, beam::Basis::DESCRIPTION, &beam::Basis::items())
+/// The name of the enumeration type of `design`.
+pub const DESIGN_TYPE: &str = "Design";
+
+/// The name of the enumeration type of `shaper`.
+pub const SHAPER_TYPE: &str = "Shaper";
+
+/// The enumeration types: `basis` ([`beam::Basis::ALL`]), `design`
+/// ([`DesignMethod::ALL`]) and `shaper` ([`Shaper::ALL`]).
+pub fn enumeration_types() -> Vec<EnumerationType> {
+    vec![
+        EnumerationType::new(BASIS_TYPE, beam::Basis::DESCRIPTION, &beam::Basis::items()),
+        EnumerationType::new(
+            DESIGN_TYPE,
+            DesignMethod::DESCRIPTION,
+            &DesignMethod::items(),
+        ),
+        EnumerationType::new(SHAPER_TYPE, Shaper::DESCRIPTION, &Shaper::items()),
+    ]
 }
 
 const D: Parameters = ControllerParameters::DEFAULT.design;
 const C: ControllerParameters = ControllerParameters::DEFAULT;
 
-/// Every parameter: the set-point gain is computed from all of them.
+/// Every parameter but the references' shaping: the design, and with it
+/// every calculated parameter, depends on them all.
 const PARAMETERS: [ValueReference; 15] = [
     Var::L.vr(),
     Var::Ei.vr(),
@@ -34,13 +50,13 @@ const PARAMETERS: [ValueReference; 15] = [
     Var::NModes.vr(),
     Var::Basis.vr(),
     Var::Zeta.vr(),
+    Var::GaugePosition.vr(),
+    Var::Design.vr(),
     Var::ZetaC.vr(),
     Var::OmegaR.vr(),
-    Var::SamplePeriod.vr(),
-    Var::ObserverFactor.vr(),
-    Var::TorqueLimit.vr(),
     Var::ZetaFlex.vr(),
-    Var::UseRootMoment.vr(),
+    Var::ObserverFactor.vr(),
+    Var::SamplePeriod.vr(),
 ];
 
 fmi_core::variables! {
@@ -54,21 +70,30 @@ fmi_core::variables! {
         NModes => Variable::parameter("n_modes", D.n_modes as i32, "Design model: number of assumed modes (1 to 20)").min(1.0).max(beam::MAX_MODES as f64),
         Basis => Variable::enumeration("basis", BASIS_TYPE, D.basis.value(), "Design model: the assumed shapes, clamped_free or clamped_payload (the clamped beam's modes with the tip mass)"),
         Zeta => Variable::parameter("zeta", D.zeta, "Design model: structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
-        ZetaC => Variable::parameter("zeta_c", D.zeta_c, "Closed-loop damping of the rigid-body pair (0 < zeta_c < 1)").unit("1"),
-        OmegaR => Variable::parameter("omega_r", D.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
+        GaugePosition => Variable::parameter("gauge_position", D.gauge_position, "Design model: where the plant's strain gauge (gauge_moment) sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
+        Design => Variable::enumeration("design", DESIGN_TYPE, C.method.value(), "The feedback law: collocated (hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study) or pole_placement (the thesis's poles through a full-order observer on theta, theta_dot and gauge_moment)"),
+        ZetaC => Variable::parameter("zeta_c", D.zeta_c, "Closed-loop damping: collocated, of the rigid-body pair and (as far as the beam allows) the first flexible mode; pole_placement, of the rigid-body pair (0 < zeta_c < 1)").unit("1"),
+        OmegaR => Variable::parameter("omega_r", D.omega_r, "pole_placement: closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
+        ZetaFlex => Variable::parameter("zeta_flex", C.flexible_damping, "pole_placement: closed-loop damping of every flexible mode (0 < zeta_flex < 1; the thesis's choice: zeta_c)").unit("1"),
+        ObserverFactor => Variable::parameter("observer_factor", C.observer_factor, "pole_placement: observer poles = the design poles' s-plane values times this factor, mapped to z = exp(s T) (> 0)").unit("1"),
         SamplePeriod => Variable::parameter("sample_period", C.sample_period, "T: the controller samples its inputs every T and puts out the command one sample later (> 0)").unit("s"),
-        ObserverFactor => Variable::parameter("observer_factor", C.observer_factor, "Observer poles: the design poles' s-plane values times this factor, mapped to z = exp(s T) (> 0)").unit("1"),
         TorqueLimit => Variable::parameter("torque_limit", C.torque_limit, "The command is clipped to +-torque_limit (> 0)").unit("N.m"),
-        ZetaFlex => Variable::parameter("zeta_flex", C.flexible_damping, "Closed-loop damping of every flexible mode (0 < zeta_flex < 1; the thesis's choice: zeta_c)").unit("1"),
-        UseRootMoment => Variable::parameter("use_root_moment", true, "The observer reads root_moment besides theta and theta_dot (false: the collocated sensors only)"),
+        SlewTime => Variable::parameter("slew_time", C.slew_time, "Duration of the rest-to-rest cycloid along which a new theta_ref is reached, with the design model's rigid-body feedforward (0: a step; at most 1000)").unit("s").min(0.0).max(beam::reference::MAX_SLEW_TIME),
+        Shaper => Variable::enumeration("shaper", SHAPER_TYPE, C.shaper.value(), "Input shaper on the set-point, tuned to the design loop's first flexible mode: none, zv or zvd"),
         Theta => Variable::input("theta", 0.0, "Hub angle measured on the plant").unit("rad"),
         ThetaDot => Variable::input("theta_dot", 0.0, "Hub rate measured on the plant").unit("rad/s"),
-        RootMoment => Variable::input("root_moment", 0.0, "Root bending moment measured on the plant (strain gauge)").unit("N.m"),
-        R => Variable::input("r", 0.0, "Reference input of the thesis: tau = r + N theta_ref - K x_est").unit("N.m"),
-        ThetaRef => Variable::input("theta_ref", 0.0, "Hub-angle set-point: theta settles there when the design model matches the plant").unit("rad"),
+        GaugeMoment => Variable::input("gauge_moment", 0.0, "Bending moment at gauge_position measured on the plant (strain gauge; read by pole_placement)").unit("N.m"),
+        R => Variable::input("r", 0.0, "Reference input of the thesis, added to the command (tau = r - K x_est in pole_placement)").unit("N.m"),
+        ThetaRef => Variable::input("theta_ref", 0.0, "Hub-angle set-point, reached along the slew profile").unit("rad"),
         Tau => Variable::output("tau", "Torque command, computed from the samples one period before, clipped to +-torque_limit").unit("N.m").discrete(),
-        TipDeflectionEst => Variable::output("tip_deflection_est", "The observer's estimate of the tip deflection u(L, t)").unit("m").discrete(),
-        SetPointGain => Variable::calculated_parameter("set_point_gain", "N: the static gain of theta_ref in the command").unit("N.m/rad").initially(on(&PARAMETERS)),
+        TipDeflectionEst => Variable::output("tip_deflection_est", "Estimate of the tip deflection u(L, t): collocated, the design model driven by the measured hub motion; pole_placement, the observer's").unit("m").discrete(),
+        ThetaSet => Variable::output("theta_set", "The set-point the loop follows now: theta_ref's changes along the slew profile, through the shaper").unit("rad"),
+        SetPointGain => Variable::calculated_parameter("set_point_gain", "The static gain from the set-point to the command: kp (collocated) or K x_ref (pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
+        Kp => Variable::calculated_parameter("kp", "collocated: the hub-angle gain (0 for pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
+        Kd => Variable::calculated_parameter("kd", "collocated: the hub-rate gain (0 for pole_placement)").unit("N.m.s/rad").initially(on(&PARAMETERS)),
+        RateFilter => Variable::calculated_parameter("rate_filter", "collocated: the corner of the hub rate's first-order low-pass, 0 when the rate is fed back as sampled").unit("rad/s").initially(on(&PARAMETERS)),
+        Omega1 => Variable::calculated_parameter("omega_1", "Natural frequency of the design loop's first flexible mode (the shaper's tuning)").unit("rad/s").initially(on(&PARAMETERS)),
+        Zeta1 => Variable::calculated_parameter("zeta_1", "Damping ratio of the design loop's first flexible mode (the shaper's tuning)").unit("1").initially(on(&PARAMETERS)),
     }
 }
 
@@ -77,7 +102,7 @@ pub fn build_info() -> ModelInfo {
     ModelInfo {
         model_name: MODEL_IDENTIFIER.into(),
         model_identifier: MODEL_IDENTIFIER.into(),
-        description: "Digital controller of the flexible slewing beam: sampled delay-aware pole placement with a full-order observer on the hub angle, hub rate and root bending moment".into(),
+        description: "Digital controller of the flexible slewing beam: collocated hub feedback with gains derived from a design model (or the thesis's pole placement through a sampled observer), a rest-to-rest set-point profile with rigid-body feedforward and an input shaper".into(),
         version: env!("CARGO_PKG_VERSION").into(),
         generation_tool: format!("FlexibleBeam-FMU build-fmu {}", env!("CARGO_PKG_VERSION")),
         units: vec![
@@ -90,14 +115,15 @@ pub fn build_info() -> ModelInfo {
             Unit::si("N.m", [1, 2, -2, 0, 0, 0, 0, 0]),
             Unit::si("N.m2", [1, 3, -2, 0, 0, 0, 0, 0]),
             Unit::si("N.m/rad", [1, 2, -2, 0, 0, 0, 0, -1]),
+            Unit::si("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1]),
             Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
             Unit::si("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
             Unit::si("1", [0, 0, 0, 0, 0, 0, 0, 0]),
         ],
         default_experiment: Some(DefaultExperiment {
             start_time: 0.0,
-            // A slew settles in about 4 / (zeta_c omega_r) = 4 s.
-            stop_time: 6.0,
+            // The default slew (10 s) and its settling.
+            stop_time: 20.0,
             step_size: C.sample_period,
         }),
         capabilities: Capabilities {
@@ -107,7 +133,7 @@ pub fn build_info() -> ModelInfo {
             directional_derivative: true,
             model_exchange: false,
         },
-        enumerations: vec![basis_type()],
+        enumerations: enumeration_types(),
         variables: Var::rows(),
     }
 }

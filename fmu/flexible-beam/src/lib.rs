@@ -18,14 +18,23 @@ pub mod variables;
 
 use std::sync::{Arc, OnceLock};
 
-use beam::{BeamSystem, ModelError, Output, Parameters, Simulator, StateSpace};
-use fmi_core::{Element, Interface, Model, ModelInfo, StepError, TableCell, Value, Values};
+use beam::{
+    BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
+};
+use fmi_core::{
+    Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+};
 use nalgebra::DVector;
 
 use variables::*;
 
 /// The size of the state vector: every mode of the largest model, with θ and θ̇.
 const STATE_COUNT: usize = 2 * beam::MAX_MODES + 2;
+
+/// Inside a Co-Simulation step longer than this fraction of the first
+/// flexible period, the validity envelope is also checked at points this
+/// far apart (a step of 3 ms is far shorter, and is checked at its end).
+const ENVELOPE_RESOLUTION: f64 = 1.0 / 20.0;
 
 /// One configured beam with its simulator (the configuration is shared
 /// between clones: an FMU state copies only what evolves).
@@ -45,6 +54,10 @@ pub struct FlexibleBeam {
     /// The feedthrough D, per output (of the modal system in Co-Simulation,
     /// of the physical one in Model Exchange).
     d: [f64; Output::ALL.len()],
+    /// Where the linear model holds (`shared/spec/system.md`).
+    envelope: Envelope,
+    /// Whether the run has left the envelope (it is reported once).
+    warned: bool,
 }
 
 /// The system in physical coordinates z = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇), and
@@ -107,6 +120,8 @@ impl Clone for FlexibleBeam {
             x: self.x,
             cx: self.cx,
             d: self.d,
+            envelope: self.envelope,
+            warned: self.warned,
         }
     }
 
@@ -118,6 +133,8 @@ impl Clone for FlexibleBeam {
         self.x = source.x;
         self.cx = source.cx;
         self.d = source.d;
+        self.envelope = source.envelope;
+        self.warned = source.warned;
     }
 }
 
@@ -141,11 +158,75 @@ impl FlexibleBeam {
             control_enabled: values.boolean(Var::ControlEnabled.vr()),
             zeta_c: real(Var::ZetaC),
             omega_r: real(Var::OmegaR),
+            gauge_position: real(Var::GaugePosition),
         })
     }
 }
 
 impl FlexibleBeam {
+    /// The envelope's verdict on the current state, once: the first
+    /// excursion of the run, as the warning's text.
+    fn check_envelope(&mut self, interior: Option<(f64, f64)>) -> StepOutcome {
+        if self.warned {
+            return StepOutcome::OK;
+        }
+        let model = self.system.model();
+        let rate = match &self.x {
+            None => beam::validity::rigid_rate_modal_weight(model) * self.simulator.state()[1],
+            Some(x) => {
+                let weights = beam::validity::rigid_rate_physical_weights(model);
+                let n = model.n_modes();
+                let q_dot = state_offset(Var::QDot).expect("a state");
+                (0..n).map(|k| weights[k] * x[q_dot + k]).sum::<f64>()
+                    + weights[n] * x[state_offset(Var::ThetaDot).expect("a state")]
+            }
+        };
+        let deflection = self.cx[Output::TipDeflection.index()];
+        match interior
+            .and_then(|(rate, defl)| self.envelope.check(rate, defl))
+            .or_else(|| self.envelope.check(rate, deflection))
+        {
+            None => StepOutcome::OK,
+            Some(e) => {
+                self.warned = true;
+                StepOutcome::warning(self.excursion_text(&e))
+            }
+        }
+    }
+
+    fn excursion_text(&self, e: &Excursion) -> String {
+        match &self.x {
+            None => format!(
+                "{e}; in the step ending at t = {} (reported once per run)",
+                self.simulator.time()
+            ),
+            Some(_) => format!("{e} (reported once per run)"),
+        }
+    }
+
+    /// The first point inside a step of `h` from the current state (input
+    /// `u`), at [`ENVELOPE_RESOLUTION`] of the first flexible period, where
+    /// the beam's rate or the tip deflection leaves the envelope: their
+    /// values there (Co-Simulation).
+    fn interior_excursion(&self, u: f64, h: f64) -> Option<(f64, f64)> {
+        let w1 = self.system.model().frequencies()[0];
+        let spacing = ENVELOPE_RESOLUTION * 2.0 * std::f64::consts::PI / w1;
+        if self.warned || h <= spacing || self.x.is_some() {
+            return None;
+        }
+        let w = beam::validity::rigid_rate_modal_weight(self.system.model());
+        // Far more parts than a step needs would only cost: a step of
+        // 10⁶ spacings is checked every 10⁻⁴ of it.
+        let parts = (h / spacing).ceil().min(1e4) as usize;
+        let system = self.simulator.system();
+        let states = self.simulator.interior_states(u, h, parts).ok()?;
+        states.iter().find_map(|(_, x)| {
+            let rate = w * x[1];
+            let defl = system.output(Output::TipDeflection, x, u);
+            self.envelope.check(rate, defl).map(|_| (rate, defl))
+        })
+    }
+
     /// cx = C x, column by column (C is column-major with one row per
     /// output, so each column is contiguous and the inner loop vectorises).
     fn refresh_outputs(&mut self) {
@@ -292,6 +373,8 @@ impl Model for FlexibleBeam {
                 Interface::ModelExchange => Some([0.0; STATE_COUNT]),
                 Interface::CoSimulation => None,
             },
+            envelope: Envelope::new(&params),
+            warned: false,
         };
         if model.x.is_some() {
             // Model Exchange: outputs C z + D u of the physical system.
@@ -317,15 +400,21 @@ impl Model for FlexibleBeam {
         self.compute_other((vr, k), values)
     }
 
+    /// Whether the run has left the envelope (1 or 0), then in
     /// Co-Simulation: time, the modal state vector, then the step sizes of
     /// the cached transitions (a jittered step reuses a cached one, so the
-    /// cache decides the last bits). Model Exchange: the state vector.
+    /// cache decides the last bits); in Model Exchange: the state vector.
     fn export_state(&self) -> Vec<f64> {
+        let warned = f64::from(u8::from(self.warned));
         if let Some(x) = &self.x {
-            return x.to_vec();
+            let mut v = Vec::with_capacity(1 + STATE_COUNT);
+            v.push(warned);
+            v.extend(x);
+            return v;
         }
         let cached = self.simulator.cached_step_sizes();
-        let mut v = Vec::with_capacity(2 + self.simulator.state().len() + cached.len());
+        let mut v = Vec::with_capacity(3 + self.simulator.state().len() + cached.len());
+        v.push(warned);
         v.push(self.simulator.time());
         v.extend(self.simulator.state().iter());
         v.extend(cached);
@@ -336,11 +425,20 @@ impl Model for FlexibleBeam {
         if let Some(bad) = state.iter().find(|x| !x.is_finite()) {
             return Err(format!("model state holds a non-finite value {bad}"));
         }
+        let Some((&warned, state)) = state.split_first() else {
+            return Err("model state is empty".into());
+        };
+        if warned != 0.0 && warned != 1.0 {
+            return Err(format!(
+                "model state's envelope flag is {warned}, neither 0 nor 1"
+            ));
+        }
+        self.warned = warned == 1.0;
         if let Some(x) = &mut self.x {
             if state.len() != STATE_COUNT {
                 return Err(format!(
                     "model state has {} entries; Model Exchange has {STATE_COUNT} states",
-                    state.len()
+                    state.len() + 1
                 ));
             }
             x.copy_from_slice(state);
@@ -351,9 +449,9 @@ impl Model for FlexibleBeam {
         if state.len() < 1 + n {
             return Err(format!(
                 "model state has {} entries; n_modes = {} needs at least {}",
-                state.len(),
+                state.len() + 1,
                 self.system.model().n_modes(),
-                1 + n
+                2 + n
             ));
         }
         let (time, rest) = (state[0], &state[1..]);
@@ -414,18 +512,25 @@ impl Model for FlexibleBeam {
         }
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<(), StepError> {
-        self.simulator
-            .step(values.real(Var::TauIn.vr()), h)
-            .map_err(|e| match e {
-                // The layer passes only finite inputs and h > 0: what is left
-                // is a step the model cannot compute (A h too large, a state
-                // that would overflow). Nothing was changed.
-                ModelError::InvalidInput(_) => StepError::Refused(e.to_string()),
-                _ => StepError::Discard(e.to_string()),
-            })?;
+    /// The exact step, then the validity envelope: at the step's end, and
+    /// inside a long one.
+    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+        let u = values.real(Var::TauIn.vr());
+        let interior = self.interior_excursion(u, h);
+        self.simulator.step(u, h).map_err(|e| match e {
+            // The layer passes only finite inputs and h > 0: what is left
+            // is a step the model cannot compute (A h too large, a state
+            // that would overflow). Nothing was changed.
+            ModelError::InvalidInput(_) => StepError::Refused(e.to_string()),
+            _ => StepError::Discard(e.to_string()),
+        })?;
         self.refresh_outputs();
-        Ok(())
+        Ok(self.check_envelope(interior))
+    }
+
+    /// Model Exchange: the validity envelope at the integrator's step.
+    fn completed_integrator_step(&mut self, _values: &Values) -> StepOutcome {
+        self.check_envelope(None)
     }
 
     fn continuous_states(&self, out: &mut [f64]) {

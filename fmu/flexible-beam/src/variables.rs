@@ -66,6 +66,19 @@ const fn inertial_and_input() -> [ValueReference; 7] {
     vrs
 }
 
+/// [`inertial_and_input`] with the gauge's position: the initial
+/// dependencies of the gauge's bending moment.
+const fn inertial_input_and_gauge() -> [ValueReference; 8] {
+    let mut vrs = [Var::GaugePosition.vr(); 8];
+    let base = inertial_and_input();
+    let mut i = 0;
+    while i < base.len() {
+        vrs[i] = base[i];
+        i += 1;
+    }
+    vrs
+}
+
 /// The largest number of modes, the size of the state arrays.
 const N: usize = beam::MAX_MODES;
 
@@ -83,6 +96,7 @@ fmi_core::variables! {
         ControlEnabled => Variable::parameter("control_enabled", Parameters::DEFAULT.control_enabled, "Pole-placement state feedback on (true) or off"),
         ZetaC => Variable::parameter("zeta_c", Parameters::DEFAULT.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
         OmegaR => Variable::parameter("omega_r", Parameters::DEFAULT.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
+        GaugePosition => Variable::parameter("gauge_position", Parameters::DEFAULT.gauge_position, "Where the strain gauge of gauge_moment sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
         TauIn => Variable::input("tau_in", 0.0, "Open loop: the joint torque. Closed loop: the reference input r, tau = r - K x").unit("N.m"),
         TipPosition => Variable::output("tip_position", "Tip position along the arc, L theta + u(L, t)").unit("m")
             .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
@@ -96,10 +110,12 @@ fmi_core::variables! {
             .depends_on(on(&EVERYTHING)).initially(on(&[Var::TauIn.vr()])),
         RigidTipPosition => Variable::output("rigid_tip_position", "Tip position L theta_r of the equivalent rigid link under the same torque (theta_r = theta + sum_k m_k,theta q_k / m_theta,theta: its momentum is the beam's)").unit("m")
             .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
-        RootMoment => Variable::output("root_moment", "Bending moment at the clamped root, EI d2u/deta2(0, t): what a strain gauge at the hub reads").unit("N.m")
-            .depends_on(on(&[Var::Q.vr()])),
+        RootMoment => Variable::output("root_moment", "Bending moment at the clamped root by force summation (the moment of the inertial loads of beam and payload), tau - hub_inertia theta_ddot: what a strain gauge at the hub reads").unit("N.m")
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
         TipAcceleration => Variable::output("tip_acceleration", "Absolute tangential acceleration of the tip, d2/dt2 (L theta + u(L, t)): what a tip accelerometer reads").unit("m/s2")
             .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+        GaugeMoment => Variable::output("gauge_moment", "Bending moment at gauge_position by force summation (the moment about it of the inertial loads of the beam beyond it and of the payload): what a strain gauge on the beam reads").unit("N.m")
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_input_and_gauge())),
         Omega[N] => Variable::calculated_parameter("omega", "Natural frequency of each flexible mode of the configured assumed-modes model (0 beyond n_modes)").unit("rad/s")
             .array(Var::NModes.vr()).initially(on(&STRUCTURAL)),
         Q[N] => Variable::local("q", "Amplitude of assumed mode k, u(eta, t) = sum_k phi_k(eta) q_k(t) with the clamped-free shapes, phi_k(L) = +-2: a continuous state (0 beyond n_modes)").unit("m")
@@ -153,6 +169,7 @@ pub const fn output_variable(o: Output) -> Var {
         Output::RigidTipPosition => Var::RigidTipPosition,
         Output::RootMoment => Var::RootMoment,
         Output::TipAcceleration => Var::TipAcceleration,
+        Output::GaugeMoment => Var::GaugeMoment,
     }
 }
 

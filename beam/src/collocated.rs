@@ -1,0 +1,372 @@
+//! The collocated design of the digital controller: hub-angle and hub-rate
+//! feedback (the torque and the sensors at the same point), with its gains
+//! derived from the design model, and the estimate of the tip deflection
+//! from the measured hub motion.
+//!
+//! Law. At the sample t_k, with e = θ_ref − θ and ė = θ̇_ref − θ̇ (the
+//! reference at t_k), u_{k+1} = r + u_ff + kp e_k + kd w_k, where w is ė
+//! itself, or ė through a first-order low-pass of corner ω_f when the
+//! design needs one (w_k = a w_{k−1} + (1 − a) ė_k, a = exp(−ω_f T)).
+//! Continuous collocated PD is passive: stable on any beam. Sampled with
+//! one sample of computation delay it is not: the hub-rate residue of mode
+//! k (the θ̇/τ admittance r_k s/(s² + 2ζω_k s + ω_k²), peak r_k/(2ζω_k)) and
+//! the delay's phase lag 1.5 ω T decide how much rate gain each mode takes.
+//!
+//! Gains (no hand tuning):
+//! 1. kp = kd² / (4 ζ_c² J), J the design model's rigid inertia: the
+//!    rigid-body pair of J s² + kd s + kp has damping ζ_c.
+//! 2. kd: the smallest rate gain for which the design loop's first
+//!    flexible mode (the closed-loop pole carrying it, [`carrying_mode`])
+//!    has damping ζ_c; where no gain reaches it, the gain of its largest
+//!    damping (searched on a logarithmic grid from 1e-4 to 10 J ω₁, then by
+//!    bisection or golden section).
+//! 3. Robustness: the design beam with every number of modes from the
+//!    design's to [`crate::MAX_MODES`] (the converged beam, and the
+//!    truncated ones whose highest mode is an artefact with a far larger
+//!    hub residue) must stay stable with the gains doubled (a gain margin
+//!    of 2). When it does not, the rate goes through a low-pass at the
+//!    design model's first flexible frequency ω₁ and kd (with kp by 1.) is
+//!    the largest, by bisection, that keeps that margin.
+//!
+//! What limits it: with a hub (J_h ≳ 0.1 kg·m² on the thesis beam) the
+//! high modes have small hub residues and step 3 does not bind: ζ₁ reaches
+//! ζ_c (0.5 by default) at J_h = 0.5. Without one (J_h = 0, the thesis's
+//! direct drive) every mode of the pinned-free beam has the same admittance
+//! peak r_k/(2ζω_k) ≈ 0.2/(2ζ) ≈ 10 rad/(N·m·s) (r_k ≈ 2ω_k/(L√(ρ EI))),
+//! up to and past the Nyquist frequency, and the highest mode of a
+//! truncated model has up to 25 times that: the loop gain there must stay
+//! below 1 where the delay has turned the feedback positive, which leaves
+//! too little rate gain at ω₁ to damp it (ζ₁ ≈ 0.02 against the structural
+//! 0.01). There the vibration is taken out by the set-point profile and
+//! shaper ([`crate::reference`]).
+//!
+//! Estimate. The deflection relative to the hub obeys the flexible rows of
+//! M q̈ + C q̇ + K q = e_θ τ, M_ff q̈ + C_ff q̇ + K_ff q = −m_fθ θ̈ (the θ
+//! column of C and K is zero): the beam clamped to a hub whose motion is
+//! measured. With v = q̇ + g θ̇ (g = M_ff⁻¹ m_fθ) the measured θ̇ drives it
+//! without a derivative; between samples θ̇ is taken linear (first-order
+//! hold), and the estimate put out at t_{k+1} is predicted from the samples
+//! up to t_k with θ̇ extrapolated linearly. It needs no torque, hub inertia
+//! or observer, only the beam.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::loop_modes::{carrying_mode, spectral_radius, LoopMode};
+use crate::params::Parameters;
+use crate::simulation::Discretization;
+use crate::state_space::Output;
+use crate::{AssumedModesModel, BeamSystem, ModelError};
+
+/// The gain margin the robustness check asks for.
+const GAIN_MARGIN: f64 = 2.0;
+
+/// Points of the logarithmic grid on which kd is searched.
+const GRID: usize = 60;
+
+/// The collocated feedback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollocatedGains {
+    /// kp (N·m/rad).
+    pub kp: f64,
+    /// kd (N·m·s/rad).
+    pub kd: f64,
+    /// ω_f (rad/s) of the rate's low-pass, None when the rate is fed back
+    /// as sampled.
+    pub rate_filter: Option<f64>,
+}
+
+impl CollocatedGains {
+    /// a = exp(−ω_f T), the low-pass's pole (None without one).
+    pub fn filter_pole(&self, t: f64) -> Option<f64> {
+        self.rate_filter.map(|w| (-w * t).exp())
+    }
+
+    /// The same law with kp and kd times `factor` (the filter unchanged).
+    fn scaled(&self, factor: f64) -> Self {
+        CollocatedGains {
+            kp: self.kp * factor,
+            kd: self.kd * factor,
+            rate_filter: self.rate_filter,
+        }
+    }
+}
+
+/// A plant sampled with a held input, with its hub-angle and hub-rate rows.
+#[derive(Debug, Clone)]
+pub struct SampledPlant {
+    /// Φ.
+    pub phi: DMatrix<f64>,
+    /// Γ.
+    pub gamma: DVector<f64>,
+    /// The θ row.
+    pub theta: DVector<f64>,
+    /// The θ̇ row.
+    pub theta_dot: DVector<f64>,
+}
+
+impl SampledPlant {
+    /// The open loop of `plant` sampled every `t`.
+    pub fn new(plant: &BeamSystem, t: f64) -> Result<Self, ModelError> {
+        let open = plant.open_loop();
+        let d = Discretization::new(open, t)?;
+        Ok(SampledPlant {
+            phi: d.phi,
+            gamma: d.gamma,
+            theta: open.c.row(Output::Theta.index()).transpose(),
+            theta_dot: open.c.row(Output::ThetaDot.index()).transpose(),
+        })
+    }
+
+    /// Number of plant states.
+    pub fn order(&self) -> usize {
+        self.phi.nrows()
+    }
+}
+
+/// The sampled loop of `plant` under the collocated law (no reference):
+/// w = (x_k, u_k[, w_k]) with x_{k+1} = Φ x_k + Γ u_k and u_{k+1} = −kp θ_k
+/// − kd (filtered) θ̇_k.
+pub fn loop_matrix(plant: &SampledPlant, gains: &CollocatedGains, t: f64) -> DMatrix<f64> {
+    let n = plant.order();
+    let extra = if gains.rate_filter.is_some() { 2 } else { 1 };
+    let mut g = DMatrix::zeros(n + extra, n + extra);
+    g.view_mut((0, 0), (n, n)).copy_from(&plant.phi);
+    g.view_mut((0, n), (n, 1)).copy_from(&plant.gamma);
+    match gains.filter_pole(t) {
+        None => {
+            let row = -(&plant.theta * gains.kp + &plant.theta_dot * gains.kd);
+            g.view_mut((n, 0), (1, n)).copy_from(&row.transpose());
+        }
+        Some(a) => {
+            // w_{k+1} = a w_k − (1 − a) θ̇_k; u_{k+1} = −kp θ_k + kd w_{k+1}.
+            let w_row = -(&plant.theta_dot * (1.0 - a));
+            g.view_mut((n + 1, 0), (1, n)).copy_from(&w_row.transpose());
+            g[(n + 1, n + 1)] = a;
+            let u_row = -(&plant.theta * gains.kp) + &w_row * gains.kd;
+            g.view_mut((n, 0), (1, n)).copy_from(&u_row.transpose());
+            g[(n, n + 1)] = gains.kd * a;
+        }
+    }
+    g
+}
+
+/// The collocated design: the gains and the design loop's first flexible
+/// mode under them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollocatedDesign {
+    /// The feedback.
+    pub gains: CollocatedGains,
+    /// The design loop's first flexible mode.
+    pub first_mode: LoopMode,
+}
+
+/// Derives the gains from the design model `design` (see the module's
+/// documentation) for the sample period `t` and the damping `zeta_c`.
+pub fn design(design: &BeamSystem, t: f64, zeta_c: f64) -> Result<CollocatedDesign, ModelError> {
+    let model = design.model();
+    let j = model.params().rigid_inertia();
+    let w1 = model.frequencies()[0];
+    let nominal = SampledPlant::new(design, t)?;
+    let tied = |kd: f64, rate_filter: Option<f64>| CollocatedGains {
+        kp: kd * kd / (4.0 * zeta_c * zeta_c * j),
+        kd,
+        rate_filter,
+    };
+    let first = |gains: &CollocatedGains| {
+        carrying_mode(&loop_matrix(&nominal, gains, t), nominal.order(), 1, t)
+    };
+    let zeta1 = |kd: f64| first(&tied(kd, None)).zeta;
+
+    // 2. On a logarithmic grid of kd: the first to reach zeta_c, or the best.
+    let (lo, hi) = ((1e-4 * j * w1).ln(), (10.0 * j * w1).ln());
+    let grid: Vec<f64> = (0..GRID)
+        .map(|i| (lo + (hi - lo) * i as f64 / (GRID - 1) as f64).exp())
+        .collect();
+    let values: Vec<f64> = grid.iter().map(|&kd| zeta1(kd)).collect();
+    let kd = match values.iter().position(|&z| z >= zeta_c) {
+        Some(0) => grid[0],
+        Some(i) => {
+            // zeta1 < zeta_c at grid[i − 1], ≥ at grid[i].
+            let (mut a, mut b) = (grid[i - 1].ln(), grid[i].ln());
+            for _ in 0..40 {
+                let mid = 0.5 * (a + b);
+                if zeta1(mid.exp()) >= zeta_c {
+                    b = mid;
+                } else {
+                    a = mid;
+                }
+            }
+            b.exp()
+        }
+        None => {
+            let i = values
+                .iter()
+                .enumerate()
+                .max_by(|x, y| x.1.total_cmp(y.1))
+                .map_or(0, |(i, _)| i);
+            let (a, b) = (
+                grid[i.saturating_sub(1)].ln(),
+                grid[(i + 1).min(GRID - 1)].ln(),
+            );
+            golden_max(|x| zeta1(x.exp()), a, b).exp()
+        }
+    };
+
+    // 3. Robust on the design beam at every number of modes up to the largest.
+    let checks = check_plants(model.params(), t)?;
+    let mut order: Vec<usize> = (0..checks.len()).collect();
+    let mut robust = |gains: &CollocatedGains| {
+        let doubled = gains.scaled(GAIN_MARGIN);
+        for idx in 0..order.len() {
+            let p = order[idx];
+            if spectral_radius(&loop_matrix(&checks[p], &doubled, t)) >= 1.0 {
+                // The plant that failed is tried first next time.
+                order.remove(idx);
+                order.insert(0, p);
+                return false;
+            }
+        }
+        true
+    };
+    let mut gains = tied(kd, None);
+    if !robust(&gains) {
+        let filter = Some(w1);
+        let (mut a, mut b) = ((1e-6 * kd).ln(), kd.ln());
+        if !robust(&tied(a.exp(), filter)) {
+            return Err(ModelError::Numerical(format!(
+                "no collocated rate gain down to {:e} N.m.s/rad keeps the design beam stable with a gain margin of {GAIN_MARGIN} at T = {t} s",
+                a.exp()
+            )));
+        }
+        if robust(&tied(kd, filter)) {
+            a = b;
+        }
+        for _ in 0..40 {
+            let mid = 0.5 * (a + b);
+            if robust(&tied(mid.exp(), filter)) {
+                a = mid;
+            } else {
+                b = mid;
+            }
+        }
+        gains = tied(a.exp(), filter);
+    }
+    Ok(CollocatedDesign {
+        gains,
+        first_mode: first(&gains),
+    })
+}
+
+/// The design beam at every number of modes from the design's to the
+/// largest, sampled.
+fn check_plants(params: &Parameters, t: f64) -> Result<Vec<SampledPlant>, ModelError> {
+    (params.n_modes..=crate::MAX_MODES)
+        .map(|n_modes| {
+            let p = Parameters {
+                n_modes,
+                control_enabled: false,
+                ..*params
+            };
+            SampledPlant::new(&BeamSystem::new(&p)?, t)
+        })
+        .collect()
+}
+
+/// The maximiser of `f` on [a, b] by golden section (f unimodal there).
+fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (a, b);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..60 {
+        if fc >= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - r * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + r * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The estimate of the deflection from the measured hub rate: the design
+/// model's flexible coordinates driven by θ̇ (see the module's
+/// documentation), sampled with a first-order hold.
+#[derive(Debug, Clone)]
+pub struct HubDrivenBeam {
+    /// Φ of (q, v).
+    phi: DMatrix<f64>,
+    /// Γ₁: the response to θ̇ held at its value at the step's start.
+    hold: DVector<f64>,
+    /// Γ₂: the response to θ̇ rising linearly by one over the step.
+    ramp: DVector<f64>,
+    /// u(L) = Σ φ_i(L) q_i.
+    tip: DVector<f64>,
+}
+
+impl HubDrivenBeam {
+    /// The flexible coordinates of `model` driven by θ̇, sampled every `t`.
+    pub fn new(model: &AssumedModesModel, t: f64) -> Result<Self, ModelError> {
+        let n = model.n_modes();
+        let m = model.mass();
+        let m_ff = m.view((0, 0), (n, n)).clone_owned();
+        let lu = m_ff.clone().lu();
+        let solve = |x: DMatrix<f64>| {
+            lu.solve(&x)
+                .ok_or_else(|| ModelError::Numerical("the flexible mass block is singular".into()))
+        };
+        let g = solve(m.view((0, n), (n, 1)).clone_owned())?;
+        let minv_k = solve(model.stiffness().view((0, 0), (n, n)).clone_owned())?;
+        let minv_c = solve(model.damping().view((0, 0), (n, n)).clone_owned())?;
+        // (q, v), input θ̇: q̇ = v − g θ̇, v̇ = −M⁻¹K q − M⁻¹C v + M⁻¹C g θ̇;
+        // with the first-order hold, exp of [[A T, B T, 0], [0, 0, 1], [0, 0, 0]].
+        let size = 2 * n + 2;
+        let mut aug = DMatrix::zeros(size, size);
+        for i in 0..n {
+            aug[(i, n + i)] = t;
+            aug[(i, 2 * n)] = -g[(i, 0)] * t;
+            for k in 0..n {
+                aug[(n + i, k)] = -minv_k[(i, k)] * t;
+                aug[(n + i, n + k)] = -minv_c[(i, k)] * t;
+            }
+        }
+        let cg = &minv_c * &g;
+        for i in 0..n {
+            aug[(n + i, 2 * n)] = cg[(i, 0)] * t;
+        }
+        aug[(2 * n, 2 * n + 1)] = 1.0;
+        let e = aug.exp();
+        let mut tip = DVector::zeros(2 * n);
+        for (i, v) in model.tip_shape_values().into_iter().enumerate() {
+            tip[i] = v;
+        }
+        Ok(HubDrivenBeam {
+            phi: e.view((0, 0), (2 * n, 2 * n)).clone_owned(),
+            hold: e.view((0, 2 * n), (2 * n, 1)).column(0).clone_owned(),
+            ramp: e.view((0, 2 * n + 1), (2 * n, 1)).column(0).clone_owned(),
+            tip,
+        })
+    }
+
+    /// The state at rest.
+    pub fn rest(&self) -> DVector<f64> {
+        DVector::zeros(self.phi.nrows())
+    }
+
+    /// The state one sample on from `x`, θ̇ going linearly from `from` to `to`.
+    pub fn advance(&self, x: &DVector<f64>, from: f64, to: f64) -> DVector<f64> {
+        &self.phi * x + &self.hold * from + &self.ramp * (to - from)
+    }
+
+    /// u(L) in state `x`.
+    pub fn tip_deflection(&self, x: &DVector<f64>) -> f64 {
+        self.tip.dot(x)
+    }
+}

@@ -1,0 +1,201 @@
+//! The set-point the digital controller follows: every change of the
+//! hub-angle set-point is reached along a rest-to-rest cycloid of duration
+//! `slew_time`, convolved with an input shaper tuned to the loop's first
+//! flexible mode (`shared/spec/system.md`).
+//!
+//! The cycloid c(s) = s − sin(2πs)/(2π), s = (t − t₀)/T_s on [0, 1], starts
+//! and ends at rest with zero acceleration; its spectrum vanishes at the
+//! frequencies 2πk/T_s (k ≥ 2), and its peak rate and acceleration are
+//! 2Δ/T_s and 2πΔ/T_s². A shaper is a train of impulses A_i at delays d_i
+//! (Σ A_i = 1) whose response cancels the residual vibration of a mode of
+//! frequency ω and damping ζ: ZV (zero vibration) two impulses, ZVD (zero
+//! vibration and derivative, robust to an error in ω) three (Singer and
+//! Seering, 1990). The reference is linear in the set-point: each change Δ
+//! of it at t₀ adds Δ Σ_i A_i c((t − t₀ − d_i)/T_s); `slew_time` = 0 makes
+//! c a unit step.
+
+use std::f64::consts::PI;
+
+use crate::params::ParameterError;
+
+/// Longest accepted `slew_time` (s): the reference keeps every set-point
+/// change of the last `slew_time`, so its cost grows with it.
+pub const MAX_SLEW_TIME: f64 = 1000.0;
+
+/// The input shaper on the set-point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Shaper {
+    /// No shaping: the profile itself.
+    None,
+    /// Zero vibration: two impulses half a damped period apart.
+    Zv,
+    /// Zero vibration and derivative: three impulses, robust to an error in
+    /// the mode's frequency.
+    Zvd,
+}
+
+impl Shaper {
+    /// Every shaper, in the order of their interface values 1, 2, 3.
+    pub const ALL: [Shaper; 3] = [Shaper::None, Shaper::Zv, Shaper::Zvd];
+
+    /// What the choice is about, in a sentence.
+    pub const DESCRIPTION: &'static str =
+        "The input shaper on the set-point, tuned to the design loop's first flexible mode";
+
+    /// The interface name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Shaper::None => "none",
+            Shaper::Zv => "zv",
+            Shaper::Zvd => "zvd",
+        }
+    }
+
+    /// The interface value, from 1.
+    pub const fn value(self) -> i32 {
+        match self {
+            Shaper::None => 1,
+            Shaper::Zv => 2,
+            Shaper::Zvd => 3,
+        }
+    }
+
+    /// What it is, in a sentence.
+    pub const fn description(self) -> &'static str {
+        match self {
+            Shaper::None => "No shaper: the set-point follows the profile",
+            Shaper::Zv => "Zero vibration: two impulses half a damped period apart",
+            Shaper::Zvd => {
+                "Zero vibration and derivative: three impulses over a damped period, robust to a frequency error"
+            }
+        }
+    }
+
+    /// (name, value, description) of every shaper, in order.
+    pub fn items() -> [(&'static str, i32, &'static str); 3] {
+        Shaper::ALL.map(|s| (s.name(), s.value(), s.description()))
+    }
+
+    /// The shaper of an interface value; another value names the items.
+    pub fn from_value(value: i32) -> Result<Shaper, ParameterError> {
+        Shaper::ALL
+            .into_iter()
+            .find(|s| s.value() == value)
+            .ok_or_else(|| ParameterError {
+                name: "shaper",
+                value: value.to_string(),
+                allowed: "none (1), zv (2), zvd (3)",
+            })
+    }
+
+    /// The impulses (delay in s, amplitude) that cancel a mode of natural
+    /// frequency `omega` (rad/s) and damping `zeta`. An overdamped mode
+    /// (ζ ≥ 1) has no residual oscillation: a single impulse.
+    pub fn impulses(self, omega: f64, zeta: f64) -> Vec<(f64, f64)> {
+        if self == Shaper::None || zeta >= 1.0 {
+            return vec![(0.0, 1.0)];
+        }
+        let root = (1.0 - zeta * zeta).sqrt();
+        let k = (-zeta * PI / root).exp();
+        let half = PI / (omega * root);
+        match self {
+            Shaper::None => unreachable!("returned above"),
+            Shaper::Zv => vec![(0.0, 1.0 / (1.0 + k)), (half, k / (1.0 + k))],
+            Shaper::Zvd => {
+                let d = (1.0 + k) * (1.0 + k);
+                vec![(0.0, 1.0 / d), (half, 2.0 * k / d), (2.0 * half, k * k / d)]
+            }
+        }
+    }
+}
+
+/// The shape of the reference: the profile's duration and the shaper's
+/// impulses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// T_s (s); 0: a step.
+    pub slew_time: f64,
+    /// (delay, amplitude) of each impulse, the first at delay 0.
+    pub impulses: Vec<(f64, f64)>,
+}
+
+/// The unit cycloid c(s) and its rate dc/dt for a profile of duration
+/// `slew_time` at s = t / slew_time (a step when `slew_time` is 0).
+fn cycloid(t: f64, slew_time: f64) -> (f64, f64) {
+    if t < 0.0 {
+        return (0.0, 0.0);
+    }
+    if slew_time == 0.0 || t >= slew_time {
+        return (1.0, 0.0);
+    }
+    let s = t / slew_time;
+    let (sin, cos) = (2.0 * PI * s).sin_cos();
+    (s - sin / (2.0 * PI), (1.0 - cos) / slew_time)
+}
+
+impl Profile {
+    /// How long after a change the reference is at rest again.
+    pub fn duration(&self) -> f64 {
+        self.slew_time + self.impulses.iter().map(|i| i.0).fold(0.0, f64::max)
+    }
+
+    /// The response (value, rate) at `t` after a unit change.
+    pub fn unit(&self, t: f64) -> (f64, f64) {
+        self.impulses.iter().fold((0.0, 0.0), |(x, v), &(d, a)| {
+            let (c, dc) = cycloid(t - d, self.slew_time);
+            (x + a * c, v + a * dc)
+        })
+    }
+}
+
+/// The set-point's history: the value it started from, the changes still
+/// under way (their start time and size) and the last set-point seen.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReferenceState {
+    /// Whether the first sample has been taken (it fixes the origin).
+    pub started: bool,
+    /// The reference once every change so far is complete.
+    pub origin: f64,
+    /// The last set-point sampled.
+    pub last: f64,
+    /// (start time, size) of the changes whose profile is under way.
+    pub changes: Vec<(f64, f64)>,
+}
+
+impl ReferenceState {
+    /// A new set-point `value` sampled; a change takes effect from `start`.
+    /// The first sample starts the reference at `initial` (the measured
+    /// hub angle), so that a set-point present from the start is slewed to.
+    pub fn sample(&mut self, value: f64, initial: f64, start: f64, profile: &Profile) {
+        if !self.started {
+            self.started = true;
+            self.origin = initial;
+            self.last = initial;
+        }
+        // Changes whose profile has ended join the origin.
+        let end = profile.duration();
+        let origin = &mut self.origin;
+        self.changes.retain(|&(t0, delta)| {
+            let done = start - t0 > end;
+            if done {
+                *origin += delta;
+            }
+            !done
+        });
+        let delta = value - self.last;
+        if delta != 0.0 {
+            self.changes.push((start, delta));
+            self.last = value;
+        }
+    }
+
+    /// The reference (value, rate) at `t`.
+    pub fn at(&self, t: f64, profile: &Profile) -> (f64, f64) {
+        self.changes
+            .iter()
+            .fold((self.origin, 0.0), |(x, v), &(t0, delta)| {
+                let (c, dc) = profile.unit(t - t0);
+                (x + delta * c, v + delta * dc)
+            })
+    }
+}

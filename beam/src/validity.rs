@@ -1,0 +1,126 @@
+//! Where the linear model holds (`shared/spec/system.md`, "Validity of the
+//! linear model"): the model has no geometric (centrifugal) stiffening and
+//! assumes small deflections. Against a consistent first-order rotating-beam
+//! model its natural frequencies err by about 1 % once the beam turns at a
+//! quarter of the hub-locked first frequency, and a tip deflection beyond a
+//! tenth of the length is no longer small. The envelope is those two limits,
+//! for the configured beam and payload.
+//!
+//! The rate is the beam's: its angular momentum over its rigid inertia,
+//! θ̇_r = (M q̇)_θ / m_θθ, the rate of the rigid link of the same momentum
+//! (`rigid_tip_position`). In a steady spin it is the hub rate θ̇; in a
+//! transient the hub rate rings at the high modes' frequencies, the more so
+//! the lighter the hub: with no hub inertia the thesis step's θ̇ peaks at
+//! 0.1 rad/s with 2 modes, 0.34 with 8 and 0.85 with 20 (every mode of the
+//! pinned-free beam moves the hub alike, and the highest of a truncated
+//! model more), while θ̇_r rises smoothly to 0.024 rad/s at any N.
+
+use std::fmt;
+
+use nalgebra::DVector;
+
+use crate::assumed_modes::AssumedModesModel;
+use crate::params::Parameters;
+use crate::shapes::clamped_root;
+
+/// The limits of the linear model's range for one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope {
+    /// The hub-locked first natural frequency ω_c1 (rad/s): the first mode
+    /// of the beam clamped at the hub, carrying the tip mass.
+    pub hub_locked_frequency: f64,
+    /// |θ̇_r| ≤ ω_c1 / 4 (rad/s).
+    pub rate_limit: f64,
+    /// |u(L)| ≤ 0.1 L (m).
+    pub deflection_limit: f64,
+}
+
+/// What left the envelope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// The beam's rate θ̇_r.
+    BeamRate,
+    /// The tip deflection u(L).
+    TipDeflection,
+}
+
+/// A value outside the envelope.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Excursion {
+    /// Which quantity.
+    pub quantity: Quantity,
+    /// Its value.
+    pub value: f64,
+    /// The limit its magnitude passed.
+    pub limit: f64,
+    /// The envelope it left.
+    pub envelope: Envelope,
+}
+
+impl Envelope {
+    /// The envelope of the beam of `params` (valid parameters).
+    pub fn new(params: &Parameters) -> Self {
+        let mu = params.tip_mass / (params.rho * params.length);
+        let lambda = clamped_root(1, mu);
+        let w = lambda * lambda / (params.length * params.length) * (params.ei / params.rho).sqrt();
+        Envelope {
+            hub_locked_frequency: w,
+            rate_limit: w / 4.0,
+            deflection_limit: 0.1 * params.length,
+        }
+    }
+
+    /// The first limit that a beam rate `rate` (θ̇_r) and tip deflection
+    /// `tip_deflection` pass, if any (the rate first).
+    pub fn check(&self, rate: f64, tip_deflection: f64) -> Option<Excursion> {
+        let excursion = |quantity, value, limit| Excursion {
+            quantity,
+            value,
+            limit,
+            envelope: *self,
+        };
+        if rate.abs() > self.rate_limit {
+            Some(excursion(Quantity::BeamRate, rate, self.rate_limit))
+        } else if tip_deflection.abs() > self.deflection_limit {
+            Some(excursion(
+                Quantity::TipDeflection,
+                tip_deflection,
+                self.deflection_limit,
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+impl fmt::Display for Excursion {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.quantity {
+            Quantity::BeamRate => write!(
+                f,
+                "the beam's rate (its angular momentum over its rigid inertia) {:.6} rad/s left the linear model's range, at most {:.6} rad/s (a quarter of the hub-locked first frequency {:.6} rad/s: beyond it the missing centrifugal stiffening moves the natural frequencies by more than 1 %)",
+                self.value, self.limit, self.envelope.hub_locked_frequency
+            ),
+            Quantity::TipDeflection => write!(
+                f,
+                "the tip deflection u(L) = {:.6} m left the linear model's range |u(L)| <= {:.6} m (a tenth of the length: beyond it the deflection is not small)",
+                self.value, self.limit
+            ),
+        }
+    }
+}
+
+/// θ̇_r in the scaled modal coordinates of [`crate::StateSpace`]:
+/// the weight of ṗ₀ (the rigid mode's rate, `x[1]`), 1/√m_θθ. The flexible
+/// modes carry no angular momentum (they are M-orthogonal to the rigid mode).
+pub fn rigid_rate_modal_weight(model: &AssumedModesModel) -> f64 {
+    model.modes()[(model.n_modes(), 0)]
+}
+
+/// θ̇_r = Σ w_i q̇_i in physical coordinates: the weights of (q̇₁ … q̇_N, θ̇),
+/// the θ row of M over m_θθ.
+pub fn rigid_rate_physical_weights(model: &AssumedModesModel) -> DVector<f64> {
+    let n = model.n_modes();
+    let m = model.mass();
+    DVector::from_fn(n + 1, |i, _| m[(n, i)] / m[(n, n)])
+}
