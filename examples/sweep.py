@@ -1,29 +1,43 @@
-"""A parameter study of FlexibleBeam.fmu on Dask: every grid point one fmpy
-simulation, run as a Dask task on a local cluster or on an existing one.
+"""A parameter study on Dask, every grid point one simulation run as a Dask
+task on a local cluster or on an existing one: of FlexibleBeam.fmu, or with
+--system of BeamSystem.ssp (plant and controller).
 
-Each run is the thesis experiment (a 0.1 N.m step of tau_in from rest,
-outputs every 3 ms) with the feedback on and the grid's values set on top;
-per run it reports what a control engineer reads: the peak |tip_deflection|,
-the residual vibration (RMS of tip_deflection over the last period of the
-first flexible mode), the 2 % settling time of tip_position and the peak
-|tau|. Writes DIR/results.csv (a row per grid point: its parameters under
-their FMU names, the metrics, an `error` column) and DIR/sweep.png.
+FlexibleBeam: each run is the thesis experiment (a 0.1 N.m step of tau_in
+from rest, outputs every 3 ms) with the feedback on and the grid's values set
+on top; per run it reports what a control engineer reads: the peak
+|tip_deflection|, the residual vibration (RMS of tip_deflection over the
+last period of the first flexible mode), the 2 % settling time of
+tip_position and the peak |tau|.
+
+--system: each run is the system's slew (fmpy's simulate_ssp with the SSD's
+bindings, the grid's values on top: `controller.slew_time`, `beam.tip_mass`;
+a bare name such as `hub_inertia` sets every component that has it; an
+Enumeration by item name, `controller.shaper=none,zv,zvd`); per run: the 2 %
+settling time of the tip, the residual vibration (the largest |u(L)| once
+the set-point is at rest), the peak |u(L)| / L, the peak beam rate over the
+linear model's validity limit and the peak |tau| over the torque limit.
+
+Writes DIR/results.csv (a row per grid point: its parameters, the metrics,
+an `error` column) and DIR/sweep.png.
 
 Usage:
-    python examples/sweep.py [--grid NAME=v1,v2,...]... [--stop-time S]
-                             [--out DIR] [--fmu PATH]
+    python examples/sweep.py [--system [--ssp PATH]] [--grid NAME=v1,v2,...]...
+                             [--stop-time S] [--out DIR] [--fmu PATH]
                              [--scheduler ADDRESS | --workers N]
 
-Without --grid: zeta_c x omega_r x tip_mass (125 runs). Without
+Without --grid: zeta_c x omega_r x tip_mass (125 runs), or with --system
+controller.slew_time x controller.shaper x hub_inertia (30 runs). Without
 --scheduler: a distributed.LocalCluster of --workers processes (default:
 one per core). A run that fails (a value out of range, a refused call) is a
-row with the FMU's message; a worker lost mid-sweep costs only its tasks,
-which Dask runs again, and every grid point is in the results once.
+row with the message; a worker lost mid-sweep costs only its tasks, which
+Dask runs again, and every grid point is in the results once.
 """
 
 import argparse
+import contextlib
 import csv
 import hashlib
+import io
 import itertools
 import math
 import pathlib
@@ -35,6 +49,8 @@ import uuid
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import beam_system  # noqa: E402
 
 TAU = 0.1
 OUTPUT_INTERVAL = 0.003
@@ -46,6 +62,10 @@ DEFAULT_GRID = {
     "omega_r": [0.5, 1.0, 2.0, 3.0, 4.0],
     "tip_mass": [0.0, 0.1, 0.25, 0.5, 1.0],
 }
+SYSTEM_STOP_TIME = 25.0
+SYSTEM_METRICS = ["settling_time", "residual_vibration", "peak_deflection_ratio", "peak_rate_ratio",
+                  "peak_tau_ratio"]
+DEFAULT_SYSTEM_GRID = ["controller.slew_time=3,5,7,10,14", "controller.shaper=none,zv,zvd", "hub_inertia=0,0.5"]
 
 
 class GridError(Exception):
@@ -172,18 +192,23 @@ def run_point(index, point, fmu_bytes, stop_time):
     return row
 
 
-def run_sweep(client, fmu_path, grid_points, stop_time, on_row=None, progress=False):
-    """Every grid point as a task on `client`; the rows in grid order.
-    `on_row(row, done)` is called as each arrives."""
+def run_sweep(client, fmu_path, grid_points, stop_time, on_row=None, progress=False, task=None):
+    """Every grid point as a task on `client` (`task`, by default
+    run_point, with the file's bytes); the rows in grid order. `on_row(row,
+    done)` is called as each arrives."""
+    import cloudpickle
     from distributed import as_completed
 
     # Run as a script, this file's functions travel to the workers by value;
-    # imported as a module, the workers import it (PYTHONPATH), as any Dask code.
+    # imported as a module, the workers import it (PYTHONPATH), as any Dask
+    # code. Its helper module travels by value either way.
+    cloudpickle.register_pickle_by_value(beam_system)
+    task = task or run_point
     fmu_bytes = pathlib.Path(fmu_path).read_bytes()
-    # One copy of the FMU per worker, not per task.
+    # One copy of the file per worker, not per task.
     data = client.scatter(fmu_bytes, broadcast=True, hash=False)
     sweep_id = uuid.uuid4().hex[:8]
-    futures = [client.submit(run_point, i, p, data, stop_time, pure=False, key=f"run-{sweep_id}-{i}")
+    futures = [client.submit(task, i, p, data, stop_time, pure=False, key=f"run-{sweep_id}-{i}")
                for i, p in enumerate(grid_points)]
     if progress:
         from distributed import progress as show_progress
@@ -201,12 +226,163 @@ def run_sweep(client, fmu_path, grid_points, stop_time, on_row=None, progress=Fa
     return [rows[i] for i in range(len(grid_points))]
 
 
-def write_csv(path, names, rows):
+def write_csv(path, names, rows, metric_names=METRICS):
     with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=names + METRICS + ["error"])
+        writer = csv.DictWriter(f, fieldnames=names + metric_names + ["error"])
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: row[k] for k in names + METRICS + ["error"]})
+            writer.writerow({k: row[k] for k in names + metric_names + ["error"]})
+
+
+# --- the system: BeamSystem.ssp -------------------------------------------
+
+def system_descriptions(ssp_path):
+    """The model description of each component of the SSP, by component name."""
+    import zipfile
+
+    from fmpy import read_model_description
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(ssp_path))
+    out = {}
+    with zipfile.ZipFile(ssp_path) as z, tempfile.TemporaryDirectory() as d:
+        for component in ssd.system.elements:
+            path = pathlib.Path(d) / pathlib.Path(component.source).name
+            path.write_bytes(z.read(component.source))
+            out[component.name] = read_model_description(str(path))
+    return out
+
+
+def parse_system_grid(specs, descriptions):
+    """{"component.variable" or bare name: [values]}, typed and checked
+    against the components' model descriptions (a bare name must be a
+    parameter of every component that has it, with one type)."""
+    grid = {}
+    for spec in specs:
+        name, sep, values = spec.partition("=")
+        name = name.strip()
+        if not sep or not values.strip():
+            raise GridError(f"--grid {spec!r}: expected NAME=v1,v2,...")
+        component, dot, variable = name.partition(".")
+        if dot:
+            if component not in descriptions:
+                raise GridError(f"--grid: {component!r} is not a component of the system "
+                                f"(components: {', '.join(sorted(descriptions))})")
+            targets = [(component, variable)]
+        else:
+            variable = name
+            targets = [(c, variable) for c, md in descriptions.items() if variable in parameters(md)]
+            if not targets:
+                raise GridError(f"--grid: {name!r} is a parameter of no component "
+                                f"(name one as component.variable)")
+        known = [parameters(descriptions[c]).get(v) for c, v in targets]
+        if any(k is None for k in known):
+            raise GridError(f"--grid: {name!r} is not a parameter of {descriptions[targets[0][0]].modelName} "
+                            f"(parameters: {', '.join(sorted(parameters(descriptions[targets[0][0]])))})")
+        if name in grid:
+            raise GridError(f"--grid: {name} is given twice")
+        grid[name] = [parse_value(known[0], v.strip()) for v in values.split(",")]
+    return grid
+
+
+def overrides(point, descriptions):
+    """The grid point as {"component.variable": value}, bare names expanded."""
+    out = {}
+    for name, value in point.items():
+        if "." in name:
+            out[name] = value
+        else:
+            for c, md in descriptions.items():
+                if name in parameters(md):
+                    out[f"{c}.{name}"] = value
+    return out
+
+
+# Per worker process: the SSP written once, by content.
+_WRITTEN = {}
+
+
+def run_system_point(index, point, ssp_bytes, stop_time):
+    """One grid point: the system's slew with `point` on top. Returns the row."""
+    key = hashlib.sha256(ssp_bytes).hexdigest()
+    if key not in _WRITTEN:
+        directory = tempfile.mkdtemp(prefix="beam-system-sweep-")
+        path = pathlib.Path(directory) / "BeamSystem.ssp"
+        path.write_bytes(ssp_bytes)
+        _WRITTEN[key] = (path, system_descriptions(path))
+    path, descriptions = _WRITTEN[key]
+    row = {"index": index, **point, **{m: math.nan for m in SYSTEM_METRICS}, "error": ""}
+    # fmpy's simulate_ssp logs through its default logger, which prints:
+    # what the FMUs say is on standard output.
+    log = io.StringIO()
+    try:
+        values = overrides(point, descriptions)
+        with contextlib.redirect_stdout(log):
+            run = beam_system.run_fmpy(path, stop_time, values)
+        row.update(beam_system.metrics(run, {**beam_system.bindings(path), **values}))
+    except Exception as e:  # the FMU's refusal, or fmpy's
+        errors = [line for line in log.getvalue().splitlines() if line.startswith("[ERROR]")]
+        row["error"] = errors[-1].removeprefix("[ERROR] ") if errors else f"{type(e).__name__}: {e}"
+    return row
+
+
+def plot_system(path, grid, rows):
+    """Each metric against the first parameter, a line per value of the
+    second, a column per value of the third (further ones: their first
+    value); the limits dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(grid)
+    x = names[0]
+    lines = names[1] if len(names) > 1 else None
+    facets = grid[names[2]] if len(names) > 2 else [None]
+    fixed = {n: grid[n][0] for n in names[3:]}
+    keep = [r for r in rows if all(r[n] == v for n, v in fixed.items())]
+    labels = {"settling_time": "2 % settling time (s)", "residual_vibration": "residual vibration (m)",
+              "peak_deflection_ratio": "peak |u(L)| / L", "peak_rate_ratio": "peak beam rate / validity limit",
+              "peak_tau_ratio": "peak |tau| / torque limit"}
+    limits = {"peak_deflection_ratio": 0.05, "peak_rate_ratio": 1.0, "peak_tau_ratio": 1.0}
+    fig, axes = plt.subplots(len(SYSTEM_METRICS), len(facets), figsize=(4.5 * len(facets) + 1, 2.5 * len(SYSTEM_METRICS)),
+                             squeeze=False, sharex=True)
+    for j, facet in enumerate(facets):
+        for i, m in enumerate(SYSTEM_METRICS):
+            ax = axes[i, j]
+            for value in (grid[lines] if lines else [None]):
+                sel = [r for r in keep if (facet is None or r[names[2]] == facet) and (value is None or r[lines] == value)]
+                sel.sort(key=lambda r: r[x])
+                item = _item_name(lines, value, rows) if lines else ""
+                ax.plot([r[x] for r in sel], [r[m] for r in sel], "o-", ms=3, label=f"{lines} = {item}" if lines else None)
+            if m in limits:
+                ax.axhline(limits[m], color="grey", ls="--", lw=0.8)
+            if m == "residual_vibration":
+                ax.set_yscale("log")
+            ax.grid(True, alpha=0.3)
+            if j == 0:
+                ax.set_ylabel(labels[m], fontsize=8)
+            if i == 0 and facet is not None:
+                ax.set_title(f"{names[2]} = {facet:g}", fontsize=9)
+            if i == len(SYSTEM_METRICS) - 1:
+                ax.set_xlabel(x)
+        if lines:
+            axes[0, j].legend(fontsize=7)
+    title = "BeamSystem.ssp: the slew of the system against its parameters"
+    if fixed:
+        title += " (" + ", ".join(f"{n} = {v}" for n, v in fixed.items()) + ")"
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+_ITEM_NAMES = {}
+
+
+def _item_name(name, value, rows):
+    """An Enumeration value by its item name where the grid came from names."""
+    return _ITEM_NAMES.get((name, value), f"{value:g}" if isinstance(value, float) else str(value))
 
 
 def plot(path, grid, rows):
@@ -268,9 +444,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--grid", action="append", default=[], metavar="NAME=v1,v2,...",
                         help="a parameter and its values (repeatable); default: zeta_c x omega_r x tip_mass")
-    parser.add_argument("--stop-time", type=float, default=DEFAULT_STOP_TIME)
+    parser.add_argument("--stop-time", type=float, default=None,
+                        help=f"seconds per run (default {DEFAULT_STOP_TIME}, with --system {SYSTEM_STOP_TIME})")
     parser.add_argument("--out", type=pathlib.Path, default=ROOT / "target" / "sweep")
     parser.add_argument("--fmu", type=pathlib.Path, default=ROOT / "target" / "fmu" / "FlexibleBeam.fmu")
+    parser.add_argument("--system", action="store_true", help="study BeamSystem.ssp (plant and controller)")
+    parser.add_argument("--ssp", type=pathlib.Path, default=ROOT / "target" / "fmu" / "BeamSystem.ssp")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786)")
     where.add_argument("--workers", type=int, help="worker processes of the local cluster (default: one per core)")
@@ -279,15 +458,33 @@ def main(argv=None):
     from distributed import Client, LocalCluster
     from fmpy import read_model_description
 
-    if not args.fmu.exists():
-        parser.error(f"{args.fmu} does not exist: build it with `cargo run --release -p build-fmu`")
-    if not (math.isfinite(args.stop_time) and args.stop_time > 0):
-        parser.error(f"--stop-time {args.stop_time}: a positive number of seconds")
-    md = read_model_description(str(args.fmu))
-    try:
-        grid = parse_grid(args.grid, md) if args.grid else dict(DEFAULT_GRID)
-    except GridError as e:
-        parser.error(str(e))
+    stop_time = args.stop_time if args.stop_time is not None else (
+        SYSTEM_STOP_TIME if args.system else DEFAULT_STOP_TIME)
+    if not (math.isfinite(stop_time) and stop_time > 0):
+        parser.error(f"--stop-time {stop_time}: a positive number of seconds")
+    if args.system:
+        if not args.ssp.exists():
+            parser.error(f"{args.ssp} does not exist: build it with `cargo run --release -p build-fmu`")
+        descriptions = system_descriptions(args.ssp)
+        try:
+            grid = parse_system_grid(args.grid or DEFAULT_SYSTEM_GRID, descriptions)
+        except GridError as e:
+            parser.error(str(e))
+        for name, values in grid.items():
+            for spec in args.grid or DEFAULT_SYSTEM_GRID:
+                if spec.split("=")[0].strip() == name:
+                    for text, value in zip(spec.partition("=")[2].split(","), values):
+                        _ITEM_NAMES[name, value] = text.strip()
+        path, task, metric_names = args.ssp, run_system_point, SYSTEM_METRICS
+    else:
+        if not args.fmu.exists():
+            parser.error(f"{args.fmu} does not exist: build it with `cargo run --release -p build-fmu`")
+        md = read_model_description(str(args.fmu))
+        try:
+            grid = parse_grid(args.grid, md) if args.grid else dict(DEFAULT_GRID)
+        except GridError as e:
+            parser.error(str(e))
+        path, task, metric_names = args.fmu, run_point, METRICS
     grid_points = points(grid)
     args.out.mkdir(parents=True, exist_ok=True)
 
@@ -301,7 +498,7 @@ def main(argv=None):
     try:
         print(f"{len(grid_points)} runs on {len(client.scheduler_info()['workers'])} workers "
               f"({args.scheduler or 'local cluster'})", file=sys.stderr)
-        rows = run_sweep(client, args.fmu, grid_points, args.stop_time, progress=True)
+        rows = run_sweep(client, path, grid_points, stop_time, progress=True, task=task)
     finally:
         client.close()
         if cluster is not None:
@@ -310,8 +507,11 @@ def main(argv=None):
 
     names = list(grid)
     csv_path, png_path = args.out / "results.csv", args.out / "sweep.png"
-    write_csv(csv_path, names, rows)
-    plot(png_path, grid, rows)
+    write_csv(csv_path, names, rows, metric_names)
+    if args.system:
+        plot_system(png_path, grid, rows)
+    else:
+        plot(png_path, grid, rows)
     failed = [r for r in rows if r["error"]]
     print(f"{len(rows)} runs in {elapsed:.1f} s ({len(rows) / elapsed:.1f} per second), {len(failed)} failed")
     for r in failed[:5]:

@@ -1,18 +1,20 @@
-"""The beam in a system: BeamSystem.ssp (FlexibleBeam as the plant, the
-sampled observer-based BeamController) run in Open Simulation Platform's
-libcosim at 3 ms.
+"""The beam in a system: BeamSystem.ssp (FlexibleBeam as the plant with a
+0.5 kg.m2 motor and hub, BeamController's collocated law with the 1 N.m
+limit) at 3 ms.
 
-1. A 0.5 rad slew (the system's own parameter bindings): the tip against the
-   hub angle times L, the observer's estimate against the true deflection,
-   and the command with its limit.
-2. The thesis step (r = 0.1 N.m, theta_ref = 0) co-simulated, against the
-   monolithic continuous closed loop of FlexibleBeam.fmu (control_enabled).
+1. The system's slew, 0.5 rad along the 10 s cycloid, run in libcosim as the
+   SSP binds it (no shaper), and with the ZVD shaper in fmpy's simulate_ssp
+   (libcosim does not set Enumerations): side by side, the set-point, the
+   tip, the deflection against 5 % of the length, the beam's rate against
+   the linear model's validity limit and the command against its limit.
+2. The thesis step (r = 0.1 N.m, no hub, pole placement, no limit to speak
+   of) co-simulated, against the monolithic continuous closed loop of
+   FlexibleBeam.fmu (control_enabled).
 
-Writes <out>/slew.csv, <out>/slew.png.
+Writes <out>/slew.csv, <out>/slew.png and <out>/thesis_step.png.
 Usage: python examples/system_slew.py [path/to/BeamSystem.ssp] [path/to/FlexibleBeam.fmu] [out_dir]
 """
 
-import os
 import pathlib
 import sys
 import time
@@ -23,41 +25,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import simulate_fmu  # noqa: E402
-from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
-from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
-from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import beam_system  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-STEP = 0.003
-L = 5.0
-
-
-def run(ssp, seconds, overrides=None):
-    """libcosim on the SSP; `overrides` are controller inputs set on top of
-    the SSD's bindings. Returns the time, the beam's and the controller's
-    outputs per step, and the wall time."""
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(os.path.abspath(ssp))
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer=observer)
-    beam = execution.slave_index_from_instance_name("beam")
-    controller = execution.slave_index_from_instance_name("controller")
-    bv = {v.name.decode(): v.reference for v in execution.slave_variables(beam)}
-    cv = {v.name.decode(): v.reference for v in execution.slave_variables(controller)}
-    for name, value in (overrides or {}).items():
-        execution.real_initial_value(slave_index=controller, variable_reference=cv[name], value=value)
-    beam_names = ["theta", "tip_position", "tip_deflection"]
-    controller_names = ["tau", "tip_deflection_est"]
-    steps = int(round(seconds / STEP))
-    rows = []
-    start = time.perf_counter()
-    for k in range(steps):
-        execution.step(step_count=1)
-        rows.append([(k + 1) * STEP]
-                    + observer.last_real_values(beam, [bv[n] for n in beam_names])
-                    + observer.last_real_values(controller, [cv[n] for n in controller_names]))
-    wall = time.perf_counter() - start
-    return np.array(rows), beam_names + controller_names, wall
+STOP = 25.0  # the system's default experiment
 
 
 def main():
@@ -65,53 +38,100 @@ def main():
     fmu = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else ROOT / "target" / "fmu" / "FlexibleBeam.fmu"
     out = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else ROOT / "target" / "system"
     out.mkdir(parents=True, exist_ok=True)
+    values = beam_system.bindings(ssp)
 
-    slew, names, wall = run(ssp, 8.0)
-    step, _, _ = run(ssp, 2.7, {"r": 0.1, "theta_ref": 0.0})
-    monolithic = simulate_fmu(str(fmu), start_values={"tau_in": 0.1, "control_enabled": True},
-                              stop_time=step[-1, 0], output_interval=STEP, output=["tip_position"])
-    col = {n: i + 1 for i, n in enumerate(names)}
+    started = time.perf_counter()
+    unshaped = beam_system.run_libcosim(ssp, STOP)
+    wall = time.perf_counter() - started
+    check = beam_system.run_fmpy(ssp, STOP)
+    same = all(np.array_equal(unshaped[k], check[k]) for k in unshaped if k in check and k != "time")
+    shaped = beam_system.run_fmpy(ssp, STOP, {"controller.shaper": 3})  # zvd
+    runs = {"no shaper (libcosim)": unshaped, "ZVD shaper (fmpy simulate_ssp)": shaped}
+    figures = {label: beam_system.metrics(run, values) for label, run in runs.items()}
 
+    names = [k for k in unshaped if k != "time"]
     csv = out / "slew.csv"
-    np.savetxt(csv, slew, delimiter=",", header=",".join(["time"] + names), comments="", fmt="%.12g")
+    table = np.column_stack([unshaped["time"]] + [unshaped[k] for k in names] + [shaped[k] for k in names])
+    header = ["time"] + [f"none:{k}" for k in names] + [f"zvd:{k}" for k in names]
+    np.savetxt(csv, table, delimiter=",", header=",".join(header), comments="", fmt="%.12g")
 
-    t = slew[:, 0]
-    fig, axes = plt.subplots(4, 1, figsize=(8, 13))
-    axes[0].plot(t, L * slew[:, col["theta"]], "k--", label="L theta (hub angle times L)")
-    axes[0].plot(t, slew[:, col["tip_position"]], "C0", label="tip position")
-    axes[0].set_ylabel("m")
-    axes[0].set_title("0.5 rad slew under the sampled controller (libcosim, T = 3 ms)")
-    axes[1].plot(t, slew[:, col["tip_deflection"]], "C0", label="tip deflection (plant)")
-    axes[1].plot(t, slew[:, col["tip_deflection_est"]], "C3:", label="observer's estimate")
-    axes[1].set_ylabel("m")
-    axes[1].set_title("What the observer sees: theta, theta_dot and the root moment only")
-    limit = 10.0
-    axes[2].step(t, slew[:, col["tau"]], "C2", where="post", label="command tau")
-    axes[2].axhline(limit, color="grey", ls="--", label="torque limit")
-    axes[2].axhline(-limit, color="grey", ls="--")
-    axes[2].set_ylabel("N.m")
-    axes[2].set_title("Command, clipped to the torque limit")
-    ts = step[:, 0]
-    mono = np.interp(ts, monolithic["time"], monolithic["tip_position"])
-    axes[3].plot(ts, mono, "k--", label="continuous closed loop (FlexibleBeam, control_enabled)")
-    axes[3].plot(ts, step[:, col["tip_position"]], "C1", label="co-simulated: plant + BeamController")
-    axes[3].set_ylabel("tip position (m)")
-    axes[3].set_title("Thesis step r = 0.1 N.m: sampled controller against the monolithic closed loop")
-    axes[3].set_xlabel("time (s)")
-    for ax in axes:
+    length = values["beam.L"]
+    limit = values["controller.torque_limit"]
+    rate_limit = beam_system.rate_limit(values)
+    fig, axes = plt.subplots(4, 2, figsize=(13, 12), sharex=True, sharey="row")
+    for col, (label, run) in enumerate(runs.items()):
+        t = run["time"]
+        m = figures[label]
+        ax = axes[0, col]
+        ax.plot(t, length * run["controller::theta_set"], "k--", label="L theta_set (the set-point)")
+        ax.plot(t, length * run["beam::theta"], "C2", label="L theta (hub)")
+        ax.plot(t, run["beam::tip_position"], "C0", label="tip position")
+        ax.set_ylabel("m")
+        ax.set_title(f"{label}\nsettled (2 %) at {m['settling_time']:.2f} s, "
+                     f"residual vibration {m['residual_vibration'] * 1e3:.2f} mm", fontsize=10)
+        ax = axes[1, col]
+        ax.plot(t, run["beam::tip_deflection"], "C0", label="tip deflection u(L)")
+        ax.plot(t, run["controller::tip_deflection_est"], "C3:", label="controller's estimate")
+        for sign in (1, -1):
+            ax.axhline(sign * 0.05 * length, color="grey", ls="--", lw=0.8)
+        ax.set_ylabel("m")
+        ax.set_title(f"peak |u(L)| = {100 * m['peak_deflection_ratio']:.2f} % of L (dashed: 5 %)", fontsize=10)
+        ax = axes[2, col]
+        ax.plot(t, run["beam::beam_rate"], "C1", label="beam's rate")
+        ax.plot(t, run["beam::theta_dot"], "C2", lw=0.7, alpha=0.7, label="hub rate")
+        for sign in (1, -1):
+            ax.axhline(sign * rate_limit, color="grey", ls="--", lw=0.8)
+        ax.set_ylabel("rad/s")
+        ax.set_title(f"peak beam rate {100 * m['peak_rate_ratio']:.0f} % of the validity limit "
+                     f"{rate_limit:.3f} rad/s (dashed)", fontsize=10)
+        ax = axes[3, col]
+        ax.step(t, run["controller::tau"], "C2", where="post", label="command tau")
+        for sign in (1, -1):
+            ax.axhline(sign * limit, color="grey", ls="--", lw=0.8)
+        ax.set_ylabel("N.m")
+        ax.set_xlabel("time (s)")
+        ax.set_title(f"peak |tau| {100 * m['peak_tau_ratio']:.0f} % of the {limit:g} N.m limit (dashed)", fontsize=10)
+    for ax in axes.flat:
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="best", fontsize=7)
+    fig.suptitle("BeamSystem: a 0.5 rad slew of the 5 m beam along a 10 s cycloid, collocated feedback, "
+                 "0.5 kg.m2 hub, T = 3 ms")
     fig.tight_layout()
     png = out / "slew.png"
-    fig.savefig(png, dpi=110)
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
 
-    err = np.max(np.abs(step[:, col["tip_position"]] - mono)) / np.max(np.abs(mono))
-    print(f"slew: theta {slew[-1, col['theta']]:.5f} rad at t = {t[-1]:.1f} s, largest deflection "
-          f"{np.max(np.abs(slew[:, col['tip_deflection']])):.3f} m, command at the limit for "
-          f"{STEP * np.sum(np.abs(slew[:, col['tau']]) >= limit):.2f} s")
+    # The thesis step co-simulated: pole placement on the thesis beam.
+    thesis = {"beam.hub_inertia": 0.0, "controller.hub_inertia": 0.0, "controller.design": 2,
+              "controller.theta_ref": 0.0, "controller.r": 0.1, "controller.slew_time": 0.0,
+              "controller.torque_limit": 10.0}
+    step = beam_system.run_fmpy(ssp, 2.7, thesis)
+    monolithic = simulate_fmu(str(fmu), start_values={"tau_in": 0.1, "control_enabled": True},
+                              stop_time=2.7, output_interval=beam_system.STEP, output=["tip_position"])
+    mono = np.interp(step["time"], monolithic["time"], monolithic["tip_position"])
+    err = np.max(np.abs(step["beam::tip_position"] - mono)) / np.max(np.abs(mono))
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(step["time"], mono, "k--", label="continuous closed loop (FlexibleBeam, control_enabled)")
+    ax.plot(step["time"], step["beam::tip_position"], "C1", label="co-simulated: plant + BeamController (pole_placement)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("tip position (m)")
+    ax.set_title(f"Thesis step r = 0.1 N.m: sampled controller against the monolithic loop ({err:.1e} of the peak)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    step_png = out / "thesis_step.png"
+    fig.savefig(step_png, dpi=100)
+    plt.close(fig)
+
+    for label, m in figures.items():
+        print(f"{label}: peak |u(L)|/L {m['peak_deflection_ratio']:.4f}, peak beam rate "
+              f"{m['peak_rate_ratio'] * rate_limit:.4f} rad/s ({100 * m['peak_rate_ratio']:.0f} % of the limit), "
+              f"peak |tau| {m['peak_tau_ratio'] * limit:.3f} N.m, settling time {m['settling_time']:.2f} s, "
+              f"residual vibration {m['residual_vibration']:.2e} m")
+    print(f"fmpy's simulate_ssp gives libcosim's numbers bit for bit: {same}")
     print(f"thesis step co-simulated vs continuous closed loop: {err:.2e} of the peak (the sampling and the delay)")
-    print(f"libcosim wall time: {wall / t[-1] * 1e3:.2f} ms per simulated second")
-    print(f"wrote {csv}\nwrote {png}")
+    print(f"libcosim wall time: {wall / STOP * 1e3:.2f} ms per simulated second")
+    print(f"wrote {csv}\nwrote {png}\nwrote {step_png}")
 
 
 if __name__ == "__main__":

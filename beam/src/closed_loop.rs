@@ -65,7 +65,7 @@ pub fn run(
             tip_position: sim.output(Output::TipPosition, command),
             command,
             estimate: controller.estimate_at(&state, t),
-            set_point: state.reference.at(t, controller.profile()).0,
+            set_point: controller.set_point_at(&state, t),
         });
         controller.advance(&mut state, &inputs, t + t_s);
         applied = command + disturbance(t);

@@ -309,6 +309,8 @@ pub struct HubDrivenBeam {
     ramp: DVector<f64>,
     /// u(L) = Σ φ_i(L) q_i.
     tip: DVector<f64>,
+    /// g = M_ff⁻¹ m_fθ: v = q̇ + g θ̇.
+    g: DVector<f64>,
 }
 
 impl HubDrivenBeam {
@@ -352,12 +354,22 @@ impl HubDrivenBeam {
             hold: e.view((0, 2 * n), (2 * n, 1)).column(0).clone_owned(),
             ramp: e.view((0, 2 * n + 1), (2 * n, 1)).column(0).clone_owned(),
             tip,
+            g: g.column(0).clone_owned(),
         })
     }
 
     /// The state at rest.
     pub fn rest(&self) -> DVector<f64> {
         DVector::zeros(self.phi.nrows())
+    }
+
+    /// The beam undeflected and still relative to a hub turning at
+    /// `theta_dot` (q = 0, q̇ = 0: v = g θ̇).
+    pub fn undeflected(&self, theta_dot: f64) -> DVector<f64> {
+        let n = self.g.len();
+        let mut x = self.rest();
+        x.rows_mut(n, n).copy_from(&(&self.g * theta_dot));
+        x
     }
 
     /// The state one sample on from `x`, θ̇ going linearly from `from` to `to`.

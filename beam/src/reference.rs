@@ -166,17 +166,26 @@ impl ReferenceState {
     /// A new set-point `value` sampled; a change takes effect from `start`.
     /// The first sample starts the reference at `initial` (the measured
     /// hub angle), so that a set-point present from the start is slewed to.
-    pub fn sample(&mut self, value: f64, initial: f64, start: f64, profile: &Profile) {
+    /// Changes complete at every time from `earliest` on (the earliest the
+    /// reference is asked for from now) join the origin: exactly, their
+    /// profile is 1 there.
+    pub fn sample(
+        &mut self,
+        value: f64,
+        initial: f64,
+        earliest: f64,
+        start: f64,
+        profile: &Profile,
+    ) {
         if !self.started {
             self.started = true;
             self.origin = initial;
             self.last = initial;
         }
-        // Changes whose profile has ended join the origin.
         let end = profile.duration();
         let origin = &mut self.origin;
         self.changes.retain(|&(t0, delta)| {
-            let done = start - t0 > end;
+            let done = earliest - t0 >= end;
             if done {
                 *origin += delta;
             }

@@ -429,6 +429,17 @@ impl ControllerDesign {
         state.estimates[self.current(state, time)]
     }
 
+    /// The set-point at the last sample point at or before `time` (from
+    /// t₀): held between samples, as the commands are, and evaluated on the
+    /// exact grid k T, whatever the master's clock.
+    pub fn set_point_at(&self, state: &ControllerState, time: f64) -> f64 {
+        let k = (state.sample + self.current(state, time) as u64).saturating_sub(1);
+        state
+            .reference
+            .at(k as f64 * self.params.sample_period, &self.profile)
+            .0
+    }
+
     /// 1 when `time` has reached the next sample t_k (within the grid's
     /// tolerance), 0 before.
     fn current(&self, state: &ControllerState, time: f64) -> usize {
@@ -442,9 +453,11 @@ impl ControllerDesign {
         let t = self.params.sample_period;
         let k = state.sample;
         let (now, next) = (k as f64 * t, (k + 1) as f64 * t);
+        // From now on the reference is asked for at t_k (the collocated
+        // error) and later.
         state
             .reference
-            .sample(inputs.theta_ref, inputs.theta, next, &self.profile);
+            .sample(inputs.theta_ref, inputs.theta, now, next, &self.profile);
         let (previous, current) = (state.commands[0], state.commands[1]);
         // The feedforward: the rigid inertia times the mean acceleration
         // over [t_{k+1}, t_{k+2}), when u_{k+1} is held (none for a step).
@@ -472,10 +485,12 @@ impl ControllerDesign {
                 };
                 // The estimate: advance to t_k with θ̇ linear over the last
                 // sample, then predict t_{k+1} with θ̇ extrapolated.
-                let x = state.law.rows(0, n).clone_owned();
+                // From the first sample the beam is taken undeflected and
+                // still relative to the hub (as the plant starts).
                 let x = if k == 0 {
-                    x
+                    c.estimate.undeflected(inputs.theta_dot)
                 } else {
+                    let x = state.law.rows(0, n).clone_owned();
                     c.estimate.advance(&x, last_rate, inputs.theta_dot)
                 };
                 let predicted =

@@ -36,11 +36,16 @@ pub enum Output {
     /// Bending moment at `gauge_position` (N·m), by force summation: what a
     /// strain gauge on the beam reads. It sees the torque directly.
     GaugeMoment,
+    /// The beam's rate θ̇_r (rad/s): its angular momentum over its rigid
+    /// inertia, (M q̇)_θ / m_θθ, the rate of the rigid link of the same
+    /// momentum ([`Output::RigidTipPosition`] / L); what the validity
+    /// envelope watches ([`crate::validity`]).
+    BeamRate,
 }
 
 impl Output {
     /// All outputs, in row order of [`StateSpace::c`].
-    pub const ALL: [Output; 9] = [
+    pub const ALL: [Output; 10] = [
         Output::TipPosition,
         Output::TipDeflection,
         Output::Theta,
@@ -50,6 +55,7 @@ impl Output {
         Output::RootMoment,
         Output::TipAcceleration,
         Output::GaugeMoment,
+        Output::BeamRate,
     ];
 
     /// Row index in the output matrices.
@@ -98,6 +104,9 @@ impl StateSpace {
         c[(rows(Output::ThetaDot), 1)] = v[(theta_row, 0)];
         c[(rows(Output::TipPosition), 0)] = l * v[(theta_row, 0)];
         c[(rows(Output::RigidTipPosition), 0)] = l * v[(theta_row, 0)];
+        // (M q̇)_θ = √m_θθ ṗ₀: the flexible modes, M-orthogonal to the rigid
+        // one, carry no angular momentum.
+        c[(rows(Output::BeamRate), 1)] = v[(theta_row, 0)];
         for k in 1..=n_modes {
             let w = omega[k - 1];
             let (ip, iv) = (2 * k, 2 * k + 1);
@@ -186,7 +195,9 @@ impl StateSpace {
             c[(row(Output::TipDeflection), k)] = tip[k];
             c[(row(Output::TipPosition), k)] = tip[k];
             c[(row(Output::RigidTipPosition), k)] = l * m[(k, n_modes)] / m[(n_modes, n_modes)];
+            c[(row(Output::BeamRate), nq + k)] = m[(k, n_modes)] / m[(n_modes, n_modes)];
         }
+        c[(row(Output::BeamRate), nq + n_modes)] = 1.0;
         d[row(Output::Tau)] = 1.0;
         let mut system = StateSpace { a, b, c, d };
         // An output wᵀ q̈ weighs the acceleration rows (nq + i) of ż = A z + B u.

@@ -7,8 +7,8 @@
 //! for the configured beam and payload.
 //!
 //! The rate is the beam's: its angular momentum over its rigid inertia,
-//! θ̇_r = (M q̇)_θ / m_θθ, the rate of the rigid link of the same momentum
-//! (`rigid_tip_position`). In a steady spin it is the hub rate θ̇; in a
+//! θ̇_r = (M q̇)_θ / m_θθ ([`crate::Output::BeamRate`]), the rate of the
+//! rigid link of the same momentum. In a steady spin it is the hub rate θ̇; in a
 //! transient the hub rate rings at the high modes' frequencies, the more so
 //! the lighter the hub: with no hub inertia the thesis step's θ̇ peaks at
 //! 0.1 rad/s with 2 modes, 0.34 with 8 and 0.85 with 20 (every mode of the
@@ -17,9 +17,6 @@
 
 use std::fmt;
 
-use nalgebra::DVector;
-
-use crate::assumed_modes::AssumedModesModel;
 use crate::params::Parameters;
 use crate::shapes::clamped_root;
 
@@ -108,19 +105,4 @@ impl fmt::Display for Excursion {
             ),
         }
     }
-}
-
-/// θ̇_r in the scaled modal coordinates of [`crate::StateSpace`]:
-/// the weight of ṗ₀ (the rigid mode's rate, `x[1]`), 1/√m_θθ. The flexible
-/// modes carry no angular momentum (they are M-orthogonal to the rigid mode).
-pub fn rigid_rate_modal_weight(model: &AssumedModesModel) -> f64 {
-    model.modes()[(model.n_modes(), 0)]
-}
-
-/// θ̇_r = Σ w_i q̇_i in physical coordinates: the weights of (q̇₁ … q̇_N, θ̇),
-/// the θ row of M over m_θθ.
-pub fn rigid_rate_physical_weights(model: &AssumedModesModel) -> DVector<f64> {
-    let n = model.n_modes();
-    let m = model.mass();
-    DVector::from_fn(n + 1, |i, _| m[(n, i)] / m[(n, n)])
 }

@@ -287,6 +287,49 @@ fn without_a_hub_the_root_moment_is_the_torque() {
 }
 
 #[test]
+fn the_beam_rate_is_the_angular_momentum_over_the_rigid_inertia() {
+    // (M q̇)_θ / m_θθ at any state, open and closed loop, in both coordinates
+    // (the modal row uses the rigid mode alone: the flexible modes carry no
+    // momentum, to rounding); and from rest under a held torque the momentum
+    // is τ t, so the rate is τ t / J.
+    for control_enabled in [false, true] {
+        let p = Parameters {
+            n_modes: 6,
+            tip_mass: 0.3,
+            hub_inertia: 0.7,
+            control_enabled,
+            ..Default::default()
+        };
+        let (sys, mut sim) = excited(&p);
+        let m = sys.model().mass().clone();
+        let nq = p.n_modes + 1;
+        for _ in 0..10 {
+            sim.step(0.05, 0.017).unwrap();
+            let z = physical(&sys, sim.state());
+            let want = (m.row(nq - 1) * z.rows(nq, nq))[0] / m[(nq - 1, nq - 1)];
+            let got = sim.output(Output::BeamRate, 0.05);
+            assert!((got - want).abs() <= 1e-13 * z.amax(), "{got} {want}");
+            let physical_row = sys.physical_system().output(Output::BeamRate, &z, 0.05);
+            assert!((physical_row - want).abs() <= 1e-13 * z.amax());
+        }
+    }
+    let p = Parameters {
+        n_modes: 8,
+        ..Default::default()
+    };
+    let sys = BeamSystem::new(&p).unwrap();
+    let mut sim = sys.simulator();
+    for k in 1..=100 {
+        sim.step(0.4, 0.03).unwrap();
+        let want = 0.4 * 0.03 * f64::from(k) / p.rigid_inertia();
+        assert!(
+            (sim.output(Output::BeamRate, 0.4) - want).abs() <= 1e-14,
+            "{k}"
+        );
+    }
+}
+
+#[test]
 fn tip_acceleration_is_the_second_derivative_of_the_tip_position() {
     let p = Parameters {
         n_modes: 4,

@@ -93,7 +93,7 @@ pub fn beam_system<'a>(
                 name: "beam",
                 info: beam,
                 bindings: plant,
-                observed: vec!["tip_position", "tip_deflection"],
+                observed: vec!["tip_position", "tip_deflection", "beam_rate"],
             },
             Component {
                 name: "controller",

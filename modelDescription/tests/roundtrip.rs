@@ -182,6 +182,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         "root_moment",
         "tip_acceleration",
         "gauge_moment",
+        "beam_rate",
     ];
     assert_eq!(
         outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
@@ -204,6 +205,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         everything.clone(),
         everything.clone(),
         everything.clone(),
+        with(q_dot.clone(), &[theta_dot]),
     ];
     for (u, e) in outputs.iter().zip(expected) {
         assert_eq!(
@@ -248,6 +250,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     // states and derivatives with initial calculated, in index order.
     let initial = md.model_structure.initial_unknowns.unwrap().unknowns;
     let mut expected: Vec<usize> = names.map(index).to_vec();
+    expected.extend(["rate_limit", "deflection_limit"].map(index));
     expected.extend(elements("omega"));
     expected.extend(&q);
     expected.extend(&q_dot);
@@ -276,6 +279,10 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
             with(inertial.clone(), &[tau_in, index("gauge_position")])
         } else if elements("omega").contains(&u.index) {
             structural.clone()
+        } else if u.index == index("rate_limit") {
+            ["L", "EI", "rho", "tip_mass"].map(index).to_vec()
+        } else if u.index == index("deflection_limit") {
+            vec![index("L")]
         } else {
             vec![]
         };

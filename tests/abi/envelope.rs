@@ -127,18 +127,17 @@ fn a_long_step_is_watched_inside() {
     };
     let core = BeamSystem::new(&p).unwrap();
     let envelope = Envelope::new(&p);
-    let w = beam::validity::rigid_rate_modal_weight(core.model());
     let mut sim = core.simulator();
     let (mut peak, mut deflection) = (0.0f64, 0.0f64);
     let r = 0.01;
     for _ in 0..8000 {
         sim.step(r, 1e-2).unwrap();
-        peak = peak.max((w * sim.state()[1]).abs());
+        peak = peak.max(sim.output(beam::Output::BeamRate, r).abs());
         deflection = deflection.max(sim.output(beam::Output::TipDeflection, r).abs());
     }
     // r sized for a peak rate of 0.3 rad/s.
     let scale = 0.3 / peak;
-    let end = (w * sim.state()[1] * scale).abs();
+    let end = (sim.output(beam::Output::BeamRate, r) * scale).abs();
     assert!(end < 0.1 * envelope.rate_limit, "{end}");
     assert!(
         deflection * scale < envelope.deflection_limit,

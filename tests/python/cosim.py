@@ -41,15 +41,17 @@ class Unit:
         self.fmu.freeInstance()
 
 
-SENSORS = ["theta", "theta_dot", "root_moment"]
+SENSORS = ["theta", "theta_dot", "gauge_moment"]
 BEAM_OUT = ["theta", "tip_position", "tip_deflection", "tau"]
 
 
 def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controller=None,
-             disturbance=lambda t: 0.0):
+             disturbance=lambda t: 0.0, warnings=None):
     """Rows per communication point t_k, k = 0..steps: t, beam theta, tip
     position, tip deflection, applied torque, controller command, estimated
-    deflection."""
+    deflection. The sensors are read before the torque is set (Jacobi). The
+    beam's steps that return fmi2Warning are appended to `warnings` (their
+    start times)."""
     b = Unit(beam_path, "beam", {"control_enabled": False, **(beam or {})})
     c = Unit(controller_path, "controller", controller or {})
     sensors = [b.vr(n) for n in SENSORS]
@@ -69,7 +71,9 @@ def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controlle
                 break
             c.fmu.setReal(ctrl_in, y)
             c.fmu.doStep(t, step)
-            b.fmu.doStep(t, step)
+            # fmpy raises above fmi2Warning; the status itself tells the warning.
+            if b.fmu.fmi2DoStep(b.fmu.component, t, step, 1) == 1 and warnings is not None:
+                warnings.append(t)
     finally:
         b.free()
         c.free()

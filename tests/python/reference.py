@@ -25,6 +25,7 @@ class Params:
     zeta_c: float = 0.5
     omega_r: float = 2.0
     basis: str = "clamped_payload"
+    gauge_position: float = 0.5
 
     def start_values(self):
         values = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -100,6 +101,19 @@ class Reference:
             M[i, n] = M[n, i] = p.rho * quad(lambda x: x * phi_i(x), p.L, 2 * p.L**2) + p.tip_mass * p.L * tip[i]
         M[n, n] = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
         self.root_curvature = np.array([dd(0.0) for _, dd in shapes])
+        self.gauge_curvature = np.array([dd(p.gauge_position) for _, dd in shapes])
+        # Force summation (system.md): M(eta) = int_eta^L rho (xi - eta) a(xi)
+        # dxi + tip_mass (L - eta) a(L), a = xi theta'' + sum phi_i q_i'': the
+        # weights of (q'', theta'') by quadrature of the shapes.
+        def moment_weights(eta):
+            arm = p.L - eta
+            w = [p.rho * integrate.quad(lambda x: (x - eta) * phi(x), eta, p.L, limit=200,
+                                        epsabs=1e-13 * p.L**2, epsrel=1e-12)[0] + p.tip_mass * arm * phi(p.L)
+                 for phi, _ in shapes]
+            w.append(p.rho * integrate.quad(lambda x: (x - eta) * x, eta, p.L)[0] + p.tip_mass * arm * p.L)
+            return np.array(w)
+        self.root_weights = moment_weights(0.0)
+        self.gauge_weights = moment_weights(p.gauge_position)
         w2, V = linalg.eigh(K, M)           # V^T M V = I, ascending
         w2[0] = 0.0                          # the rigid mode (round-off ~1e-12)
         omega = np.sqrt(w2)
@@ -121,11 +135,14 @@ class Reference:
 
     def tip_acceleration_feedthrough(self):
         """d(tip acceleration)/d(torque): c^T M^-1 e with c = (phi_i(L), L)."""
+        return self.feedthrough(np.concatenate([self.tip, [self.p.L]]))
+
+    def feedthrough(self, weights):
+        """d(w^T q'')/d(torque) at any state: w^T M^-1 e."""
         n = self.p.n_modes + 1
         e = np.zeros(n)
         e[-1] = 1.0
-        c = np.concatenate([self.tip, [self.p.L]])
-        return c @ linalg.solve(self.M, e)
+        return weights @ linalg.solve(self.M, e)
 
     def gains(self, A, B):
         p = self.p
@@ -177,13 +194,38 @@ class Reference:
             deflection = self.tip @ q[:-1]
             rows.append((t, p.L * q[-1] + deflection, deflection, q[-1], qd[-1],
                          tau - K @ z[:2 * n], p.L * z[2 * n],
-                         p.EI * self.root_curvature @ q[:-1],
-                         p.L * qdd[-1] + self.tip @ qdd[:-1]))
+                         self.root_weights @ qdd,
+                         p.L * qdd[-1] + self.tip @ qdd[:-1],
+                         self.gauge_weights @ qdd,
+                         self.M[-1, :] @ qd / self.M[-1, -1]))
         return np.array(rows)
+
+    def open_loop_states(self, tau, times):
+        """The physical state (q, q') at equally spaced `times` from rest
+        under a held torque `tau`, open loop."""
+        A, B = self.state_space()
+        m = len(B)
+        dt = times[1] - times[0]
+        aug = np.zeros((m + 1, m + 1))
+        aug[:m, :m] = A * dt
+        aug[:m, m] = B * dt
+        E = linalg.expm(aug)
+        z = np.zeros(m)
+        out = [z]
+        for _ in times[1:]:
+            z = E[:m, :m] @ z + E[:m, m] * tau
+            out.append(z)
+        return np.array(out)
+
+    def mode_displacement_moments(self, q):
+        """The moments at the root and the gauge by the mode-displacement sum
+        -EI sum phi_i''(eta) q_i (the sign of force summation's convention):
+        the curvature of the truncated expansion, for comparison."""
+        return (-self.p.EI * self.root_curvature @ q[:-1], -self.p.EI * self.gauge_curvature @ q[:-1])
 
 
 OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid_tip_position",
-           "root_moment", "tip_acceleration"]
+           "root_moment", "tip_acceleration", "gauge_moment", "beam_rate"]
 
 
 def exact_frequencies(p: Params, count: int):

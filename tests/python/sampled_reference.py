@@ -2,13 +2,22 @@
 shared/spec/system.md and shared/spec/beam-model.md only.
 
 Written in physical coordinates (q, q') on the plant of reference.py: the
-sampled plant by scipy.signal.cont2discrete (zero-order hold), the
-delay-aware feedback by scipy.signal.place_poles on the sampled plant, the
-observer by place_poles on the dual of the current estimator, the set-point
-gain from the steady state of the sampled loop, and the loop stepped sample by
-sample with the command clipped. Shares no code with the Rust design (modal
-coordinates, partial fractions, Kautsky-Nichols-Van Dooren with Tits-Yang
-pairs, Pade exponentials).
+sampled plant by scipy.signal.cont2discrete (zero-order hold), the sensors
+theta, theta_dot and the gauge's bending moment by force summation (its
+weights by quadrature, its feedthrough of the torque included), the
+set-point profile (cycloid, rigid-body feedforward, ZV/ZVD shapers) from the
+formulas, and the loop stepped sample by sample with the command clipped.
+
+Two laws:
+- collocated: the gains are the FMU's (its calculated parameters kp, kd,
+  rate_filter); the tests check independently what the FMU claims of them.
+  The deflection estimate is the design model's flexible rows driven by the
+  hub acceleration, held constant between samples (the rate linear);
+- pole placement: the delay-aware feedback by scipy.signal.place_poles on the
+  sampled plant, the observer by place_poles on the dual of the current
+  estimator.
+Shares no code with the Rust design (modal coordinates, partial fractions,
+Kautsky-Nichols-Van Dooren with Tits-Yang pairs, Pade exponentials).
 """
 
 import dataclasses
@@ -20,14 +29,26 @@ from scipy import linalg, signal
 
 from reference import Params, Reference
 
+# The Enumeration items of BeamController (system.md).
+DESIGN_ITEMS = {"collocated": 1, "pole_placement": 2}
+SHAPER_ITEMS = {"none": 1, "zv": 2, "zvd": 3}
+
 
 @dataclass
 class ControllerParams:
+    design: str = "collocated"
     sample_period: float = 0.003
     observer_factor: float = 4.0
-    torque_limit: float = 10.0
+    torque_limit: float = 1.0
     zeta_flex: float = 0.5
-    use_root_moment: bool = True
+    slew_time: float = 10.0
+    shaper: str = "none"
+
+    def start_values(self):
+        values = dataclasses.asdict(self)
+        values["design"] = DESIGN_ITEMS[self.design]
+        values["shaper"] = SHAPER_ITEMS[self.shaper]
+        return values
 
 
 class SampledPlant:
@@ -45,21 +66,24 @@ class SampledPlant:
         theta[n - 1] = 1.0
         theta_dot = np.zeros(2 * n)
         theta_dot[2 * n - 1] = 1.0
-        moment = np.zeros(2 * n)
-        moment[: n - 1] = self.p.EI * self.ref.root_curvature
         deflection = np.zeros(2 * n)
         deflection[: n - 1] = self.ref.tip
-        self.rows = {"theta": theta, "theta_dot": theta_dot, "root_moment": moment,
-                     "tip_deflection": deflection,
-                     "tip_position": deflection + self.p.L * theta}
-        C = np.vstack([theta, theta_dot, moment])
-        Phi, Gamma, _, _, _ = signal.cont2discrete((A, B.reshape(-1, 1), C, np.zeros((3, 1))), T,
+        # The gauge moment w^T q'' = w^T (A x + B u) at the accelerations.
+        gauge = self.ref.gauge_weights @ A[n:, :]
+        self.gauge_feedthrough = self.ref.gauge_weights @ B[n:]
+        self.rows = {"theta": theta, "theta_dot": theta_dot, "gauge_moment": gauge,
+                     "tip_deflection": deflection, "tip_position": deflection + self.p.L * theta}
+        Phi, Gamma, _, _, _ = signal.cont2discrete((A, B.reshape(-1, 1), np.eye(2 * n), np.zeros((2 * n, 1))), T,
                                                    method="zoh")
         self.Phi, self.Gamma = Phi, Gamma.ravel()
+        self.C = np.vstack([theta, theta_dot, gauge])
+        self.D = np.array([0.0, 0.0, self.gauge_feedthrough])
 
-    def sensors(self, use_root_moment=True):
-        names = ["theta", "theta_dot"] + (["root_moment"] if use_root_moment else [])
-        return np.vstack([self.rows[name] for name in names])
+    def rigid_rate(self, x):
+        """The beam's rate: its angular momentum over its rigid inertia."""
+        n = self.n
+        M = self.ref.M
+        return M[-1, :] @ x[n:] / M[-1, -1]
 
 
 def design_poles(omega_flex, p: Params, zeta_flex: float):
@@ -72,63 +96,206 @@ def design_poles(omega_flex, p: Params, zeta_flex: float):
     return np.array(poles)
 
 
-class SampledController:
-    """The controller of system.md designed on `p` (the design model)."""
+def cycloid(t, slew_time):
+    """The unit rest-to-rest profile and its rate (a step for slew_time 0)."""
+    if t < 0:
+        return 0.0, 0.0
+    if slew_time == 0 or t >= slew_time:
+        return 1.0, 0.0
+    s = t / slew_time
+    return s - np.sin(2 * np.pi * s) / (2 * np.pi), (1 - np.cos(2 * np.pi * s)) / slew_time
 
-    def __init__(self, p: Params, c: ControllerParams = ControllerParams()):
+
+def shaper_impulses(shaper, omega, zeta):
+    """(delay, amplitude) of the ZV / ZVD shapers for a mode (omega, zeta)
+    (Singer and Seering): K = exp(-zeta pi / sqrt(1 - zeta^2)), impulses
+    half a damped period apart."""
+    if shaper == "none" or zeta >= 1:
+        return [(0.0, 1.0)]
+    k = np.exp(-zeta * np.pi / np.sqrt(1 - zeta**2))
+    half = np.pi / (omega * np.sqrt(1 - zeta**2))
+    if shaper == "zv":
+        return [(0.0, 1 / (1 + k)), (half, k / (1 + k))]
+    return [(0.0, 1 / (1 + k) ** 2), (half, 2 * k / (1 + k) ** 2), (2 * half, k**2 / (1 + k) ** 2)]
+
+
+class SetPoint:
+    """theta_ref's changes, each reached along the shaped cycloid from the
+    sample after it is seen; the first sample starts from the measured angle."""
+
+    def __init__(self, slew_time, impulses):
+        self.slew_time, self.impulses = slew_time, impulses
+        self.changes = []
+        self.last = None
+
+    def sample(self, theta_ref, theta, start):
+        if self.last is None:
+            self.origin = theta
+            self.last = theta
+        if theta_ref != self.last:
+            self.changes.append((start, theta_ref - self.last))
+            self.last = theta_ref
+
+    def at(self, t):
+        x, v = self.origin, 0.0
+        for t0, delta in self.changes:
+            for d, a in self.impulses:
+                c, dc = cycloid(t - t0 - d, self.slew_time)
+                x += delta * a * c
+                v += delta * a * dc
+        return x, v
+
+
+class SampledController:
+    """The controller of system.md designed on `p` (the design model). For the
+    collocated law, `gains` = (kp, kd, rate_filter, omega_1, zeta_1) as the
+    FMU reports them (rate_filter 0: none)."""
+
+    def __init__(self, p: Params, c: ControllerParams = ControllerParams(), gains=None):
         self.p, self.c = p, c
         T = c.sample_period
         self.plant = SampledPlant(p, T)
         Phi, Gamma = self.plant.Phi, self.plant.Gamma
-        s = design_poles(self.plant.ref.omega, p, c.zeta_flex)
-        self.feedback_poles = np.exp(s * T)
-        self.observer_poles = np.exp(c.observer_factor * s * T)
-        self.K = signal.place_poles(Phi, Gamma.reshape(-1, 1), self.feedback_poles).gain_matrix.ravel()
-        self.C = self.plant.sensors(c.use_root_moment)
-        # Current estimator: the error obeys (Phi - L C Phi); place its dual.
-        # With three sensors the gain is not unique; place_poles iterates
-        # towards the most robust one, and every iterate places the poles
-        # exactly: its "convergence not reached" (payload designs) is about
-        # the robustness measure only.
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Convergence was not reached")
-            dual = signal.place_poles(Phi.T, (self.C @ Phi).T, self.observer_poles, maxiter=100)
-        self.L = dual.gain_matrix.T
-        # The loop of (x, u) with u_{k+1} = v - K (Phi x_k + Gamma u_k):
-        n = Phi.shape[0]
-        G = np.zeros((n + 1, n + 1))
-        G[:n, :n] = Phi
-        G[:n, n] = Gamma
-        G[n, :n] = -self.K @ Phi
-        G[n, n] = -self.K @ Gamma
-        e = np.zeros(n + 1)
-        e[n] = 1.0
-        steady = linalg.solve(np.eye(n + 1) - G, e)
-        self.set_point_gain = 1.0 / (self.plant.rows["theta"] @ steady[:n])
+        self.inertia = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
+        if c.design == "collocated":
+            self.kp, self.kd, self.rate_filter, omega_1, zeta_1 = gains
+            self._hub_driven(p, T)
+        else:
+            s = design_poles(self.plant.ref.omega, p, c.zeta_flex)
+            self.feedback_poles = np.exp(s * T)
+            self.observer_poles = np.exp(c.observer_factor * s * T)
+            self.K = signal.place_poles(Phi, Gamma.reshape(-1, 1), self.feedback_poles).gain_matrix.ravel()
+            # Current estimator: the error obeys (Phi - L C Phi); place its
+            # dual. With three sensors the gain is not unique; place_poles
+            # iterates towards the most robust one, and every iterate places
+            # the poles exactly: its "convergence not reached" is about the
+            # robustness measure only.
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message="Convergence was not reached")
+                dual = signal.place_poles(Phi.T, (self.plant.C @ Phi).T, self.observer_poles, maxiter=100)
+            self.L = dual.gain_matrix.T
+            n = self.plant.n
+            rest = np.zeros(2 * n)
+            rest[n - 1] = 1.0
+            self.set_point_gain = self.K @ rest
+            rate = np.zeros(2 * n)
+            rate[2 * n - 1] = 1.0
+            self.rate_gain = self.K @ rate
+            omega_1, zeta_1 = self.plant.ref.omega[0], c.zeta_flex
+        self.impulses = shaper_impulses(c.shaper, omega_1, zeta_1)
+
+    def _hub_driven(self, p, T):
+        """The design model's flexible rows M_ff q'' + C_ff q' + K_ff q =
+        -m_ftheta theta'' with theta'' held over a sample: ZOH of (q, q')."""
+        ref = self.plant.ref
+        n = p.n_modes
+        Mff, Kff, Cff = ref.M[:n, :n], ref.K[:n, :n], ref.C[:n, :n]
+        mft = ref.M[:n, n]
+        Minv = linalg.inv(Mff)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kff, -Minv @ Cff]])
+        B = np.concatenate([np.zeros(n), -Minv @ mft])
+        self.hub_Phi, self.hub_Gamma, _, _, _ = [np.asarray(m) for m in signal.cont2discrete(
+            (A, B.reshape(-1, 1), np.eye(2 * n), np.zeros((2 * n, 1))), T, method="zoh")]
+        self.hub_Gamma = self.hub_Gamma.ravel()
+        self.hub_tip = np.concatenate([ref.tip, np.zeros(n)])
 
     def run(self, plant: SampledPlant, steps, r=0.0, theta_ref=0.0, disturbance=lambda t: 0.0):
         """The sampled loop from rest: the controller samples the plant's
-        sensors at t_k and applies the command from t_{k+1}; `disturbance(t)`
-        is added to the command on its way to the plant. Rows: t, theta,
-        tip_position, tip_deflection, command, estimated deflection."""
-        T = self.c.sample_period
+        sensors at t_k (the gauge under the command before t_k) and applies
+        the command from t_{k+1}; `disturbance(t)` is added to the command
+        on its way to the plant. Rows: t, theta, tip_position, tip_deflection,
+        command, estimated deflection, set-point, beam's rate."""
+        c = self.c
+        T = c.sample_period
         Phi, Gamma = self.plant.Phi, self.plant.Gamma
         x = np.zeros(plant.Phi.shape[0])
-        xhat = np.zeros(Phi.shape[0])
-        u = 0.0
-        limit = self.c.torque_limit
-        Cp = plant.sensors(self.c.use_root_moment)
+        u_prev, u = 0.0, 0.0
+        limit = c.torque_limit
+        sp = SetPoint(c.slew_time, self.impulses)
+        collocated = c.design == "collocated"
+        if collocated:
+            a = np.exp(-self.rate_filter * T) if self.rate_filter > 0 else 0.0
+            w = 0.0
+            xh = np.zeros(len(self.hub_tip))
+            last_rate = None
+            est_now, est_next = 0.0, 0.0
+        else:
+            xhat = np.zeros(Phi.shape[0])
+            est_now, est_next = 0.0, 0.0
         rows = []
         for k in range(steps + 1):
             t = k * T
             rows.append((t, plant.rows["theta"] @ x, plant.rows["tip_position"] @ x,
-                         plant.rows["tip_deflection"] @ x, u,
-                         self.plant.rows["tip_deflection"] @ xhat))
-            y = Cp @ x
-            xbar = xhat + self.L @ (y - self.C @ xhat)
-            raw = r + self.set_point_gain * theta_ref - self.K @ (Phi @ xbar + Gamma * u)
+                         plant.rows["tip_deflection"] @ x, u, est_now, sp.at(t)[0] if sp.last is not None else 0.0,
+                         plant.rigid_rate(x)))
+            y = plant.C @ x + plant.D * u_prev
+            theta, theta_dot = y[0], y[1]
+            sp.sample(theta_ref, theta, t + T)
+            ff = 0.0
+            if c.slew_time > 0:
+                ff = self.inertia * (sp.at(t + 2 * T)[1] - sp.at(t + T)[1]) / T
+            if collocated:
+                angle, rate = sp.at(t)
+                e_rate = rate - theta_dot
+                w = a * w + (1 - a) * e_rate if self.rate_filter > 0 else e_rate
+                if last_rate is not None:
+                    xh = self.hub_Phi @ xh + self.hub_Gamma * (theta_dot - last_rate) / T
+                held = 0.0 if last_rate is None else (theta_dot - last_rate) / T
+                predicted = self.hub_Phi @ xh + self.hub_Gamma * held
+                last_rate = theta_dot
+                raw = r + ff + self.kp * (angle - theta) + self.kd * w
+                estimate = self.hub_tip @ predicted
+            else:
+                xbar = xhat + self.L @ (y - self.plant.C @ xhat - self.plant.D * u_prev)
+                angle, rate = sp.at(t + T)
+                raw = (r + ff + self.set_point_gain * angle + self.rate_gain * rate
+                       - self.K @ (Phi @ xbar + Gamma * u))
+                xhat = Phi @ xbar + Gamma * u
+                estimate = self.plant.rows["tip_deflection"] @ xhat
             u_next = float(np.clip(raw, -limit, limit))
-            xhat = Phi @ xbar + Gamma * u
             x = plant.Phi @ x + plant.Gamma * (u + disturbance(t))
-            u = u_next
+            u_prev, u = u, u_next
+            est_now, est_next = estimate, None
         return np.array(rows)
+
+    def loop_matrix(self, plant: SampledPlant):
+        """The sampled loop of `plant` and this controller, no reference:
+        collocated w = (x, u[, filter]); pole placement w = (x, u_prev, u,
+        x_hat)."""
+        n = plant.Phi.shape[0]
+        if self.c.design == "collocated":
+            T = self.c.sample_period
+            th, td = plant.rows["theta"], plant.rows["theta_dot"]
+            if self.rate_filter > 0:
+                a = np.exp(-self.rate_filter * T)
+                G = np.zeros((n + 2, n + 2))
+                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma
+                G[n + 1, :n], G[n + 1, n + 1] = -(1 - a) * td, a
+                G[n, :n] = -self.kp * th - self.kd * (1 - a) * td
+                G[n, n + 1] = self.kd * a
+            else:
+                G = np.zeros((n + 1, n + 1))
+                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma
+                G[n, :n] = -self.kp * th - self.kd * td
+            return G
+        d = self.plant.Phi.shape[0]
+        Phi, Gamma, C, D, L, K = self.plant.Phi, self.plant.Gamma, self.plant.C, self.plant.D, self.L, self.K
+        correct = np.eye(d) - L @ C
+        G = np.zeros((n + 2 + d, n + 2 + d))
+        prev, cur, est = n, n + 1, n + 2
+        G[:n, :n], G[:n, cur] = plant.Phi, plant.Gamma
+        G[prev, cur] = 1.0
+        lcp, ld = L @ plant.C, L @ (plant.D - D)
+        G[cur, :n] = -K @ Phi @ lcp
+        G[cur, prev] = -K @ Phi @ ld
+        G[cur, cur] = -K @ Gamma
+        G[cur, est:] = -K @ Phi @ correct
+        G[est:, :n] = Phi @ lcp
+        G[est:, prev] = Phi @ ld
+        G[est:, cur] = Gamma
+        G[est:, est:] = Phi @ correct
+        return G
+
+
+def spectral_radius(G):
+    return float(np.max(np.abs(np.linalg.eigvals(G))))

@@ -86,7 +86,8 @@ def test_every_model_and_the_system_by_default(tmp_path):
         assert z.read("resources/FlexibleBeam.fmu") == (tmp_path / "FlexibleBeam.fmu").read_bytes()
         assert z.read("resources/BeamController.fmu") == (tmp_path / "BeamController.fmu").read_bytes()
     html = zipfile.ZipFile(tmp_path / "BeamController.fmu").read("documentation/index.html").decode()
-    for section in ("Timing", "Robustness", "How well the poles are placed", "Limits", "Errors and recovery"):
+    for section in ("Timing", "Robustness", "Collocated design", "Pole-placement design", "Set-point", "Limits",
+                    "Errors and recovery"):
         assert section in html, section
 
 

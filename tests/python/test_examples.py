@@ -42,3 +42,33 @@ def test_figures_8_9_and_11_from_the_thesis_experiment(fmu_path, tmp_path):
     # Open loop the torque is the step; closed loop the feedback shapes it.
     assert np.all(t["open_tau"] == 0.1)
     assert np.ptp(t["closed_tau"]) > 0.05
+
+
+def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_path, tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "system_slew.py"), ssp_path, fmu_path, str(tmp_path)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    for name in ("slew.png", "thesis_step.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    # The two masters run the same system: fmpy's simulate_ssp, given the
+    # SSD's bindings, gives libcosim's numbers.
+    assert "gives libcosim's numbers bit for bit: True" in r.stdout
+    t = table(tmp_path / "slew.csv")
+    for shaper in ("none", "zvd"):
+        deflection = np.abs(t[f"{shaper}beamtip_deflection"])
+        rate = np.abs(t[f"{shaper}beambeam_rate"])
+        tau = np.abs(t[f"{shaper}controllertau"])
+        tip = t[f"{shaper}beamtip_position"]
+        assert np.max(deflection) < 0.05 * 5.0, shaper
+        assert np.max(rate) < 1.0385 / 4, shaper
+        assert np.max(tau) < 1.0, shaper
+        # Settled: the last 5 s within 2 % of the slew of the target.
+        assert np.all(np.abs(tip[t["time"] > 20.0] - 2.5) < 0.05), shaper
+    # The shaper takes out most of the residual vibration: the largest
+    # |u(L)| once the set-point is at rest (measured 42 mm against 6 mm).
+    residual = {}
+    for shaper in ("none", "zvd"):
+        moving = np.nonzero(np.diff(t[f"{shaper}controllertheta_set"]) != 0)[0]
+        rest = t["time"] > t["time"][moving[-1] + 1]
+        residual[shaper] = np.max(np.abs(t[f"{shaper}beamtip_deflection"][rest]))
+    assert residual["zvd"] < 0.25 * residual["none"], residual

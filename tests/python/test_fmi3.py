@@ -429,18 +429,20 @@ def test_a_discarded_step_leaves_the_instance_as_it_was(dir3, md3):
 def test_the_controller_gives_the_fmi2_numbers(controller3_path, controller_path):
     t = np.arange(0.0, 1.0, 0.003)
     signal = np.zeros(len(t), dtype=[("time", float), ("theta", float), ("theta_dot", float),
-                                     ("root_moment", float), ("theta_ref", float)])
+                                     ("gauge_moment", float), ("theta_ref", float)])
     signal["time"] = t
     signal["theta"] = 0.01 * np.sin(3 * t)
     signal["theta_dot"] = 0.03 * np.cos(3 * t)
-    signal["root_moment"] = 0.02 * np.sin(7 * t)
+    signal["gauge_moment"] = 0.02 * np.sin(7 * t)
     signal["theta_ref"] = 0.1
-    kw = dict(fmi_type="CoSimulation", stop_time=0.999, output_interval=0.003, input=signal)
-    r3 = simulate_fmu(controller3_path, **kw)
-    r2 = simulate_fmu(controller_path, **kw)
-    for name in r2.dtype.names:
-        assert np.array_equal(r3[name], r2[name]), name
-    assert np.max(np.abs(r3["tau"])) > 0
+    for design in (1, 2):  # collocated, pole_placement (which reads the gauge)
+        kw = dict(fmi_type="CoSimulation", stop_time=0.999, output_interval=0.003, input=signal,
+                  start_values={"design": design})
+        r3 = simulate_fmu(controller3_path, **kw)
+        r2 = simulate_fmu(controller_path, **kw)
+        for name in r2.dtype.names:
+            assert np.array_equal(r3[name], r2[name]), (design, name)
+        assert np.max(np.abs(r3["tau"])) > 0
     # The controller has no structural parameter, so Configuration Mode is refused (section 2.3.4).
     md = read_model_description(controller3_path)
     assert not any(v.causality == "structuralParameter" for v in md.modelVariables)

@@ -31,6 +31,7 @@ CONTRACT = {
     "control_enabled": ("Boolean", "parameter", "fixed", None, False),
     "zeta_c": ("Real", "parameter", "fixed", "1", 0.5),
     "omega_r": ("Real", "parameter", "fixed", "rad/s", 2.0),
+    "gauge_position": ("Real", "parameter", "fixed", "m", 0.5),
     "tau_in": ("Real", "input", "continuous", "N.m", 0.0),
     "tip_position": ("Real", "output", "continuous", "m", None),
     "tip_deflection": ("Real", "output", "continuous", "m", None),
@@ -40,6 +41,10 @@ CONTRACT = {
     "rigid_tip_position": ("Real", "output", "continuous", "m", None),
     "root_moment": ("Real", "output", "continuous", "N.m", None),
     "tip_acceleration": ("Real", "output", "continuous", "m/s2", None),
+    "gauge_moment": ("Real", "output", "continuous", "N.m", None),
+    "beam_rate": ("Real", "output", "continuous", "rad/s", None),
+    "rate_limit": ("Real", "calculatedParameter", "fixed", "rad/s", None),
+    "deflection_limit": ("Real", "calculatedParameter", "fixed", "m", None),
     "omega[1]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
     "omega[2]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
 }
@@ -104,10 +109,12 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
         assert (bu.kg, bu.m, bu.s, bu.rad, bu.factor) == (kg, m, s, rad, 1.0), name
     outputs = [u.variable.name for u in md.outputs]
     assert outputs == OUTPUTS
-    # tau = tau_in - K x and the tip acceleration see the input directly
-    # (system.md); the other knowns an output depends on are states.
+    # tau = tau_in - K x, the tip acceleration and the moments (the inertial
+    # loads) see the input directly (system.md); the other knowns an output
+    # depends on are states.
     direct = {u.variable.name: [d.name for d in u.dependencies if d.causality == "input"] for u in md.outputs}
-    assert direct == {name: (["tau_in"] if name in ("tau", "tip_acceleration") else []) for name in OUTPUTS}
+    feedthrough = ("tau", "tip_acceleration", "root_moment", "gauge_moment")
+    assert direct == {name: (["tau_in"] if name in feedthrough else []) for name in OUTPUTS}
     states = {d.variable.derivative.name for d in md.derivatives}
     for u in md.outputs:
         assert {d.name for d in u.dependencies if d.causality != "input"} <= states, u.variable.name
@@ -370,12 +377,16 @@ def test_directional_derivative_through_fmpy(fmu_path):
     fmu, vr = started(fmu_path)
     outputs = [vr[name] for name in OUTPUTS]
     d = fmu.getDirectionalDerivative(outputs, [vr["tau_in"]], [1.0])
-    # tau = tau_in - K x: 1; the tip acceleration c^T M^-1 e (closed forms
-    # against the reference's quadrature at 1e-12 per entry: 3e-12 relative
-    # measured, 1e-10 allowed); the others respond through the state.
-    accel = Reference(Params(n_modes=4, control_enabled=True)).tip_acceleration_feedthrough()
-    assert d[:7] == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
-    assert d[7] == pytest.approx(accel, rel=1e-10)
+    # tau = tau_in - K x: 1; the tip acceleration and the moments w^T M^-1 e
+    # (closed forms against the reference's quadrature at 1e-12 per entry:
+    # 3e-12 relative measured, 1e-10 allowed); without hub inertia the root
+    # moment's is 1 exactly; the others respond through the state.
+    ref = Reference(Params(n_modes=4, control_enabled=True))
+    assert d[:6] == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+    assert d[6] == 1.0
+    assert d[7] == pytest.approx(ref.tip_acceleration_feedthrough(), rel=1e-10)
+    assert d[8] == pytest.approx(ref.feedthrough(ref.gauge_weights), rel=1e-10)
+    assert d[9] == 0.0
     with pytest.raises(FMICallException):
         fmu.getDirectionalDerivative([vr["L"]], [vr["tau_in"]], [1.0])
     fmu.terminate()
@@ -491,3 +502,31 @@ def test_a_step_past_the_stop_time_is_an_error_and_a_stored_state_leads_on(fmu_p
     fmu.freeFMUstate(state)
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_step_that_leaves_the_linear_range_warns_once_through_fmpy(fmu_path, capfd):
+    # The thesis experiment stays inside the envelope (system.md).
+    run_fmu(fmu_path, Params())
+    run_fmu(fmu_path, Params(n_modes=20))
+    assert "left the linear model's range" not in capfd.readouterr().out
+    # 0.4 N.m for 10 s: the beam's rate 0.4 t / J passes a quarter of the
+    # hub-locked first frequency at 7.3 s; fmpy goes on (fmi2Warning), and
+    # the FMU says so once, with the value and the limit.
+    r = simulate_fmu(fmu_path, start_values={"tau_in": 0.4}, stop_time=10.0, output_interval=STEP,
+                     output=["theta_dot"])
+    assert r["time"][-1] == pytest.approx(10.0)
+    out = capfd.readouterr().out
+    assert out.count("left the linear model's range") == 1, out
+    assert "the beam's rate" in out and "at most 0.259637 rad/s" in out, out
+    # The envelope is in the interface: its limits, and the rate it watches.
+    # The hub-locked first frequency independently: the first root of the
+    # clamped beam carrying the tip mass (reference.py's brentq).
+    from reference import clamped_mass_roots
+    for tip_mass in (0.0, 0.5):
+        p = Params(tip_mass=tip_mass)
+        r = simulate_fmu(fmu_path, start_values={"tip_mass": tip_mass}, stop_time=STEP, output_interval=STEP,
+                         output=["rate_limit", "deflection_limit"])
+        lam = clamped_mass_roots(1, tip_mass / (p.rho * p.L))[0]
+        w_c1 = lam**2 / p.L**2 * np.sqrt(p.EI / p.rho)
+        assert r["rate_limit"][0] == pytest.approx(w_c1 / 4, rel=1e-12), tip_mass
+        assert r["deflection_limit"][0] == 0.5

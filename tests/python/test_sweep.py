@@ -161,3 +161,66 @@ def test_a_value_out_of_range_is_a_row_with_the_fmus_message(fmu_path, tmp_path)
     assert "zeta_c = 1.5 is out of range: allowed 0 < value < 1" in by[("1.5", "2")]["error"]
     assert "n_modes = 0 is out of range: allowed 1 <= n_modes <= 20" in by[("0.5", "0")]["error"]
     assert math.isnan(float(by[("1.5", "0")]["peak_tau"]))
+
+
+# --- --system: BeamSystem.ssp -----------------------------------------------
+
+import beam_system  # noqa: E402
+
+SYSTEM_GRID = ["controller.shaper=none,zvd", "hub_inertia=0.5", "controller.slew_time=8"]
+SYSTEM_STOP = 12.0
+
+
+def test_a_system_sweep_on_a_local_cluster_gives_the_numbers_of_serial_runs(ssp_path):
+    descriptions = sweep.system_descriptions(ssp_path)
+    grid = sweep.parse_system_grid(SYSTEM_GRID, descriptions)
+    assert grid == {"controller.shaper": [1, 3], "hub_inertia": [0.5], "controller.slew_time": [8.0]}
+    points = sweep.points(grid)
+    # A bare name sets every component that has it: the plant's hub and the
+    # design model's.
+    assert sweep.overrides(points[0], descriptions) == {
+        "controller.shaper": 1, "beam.hub_inertia": 0.5, "controller.hub_inertia": 0.5, "controller.slew_time": 8.0}
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as client:
+        rows = sweep.run_sweep(client, ssp_path, points, SYSTEM_STOP, task=sweep.run_system_point)
+    for point, row in zip(points, rows):
+        values = sweep.overrides(point, descriptions)
+        run = beam_system.run_fmpy(ssp_path, SYSTEM_STOP, values)
+        want = beam_system.metrics(run, {**beam_system.bindings(ssp_path), **values})
+        assert row["error"] == ""
+        for key, value in want.items():
+            assert row[key] == value or (math.isnan(row[key]) and math.isnan(value)), (key, row, want)
+    # The shaper takes out the vibration, the slew stays in the linear range.
+    assert rows[1]["residual_vibration"] < 0.5 * rows[0]["residual_vibration"]
+    assert all(r["peak_deflection_ratio"] < 0.1 and r["peak_rate_ratio"] < 1 for r in rows)
+
+
+def run_system_cli(ssp_path, tmp_path, *grid):
+    args = [sys.executable, str(ROOT / "examples" / "sweep.py"), "--system", "--ssp", ssp_path,
+            "--out", str(tmp_path), "--stop-time", "0.3", "--workers", "1"]
+    for spec in grid:
+        args += ["--grid", spec]
+    return subprocess.run(args, capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("spec, message", [
+    ("controler.slew_time=1", "'controler' is not a component of the system (components: beam, controller)"),
+    ("controller.stiffness=1", "'controller.stiffness' is not a parameter of BeamController"),
+    ("controller.shaper=zzz", "shaper = 'zzz' is not an item of Shaper: allowed none (1), zv (2), zvd (3)"),
+    ("mass=1", "'mass' is a parameter of no component"),
+])
+def test_a_bad_system_grid_is_refused_before_any_run(ssp_path, tmp_path, spec, message):
+    r = run_system_cli(ssp_path, tmp_path, spec)
+    assert r.returncode == 2
+    assert message in r.stderr, r.stderr
+    assert not (tmp_path / "results.csv").exists()
+
+
+def test_a_system_value_out_of_range_is_a_row_with_the_fmus_message(ssp_path, tmp_path):
+    r = run_system_cli(ssp_path, tmp_path, "controller.slew_time=-1,10")
+    assert r.returncode == 0, r.stderr
+    assert "2 runs" in r.stdout and "1 failed" in r.stdout
+    with open(tmp_path / "results.csv") as f:
+        table = {row["controller.slew_time"]: row for row in csv.DictReader(f)}
+    assert table["10.0"]["error"] == ""
+    assert "parameter slew_time = -1 is out of range: allowed 0 <= slew_time <= 1000" in table["-1.0"]["error"]
+    assert (tmp_path / "sweep.png").stat().st_size > 10_000

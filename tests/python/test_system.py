@@ -1,13 +1,14 @@
 """BeamController.fmu and BeamSystem.ssp (shared/spec/system.md): the
-controller's contract, the SSD against the SSP 1.0 schema that fmpy ships,
-three masters (libcosim, fmpy, Ecos) against each other and against the
-independent sampled-data reference, convergence to the continuous closed loop
-as the sample period shrinks, the slew, the observer at work, robustness as
-the study in beam/ predicts it, and refused input."""
+controller's contract, what it claims of its collocated gains checked
+independently, the SSD against the SSP 1.0 schema that fmpy ships, three
+masters (libcosim, fmpy, Ecos) against each other and against the
+independent sampled-data reference, the default slew inside the linear
+model's range, robustness on converged plants as the study in beam/ says,
+any communication step, pole placement's convergence and observer, the
+shapers, and refused input."""
 
 import os
 import pathlib
-import shutil
 import zipfile
 
 import fmpy
@@ -20,10 +21,11 @@ from lxml import etree
 
 from cosim import COLUMNS, Unit, run_loop
 from reference import Params
-from sampled_reference import ControllerParams, SampledController
+from sampled_reference import ControllerParams, SampledController, SampledPlant, spectral_radius
 
 STEP = 0.003
-STEPS = 2000  # 6 s, the system's default experiment
+STEPS = 8333  # 25 s, the system's default experiment
+HUB = 0.5     # the system's motor and hub (kg.m2)
 
 # The controller's interface (system.md): name -> (type, causality, variability, unit, start).
 CONTRACT = {
@@ -33,44 +35,97 @@ CONTRACT = {
     "tip_mass": ("Real", "parameter", "fixed", "kg", 0.0),
     "hub_inertia": ("Real", "parameter", "fixed", "kg.m2", 0.0),
     "n_modes": ("Integer", "parameter", "fixed", None, 2),
+    "basis": ("Enumeration", "parameter", "fixed", None, 2),
     "zeta": ("Real", "parameter", "fixed", "1", 0.01),
+    "gauge_position": ("Real", "parameter", "fixed", "m", 0.5),
+    "design": ("Enumeration", "parameter", "fixed", None, 1),
     "zeta_c": ("Real", "parameter", "fixed", "1", 0.5),
     "omega_r": ("Real", "parameter", "fixed", "rad/s", 2.0),
-    "sample_period": ("Real", "parameter", "fixed", "s", 0.003),
     "observer_factor": ("Real", "parameter", "fixed", "1", 4.0),
-    "torque_limit": ("Real", "parameter", "fixed", "N.m", 10.0),
+    "sample_period": ("Real", "parameter", "fixed", "s", 0.003),
+    "torque_limit": ("Real", "parameter", "fixed", "N.m", 1.0),
+    "slew_time": ("Real", "parameter", "fixed", "s", 10.0),
+    "shaper": ("Enumeration", "parameter", "fixed", None, 1),
     "theta": ("Real", "input", "continuous", "rad", 0.0),
     "theta_dot": ("Real", "input", "continuous", "rad/s", 0.0),
-    "root_moment": ("Real", "input", "continuous", "N.m", 0.0),
+    "gauge_moment": ("Real", "input", "continuous", "N.m", 0.0),
     "r": ("Real", "input", "continuous", "N.m", 0.0),
     "theta_ref": ("Real", "input", "continuous", "rad", 0.0),
     "tau": ("Real", "output", "discrete", "N.m", None),
     "tip_deflection_est": ("Real", "output", "discrete", "m", None),
+    "theta_set": ("Real", "output", "discrete", "rad", None),
 }
+
+GAINS = ["kp", "kd", "rate_filter", "omega_1", "zeta_1"]
+
+
+def gains(controller_path, params: Params, c: ControllerParams = ControllerParams()):
+    """The collocated design's calculated parameters, as the FMU reports them."""
+    unit = Unit(controller_path, "gains", {**design_values(params), **c.start_values()})
+    values = unit.fmu.getReal([unit.vr(name) for name in GAINS])
+    unit.free()
+    return values
+
+
+def design_values(p: Params):
+    return {k: v for k, v in p.start_values().items() if k not in ("control_enabled",)}
 
 
 def test_the_controller_validates_and_declares_the_spec_interface(controller_path):
     assert validate_fmu(controller_path) == []
     md = read_model_description(controller_path)
     assert md.coSimulation.modelIdentifier == "BeamController"
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
     variables = {v.name: v for v in md.modelVariables}
     for name, (type_, causality, variability, unit, start) in CONTRACT.items():
         v = variables[name]
         assert (v.type, v.causality, v.variability, v.unit) == (type_, causality, variability, unit), name
         if start is not None:
             assert type(start)(v.start) == start, name
+    items = {t.name: [(i.name, int(i.value)) for i in t.items] for t in md.typeDefinitions}
+    assert items["Design"] == [("collocated", 1), ("pole_placement", 2)]
+    assert items["Shaper"] == [("none", 1), ("zv", 2), ("zvd", 3)]
     # No output depends on an input at the same communication point.
-    assert {u.variable.name: u.dependencies for u in md.outputs} == {"tau": [], "tip_deflection_est": []}
-    assert [u.variable.name for u in md.initialUnknowns] == ["tau", "tip_deflection_est", "set_point_gain"]
+    assert {u.variable.name: u.dependencies for u in md.outputs} == {
+        "tau": [], "tip_deflection_est": [], "theta_set": []}
+    assert [u.variable.name for u in md.initialUnknowns] == [
+        "tau", "tip_deflection_est", "theta_set", "set_point_gain", *GAINS]
 
 
-def test_the_controllers_set_point_gain_matches_the_reference(controller_path):
+def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
+    # Checked here in physical coordinates, independently of the design's
+    # modal search: kp = kd² / (4 zeta_c² J) (the rigid pair's damping); the
+    # design loop has the first flexible mode the FMU reports (a pole at
+    # omega_1 with zeta_1, zeta_c itself with a hub); with the gains doubled
+    # the design beam stays stable at every resolution tried.
+    for hub, filtered in ((0.0, True), (0.1, False), (0.5, False)):
+        p = Params(hub_inertia=hub)
+        kp, kd, rate_filter, omega_1, zeta_1 = gains(controller_path, p)
+        J = p.rho * p.L**3 / 3 + p.hub_inertia
+        assert kp == pytest.approx(kd**2 / (4 * 0.25 * J), rel=1e-12), hub
+        assert (rate_filter > 0) == filtered, hub
+        c = SampledController(p, ControllerParams(), (kp, kd, rate_filter, omega_1, zeta_1))
+        z = np.linalg.eigvals(c.loop_matrix(c.plant)).astype(complex)
+        s = np.log(z) / STEP
+        # The loop's pole nearest the reported one: the same to 1e-8
+        # (eigenvalues of the same loop in other coordinates).
+        want = complex(-zeta_1 * omega_1, omega_1 * np.sqrt(max(1 - zeta_1**2, 0)))
+        assert np.min(np.abs(s - want)) < 1e-8 * omega_1, (hub, s, want)
+        if hub == 0.5:
+            assert zeta_1 == pytest.approx(0.5, abs=1e-9)
+        doubled = SampledController(p, ControllerParams(), (2 * kp, 2 * kd, rate_filter, omega_1, zeta_1))
+        for n in (2, 8, 20):
+            plant = SampledPlant(Params(hub_inertia=hub, n_modes=n), STEP)
+            assert spectral_radius(doubled.loop_matrix(plant)) < 1.0, (hub, n)
+
+
+def test_pole_placements_set_point_gain_matches_the_reference(controller_path):
     for params in (Params(), Params(n_modes=3, tip_mass=0.5, hub_inertia=2.0)):
-        unit = Unit(controller_path, "gain", {k: v for k, v in params.start_values().items()
-                                              if k != "control_enabled"})
+        c = ControllerParams(design="pole_placement")
+        unit = Unit(controller_path, "gain", {**design_values(params), **c.start_values()})
         got = unit.fmu.getReal([unit.vr("set_point_gain")])[0]
         unit.free()
-        want = SampledController(params).set_point_gain
+        want = SampledController(params, c).set_point_gain
         # Modal partial fractions against place_poles in physical coordinates:
         # 1e-12 relative measured.
         assert got == pytest.approx(want, rel=1e-10)
@@ -97,7 +152,7 @@ def test_the_system_description_is_valid_ssp_and_connects_what_the_spec_says(ssp
                    for c in doc.iterfind(".//ssd:Connection", ns)}
     assert connections == {("beam", "theta", "controller", "theta"),
                            ("beam", "theta_dot", "controller", "theta_dot"),
-                           ("beam", "root_moment", "controller", "root_moment"),
+                           ("beam", "gauge_moment", "controller", "gauge_moment"),
                            ("controller", "tau", "beam", "tau_in")}
     # No connectors of the system itself; every listed input is connected.
     assert doc.find("ssd:System/ssd:Connectors", ns) is None
@@ -110,7 +165,9 @@ def test_the_system_description_is_valid_ssp_and_connects_what_the_spec_says(ssp
               for p in c.iterfind(".//ssv:Parameter", ns)}
     assert values[("beam", "control_enabled")] == "false"
     assert values[("controller", "theta_ref")] == "0.5" and values[("controller", "r")] == "0"
-    for name in ("L", "EI", "rho", "tip_mass", "hub_inertia", "n_modes", "zeta"):
+    assert values[("controller", "torque_limit")] == "1"
+    assert values[("beam", "hub_inertia")] == values[("controller", "hub_inertia")] == "0.5"
+    for name in ("L", "EI", "rho", "tip_mass", "n_modes", "zeta", "gauge_position"):
         assert values[("beam", name)] == values[("controller", name)], name
     # The schema is a real oracle: a connector of an unknown kind is caught.
     broken = etree.fromstring(xml)
@@ -118,7 +175,12 @@ def test_the_system_description_is_valid_ssp_and_connects_what_the_spec_says(ssp
     assert not schema.validate(broken)
 
 
-def run_libcosim(ssp_path):
+OBSERVED = ["theta", "tip_deflection", "tau", "tip_deflection_est", "theta_set"]
+
+
+def run_libcosim(ssp_path, steps=STEPS, initial=None):
+    """libcosim on the SSP (its bindings applied), with controller Real
+    initial values set on top; rows of OBSERVED after each step."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -130,13 +192,15 @@ def run_libcosim(ssp_path):
     controller = execution.slave_index_from_instance_name("controller")
     bv = {v.name.decode(): v.reference for v in execution.slave_variables(beam)}
     cv = {v.name.decode(): v.reference for v in execution.slave_variables(controller)}
+    for name, value in (initial or {}).items():
+        execution.real_initial_value(slave_index=controller, variable_reference=cv[name], value=value)
     rows = []
-    for _ in range(STEPS):
+    for _ in range(steps):
         assert execution.step(step_count=1)
         rows.append(observer.last_real_values(beam, [bv["theta"], bv["tip_deflection"]])
-                    + observer.last_real_values(controller, [cv["tau"], cv["tip_deflection_est"]]))
+                    + observer.last_real_values(controller, [cv[n] for n in OBSERVED[2:]]))
     # The step comes from the SSD's OSP annotation: 3 ms.
-    assert execution.status().current_time == STEPS * 3_000_000
+    assert execution.status().current_time == steps * 3_000_000
     return np.array(rows)
 
 
@@ -149,12 +213,13 @@ def run_fmpy(ssp_path):
 
     class ParameterSet:
         # simulate_ssp ignores the SSD's bindings and takes this instead.
-        parameters = [Parameter("controller.theta_ref", 0.5)]
+        parameters = [Parameter(f"{c}.hub_inertia", HUB) for c in ("beam", "controller")] + [
+            Parameter("controller.theta_ref", 0.5)]
 
     r = simulate_ssp(ssp_path, stop_time=STEPS * STEP, step_size=STEP, parameter_set=ParameterSet())
     # simulate_ssp labels each row with the time at the start of its step.
     return np.column_stack([r["beam.theta"], r["beam.tip_deflection"], r["controller.tau"],
-                            r["controller.tip_deflection_est"]])[:STEPS]
+                            r["controller.tip_deflection_est"], r["controller.theta_set"]])[:STEPS]
 
 
 def run_ecos(ssp_path):
@@ -165,8 +230,8 @@ def run_ecos(ssp_path):
         sim.init(parameter_set="default")
         for _ in range(STEPS):
             sim.step(1)
-            rows.append([sim.get_real(name) for name in ("beam::theta", "beam::tip_deflection",
-                                                          "controller::tau", "controller::tip_deflection_est")])
+            rows.append([sim.get_real(f"{c}::{n}") for c, n in
+                         [("beam", "theta"), ("beam", "tip_deflection")] + [("controller", n) for n in OBSERVED[2:]]])
         assert sim.get_time() == pytest.approx(STEPS * STEP, rel=1e-12)
         sim.terminate()
     return np.array(rows)
@@ -177,8 +242,15 @@ def three_masters(ssp_path):
     return {"libcosim": run_libcosim(ssp_path), "fmpy": run_fmpy(ssp_path), "Ecos": run_ecos(ssp_path)}
 
 
-def test_three_masters_agree_and_match_the_independent_reference(three_masters):
-    names = ["theta", "tip_deflection", "tau", "tip_deflection_est"]
+@pytest.fixture(scope="module")
+def system_reference(controller_path):
+    p = Params(hub_inertia=HUB)
+    c = ControllerParams()
+    ref = SampledController(p, c, gains(controller_path, p, c))
+    return ref.run(ref.plant, STEPS, theta_ref=0.5)
+
+
+def test_three_masters_agree_and_match_the_independent_reference(three_masters, system_reference):
     libcosim = three_masters["libcosim"]
     peaks = np.max(np.abs(libcosim), axis=0)
     for master, rows in three_masters.items():
@@ -187,34 +259,93 @@ def test_three_masters_agree_and_match_the_independent_reference(three_masters):
         # same values: the results are equal bit for bit.
         assert rows.shape == libcosim.shape, master
         assert np.array_equal(rows, libcosim), (master, np.max(np.abs(rows - libcosim) / peaks))
-    c = SampledController(Params())
-    ref = c.run(c.plant, STEPS, theta_ref=0.5)[1:, [1, 3, 4, 5]]
-    for j, name in enumerate(names):
+    ref = system_reference[1:, [1, 3, 4, 5, 6]]
+    for j, name in enumerate(OBSERVED):
         err = np.max(np.abs(libcosim[:, j] - ref[:, j])) / peaks[j]
-        # Modal coordinates, Pade and partial fractions against physical
-        # coordinates, cont2discrete and place_poles: 3e-13 of the peak
-        # measured, with the command at the torque limit for the first
-        # second; 1e-11 holds it.
+        # Modal coordinates, closed forms and Pade against physical
+        # coordinates, quadrature and cont2discrete, the hub-driven estimate
+        # as a first-order hold of the rate against a held acceleration:
+        # 6e-13 of the peak measured at worst (the command); 1e-11 holds it.
         assert err <= 1e-11, f"{name}: {err:.2e}"
-    # The slew starts at the torque limit: clipped, never refused.
-    assert np.max(np.abs(libcosim[:, 2])) == 10.0
 
 
-def test_theta_settles_at_theta_ref_and_the_vibration_is_damped(fmu_path, controller_path):
-    rows = run_loop(fmu_path, controller_path, 5000, controller={"theta_ref": 0.5})  # 15 s
-    theta, deflection = rows[:, COLUMNS["theta"]], rows[:, COLUMNS["tip_deflection"]]
-    # The rigid pair decays as exp(-zeta_c omega_r t) = exp(-t): e^-15 left after 15 s.
-    assert abs(theta[-1] - 0.5) < 1e-5
-    peak = np.max(np.abs(deflection))
-    assert np.max(np.abs(deflection[-500:])) < 1e-5 * peak
+def test_the_default_slew_stays_in_the_linear_range_and_settles(system_reference, fmu_path, controller_path):
+    # The system's slew on the converged plant (20 modes), 25 s: the tip
+    # within 5 % of the length, the beam's rate under a quarter of the
+    # hub-locked first frequency (1.0385 / 4), the command under the 1 N.m
+    # limit; settled: the tip within 2 % of the slew of its place, and the
+    # plant never warned.
+    warnings = []
+    rows = run_loop(fmu_path, controller_path, STEPS, beam={"hub_inertia": HUB, "n_modes": 20},
+                    controller={"hub_inertia": HUB, "theta_ref": 0.5}, warnings=warnings)
+    assert warnings == []
+    L = 5.0
+    tip = rows[:, COLUMNS["tip_position"]]
+    deflection = np.abs(rows[:, COLUMNS["tip_deflection"]])
+    command = np.abs(rows[:, COLUMNS["command"]])
+    rate = np.abs(system_reference[:, 7])
+    print(f"\nslew: peak |u(L)|/L {np.max(deflection) / L:.4f}, peak beam rate {np.max(rate):.4f} rad/s, "
+          f"peak |tau| {np.max(command):.3f} N.m")
+    assert np.max(deflection) < 0.05 * L
+    assert np.max(rate) < 1.0385 / 4
+    assert np.max(command) < 1.0
+    settled = np.abs(tip - 0.5 * L) < 0.02 * 0.5 * L
+    last_out = np.nonzero(~settled)[0][-1]
+    settling = rows[last_out + 1, COLUMNS["t"]]
+    print(f"      2 % settling time {settling:.2f} s")
+    assert settling < 20.0
 
 
-def test_the_thesis_step_converges_to_the_continuous_closed_loop_at_first_order(fmu_path, controller_path):
+@pytest.mark.parametrize("hub", [0.0, HUB])
+def test_robustness_the_co_simulation_holds_to_the_study(fmu_path, controller_path, hub):
+    # The study in beam/ (the controller's documentation) on the converged
+    # plant, 20 modes, with 0.5 kg the design does not know: the collocated
+    # law stable (spectral radius below 1, checked here independently),
+    # pole placement unstable. Co-simulated: the collocated slew settles, the
+    # pole-placement loop grows until the command sits at the limit.
+    plant = {"hub_inertia": hub, "n_modes": 20, "tip_mass": 0.5}
+    design = Params(hub_inertia=hub)
+    g = gains(controller_path, design)
+    collocated = SampledController(design, ControllerParams(), g)
+    converged = SampledPlant(Params(hub_inertia=hub, n_modes=20, tip_mass=0.5), STEP)
+    assert spectral_radius(collocated.loop_matrix(converged)) < 1.0
+    pole = SampledController(design, ControllerParams(design="pole_placement"))
+    assert spectral_radius(pole.loop_matrix(converged)) > 1.0
+    steps = 8333
+    stable = run_loop(fmu_path, controller_path, steps, beam=plant,
+                      controller={"hub_inertia": hub, "theta_ref": 0.05})
+    deflection = np.abs(stable[:, COLUMNS["tip_deflection"]])
+    assert np.max(deflection[-1000:]) < 0.2 * np.max(deflection), hub
+    unstable = run_loop(fmu_path, controller_path, steps, beam=plant,
+                        controller={"hub_inertia": hub, "theta_ref": 0.05, "design": 2})
+    command = np.abs(unstable[:, COLUMNS["command"]])
+    assert np.mean(command[-1000:] == 1.0) > 0.5, hub
+
+
+def test_any_communication_step(controller_path):
+    # fmpy's simulate_fmu shortens the last step of a run that is not a
+    # whole number of periods (the issue's case: 1.0 s at 3 ms).
+    simulate_fmu(controller_path, stop_time=1.0)
+    # A third of a period at a time gives the commands of one period at a
+    # time at the sample points (the inputs held between samples).
+    signal = np.array([(t, 0.01 * np.sin(3 * t), 0.02 * np.cos(4 * t), 0.5)
+                       for t in np.arange(0, 1.2, STEP / 3)],
+                      dtype=[("time", float), ("theta", float), ("theta_dot", float), ("theta_ref", float)])
+    fine = simulate_fmu(controller_path, stop_time=1.2, step_size=STEP / 3, output_interval=STEP / 3,
+                        input=signal, output=["tau"])
+    coarse = simulate_fmu(controller_path, stop_time=1.2, step_size=STEP, output_interval=STEP,
+                          input=signal[::3], output=["tau"])
+    n = len(coarse) - 1
+    assert np.array_equal(fine["tau"][: 3 * n : 3], coarse["tau"][:n])
+
+
+def test_pole_placement_converges_to_the_continuous_closed_loop_at_first_order(fmu_path, controller_path):
     stop = 2.7
     differences = []
     for T in (0.003, 0.001, 0.0003):
         steps = int(round(stop / T))
-        rows = run_loop(fmu_path, controller_path, steps, step=T, controller={"r": 0.1, "sample_period": T})
+        rows = run_loop(fmu_path, controller_path, steps, step=T,
+                        controller={"r": 0.1, "sample_period": T, "design": 2, "torque_limit": 10.0})
         monolithic = simulate_fmu(fmu_path, start_values={"tau_in": 0.1, "control_enabled": True},
                                   stop_time=steps * T, output_interval=T, output=["tip_position"])
         tip = rows[:, COLUMNS["tip_position"]]
@@ -229,8 +360,11 @@ def test_the_thesis_step_converges_to_the_continuous_closed_loop_at_first_order(
 
 
 def test_the_observer_loses_an_unknown_torque_pulse_and_recovers_at_its_rate(fmu_path, controller_path):
+    # The thesis step (r = 0.1 N.m) under pole placement, with a 0.05 N.m
+    # pulse the controller does not know on its way to the plant.
     pulse = lambda t: 0.05 if 1.0 <= t < 1.1 else 0.0  # noqa: E731
-    rows = run_loop(fmu_path, controller_path, 1500, controller={"theta_ref": 0.5}, disturbance=pulse)
+    controller = {"r": 0.1, "design": 2, "slew_time": 0.0, "torque_limit": 10.0}
+    rows = run_loop(fmu_path, controller_path, 1500, controller=controller, disturbance=pulse)
     t = rows[:, COLUMNS["t"]]
     error = np.abs(rows[:, COLUMNS["estimate"]] - rows[:, COLUMNS["tip_deflection"]])
     before, during = error[t < 1.0], error[(t >= 1.0) & (t < 1.2)]
@@ -238,67 +372,88 @@ def test_the_observer_loses_an_unknown_torque_pulse_and_recovers_at_its_rate(fmu
     assert np.max(during) > 1e-3, "the pulse makes the estimate leave the true deflection"
     # After the pulse the error is a free response of the observer
     # (separation): a sum of its modes, the slowest of which, the rigid pair
-    # at 4 omega_r (4 = observer_factor), decays as exp(-4 zeta_c omega_r t),
-    # and shows in the deflection through the observer's coupled eigenvectors.
-    # The envelope over 0.25 s windows falls at least at that rate, and at
-    # that rate once the faster modes are gone (measured 6.2, 6.2, 3.8, 4.2
-    # per second against 4.0).
-    c = SampledController(Params())
+    # at 4 omega_r (4 = observer_factor), decays as exp(-4 zeta_c omega_r t)
+    # = exp(-4 t) and oscillates at 6.9 rad/s. Its envelope over windows of
+    # half that period (0.45 s) falls at that rate: measured 4.26, 3.97,
+    # 3.95, 3.96, 3.96, 3.96 per second.
+    c = SampledController(Params(), ControllerParams(design="pole_placement"))
     slowest = np.min(-np.log(np.abs(c.observer_poles)) / STEP)  # 1/s
-    windows = [np.max(error[(t >= a) & (t < a + 0.25)]) for a in np.arange(1.25, 2.5, 0.25)]
-    slopes = -np.diff(np.log(windows)) / 0.25
-    assert np.all(slopes > 0.9 * slowest), (slopes, slowest)
-    assert abs(slopes[-1] - slowest) < 0.15 * slowest, (slopes, slowest)
-    assert windows[-1] < 1e-2 * np.max(during)
+    windows = [np.max(error[(t >= a) & (t < a + 0.45)]) for a in np.arange(1.2, 4.05, 0.45)]
+    slopes = -np.diff(np.log(windows)) / 0.45
+    assert np.all(slopes > 0.95 * slowest), (slopes, slowest)
+    assert np.all(np.abs(slopes[1:] - slowest) < 0.03 * slowest), (slopes, slowest)
+    assert windows[-1] < 1e-4 * np.max(during)
 
 
-def test_robustness_a_stable_case_settles_and_an_unstable_one_grows_to_the_torque_limit(fmu_path, controller_path):
-    # From the study in beam/robustness.rs (the controller's documentation):
-    # the default design against a plant with one more mode: spectral radius
-    # 1.40; collocated sensors, observer x0.25, zeta_flex 0.1 against three
-    # more modes: 0.99966.
-    nominal = run_loop(fmu_path, controller_path, 2000, controller={"theta_ref": 0.5})
-    unstable = run_loop(fmu_path, controller_path, 2000, beam={"n_modes": 3},
-                        controller={"theta_ref": 0.5})
-    command = unstable[:, COLUMNS["command"]]
-    deflection = np.abs(unstable[:, COLUMNS["tip_deflection"]])
-    # It grows (by 1.40 a sample) until the command saturates, then keeps the
-    # torque at the limit with a deflection many times the nominal slew's,
-    # while the nominal loop is settling (its command under 2 % of the limit).
-    assert np.mean(np.abs(command[-500:]) == 10.0) > 0.9, "saturated"
-    assert np.max(deflection[-500:]) > 10 * np.max(np.abs(nominal[:, COLUMNS["tip_deflection"]]))
-    assert np.max(np.abs(nominal[-500:, COLUMNS["command"]])) < 0.02 * 10.0
+def test_pole_placement_through_the_gauge_matches_the_reference(fmu_path, controller_path):
+    # The observer reads the gauge moment, which sees the torque directly:
+    # sampled before the command changes (cosim.py reads the sensors before
+    # it sets the torque), as the reference does. With the design model as
+    # plant the estimate is exact, so the reference's own (place_poles)
+    # observer gain gives the same loop.
+    c = ControllerParams(design="pole_placement", slew_time=4.0, torque_limit=10.0)
+    p = Params(hub_inertia=HUB)
+    rows = run_loop(fmu_path, controller_path, 2000, beam={"hub_inertia": HUB},
+                    controller={"hub_inertia": HUB, "theta_ref": 0.1, **c.start_values()})
+    ref = SampledController(p, c).run(SampledPlant(p, STEP), 2000, theta_ref=0.1)
+    for col, j in (("tip_deflection", 3), ("command", 4), ("estimate", 5)):
+        peak = np.max(np.abs(ref[:, j]))
+        err = np.max(np.abs(rows[:, COLUMNS[col]] - ref[:, j])) / peak
+        # 1e-11 of the peak measured.
+        assert err < 1e-9, (col, err)
 
-    robust = {"theta_ref": 0.5, "use_root_moment": False, "observer_factor": 0.25, "zeta_flex": 0.1}
-    stable = run_loop(fmu_path, controller_path, 10000, beam={"n_modes": 5}, controller=robust)  # 30 s
-    theta = stable[:, COLUMNS["theta"]]
-    deflection = np.abs(stable[:, COLUMNS["tip_deflection"]])
-    assert abs(theta[-1] - 0.5) < 1e-3
-    assert np.max(deflection[-1000:]) < 1e-2 * np.max(deflection)
-    assert np.max(np.abs(stable[:, COLUMNS["command"]][-1000:])) < 0.01
+
+def test_the_shapers_on_a_lightly_damped_loop(fmu_path, controller_path):
+    # Without a hub the collocated feedback damps the first flexible mode by
+    # little: a 0.02 rad slew in 2 s rings after it. The residual vibration
+    # (the largest |u(L)| after the shaped set-point is at rest) with each
+    # shaper, on the design model and with 0.2 kg it does not know,
+    # co-simulated and from the reference.
+    table = {}
+    for tip_mass in (0.0, 0.2):
+        for shaper in ("none", "zv", "zvd"):
+            c = ControllerParams(slew_time=2.0, shaper=shaper)
+            rows = run_loop(fmu_path, controller_path, 2500, beam={"tip_mass": tip_mass, "n_modes": 8},
+                            controller={**c.start_values(), "theta_ref": 0.02})
+            unit = Unit(controller_path, "probe", c.start_values())
+            w1, z1 = unit.fmu.getReal([unit.vr("omega_1"), unit.vr("zeta_1")])
+            unit.free()
+            impulses_end = {"none": 0.0, "zv": np.pi / (w1 * np.sqrt(1 - z1**2)),
+                            "zvd": 2 * np.pi / (w1 * np.sqrt(1 - z1**2))}[shaper]
+            end = 2.0 + impulses_end + 2 * STEP
+            t = rows[:, COLUMNS["t"]]
+            table[tip_mass, shaper] = np.max(np.abs(rows[t >= end, COLUMNS["tip_deflection"]]))
+    print("\nresidual vibration (m):", {k: f"{v:.2e}" for k, v in table.items()})
+    for tip_mass in (0.0, 0.2):
+        none = table[tip_mass, "none"]
+        assert table[tip_mass, "zvd"] < 0.15 * none, tip_mass
+        assert table[tip_mass, "zv"] < 0.5 * none, tip_mass
+    assert table[0.0, "zv"] < 0.03 * table[0.0, "none"]
 
 
 def test_refused_input(controller_path, capfd):
-    # A step that is not a whole number of sample periods: refused, naming both.
-    unit = Unit(controller_path, "steps")
-    with pytest.raises(FMICallException):
-        unit.fmu.doStep(0.0, 0.004)
-    out = capfd.readouterr().out
-    assert "communicationStepSize = 0.004 is not a whole multiple of sample_period = 0.003" in out
-    unit.fmu.doStep(0.0, 0.006)  # two samples: fine
-    unit.free()
     # Bad parameters, named with their value when the controller is designed.
     for name, value in (("sample_period", 0.0), ("observer_factor", -1.0), ("torque_limit", float("inf")),
-                        ("zeta_flex", 1.0), ("n_modes", 0)):
+                        ("zeta_flex", 1.0), ("n_modes", 0), ("slew_time", -1.0), ("gauge_position", 6.0)):
         with pytest.raises(FMICallException):
             Unit(controller_path, "bad", {name: value})
         assert f"parameter {name} = " in capfd.readouterr().out, name
+    # An Enumeration value that is not an item: refused when set, naming the items.
+    for name, value in (("design", 3), ("shaper", 0)):
+        with pytest.raises(FMICallException):
+            Unit(controller_path, "bad", {name: value})
+        out = capfd.readouterr().out
+        assert str(value) in out and ("collocated" in out or "zvd" in out), out
 
 
 def test_a_command_beyond_the_torque_limit_is_clipped(fmu_path, controller_path):
-    rows = run_loop(fmu_path, controller_path, 300, controller={"theta_ref": 0.5, "torque_limit": 0.25})
+    # A step set-point (slew_time 0) of 0.5 rad asks kp 0.5 = 0.64 N.m of the
+    # collocated law (with the system's hub): clipped to 0.25, never refused.
+    c = ControllerParams(torque_limit=0.25, slew_time=0.0)
+    p = Params(hub_inertia=HUB)
+    rows = run_loop(fmu_path, controller_path, 600, beam={"hub_inertia": HUB},
+                    controller={"theta_ref": 0.5, "hub_inertia": HUB, **c.start_values()})
     command = rows[:, COLUMNS["command"]]
     assert np.max(np.abs(command)) == 0.25
-    c = SampledController(Params(), ControllerParams(torque_limit=0.25))
-    ref = c.run(c.plant, 300, theta_ref=0.5)
+    ref = SampledController(p, c, gains(controller_path, p, c)).run(SampledPlant(p, STEP), 600, theta_ref=0.5)
     assert np.max(np.abs(command - ref[:, 4])) <= 1e-12

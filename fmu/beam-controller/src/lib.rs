@@ -127,7 +127,7 @@ impl Model for BeamController {
         let value = match Var::from_vr(vr) {
             Some(Var::Tau) => design.command_at(&self.state, self.time),
             Some(Var::TipDeflectionEst) => design.estimate_at(&self.state, self.time),
-            Some(Var::ThetaSet) => self.state.reference.at(self.time, design.profile()).0,
+            Some(Var::ThetaSet) => design.set_point_at(&self.state, self.time),
             Some(Var::SetPointGain) => design.set_point_gain(),
             Some(Var::Kp) => gains.map_or(0.0, |g| g.kp),
             Some(Var::Kd) => gains.map_or(0.0, |g| g.kd),

@@ -87,7 +87,7 @@ fmi_core::variables! {
         ThetaRef => Variable::input("theta_ref", 0.0, "Hub-angle set-point, reached along the slew profile").unit("rad"),
         Tau => Variable::output("tau", "Torque command, computed from the samples one period before, clipped to +-torque_limit").unit("N.m").discrete(),
         TipDeflectionEst => Variable::output("tip_deflection_est", "Estimate of the tip deflection u(L, t): collocated, the design model driven by the measured hub motion; pole_placement, the observer's").unit("m").discrete(),
-        ThetaSet => Variable::output("theta_set", "The set-point the loop follows now: theta_ref's changes along the slew profile, through the shaper").unit("rad"),
+        ThetaSet => Variable::output("theta_set", "The set-point the loop follows, at the last sample: theta_ref's changes along the slew profile, through the shaper").unit("rad").discrete(),
         SetPointGain => Variable::calculated_parameter("set_point_gain", "The static gain from the set-point to the command: kp (collocated) or K x_ref (pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
         Kp => Variable::calculated_parameter("kp", "collocated: the hub-angle gain (0 for pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
         Kd => Variable::calculated_parameter("kd", "collocated: the hub-rate gain (0 for pole_placement)").unit("N.m.s/rad").initially(on(&PARAMETERS)),

@@ -170,17 +170,7 @@ impl FlexibleBeam {
         if self.warned {
             return StepOutcome::OK;
         }
-        let model = self.system.model();
-        let rate = match &self.x {
-            None => beam::validity::rigid_rate_modal_weight(model) * self.simulator.state()[1],
-            Some(x) => {
-                let weights = beam::validity::rigid_rate_physical_weights(model);
-                let n = model.n_modes();
-                let q_dot = state_offset(Var::QDot).expect("a state");
-                (0..n).map(|k| weights[k] * x[q_dot + k]).sum::<f64>()
-                    + weights[n] * x[state_offset(Var::ThetaDot).expect("a state")]
-            }
-        };
+        let rate = self.cx[Output::BeamRate.index()];
         let deflection = self.cx[Output::TipDeflection.index()];
         match interior
             .and_then(|(rate, defl)| self.envelope.check(rate, defl))
@@ -214,14 +204,13 @@ impl FlexibleBeam {
         if self.warned || h <= spacing || self.x.is_some() {
             return None;
         }
-        let w = beam::validity::rigid_rate_modal_weight(self.system.model());
         // Far more parts than a step needs would only cost: a step of
         // 10⁶ spacings is checked every 10⁻⁴ of it.
         let parts = (h / spacing).ceil().min(1e4) as usize;
         let system = self.simulator.system();
         let states = self.simulator.interior_states(u, h, parts).ok()?;
         states.iter().find_map(|(_, x)| {
-            let rate = w * x[1];
+            let rate = system.output(Output::BeamRate, x, u);
             let defl = system.output(Output::TipDeflection, x, u);
             self.envelope.check(rate, defl).map(|_| (rate, defl))
         })
@@ -313,6 +302,12 @@ impl FlexibleBeam {
     #[inline(never)]
     fn compute_other(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
         let var = Var::from_vr(vr).ok_or_else(|| format!("value reference {vr} is not a row"))?;
+        if var == Var::RateLimit {
+            return Ok(Value::Real(self.envelope.rate_limit));
+        }
+        if var == Var::DeflectionLimit {
+            return Ok(Value::Real(self.envelope.deflection_limit));
+        }
         let physical = self.physical();
         let value = if var == Var::Omega {
             // A mode the configured model does not have (k > n_modes) reads 0.

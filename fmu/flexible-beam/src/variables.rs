@@ -25,6 +25,9 @@ const STRUCTURAL: [ValueReference; 7] = [
     Var::Basis.vr(),
 ];
 
+/// The parameters the hub-locked first frequency depends on.
+const ENVELOPE: [ValueReference; 4] = [Var::L.vr(), Var::Ei.vr(), Var::Rho.vr(), Var::TipMass.vr()];
+
 /// The parameters the mass matrix depends on: at rest, the accelerations
 /// M⁻¹ b τ see these and the torque only.
 const INERTIAL: [ValueReference; 6] = [
@@ -116,6 +119,12 @@ fmi_core::variables! {
             .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
         GaugeMoment => Variable::output("gauge_moment", "Bending moment at gauge_position by force summation (the moment about it of the inertial loads of the beam beyond it and of the payload): what a strain gauge on the beam reads").unit("N.m")
             .depends_on(on(&EVERYTHING)).initially(on(&inertial_input_and_gauge())),
+        BeamRate => Variable::output("beam_rate", "The beam's rate: its angular momentum over its rigid inertia, the rate of rigid_tip_position / L (what the validity envelope watches; the hub rate in a steady spin)").unit("rad/s")
+            .depends_on(on(&[Var::QDot.vr(), Var::ThetaDot.vr()])),
+        RateLimit => Variable::calculated_parameter("rate_limit", "Validity envelope: the largest |beam_rate| of the linear model's range, a quarter of the hub-locked first frequency (the frequencies then err by about 1 %)").unit("rad/s")
+            .initially(on(&ENVELOPE)),
+        DeflectionLimit => Variable::calculated_parameter("deflection_limit", "Validity envelope: the largest |tip_deflection| of the linear model's range, 0.1 L").unit("m")
+            .initially(on(&[Var::L.vr()])),
         Omega[N] => Variable::calculated_parameter("omega", "Natural frequency of each flexible mode of the configured assumed-modes model (0 beyond n_modes)").unit("rad/s")
             .array(Var::NModes.vr()).initially(on(&STRUCTURAL)),
         Q[N] => Variable::local("q", "Amplitude of assumed mode k, u(eta, t) = sum_k phi_k(eta) q_k(t) with the clamped-free shapes, phi_k(L) = +-2: a continuous state (0 beyond n_modes)").unit("m")
@@ -170,6 +179,7 @@ pub const fn output_variable(o: Output) -> Var {
         Output::RootMoment => Var::RootMoment,
         Output::TipAcceleration => Var::TipAcceleration,
         Output::GaugeMoment => Var::GaugeMoment,
+        Output::BeamRate => Var::BeamRate,
     }
 }
 
