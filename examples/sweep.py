@@ -106,22 +106,28 @@ def parse_value(variable, text):
     raise GridError(f"{variable.name} is of type {kind}, which a grid cannot set")
 
 
+def split_spec(spec, grid):
+    """(name, [value texts]) of a NAME=v1,v2,... specification not yet in `grid`."""
+    name, sep, values = spec.partition("=")
+    name = name.strip()
+    if not sep or not values.strip():
+        raise GridError(f"--grid {spec!r}: expected NAME=v1,v2,...")
+    if name in grid:
+        raise GridError(f"--grid: {name} is given twice")
+    return name, [v.strip() for v in values.split(",")]
+
+
 def parse_grid(specs, model_description):
     """{name: [values]} from NAME=v1,v2,... specifications, typed and checked
     against the model description; GridError says what is wrong."""
     known = parameters(model_description)
     grid = {}
     for spec in specs:
-        name, sep, values = spec.partition("=")
-        name = name.strip()
-        if not sep or not values.strip():
-            raise GridError(f"--grid {spec!r}: expected NAME=v1,v2,...")
+        name, values = split_spec(spec, grid)
         if name not in known:
             raise GridError(f"--grid: {name!r} is not a parameter of {model_description.modelName} "
                             f"(parameters: {', '.join(sorted(known))})")
-        if name in grid:
-            raise GridError(f"--grid: {name} is given twice")
-        grid[name] = [parse_value(known[name], v.strip()) for v in values.split(",")]
+        grid[name] = [parse_value(known[name], v) for v in values]
     return grid
 
 
@@ -259,10 +265,7 @@ def parse_system_grid(specs, descriptions):
     parameter of every component that has it, with one type)."""
     grid = {}
     for spec in specs:
-        name, sep, values = spec.partition("=")
-        name = name.strip()
-        if not sep or not values.strip():
-            raise GridError(f"--grid {spec!r}: expected NAME=v1,v2,...")
+        name, values = split_spec(spec, grid)
         component, dot, variable = name.partition(".")
         if dot:
             if component not in descriptions:
@@ -279,9 +282,7 @@ def parse_system_grid(specs, descriptions):
         if any(k is None for k in known):
             raise GridError(f"--grid: {name!r} is not a parameter of {descriptions[targets[0][0]].modelName} "
                             f"(parameters: {', '.join(sorted(parameters(descriptions[targets[0][0]])))})")
-        if name in grid:
-            raise GridError(f"--grid: {name} is given twice")
-        grid[name] = [parse_value(known[0], v.strip()) for v in values.split(",")]
+        grid[name] = [parse_value(known[0], v) for v in values]
     return grid
 
 
