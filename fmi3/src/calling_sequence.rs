@@ -189,7 +189,11 @@ const NONE: u8 = 0;
 /// (ME), the derivatives, fmi3GetOutputDerivatives (CS). The per-element
 /// dependencies may be asked for from initialization on. The derivatives
 /// in Continuous-Time Mode: section 2.2.11 defines their unknowns there
-/// (the lists of section 3.2 omit them). fmi3EnterConfigurationMode from
+/// (the lists of section 3.2 omit them). fmi3GetNumberOfContinuousStates
+/// and fmi3GetNumberOfEventIndicators are answered in every Model Exchange
+/// state, not only in Instantiated and Event Mode as the lists say: they
+/// change nothing, the Reference-FMUs answer them anywhere, and fmusim
+/// calls them right after fmi3EnterContinuousTimeMode. fmi3EnterConfigurationMode from
 /// Event or Step Mode (to Reconfiguration Mode) needs a tunable structural
 /// parameter and fmi3EnterEventMode in Co-Simulation eventModeUsed; this
 /// layer has neither, so they are refused as out of sequence.
@@ -206,7 +210,7 @@ const RULES: [(Function, u8, u8); 26] = [
     (Function::ExitInitializationMode,   INIT,                                INIT),
     (Function::Get,                      I | INIT | STEP | TERM,              I | INIT | EVENT | CT | TERM),
     (Function::Set,                      I | CONF | INIT | STEP,              I | CONF | INIT | EVENT | CT),
-    (Function::GetNumberOf,              NONE,                                I | EVENT),
+    (Function::GetNumberOf,              NONE,                                EVERY),
     (Function::GetStates,                NONE,                                INIT | EVENT | CT | TERM),
     (Function::GetNominals,              NONE,                                INIT | EVENT | CT | TERM),
     (Function::Derivatives,              INIT | STEP | TERM,                  INIT | EVENT | CT | TERM),
@@ -269,20 +273,27 @@ pub fn check(
     })
 }
 
-/// Whether a variable may be set in `state` (FMI 3.0.2 section 2.3, the
-/// "Allowed Function Calls" of fmi3Set{VariableType} per state; no
-/// variable of this layer is tunable, clocked or a settable state):
+/// Whether a variable may be set in `state` (FMI 3.0.2 sections 2.3, 3.2.1
+/// and 4.2.1, the "Allowed Function Calls" of fmi3Set{VariableType} per
+/// state; `is_state`: the variable is a continuous-time state of a Model
+/// Exchange instance):
 /// - Instantiated: a non-constant variable with initial exact or approx
 ///   that is not a structural parameter (those need Configuration Mode),
 ///   or an input.
 /// - Configuration Mode: a structural parameter only.
 /// - Initialization Mode: a non-constant variable with initial exact that
 ///   is not a structural parameter, or an input.
-/// - Event, Step and Continuous-Time Mode: an input.
+/// - Event Mode (2.3.5): an input, a tunable parameter, a continuous-time
+///   state.
+/// - Continuous-Time Mode (3.2.1): a continuous input, a continuous-time
+///   state.
+/// - Step Mode (4.2.1): an input, a tunable parameter.
 #[inline]
-pub fn may_set(state: State, v: &Variable, structural: bool) -> Result<(), String> {
+pub fn may_set(state: State, v: &Variable, structural: bool, is_state: bool) -> Result<(), String> {
     let not_constant = v.variability != Variability::Constant;
     let input = v.causality == Causality::Input;
+    let tunable =
+        v.causality == Causality::Parameter && v.variability == Variability::Tunable && !structural;
     let allowed = match state {
         State::Instantiated => {
             input
@@ -294,7 +305,11 @@ pub fn may_set(state: State, v: &Variable, structural: bool) -> Result<(), Strin
         State::InitializationMode => {
             input || (!structural && not_constant && v.initial == Some(Initial::Exact))
         }
-        State::EventMode | State::StepMode | State::ContinuousTimeMode => input,
+        State::EventMode => input || tunable || is_state,
+        State::ContinuousTimeMode => {
+            (input && v.variability == Variability::Continuous) || is_state
+        }
+        State::StepMode => input || tunable,
         State::Terminated => false,
     };
     if allowed {

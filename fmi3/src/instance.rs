@@ -453,6 +453,20 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// Whether row `p` is a continuous-time state that fmi3Set{VariableType}
+    /// sets (Model Exchange, once the model is built: the states are the
+    /// model's from then on).
+    #[inline]
+    fn is_state(&self, p: usize) -> bool {
+        self.core.interface == Interface::ModelExchange
+            && self.core.model.is_some()
+            && matches!(
+                self.table.info().variables[p].causality,
+                Causality::Output | Causality::Local
+            )
+            && self.table.state_of(p).is_some()
+    }
+
     /// The actual number of values of row `p`.
     #[inline]
     fn len(&self, p: usize) -> usize {
@@ -547,40 +561,77 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        // Every settable variable is a scalar (arrays are computed): a
-        // value reference pairs with one value; an array is refused as not
-        // settable, a count that does not match before anything is stored.
+        // Each variable takes its values in a row (a continuous state that
+        // is an array: its actual size; every other settable variable is a
+        // scalar). Everything is checked before anything is stored; a
+        // count that does not match is refused.
         let mut structural_changed = false;
         let mut parameters_changed = false;
+        let mut states_changed = false;
         let mut count = 0;
-        for (i, &vr) in vrs.iter().enumerate() {
+        for &vr in vrs {
             let p = match self.row::<T>(call, vr) {
                 Ok(Some(p)) => p,
                 Ok(None) => return self.time_not_settable(call),
                 Err(s) => return s,
             };
-            count += self.len(p);
+            let len = self.len(p);
             let structural = self.view.is_structural(p);
             let v = &self.table.info().variables[p];
-            if let Err(e) = calling_sequence::may_set(self.core.state, v, structural) {
+            let is_state = self.is_state(p);
+            if let Err(e) = calling_sequence::may_set(self.core.state, v, structural, is_state) {
                 return self.refuse(call, &e);
             }
-            let Some(&x) = values.get(i) else { continue };
-            if let Err(e) = check_value(&self.table, v, structural, x) {
-                let text = format!("{} (value reference {vr}): {e}", v.name);
+            if v.dimension.is_some() && !is_state {
+                let text = format!(
+                    "{} is an array the model computes: it cannot be set",
+                    v.name
+                );
                 return self.refuse(call, &text);
             }
+            for &x in values.iter().skip(count).take(len) {
+                if let Err(e) = check_value(&self.table, v, structural, is_state, x) {
+                    let text = format!("{} (value reference {vr}): {e}", v.name);
+                    return self.refuse(call, &text);
+                }
+            }
+            count += len;
             structural_changed |= structural;
             parameters_changed |= v.causality == Causality::Parameter;
+            states_changed |= is_state;
         }
         if count != values.len() {
             return self.wrong_count(call, vrs.len(), values.len(), count);
         }
-        for (&vr, &x) in vrs.iter().zip(values) {
+        if states_changed {
+            if let Some(model) = self.core.model.as_ref() {
+                model.continuous_states(&mut self.padded);
+            }
+        }
+        let mut at = 0;
+        for &vr in vrs {
             let p = view::position(&self.table, vr).expect("checked above");
-            let row_vr = self.table.info().variables[p].value_reference;
-            let value = x.to_value().expect("checked above");
-            self.core.values.store(row_vr, value);
+            let len = self.len(p);
+            match self.table.state_of(p) {
+                Some(row) if self.is_state(p) => {
+                    for (k, &x) in values[at..at + len].iter().enumerate() {
+                        if let Ok(Value::Real(r)) = x.to_value() {
+                            self.padded[row.offset + k] = r;
+                        }
+                    }
+                }
+                _ => {
+                    let row_vr = self.table.info().variables[p].value_reference;
+                    let value = values[at].to_value().expect("checked above");
+                    self.core.values.store(row_vr, value);
+                }
+            }
+            at += len;
+        }
+        if states_changed {
+            if let Some(model) = self.core.model.as_mut() {
+                model.set_continuous_states(&self.padded);
+            }
         }
         if parameters_changed || structural_changed {
             // Rebuilt from the new values when next needed.
@@ -1023,10 +1074,11 @@ fn check_value<T: FmiType>(
     table: &ModelTable,
     v: &Variable,
     structural: bool,
+    is_state: bool,
     x: T,
 ) -> Result<(), String> {
     match x.to_value()? {
-        Value::Real(r) if v.causality == Causality::Input && !r.is_finite() => {
+        Value::Real(r) if (v.causality == Causality::Input || is_state) && !r.is_finite() => {
             Err(format!("{r} is invalid: allowed finite values"))
         }
         Value::Integer(i) if v.declared_type.is_some() => match table.info().enumeration_of(v) {

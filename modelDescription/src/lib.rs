@@ -215,7 +215,7 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                 }),
             }
         })
-        .collect();
+        .collect::<Vec<_>>();
 
     Ok(FmiModelDescription {
         fmi_version: "2.0".into(),
@@ -250,7 +250,8 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
             can_serialize_fmu_state: info.capabilities.serialize_fmu_state,
             provides_directional_derivative: info.capabilities.directional_derivative,
         },
-        unit_definitions: Some(UnitDefinitions { units }),
+        // The schema asks for at least one <Unit> in a <UnitDefinitions>.
+        unit_definitions: (!units.is_empty()).then_some(UnitDefinitions { units }),
         type_definitions: (!info.enumerations.is_empty()).then(|| TypeDefinitions {
             types: info
                 .enumerations

@@ -134,7 +134,10 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
         ],
     )?;
 
-    open(&mut w, "UnitDefinitions", &[])?;
+    // The schema asks for at least one <Unit> in a <UnitDefinitions>.
+    if !info.units.is_empty() {
+        open(&mut w, "UnitDefinitions", &[])?;
+    }
     for u in &info.units {
         open(&mut w, "Unit", &[("name", some(&u.name))])?;
         let mut base: Vec<(&str, Option<String>)> = fmi2::BASE_UNITS
@@ -146,7 +149,9 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
         empty(&mut w, "BaseUnit", &base)?;
         close(&mut w, "Unit")?;
     }
-    close(&mut w, "UnitDefinitions")?;
+    if !info.units.is_empty() {
+        close(&mut w, "UnitDefinitions")?;
+    }
 
     // The units of Float64 variables are those of their declared types, one
     // per unit, named after it (`declaredType="m"`): readers that accept

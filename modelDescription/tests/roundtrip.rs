@@ -350,3 +350,21 @@ fn an_inconsistent_table_is_refused() {
         .to_string()
         .contains("continuous"));
 }
+
+/// A model without units writes no `<UnitDefinitions>`: both schemas ask
+/// for at least one `<Unit>` in it (fmpy's validation refuses an empty one).
+#[test]
+fn a_model_without_units_has_no_unit_definitions() {
+    let mut unitless = info().clone();
+    unitless.units.clear();
+    for v in &mut unitless.variables {
+        v.unit = None;
+    }
+    let v2 = generate(&unitless).unwrap();
+    assert!(!v2.contains("UnitDefinitions"), "{v2}");
+    let table = fmi2::ModelTable::new(unitless);
+    let v3 = model_description::v3::generate(&table).unwrap();
+    assert!(!v3.contains("UnitDefinitions"), "{v3}");
+    // With units, both declare them.
+    assert!(generate(info()).unwrap().contains("<UnitDefinitions>"));
+}

@@ -266,6 +266,20 @@ fn allowed(kind: Kind, state: S) -> Vec<&'static str> {
             c
         }
     };
+    // One leniency, documented in the layer's calling sequence: the two
+    // counts are answered in every Model Exchange state (the lists name
+    // Instantiated and Event Mode only; the Reference-FMUs answer them
+    // anywhere, and fmusim calls them in Continuous-Time Mode).
+    if me {
+        for count in [
+            "fmi3GetNumberOfContinuousStates",
+            "fmi3GetNumberOfEventIndicators",
+        ] {
+            if !calls.contains(&count) {
+                calls.push(count);
+            }
+        }
+    }
     calls.extend(SETTABLE);
     calls
 }
@@ -872,4 +886,161 @@ fn lifecycles_with_outstanding_fmu_states() {
         unsafe { assert_eq!((inst.api().fmi3GetFMUState)(inst.c, &mut state), OK) };
         assert!(!state.is_null());
     }
+}
+
+/// fmusim's Model Exchange run (the Reference-FMUs' simulator, forward
+/// Euler), call by call: after the initial event iteration it enters
+/// Continuous-Time Mode and only then asks for the two counts; then it
+/// integrates with the state getters and setters. Every call must succeed.
+#[test]
+fn fmusims_model_exchange_call_sequence_runs_through() {
+    let lib = Library3::load(&FLEXIBLE_BEAM);
+    let (inst, log) = lib.instantiate(Kind::ModelExchange);
+    let api = inst.api();
+    let tau = [lib.vr("tau_in")];
+    let tip = [lib.vr("tip_position")];
+    let (mut update, mut terminate, mut nominals, mut values, mut defined, mut next) =
+        (1u8, 0u8, 0u8, 0u8, 0u8, 0.0f64);
+    // SAFETY: a live instance; arrays of their sizes.
+    unsafe {
+        assert_eq!(inst.set_f64(&tau, &[0.1]), OK);
+        assert_eq!(
+            (api.fmi3EnterInitializationMode)(inst.c, 0, 0.0, 0.0, 1, 0.5),
+            OK
+        );
+        assert_eq!((api.fmi3ExitInitializationMode)(inst.c), OK);
+        while update != 0 {
+            assert_eq!(
+                (api.fmi3UpdateDiscreteStates)(
+                    inst.c,
+                    &mut update,
+                    &mut terminate,
+                    &mut nominals,
+                    &mut values,
+                    &mut defined,
+                    &mut next
+                ),
+                OK
+            );
+        }
+        assert_eq!((terminate, defined), (0, 0));
+        assert_eq!((api.fmi3EnterContinuousTimeMode)(inst.c), OK);
+        let (mut nx, mut nz) = (usize::MAX, usize::MAX);
+        assert_eq!((api.fmi3GetNumberOfContinuousStates)(inst.c, &mut nx), OK);
+        assert_eq!((api.fmi3GetNumberOfEventIndicators)(inst.c, &mut nz), OK);
+        assert_eq!(
+            (nx, nz),
+            (6, 0),
+            "FlexibleBeam's defaults: 2 modes, no events"
+        );
+        let mut x = vec![0.0; nx];
+        let mut dx = vec![0.0; nx];
+        let mut nominal = vec![0.0; nx];
+        assert_eq!(
+            (api.fmi3GetContinuousStates)(inst.c, x.as_mut_ptr(), nx),
+            OK
+        );
+        assert_eq!(
+            (api.fmi3GetNominalsOfContinuousStates)(inst.c, nominal.as_mut_ptr(), nx),
+            OK
+        );
+        assert!(nominal.iter().all(|&n| n > 0.0));
+        let h = 1e-3;
+        for k in 1..=500 {
+            assert_eq!(
+                (api.fmi3GetContinuousStateDerivatives)(inst.c, dx.as_mut_ptr(), nx),
+                OK
+            );
+            assert_eq!((api.fmi3GetEventIndicators)(inst.c, [].as_mut_ptr(), 0), OK);
+            for (x, dx) in x.iter_mut().zip(&dx) {
+                *x += h * dx;
+            }
+            assert_eq!((api.fmi3SetTime)(inst.c, k as f64 * h), OK);
+            assert_eq!((api.fmi3SetContinuousStates)(inst.c, x.as_ptr(), nx), OK);
+            let (mut enter, mut stop) = (1u8, 1u8);
+            assert_eq!(
+                (api.fmi3CompletedIntegratorStep)(inst.c, 1, &mut enter, &mut stop),
+                OK
+            );
+            assert_eq!((enter, stop), (0, 0));
+        }
+        // The torque turned the hub forward (the tip, non-minimum phase,
+        // first moves back: its sign says nothing yet).
+        let (s, y) = inst.get_f64(&[lib.vr("theta"), tip[0]], 2);
+        assert_eq!(s, OK);
+        assert!(
+            y[0] > 0.0 && y[1].is_finite(),
+            "theta {}, tip {}",
+            y[0],
+            y[1]
+        );
+        assert_eq!((api.fmi3Terminate)(inst.c), OK);
+    }
+    assert!(
+        log.records().iter().all(|r| r.status == OK),
+        "{:?}",
+        log.records()
+    );
+}
+
+/// FMI 3.0.2 section 2.3.5 (Event Mode: "continuous-time states") and
+/// section 3.2.1 (Continuous-Time Mode: "continuous-time states"): a state
+/// is set by its value reference, scalars and arrays alike, and the model
+/// continues from it; non-finite values are refused. In Co-Simulation's
+/// Step Mode only inputs (and tunable parameters) are settable (4.2.1).
+#[test]
+fn continuous_states_are_settable_by_value_reference_in_event_and_continuous_time_mode() {
+    let lib = Library3::load(&FLEXIBLE_BEAM);
+    let theta = lib.vr("theta");
+    let q = lib.vr("q");
+    let states = [
+        lib.vr("theta"),
+        lib.vr("q"),
+        lib.vr("q_dot"),
+        lib.vr("theta_dot"),
+    ];
+    for continuous_time in [false, true] {
+        let (inst, _log) = lib.instantiate(Kind::ModelExchange);
+        assert_eq!(inst.initialize(), OK);
+        if continuous_time {
+            // SAFETY: a live instance.
+            assert_eq!(
+                unsafe { (inst.api().fmi3EnterContinuousTimeMode)(inst.c) },
+                OK
+            );
+        }
+        assert_eq!(inst.set_f64(&[theta, q], &[0.25, 0.01, -0.02]), OK);
+        let (s, got) = inst.get_f64(&states, 6);
+        assert_eq!(s, OK);
+        assert_eq!(&got[..3], &[0.25, 0.01, -0.02]);
+        let mut x = [0.0; 6];
+        // SAFETY: an array of 6.
+        let s = unsafe { (inst.api().fmi3GetContinuousStates)(inst.c, x.as_mut_ptr(), 6) };
+        assert_eq!(s, OK);
+        assert_eq!(
+            x,
+            got.as_slice(),
+            "the state vector is the variables' values"
+        );
+        // A count that does not match the array, a non-finite value: refused.
+        let (inst, log) = lib.instantiate(Kind::ModelExchange);
+        assert_eq!(inst.initialize(), OK);
+        assert_eq!(inst.set_f64(&[q], &[0.01]), ERROR);
+        let (inst, log2) = lib.instantiate(Kind::ModelExchange);
+        assert_eq!(inst.initialize(), OK);
+        assert_eq!(inst.set_f64(&[theta], &[f64::NAN]), ERROR);
+        assert!(
+            log.contains("nValues") && log2.contains("theta"),
+            "{:?}",
+            log.records()
+        );
+    }
+    let (inst, log) = lib.instantiate(Kind::CoSimulation);
+    assert_eq!(inst.initialize(), OK);
+    assert_eq!(inst.set_f64(&[theta], &[0.25]), ERROR);
+    assert!(
+        log.contains("cannot be set in state Step Mode"),
+        "{:?}",
+        log.records()
+    );
 }
