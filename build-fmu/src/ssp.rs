@@ -108,8 +108,9 @@ pub fn check(system: &System) -> Result<(), String> {
         }
         if from.scalar_type != to.scalar_type {
             return Err(format!(
-                "{what}: {fc}.{fv} is {:?} but {tc}.{tv} is {:?}",
-                from.scalar_type, to.scalar_type
+                "{what}: {fc}.{fv} is {} but {tc}.{tv} is {}",
+                fmi2::type_name(from.scalar_type),
+                fmi2::type_name(to.scalar_type)
             ));
         }
         if system
@@ -133,8 +134,11 @@ pub fn check(system: &System) -> Result<(), String> {
             }
             if value.scalar_type() != v.scalar_type {
                 return Err(format!(
-                    "{}.{name} is {:?}, the value {value:?} is not",
-                    c.name, v.scalar_type
+                    "{}.{name} is {}, the value {} ({}) is not",
+                    c.name,
+                    fmi2::type_name(v.scalar_type),
+                    value.to_text(),
+                    fmi2::type_name(value.scalar_type())
                 ));
             }
         }
@@ -229,6 +233,8 @@ enum ConnectorType {
     Integer,
     #[serde(rename = "ssc:Boolean")]
     Boolean,
+    #[serde(rename = "ssc:String")]
+    String,
 }
 
 #[derive(Serialize)]
@@ -290,6 +296,11 @@ enum ParameterValue {
         #[serde(rename = "@value")]
         value: bool,
     },
+    #[serde(rename = "ssv:String")]
+    String {
+        #[serde(rename = "@value")]
+        value: String,
+    },
 }
 
 #[derive(Serialize)]
@@ -346,11 +357,18 @@ struct FixedStep {
     base_step_size: f64,
 }
 
-fn connector_type(t: ScalarType) -> ConnectorType {
+/// The SSP 1.0 connector type of an FMI 2.0 variable (the system connects
+/// FMI 2.0 FMUs: a type FMI 2.0 does not have has none).
+fn connector_type(t: ScalarType) -> Result<ConnectorType, String> {
     match t {
-        ScalarType::Real => ConnectorType::Real,
-        ScalarType::Integer => ConnectorType::Integer,
-        ScalarType::Boolean => ConnectorType::Boolean,
+        ScalarType::Float64 => Ok(ConnectorType::Real),
+        ScalarType::Int32 => Ok(ConnectorType::Integer),
+        ScalarType::Boolean => Ok(ConnectorType::Boolean),
+        ScalarType::String => Ok(ConnectorType::String),
+        other => Err(format!(
+            "a {} variable cannot be a connector of a system of FMI 2.0 FMUs",
+            other.name()
+        )),
     }
 }
 
@@ -380,29 +398,42 @@ pub fn system_description(system: &System) -> Result<String, String> {
                 .variables
                 .iter()
                 .filter(|v| listed(&v.name))
-                .map(|v| Connector {
-                    name: v.name.clone(),
-                    kind: if v.causality == Causality::Input {
-                        "input"
-                    } else {
-                        "output"
-                    },
-                    kind_type: connector_type(v.scalar_type),
+                .map(|v| {
+                    Ok(Connector {
+                        name: v.name.clone(),
+                        kind: if v.causality == Causality::Input {
+                            "input"
+                        } else {
+                            "output"
+                        },
+                        kind_type: connector_type(v.scalar_type)
+                            .map_err(|e| format!("{}.{}: {e}", c.name, v.name))?,
+                    })
                 })
-                .collect();
+                .collect::<Result<Vec<_>, String>>()?;
             let parameters = c
                 .bindings
                 .iter()
-                .map(|(name, value)| Parameter {
-                    name: (*name).to_owned(),
-                    value: match *value {
-                        Value::Real(value) => ParameterValue::Real { value },
-                        Value::Integer(value) => ParameterValue::Integer { value },
-                        Value::Boolean(value) => ParameterValue::Boolean { value },
-                    },
+                .map(|(name, value)| {
+                    Ok(Parameter {
+                        name: (*name).to_owned(),
+                        value: match value {
+                            Value::Float64(value) => ParameterValue::Real { value: *value },
+                            Value::Int32(value) => ParameterValue::Integer { value: *value },
+                            Value::Boolean(value) => ParameterValue::Boolean { value: *value },
+                            Value::String(value) => ParameterValue::String {
+                                value: value.clone(),
+                            },
+                            other => return Err(format!(
+                                "{}.{name}: a {} value cannot be bound in a system of FMI 2.0 FMUs",
+                                c.name,
+                                other.scalar_type().name()
+                            )),
+                        },
+                    })
                 })
-                .collect::<Vec<_>>();
-            ComponentElement {
+                .collect::<Result<Vec<_>, String>>()?;
+            Ok(ComponentElement {
                 name: c.name.to_owned(),
                 kind: "application/x-fmu-sharedlibrary",
                 source: resource(c.info),
@@ -418,9 +449,9 @@ pub fn system_description(system: &System) -> Result<String, String> {
                         },
                     },
                 }),
-            }
+            })
         })
-        .collect();
+        .collect::<Result<Vec<_>, String>>()?;
     let connections = system
         .connections
         .iter()
@@ -530,13 +561,15 @@ mod tests {
             assert!(e.contains(why), "{e}");
         }
         let mut s = system(&b, &c, "theta", "theta");
-        s.components[1].bindings.push(("n_modes", Value::Real(2.0)));
+        s.components[1]
+            .bindings
+            .push(("n_modes", Value::Float64(2.0)));
         let e = check(&s).unwrap_err();
         assert!(e.contains("controller.n_modes is Integer"), "{e}");
         let mut s = system(&b, &c, "theta", "theta");
         s.components[0]
             .bindings
-            .push(("tip_position", Value::Real(2.0)));
+            .push(("tip_position", Value::Float64(2.0)));
         assert!(check(&s)
             .unwrap_err()
             .contains("only parameters and inputs"));
@@ -547,7 +580,7 @@ mod tests {
         // An Integer variable would be needed to see it: a toy table.
         let mut c = controller();
         let theta = c.variables.iter_mut().find(|v| v.name == "theta").unwrap();
-        theta.scalar_type = ScalarType::Integer;
+        theta.scalar_type = ScalarType::Int32;
         let b = beam();
         let e = check(&system(&b, &c, "theta", "theta")).unwrap_err();
         assert!(

@@ -36,7 +36,7 @@ fn start(info: &ModelInfo, name: &str) -> Result<Value, String> {
     info.variables
         .iter()
         .find(|v| v.name == name)
-        .and_then(|v| v.start)
+        .and_then(|v| v.start.clone())
         .ok_or_else(|| format!("{} has no start value for {name}", info.model_identifier))
 }
 
@@ -49,11 +49,11 @@ pub fn beam_system<'a>(
     let mut design = Vec::new();
     for name in SHARED {
         let v = start(beam, name)?;
-        plant.push((name, v));
+        plant.push((name, v.clone()));
         design.push((name, v));
     }
-    plant.push(("hub_inertia", Value::Real(HUB_INERTIA)));
-    design.push(("hub_inertia", Value::Real(HUB_INERTIA)));
+    plant.push(("hub_inertia", Value::Float64(HUB_INERTIA)));
+    design.push(("hub_inertia", Value::Float64(HUB_INERTIA)));
     // The plant runs open loop: the controller closes the loop.
     plant.push(("control_enabled", Value::Boolean(false)));
     for name in [
@@ -66,12 +66,12 @@ pub fn beam_system<'a>(
     ] {
         design.push((name, start(controller, name)?));
     }
-    design.push(("torque_limit", Value::Real(TORQUE_LIMIT)));
+    design.push(("torque_limit", Value::Float64(TORQUE_LIMIT)));
     // Opening the system in any master shows the default slew.
-    design.push(("r", Value::Real(0.0)));
-    design.push(("theta_ref", Value::Real(THETA_REF)));
+    design.push(("r", Value::Float64(0.0)));
+    design.push(("theta_ref", Value::Float64(THETA_REF)));
     let step_size = match start(controller, "sample_period")? {
-        Value::Real(t) => t,
+        Value::Float64(t) => t,
         other => return Err(format!("sample_period is {other:?}")),
     };
     let sensors = ["theta", "theta_dot", "gauge_moment"];
@@ -127,14 +127,17 @@ mod tests {
                 .bindings
                 .iter()
                 .find(|(n, _)| *n == name)
-                .map(|(_, v)| *v)
+                .map(|(_, v)| v.clone())
         };
         for component in [0, 1] {
-            assert_eq!(binding(component, "hub_inertia"), Some(Value::Real(0.5)));
-            assert_eq!(binding(component, "gauge_position"), Some(Value::Real(0.5)));
+            assert_eq!(binding(component, "hub_inertia"), Some(Value::Float64(0.5)));
+            assert_eq!(
+                binding(component, "gauge_position"),
+                Some(Value::Float64(0.5))
+            );
         }
-        assert_eq!(binding(1, "torque_limit"), Some(Value::Real(1.0)));
-        assert_eq!(binding(1, "theta_ref"), Some(Value::Real(0.5)));
+        assert_eq!(binding(1, "torque_limit"), Some(Value::Float64(1.0)));
+        assert_eq!(binding(1, "theta_ref"), Some(Value::Float64(0.5)));
         assert_eq!(binding(0, "control_enabled"), Some(Value::Boolean(false)));
         let inputs: Vec<&str> = system
             .connections

@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod experiment;
+pub mod integrate;
 pub mod interface;
 pub mod logging;
 pub mod model;
@@ -23,7 +24,7 @@ pub mod variables;
 
 pub use interface::Interface;
 pub use logging::{Category, LogFilter, LogSink, LOG_CATEGORIES};
-pub use model::{type_name, Element, Model, StepError, StepOutcome, Values};
+pub use model::{type_name, Context, Element, EventUpdate, Model, StepError, StepOutcome, Values};
 pub use snapshot::{Mode, Snapshot};
 pub use status::Status;
 pub use table::{ModelTable, Slot, StateRow, TableCell};

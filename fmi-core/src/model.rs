@@ -1,5 +1,6 @@
 //! What a model provides to be served as an FMU, and the values the layer keeps for it.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::interface::Interface;
@@ -10,8 +11,8 @@ use crate::variables::{Causality, ModelInfo, ScalarType, Value, ValueReference};
 /// for a scalar row).
 pub type Element = (ValueReference, usize);
 
-/// Why a model did not take a step. Whatever the variant, the model is left
-/// exactly as it was before the call.
+/// Why a model did not take a step. But for [`StepError::Failed`], the
+/// model is left exactly as it was before the call.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum StepError {
     /// The step's arguments do not suit the model (for example a step that
@@ -22,41 +23,99 @@ pub enum StepError {
     /// fmi2Discard, state stepFailed, the last successful time is the
     /// step's start.
     Discard(String),
+    /// The model failed inside the step and is not as it was (an event it
+    /// cannot handle, a derivative that is not finite): fmi2Error and state
+    /// error (FMI 3.0: Terminated); an earlier FMU state or a reset lead on.
+    Failed(String),
 }
 
 /// What a model reports of a step it took (a Co-Simulation step, or a
 /// Model Exchange integrator step it was told of).
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepOutcome {
     /// Something the importer should know, though the step is taken (the
     /// model left the range where it holds, say): logged under
     /// `logStatusWarning`, and the call returns fmi2Warning (fmi3Warning).
     pub warning: Option<String>,
+    /// The model asked to end the simulation at this time (at or before the
+    /// step's end): the step ends there (FMI 2.0: fmi2Discard with
+    /// fmi2Terminated; FMI 3.0: terminateSimulation).
+    pub terminated_at: Option<f64>,
 }
 
 impl StepOutcome {
     /// A step with nothing to report.
-    pub const OK: StepOutcome = StepOutcome { warning: None };
+    pub const OK: StepOutcome = StepOutcome {
+        warning: None,
+        terminated_at: None,
+    };
 
     /// A step taken with a warning.
     pub fn warning(text: String) -> Self {
         StepOutcome {
             warning: Some(text),
+            terminated_at: None,
         }
     }
 }
 
-/// A model: a variable table, a constructor from parameter values, outputs
-/// at the current state, a step over a held input (Co-Simulation), and its
-/// continuous states and their derivatives (Model Exchange, when the table
-/// declares states).
+/// What a model's discrete update tells the importer (fmi2EventInfo,
+/// fmi3UpdateDiscreteStates' flags).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EventUpdate {
+    /// The discrete states changed so that another update is needed at the
+    /// same instant (event iteration).
+    pub discrete_states_need_update: bool,
+    /// The model asks to end the simulation.
+    pub terminate_simulation: bool,
+    /// The nominal values of the continuous states changed.
+    pub nominals_of_continuous_states_changed: bool,
+    /// The values of the continuous states changed (a reinitialisation).
+    pub values_of_continuous_states_changed: bool,
+    /// The time of the next time event, if there is one.
+    pub next_event_time: Option<f64>,
+}
+
+/// What a model is built with besides its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Context {
+    /// The experiment's start time.
+    pub start_time: f64,
+    /// The interface of the instance.
+    pub interface: Interface,
+    /// The FMU's `resources/` folder, unpacked, when the importer gave a
+    /// location that names a local folder.
+    pub resources: Option<PathBuf>,
+}
+
+impl Context {
+    /// The path of `file` in the FMU's `resources/` folder; the error says
+    /// that the importer gave no resource location.
+    pub fn resource(&self, file: &str) -> Result<PathBuf, String> {
+        match &self.resources {
+            Some(dir) => Ok(dir.join(file)),
+            None => Err(format!(
+                "the importer gave no resource location (a local folder): {file} cannot be found"
+            )),
+        }
+    }
+}
+
+/// A model: a variable table, a constructor from parameter values, and the
+/// model's equations. Only the table and the constructor are required;
+/// every other method has a default that fits a model whose values all
+/// live in the layer's value store ([`Values`]): its states, discrete
+/// states and outputs with start values are stored there, so FMU states
+/// need nothing of the model. A model that keeps its own state (and caches)
+/// implements what it needs of the rest.
 ///
-/// The layer owns all parameter and input values (set and get by the
-/// importer) and the FMI state machine; the model only computes. FMU states
-/// are clones of the model: a `clone_from` that reuses the target's buffers
-/// makes fmi2GetFMUstate and fmi2SetFMUstate cost a copy.
+/// The layer owns the value store and the FMI state machine; the model only
+/// computes. FMU states are clones of the model and the store: a
+/// `clone_from` that reuses the target's buffers makes fmi2GetFMUstate and
+/// fmi2SetFMUstate cost a copy.
 pub trait Model: Sized + Send + Clone + 'static {
-    /// Where the model's table is kept (a `static TableCell` of the model crate).
+    /// Where the model's table is kept (a `static TableCell` of the model
+    /// crate; [`table_cell!`](crate::table_cell) writes this method).
     fn cell() -> &'static TableCell;
 
     /// Builds the model's identity and variable table.
@@ -67,47 +126,139 @@ pub trait Model: Sized + Send + Clone + 'static {
         Self::cell().acquire(Self::build_info)
     }
 
-    /// Builds the model from the current parameter values, at rest at
-    /// `start_time` (the experiment's), for an instance of `interface`. The
-    /// error text names the offending parameter, its value and the allowed
-    /// range.
-    fn build(values: &Values, start_time: f64, interface: Interface) -> Result<Self, String>;
+    /// Sections of the model's `documentation/index.html` (an HTML
+    /// fragment) that the generated page puts before the variable table:
+    /// what the model is, its equations, where it holds.
+    fn documentation(_table: &ModelTable) -> String {
+        String::new()
+    }
+
+    /// Builds the model from the current values (its parameters), at rest
+    /// at the experiment's start. The error text names the offending
+    /// parameter, its value and the allowed range.
+    fn build(values: &Values, context: &Context) -> Result<Self, String>;
+
+    /// A tunable parameter changed during the run (Event Mode, between
+    /// Co-Simulation steps): the new values are in `values`. By default
+    /// nothing happens: a model that reads its parameters from the store
+    /// sees them. An error refuses the change (the old values are restored).
+    fn tune(&mut self, _values: &Values) -> Result<(), String> {
+        Ok(())
+    }
 
     /// The value of a variable the model computes (an output, calculated
-    /// parameter, state or derivative; of the type the table gives) at the
-    /// current state with the current inputs. Every declared variable has a
-    /// value in every configuration; an error is a bug of the model.
-    fn compute(&self, variable: Element, values: &Values) -> Result<Value, String>;
+    /// parameter, local, state or derivative; of the type the table gives)
+    /// at the current state with the current inputs. Every declared
+    /// variable has a value in every configuration; an error is a bug of
+    /// the model. By default: the value in the store, else, for a
+    /// derivative, the element of [`Model::derivatives`].
+    fn compute(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
+        if let Some(v) = values.element(vr, k) {
+            return Ok(v.clone());
+        }
+        let table = Self::table();
+        if let Some(position) = table.slot(vr).map(|s| s.position) {
+            if let Some(row) = table.derivative_of(position) {
+                let mut dx = vec![0.0; table.state_count()];
+                self.derivatives(values, &mut dx);
+                return Ok(Value::Float64(dx[row.offset + k]));
+            }
+        }
+        let name = table
+            .variable(vr)
+            .map_or_else(|| format!("value reference {vr}"), |v| v.element_name(k));
+        Err(format!(
+            "{name}: the model computes no value for it (no start value, no `compute`)"
+        ))
+    }
 
-    /// Advances by `h` > 0 with the inputs in `values` held constant.
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError>;
+    /// Co-Simulation: advances by `h` > 0 with the inputs in `values` held
+    /// constant. By default the layer's fixed-step integration
+    /// ([`crate::integrate::advance`]): forward Euler at
+    /// [`ModelInfo::fixed_internal_step`], time events met exactly, state
+    /// events at the internal step where an indicator changes sign, each
+    /// event handled by [`Model::update_discrete_states`].
+    fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
+        crate::integrate::advance(self, values, h)
+    }
 
     /// Everything that evolves in time, or that the results depend on
-    /// besides the parameters (the model's own time and state, caches whose
-    /// content changes results in the last bits), for serialized FMU states;
-    /// the rest is rebuilt from the parameters.
-    fn export_state(&self) -> Vec<f64>;
+    /// besides the parameters and the value store (the model's own time and
+    /// state, caches whose content changes results in the last bits), for
+    /// serialized FMU states; the rest is rebuilt from the parameters. By
+    /// default nothing: the model keeps nothing of its own.
+    fn export_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
 
     /// Restores what [`Model::export_state`] gave, into a model freshly built
     /// from the same parameters. The error says what does not fit.
-    fn import_state(&mut self, state: &[f64]) -> Result<(), String>;
+    fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
+        if state.is_empty() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{} model values for a model that keeps none",
+                state.len()
+            ))
+        }
+    }
 
     /// ∂unknown/∂known at the current state: `unknown` an output or a
     /// derivative, `known` an input or a continuous state. The error says why
-    /// a pair is not provided.
-    fn partial_derivative(&self, unknown: Element, known: Element) -> Result<f64, String>;
+    /// a pair is not provided. By default none is (a model that declares
+    /// `directional_derivative` provides them).
+    fn partial_derivative(&self, _unknown: Element, _known: Element) -> Result<f64, String> {
+        Err("the model provides no partial derivatives".into())
+    }
 
     /// Model Exchange: the continuous states, in the table's state-vector
     /// layout ([`ModelTable::states`]: every state row at its largest size).
-    fn continuous_states(&self, _x: &mut [f64]) {}
+    /// By default read from the store.
+    fn continuous_states(&self, values: &Values, x: &mut [f64]) {
+        let table = Self::table();
+        for row in table.states() {
+            let vr = table.info().variables[row.state].value_reference;
+            for k in 0..row.size {
+                x[row.offset + k] = values.float(vr, k);
+            }
+        }
+    }
 
     /// Model Exchange: sets the continuous states (finite, checked by the
-    /// layer), in the same layout.
-    fn set_continuous_states(&mut self, _x: &[f64]) {}
+    /// layer), in the same layout. By default written to the store.
+    fn set_continuous_states(&mut self, values: &mut Values, x: &[f64]) {
+        let table = Self::table();
+        for row in table.states() {
+            let v = &table.info().variables[row.state];
+            for k in 0..row.size {
+                let value = match v.scalar_type {
+                    ScalarType::Float32 => Value::Float32(x[row.offset + k] as f32),
+                    _ => Value::Float64(x[row.offset + k]),
+                };
+                values.store(v.value_reference + k as ValueReference, value);
+            }
+        }
+    }
 
-    /// Model Exchange: the derivatives of the continuous states with the
-    /// current inputs, in the same layout.
+    /// The derivatives of the continuous states at the current state and
+    /// time with the current inputs, in the same layout. A model with
+    /// continuous states implements it; by default there are none.
     fn derivatives(&self, _values: &Values, _dx: &mut [f64]) {}
+
+    /// The event indicators at the current state and time, one per value of
+    /// [`ModelInfo::event_indicators`]: an event happens where one changes
+    /// from > 0 to ≤ 0 or back. By default there are none.
+    fn event_indicators(&self, _values: &Values, _z: &mut [f64]) {}
+
+    /// At an event (a time event, a state event, the initial one after
+    /// initialization, or a step event): updates the discrete states and
+    /// reinitialises continuous ones, at the time in `values`. By default
+    /// nothing changes and no time event follows. An error (a model that
+    /// cannot go on) is fmi2Error / fmi3Error.
+    fn update_discrete_states(&mut self, _values: &mut Values) -> Result<EventUpdate, String> {
+        Ok(EventUpdate::default())
+    }
 
     /// Model Exchange: the integrator completed a step at the current state
     /// (fmi2CompletedIntegratorStep, fmi3CompletedIntegratorStep). By
@@ -122,44 +273,88 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn nominals(&self, _out: &mut [f64]) {}
 }
 
-/// The current value of every parameter and input, indexed by value
-/// reference (`None` for computed variables and unused references).
+/// Writes a model's [`Model::cell`]: a `static` table cell of its own.
+///
+/// ```ignore
+/// impl Model for Dahlquist {
+///     fmi_core::table_cell!();
+///     // ...
+/// }
+/// ```
+#[macro_export]
+macro_rules! table_cell {
+    () => {
+        fn cell() -> &'static $crate::TableCell {
+            static CELL: $crate::TableCell = $crate::TableCell::new();
+            &CELL
+        }
+    };
+}
+
+/// Everything the layer keeps for a model besides the model itself: the
+/// value of every variable that has one stored (parameters, inputs,
+/// constants, and whatever has a start value or the model stores: states,
+/// discrete states), indexed by value reference, the time, and the
+/// bookkeeping of events (the next time event, the event indicators after
+/// the last event). An FMU state holds a copy.
 #[derive(Debug, PartialEq)]
 pub struct Values {
     values: Vec<Option<Value>>,
+    /// The model's time: the experiment's start, then the communication
+    /// point reached (Co-Simulation) or the time fmi2SetTime set (Model
+    /// Exchange).
+    pub time: f64,
+    /// The next time event the model announced.
+    pub next_event_time: Option<f64>,
+    /// The event indicators after the last event or step (the default
+    /// Co-Simulation step detects sign changes against them).
+    pub indicators: Vec<f64>,
 }
 
 impl Clone for Values {
     fn clone(&self) -> Self {
         Values {
             values: self.values.clone(),
+            time: self.time,
+            next_event_time: self.next_event_time,
+            indicators: self.indicators.clone(),
         }
     }
 
     fn clone_from(&mut self, source: &Self) {
         self.values.clone_from(&source.values);
+        self.time = source.time;
+        self.next_event_time = source.next_event_time;
+        self.indicators.clone_from(&source.indicators);
     }
 }
 
 impl Values {
-    /// The start values of the table's parameters and inputs.
+    /// The start values of the table (every variable with one, every
+    /// element of an array), time 0, no events.
     pub fn defaults(table: &ModelTable) -> Self {
         let mut values = vec![None; table.vr_count()];
         for v in &table.info().variables {
-            if matches!(v.causality, Causality::Parameter | Causality::Input) {
-                values[v.value_reference as usize] = v.start;
+            if let Some(start) = &v.start {
+                for k in 0..v.size() {
+                    values[v.value_reference as usize + k] = Some(start.clone());
+                }
             }
         }
-        Values { values }
+        Values {
+            values,
+            time: 0.0,
+            next_event_time: None,
+            indicators: vec![0.0; table.info().event_indicator_count()],
+        }
     }
 
     /// Whether every parameter of `table` has the same value (bit for bit) here and in `other`.
     pub fn same_parameters(&self, other: &Values, table: &ModelTable) -> bool {
-        let bits = |v: Option<Value>| match v {
-            Some(Value::Real(x)) => Some((0, x.to_bits())),
-            Some(Value::Integer(x)) => Some((1, x as u64)),
-            Some(Value::Boolean(x)) => Some((2, u64::from(x))),
-            None => None,
+        let bits = |v: Option<&Value>| match v {
+            Some(Value::Float64(x)) => Some(Value::UInt64(x.to_bits())),
+            Some(Value::Float32(x)) => Some(Value::UInt32(x.to_bits())),
+            other => other.cloned(),
         };
         table
             .info()
@@ -169,49 +364,109 @@ impl Values {
             .all(|v| bits(self.get(v.value_reference)) == bits(other.get(v.value_reference)))
     }
 
-    /// The stored value of `vr`, if it is a parameter or input.
+    /// The stored value of `vr`, if any.
     #[inline]
-    pub fn get(&self, vr: ValueReference) -> Option<Value> {
-        self.values.get(vr as usize).copied().flatten()
+    pub fn get(&self, vr: ValueReference) -> Option<&Value> {
+        self.values.get(vr as usize).and_then(Option::as_ref)
+    }
+
+    /// The stored value of element `k` of the row at `vr` (FMI 2.0 layout:
+    /// an array's elements at consecutive value references).
+    #[inline]
+    pub fn element(&self, vr: ValueReference, k: usize) -> Option<&Value> {
+        self.get(vr + k as ValueReference)
     }
 
     /// Stores a value for `vr` (checked by the caller against the table).
     #[inline]
-    pub fn store(&mut self, vr: ValueReference, v: Value) {
-        self.values[vr as usize] = Some(v);
+    pub fn store(&mut self, vr: ValueReference, v: impl Into<Value>) {
+        self.values[vr as usize] = Some(v.into());
     }
 
-    /// A Real parameter or input. Panics if `vr` is not one (a bug in the model).
+    /// Forgets the stored value of `vr`.
+    pub fn clear(&mut self, vr: ValueReference) {
+        self.values[vr as usize] = None;
+    }
+
+    /// The number of value references the store holds.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether the store holds no value reference.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn not_stored(vr: ValueReference, want: &str, got: Option<&Value>) -> ! {
+        panic!("value reference {vr} is not a stored {want}: {got:?}")
+    }
+
+    /// A stored Float64. Panics if `vr` holds none (a bug in the model).
     #[inline]
     pub fn real(&self, vr: ValueReference) -> f64 {
         match self.get(vr) {
-            Some(Value::Real(x)) => x,
-            other => panic!("value reference {vr} is not a stored Real: {other:?}"),
+            Some(Value::Float64(x)) => *x,
+            other => Self::not_stored(vr, "Float64", other),
         }
     }
 
-    /// An Integer parameter or input. Panics if `vr` is not one.
+    /// Element `k` of a stored float row (Float64 or Float32) as f64.
+    /// Panics if it holds none.
+    #[inline]
+    pub fn float(&self, vr: ValueReference, k: usize) -> f64 {
+        match self.element(vr, k) {
+            Some(Value::Float64(x)) => *x,
+            Some(Value::Float32(x)) => f64::from(*x),
+            other => Self::not_stored(vr + k as ValueReference, "float", other),
+        }
+    }
+
+    /// A stored Int32 (or Enumeration). Panics if `vr` holds none.
     pub fn integer(&self, vr: ValueReference) -> i32 {
         match self.get(vr) {
-            Some(Value::Integer(x)) => x,
-            other => panic!("value reference {vr} is not a stored Integer: {other:?}"),
+            Some(Value::Int32(x)) => *x,
+            other => Self::not_stored(vr, "Int32", other),
         }
     }
 
-    /// A Boolean parameter or input. Panics if `vr` is not one.
+    /// A stored Boolean. Panics if `vr` holds none.
     pub fn boolean(&self, vr: ValueReference) -> bool {
         match self.get(vr) {
-            Some(Value::Boolean(x)) => x,
-            other => panic!("value reference {vr} is not a stored Boolean: {other:?}"),
+            Some(Value::Boolean(x)) => *x,
+            other => Self::not_stored(vr, "Boolean", other),
+        }
+    }
+
+    /// A stored String. Panics if `vr` holds none.
+    pub fn string(&self, vr: ValueReference) -> &str {
+        match self.get(vr) {
+            Some(Value::String(s)) => s,
+            other => Self::not_stored(vr, "String", other),
+        }
+    }
+
+    /// A stored Binary. Panics if `vr` holds none.
+    pub fn binary(&self, vr: ValueReference) -> &[u8] {
+        match self.get(vr) {
+            Some(Value::Binary(b)) => b,
+            other => Self::not_stored(vr, "Binary", other),
+        }
+    }
+
+    /// The stored value of `vr`, of any type (a clone). Panics if it holds none.
+    pub fn value(&self, vr: ValueReference) -> Value {
+        match self.get(vr) {
+            Some(v) => v.clone(),
+            None => Self::not_stored(vr, "value", None),
         }
     }
 }
 
-/// The type name FMI uses in function names (`fmi2GetReal`, ...).
+/// The type name FMI 2.0 uses in function names (`fmi2GetReal`, ...), or
+/// the FMI 3.0 name of a type FMI 2.0 does not have.
 pub fn type_name(t: ScalarType) -> &'static str {
-    match t {
-        ScalarType::Real => "Real",
-        ScalarType::Integer => "Integer",
-        ScalarType::Boolean => "Boolean",
-    }
+    t.fmi2_name().unwrap_or_else(|| t.name())
 }

@@ -1,9 +1,10 @@
 //! FMU state: a snapshot of everything an instance needs to continue
-//! bit-identically (state-machine mode, times, parameter and input values,
-//! the built model with its state), and its serialized form.
+//! bit-identically (state-machine mode, times, the value store with its
+//! event bookkeeping, the built model with its state), and its serialized
+//! form.
 //!
 //! The state machine's mode is the FMI version's (a [`Mode`]); the rest is
-//! the same for every version. Byte format, version 2, little-endian:
+//! the same for every version. Byte format, version 3, little-endian:
 //!
 //! | bytes | content |
 //! |---|---|
@@ -14,7 +15,10 @@
 //! | 1 | state-machine mode |
 //! | 3 × 8 | start time, time, last successful time |
 //! | 1 + 8 | whether a stop time is defined, the stop time |
-//! | 4 + 9 per value | value count (one per table row), then a tag (0 none, 1 Real, 2 Integer, 3 Boolean) and 8 payload bytes |
+//! | 1 | whether the model asked to terminate |
+//! | 1 + 8 | whether a next time event is defined, its time |
+//! | 4 + 8 per value | the event indicators after the last event |
+//! | 4 + per value | value count (one per value reference), then a tag (0 none, else 1 + the type's index in [`ScalarType::ALL`]) and its payload: 8 bytes for a number or Boolean, 4 + n bytes for a String or Binary |
 //! | 1 + 4 + 8 per entry | whether a model is built, then its state vector ([`Model::export_state`]) |
 //! | 4 | CRC-32 of all the bytes before |
 //!
@@ -24,13 +28,15 @@
 
 use std::fmt;
 
+use std::path::PathBuf;
+
 use crate::interface::Interface;
-use crate::model::{Model, Values};
+use crate::model::{Context, Model, Values};
 use crate::table::ModelTable;
-use crate::variables::{Causality, ScalarType, Value};
+use crate::variables::{ScalarType, Value};
 
 /// The serialization format this layer writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// A state-machine mode of one FMI version, as a snapshot stores it.
 pub trait Mode: Copy + Eq + fmt::Display + 'static {
@@ -55,7 +61,7 @@ pub struct Snapshot<M: Model, S: Mode> {
     pub interface: Interface,
     /// The state-machine mode.
     pub state: S,
-    /// Every parameter and input value.
+    /// The value store, with the time and the event bookkeeping.
     pub values: Values,
     /// The model, once built from the parameters.
     pub model: Option<M>,
@@ -63,10 +69,10 @@ pub struct Snapshot<M: Model, S: Mode> {
     pub start_time: f64,
     /// The stop time, when one is defined.
     pub stop_time: Option<f64>,
-    /// The instance's time.
-    pub time: f64,
     /// The end of the last successful step or integrator step.
     pub last_successful_time: f64,
+    /// The model asked to end the simulation (Co-Simulation).
+    pub terminated: bool,
 }
 
 impl<M: Model, S: Mode> Clone for Snapshot<M, S> {
@@ -78,8 +84,8 @@ impl<M: Model, S: Mode> Clone for Snapshot<M, S> {
             model: self.model.clone(),
             start_time: self.start_time,
             stop_time: self.stop_time,
-            time: self.time,
             last_successful_time: self.last_successful_time,
+            terminated: self.terminated,
         }
     }
 
@@ -94,8 +100,8 @@ impl<M: Model, S: Mode> Clone for Snapshot<M, S> {
         }
         self.start_time = source.start_time;
         self.stop_time = source.stop_time;
-        self.time = source.time;
         self.last_successful_time = source.last_successful_time;
+        self.terminated = source.terminated;
     }
 }
 
@@ -109,8 +115,24 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
             model: None,
             start_time: 0.0,
             stop_time: None,
-            time: 0.0,
             last_successful_time: 0.0,
+            terminated: false,
+        }
+    }
+
+    /// The instance's time.
+    #[inline]
+    pub fn time(&self) -> f64 {
+        self.values.time
+    }
+
+    /// What the model is built with: the experiment's start, the
+    /// interface and the FMU's resources folder.
+    pub fn context(&self, resources: Option<&PathBuf>) -> Context {
+        Context {
+            start_time: self.start_time,
+            interface: self.interface,
+            resources: resources.cloned(),
         }
     }
 
@@ -119,7 +141,7 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
     pub fn start_experiment(&mut self, start: f64, stop: Option<f64>) {
         self.start_time = start;
         self.stop_time = stop;
-        self.time = start;
+        self.values.time = start;
         self.last_successful_time = start;
     }
 
@@ -133,22 +155,21 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
         b.extend_from_slice(guid.as_bytes());
         b.push(self.interface as u8);
         b.push(self.state.code());
-        for t in [self.start_time, self.time, self.last_successful_time] {
+        for t in [self.start_time, self.values.time, self.last_successful_time] {
             b.extend_from_slice(&t.to_le_bytes());
         }
         b.push(u8::from(self.stop_time.is_some()));
         b.extend_from_slice(&self.stop_time.unwrap_or(0.0).to_le_bytes());
-        let variables = &table.info().variables;
-        b.extend_from_slice(&(variables.len() as u32).to_le_bytes());
-        for var in variables {
-            let (tag, payload) = match self.values.get(var.value_reference) {
-                None => (0u8, 0u64),
-                Some(Value::Real(x)) => (1, x.to_bits()),
-                Some(Value::Integer(x)) => (2, i64::from(x) as u64),
-                Some(Value::Boolean(x)) => (3, u64::from(x)),
-            };
-            b.push(tag);
-            b.extend_from_slice(&payload.to_le_bytes());
+        b.push(u8::from(self.terminated));
+        b.push(u8::from(self.values.next_event_time.is_some()));
+        b.extend_from_slice(&self.values.next_event_time.unwrap_or(0.0).to_le_bytes());
+        b.extend_from_slice(&(self.values.indicators.len() as u32).to_le_bytes());
+        for z in &self.values.indicators {
+            b.extend_from_slice(&z.to_le_bytes());
+        }
+        b.extend_from_slice(&(self.values.len() as u32).to_le_bytes());
+        for vr in 0..self.values.len() {
+            write_value(&mut b, self.values.get(vr as u32));
         }
         match &self.model {
             None => {
@@ -179,6 +200,7 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
         table: &ModelTable,
         bytes: &[u8],
         interface: Interface,
+        resources: Option<&PathBuf>,
         like: Option<&Snapshot<M, S>>,
     ) -> Result<Self, String> {
         let info = table.info();
@@ -241,37 +263,52 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
             (1, x) if x.is_finite() => Some(x),
             _ => return Err("invalid stop time".into()),
         };
-        let count = r.u32()? as usize;
-        if count != info.variables.len() {
+        let terminated = match r.u8()? {
+            0 => false,
+            1 => true,
+            _ => return Err("invalid termination flag".into()),
+        };
+        let next_event_time = match (r.u8()?, r.f64()?) {
+            (0, x) if x.to_bits() == 0 => None,
+            (1, x) if x.is_finite() => Some(x),
+            _ => return Err("invalid next event time".into()),
+        };
+        let mut values = Values::defaults(table);
+        values.time = time;
+        values.next_event_time = next_event_time;
+        let nz = r.u32()? as usize;
+        if nz != values.indicators.len() {
             return Err(format!(
-                "{count} values for a table of {}",
-                info.variables.len()
+                "{nz} event indicators for a model of {}",
+                values.indicators.len()
             ));
         }
-        let mut values = Values::defaults(table);
-        for var in &info.variables {
-            let tag = r.u8()?;
-            let payload = r.u64()?;
-            let stored = matches!(var.causality, Causality::Parameter | Causality::Input);
-            let value = match (tag, var.scalar_type, stored) {
-                (0, _, false) => None,
-                (1, ScalarType::Real, true) => Some(Value::Real(f64::from_bits(payload))),
-                (2, ScalarType::Integer, true) => Some(Value::Integer(
-                    i32::try_from(payload as i64)
-                        .map_err(|_| format!("{}: Integer out of range", var.name))?,
-                )),
-                (3, ScalarType::Boolean, true) if payload <= 1 => {
-                    Some(Value::Boolean(payload == 1))
-                }
-                _ => {
+        for z in values.indicators.iter_mut() {
+            *z = r.f64()?;
+        }
+        let count = r.u32()? as usize;
+        if count != values.len() {
+            return Err(format!(
+                "{count} values for a table of {} value references",
+                values.len()
+            ));
+        }
+        for vr in 0..count as u32 {
+            let value = read_value(&mut r)?;
+            let expected = table.slot(vr).map(|s| s.scalar_type);
+            match (value, expected) {
+                (None, _) => values.clear(vr),
+                (Some(v), Some(t)) if v.scalar_type() == t => values.store(vr, v),
+                (Some(v), _) => {
+                    let name = table
+                        .slot(vr)
+                        .map(|s| info.variables[s.position].element_name(s.element))
+                        .unwrap_or_else(|| format!("value reference {vr}"));
                     return Err(format!(
-                        "value of {} does not fit the variable table",
-                        var.name
-                    ))
+                        "a {} value for {name}, which does not fit the variable table",
+                        v.scalar_type().name()
+                    ));
                 }
-            };
-            if let Some(v) = value {
-                values.store(var.value_reference, v);
             }
         }
         let has_model = r.u8()?;
@@ -296,8 +333,15 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
                 });
                 let mut m = match built {
                     Some(m) => m.clone(),
-                    None => M::build(&values, start_time, interface)
-                        .map_err(|e| format!("the stored parameters do not build: {e}"))?,
+                    None => {
+                        let context = Context {
+                            start_time,
+                            interface,
+                            resources: resources.cloned(),
+                        };
+                        M::build(&values, &context)
+                            .map_err(|e| format!("the stored parameters do not build: {e}"))?
+                    }
                 };
                 m.import_state(&model_state)?;
                 Some(m)
@@ -315,10 +359,101 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
             model,
             start_time,
             stop_time,
-            time,
             last_successful_time,
+            terminated,
         })
     }
+}
+
+/// The tag of a value: 0 none, else 1 + its type's index in [`ScalarType::ALL`].
+fn tag(t: ScalarType) -> u8 {
+    1 + ScalarType::ALL
+        .iter()
+        .position(|&u| u == t)
+        .expect("every type is in ALL") as u8
+}
+
+fn write_value(b: &mut Vec<u8>, value: Option<&Value>) {
+    let Some(value) = value else {
+        b.push(0);
+        return;
+    };
+    b.push(tag(value.scalar_type()));
+    let bits: u64 = match *value {
+        Value::Float64(x) => x.to_bits(),
+        Value::Float32(x) => u64::from(x.to_bits()),
+        Value::Int8(x) => x as i64 as u64,
+        Value::UInt8(x) => u64::from(x),
+        Value::Int16(x) => x as i64 as u64,
+        Value::UInt16(x) => u64::from(x),
+        Value::Int32(x) => x as i64 as u64,
+        Value::UInt32(x) => u64::from(x),
+        Value::Int64(x) => x as u64,
+        Value::UInt64(x) => x,
+        Value::Boolean(x) => u64::from(x),
+        Value::String(ref s) => return write_bytes(b, s.as_bytes()),
+        Value::Binary(ref bytes) => return write_bytes(b, bytes),
+    };
+    b.extend_from_slice(&bits.to_le_bytes());
+}
+
+fn write_bytes(b: &mut Vec<u8>, bytes: &[u8]) {
+    b.extend_from_slice(&(bytes.len() as u32).to_le_bytes());
+    b.extend_from_slice(bytes);
+}
+
+fn read_value(r: &mut Reader<'_>) -> Result<Option<Value>, String> {
+    let tag = r.u8()?;
+    if tag == 0 {
+        return Ok(None);
+    }
+    let Some(&t) = ScalarType::ALL.get(usize::from(tag) - 1) else {
+        return Err(format!("invalid value tag {tag}"));
+    };
+    let range = |what: &str| format!("a {what} value out of its range");
+    Ok(Some(match t {
+        ScalarType::String => {
+            let n = r.u32()? as usize;
+            let text = std::str::from_utf8(r.take(n)?).map_err(|_| "a String is not UTF-8")?;
+            Value::String(text.to_owned())
+        }
+        ScalarType::Binary => {
+            let n = r.u32()? as usize;
+            Value::Binary(r.take(n)?.to_vec())
+        }
+        _ => {
+            let bits = r.u64()?;
+            let signed = bits as i64;
+            match t {
+                ScalarType::Float64 => Value::Float64(f64::from_bits(bits)),
+                ScalarType::Float32 => Value::Float32(f32::from_bits(
+                    u32::try_from(bits).map_err(|_| range("Float32"))?,
+                )),
+                ScalarType::Int8 => Value::Int8(i8::try_from(signed).map_err(|_| range("Int8"))?),
+                ScalarType::UInt8 => Value::UInt8(u8::try_from(bits).map_err(|_| range("UInt8"))?),
+                ScalarType::Int16 => {
+                    Value::Int16(i16::try_from(signed).map_err(|_| range("Int16"))?)
+                }
+                ScalarType::UInt16 => {
+                    Value::UInt16(u16::try_from(bits).map_err(|_| range("UInt16"))?)
+                }
+                ScalarType::Int32 => {
+                    Value::Int32(i32::try_from(signed).map_err(|_| range("Int32"))?)
+                }
+                ScalarType::UInt32 => {
+                    Value::UInt32(u32::try_from(bits).map_err(|_| range("UInt32"))?)
+                }
+                ScalarType::Int64 => Value::Int64(signed),
+                ScalarType::UInt64 => Value::UInt64(bits),
+                ScalarType::Boolean => match bits {
+                    0 => Value::Boolean(false),
+                    1 => Value::Boolean(true),
+                    _ => return Err(range("Boolean")),
+                },
+                ScalarType::String | ScalarType::Binary => unreachable!("handled above"),
+            }
+        }
+    }))
 }
 
 /// Bounds-checked little-endian reads.

@@ -7,7 +7,7 @@ use std::fmt::Write;
 pub type ValueReference = u32;
 
 /// FMI 2.0 causality.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Causality {
     /// Set by the user before initialization (or between steps when tunable).
     Parameter,
@@ -24,7 +24,7 @@ pub enum Causality {
 }
 
 /// FMI 2.0 variability.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Variability {
     /// Never changes.
     Constant,
@@ -39,7 +39,7 @@ pub enum Variability {
 }
 
 /// FMI 2.0 initial.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Initial {
     /// The start value is the value.
     Exact,
@@ -49,54 +49,269 @@ pub enum Initial {
     Calculated,
 }
 
-/// The type of a scalar variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The type of a variable: FMI 3.0's types. FMI 2.0 serves four of them
+/// (Float64 as Real, Int32 as Integer, Boolean, String); a variable of
+/// another type is served in FMI 3.0 only (FMI 2.0's model description and
+/// getters leave it out, as the Reference-FMUs do).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum ScalarType {
-    /// fmi2Real.
-    Real,
-    /// fmi2Integer.
-    Integer,
-    /// fmi2Boolean.
+    /// 64-bit float (fmi2Real).
+    Float64,
+    /// 32-bit float (FMI 3.0 only).
+    Float32,
+    /// 8-bit signed integer (FMI 3.0 only).
+    Int8,
+    /// 8-bit unsigned integer (FMI 3.0 only).
+    UInt8,
+    /// 16-bit signed integer (FMI 3.0 only).
+    Int16,
+    /// 16-bit unsigned integer (FMI 3.0 only).
+    UInt16,
+    /// 32-bit signed integer (fmi2Integer; Enumerations).
+    Int32,
+    /// 32-bit unsigned integer (FMI 3.0 only).
+    UInt32,
+    /// 64-bit signed integer (FMI 3.0 only).
+    Int64,
+    /// 64-bit unsigned integer (FMI 3.0 only).
+    UInt64,
+    /// Boolean.
     Boolean,
+    /// UTF-8 text.
+    String,
+    /// Bytes (FMI 3.0 only).
+    Binary,
 }
 
-/// A value of one of the scalar types.
-#[derive(Debug, Clone, Copy, PartialEq)]
+impl ScalarType {
+    /// Every type.
+    pub const ALL: [ScalarType; 13] = [
+        ScalarType::Float64,
+        ScalarType::Float32,
+        ScalarType::Int8,
+        ScalarType::UInt8,
+        ScalarType::Int16,
+        ScalarType::UInt16,
+        ScalarType::Int32,
+        ScalarType::UInt32,
+        ScalarType::Int64,
+        ScalarType::UInt64,
+        ScalarType::Boolean,
+        ScalarType::String,
+        ScalarType::Binary,
+    ];
+
+    /// The FMI 3.0 name (`fmi3Get{name}`, the model description's element).
+    pub fn name(self) -> &'static str {
+        match self {
+            ScalarType::Float64 => "Float64",
+            ScalarType::Float32 => "Float32",
+            ScalarType::Int8 => "Int8",
+            ScalarType::UInt8 => "UInt8",
+            ScalarType::Int16 => "Int16",
+            ScalarType::UInt16 => "UInt16",
+            ScalarType::Int32 => "Int32",
+            ScalarType::UInt32 => "UInt32",
+            ScalarType::Int64 => "Int64",
+            ScalarType::UInt64 => "UInt64",
+            ScalarType::Boolean => "Boolean",
+            ScalarType::String => "String",
+            ScalarType::Binary => "Binary",
+        }
+    }
+
+    /// The FMI 2.0 name (`fmi2Get{name}`), for the four types FMI 2.0 has.
+    pub fn fmi2_name(self) -> Option<&'static str> {
+        match self {
+            ScalarType::Float64 => Some("Real"),
+            ScalarType::Int32 => Some("Integer"),
+            ScalarType::Boolean => Some("Boolean"),
+            ScalarType::String => Some("String"),
+            _ => None,
+        }
+    }
+
+    /// Float64 or Float32: the types that can be continuous.
+    pub fn is_float(self) -> bool {
+        matches!(self, ScalarType::Float64 | ScalarType::Float32)
+    }
+
+    /// One of the eight integer types.
+    pub fn is_integer(self) -> bool {
+        matches!(
+            self,
+            ScalarType::Int8
+                | ScalarType::UInt8
+                | ScalarType::Int16
+                | ScalarType::UInt16
+                | ScalarType::Int32
+                | ScalarType::UInt32
+                | ScalarType::Int64
+                | ScalarType::UInt64
+        )
+    }
+
+    /// Whether it has a numeric range (`min`, `max`): floats and integers.
+    pub fn is_numeric(self) -> bool {
+        self.is_float() || self.is_integer()
+    }
+
+    /// The value every variable of this type has when nothing else is
+    /// known (0, false, empty).
+    pub fn zero(self) -> Value {
+        match self {
+            ScalarType::Float64 => Value::Float64(0.0),
+            ScalarType::Float32 => Value::Float32(0.0),
+            ScalarType::Int8 => Value::Int8(0),
+            ScalarType::UInt8 => Value::UInt8(0),
+            ScalarType::Int16 => Value::Int16(0),
+            ScalarType::UInt16 => Value::UInt16(0),
+            ScalarType::Int32 => Value::Int32(0),
+            ScalarType::UInt32 => Value::UInt32(0),
+            ScalarType::Int64 => Value::Int64(0),
+            ScalarType::UInt64 => Value::UInt64(0),
+            ScalarType::Boolean => Value::Boolean(false),
+            ScalarType::String => Value::String(String::new()),
+            ScalarType::Binary => Value::Binary(Vec::new()),
+        }
+    }
+
+    /// What an FMI call reads in a state where values are for debugging
+    /// only and none is known: NaN for floats, else [`ScalarType::zero`].
+    pub fn unknown(self) -> Value {
+        match self {
+            ScalarType::Float64 => Value::Float64(f64::NAN),
+            ScalarType::Float32 => Value::Float32(f32::NAN),
+            other => other.zero(),
+        }
+    }
+}
+
+/// A value of one of the types.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Value {
-    /// fmi2Real.
-    Real(f64),
-    /// fmi2Integer.
-    Integer(i32),
-    /// fmi2Boolean.
+    /// Float64 (fmi2Real).
+    Float64(f64),
+    /// Float32.
+    Float32(f32),
+    /// Int8.
+    Int8(i8),
+    /// UInt8.
+    UInt8(u8),
+    /// Int16.
+    Int16(i16),
+    /// UInt16.
+    UInt16(u16),
+    /// Int32 (fmi2Integer).
+    Int32(i32),
+    /// UInt32.
+    UInt32(u32),
+    /// Int64.
+    Int64(i64),
+    /// UInt64.
+    UInt64(u64),
+    /// Boolean.
     Boolean(bool),
+    /// String.
+    String(String),
+    /// Binary.
+    Binary(Vec<u8>),
 }
 
 impl Value {
     /// The type of this value.
     pub fn scalar_type(&self) -> ScalarType {
         match self {
-            Value::Real(_) => ScalarType::Real,
-            Value::Integer(_) => ScalarType::Integer,
+            Value::Float64(_) => ScalarType::Float64,
+            Value::Float32(_) => ScalarType::Float32,
+            Value::Int8(_) => ScalarType::Int8,
+            Value::UInt8(_) => ScalarType::UInt8,
+            Value::Int16(_) => ScalarType::Int16,
+            Value::UInt16(_) => ScalarType::UInt16,
+            Value::Int32(_) => ScalarType::Int32,
+            Value::UInt32(_) => ScalarType::UInt32,
+            Value::Int64(_) => ScalarType::Int64,
+            Value::UInt64(_) => ScalarType::UInt64,
             Value::Boolean(_) => ScalarType::Boolean,
+            Value::String(_) => ScalarType::String,
+            Value::Binary(_) => ScalarType::Binary,
+        }
+    }
+
+    /// A numeric value as f64 (exact for every integer up to 2⁵³), for
+    /// comparisons with `min` and `max`; None for Boolean, String, Binary.
+    pub fn as_f64(&self) -> Option<f64> {
+        Some(match *self {
+            Value::Float64(x) => x,
+            Value::Float32(x) => f64::from(x),
+            Value::Int8(x) => f64::from(x),
+            Value::UInt8(x) => f64::from(x),
+            Value::Int16(x) => f64::from(x),
+            Value::UInt16(x) => f64::from(x),
+            Value::Int32(x) => f64::from(x),
+            Value::UInt32(x) => f64::from(x),
+            Value::Int64(x) => x as f64,
+            Value::UInt64(x) => x as f64,
+            _ => return None,
+        })
+    }
+
+    /// A float that is not finite (NaN or ±∞).
+    pub fn is_non_finite(&self) -> bool {
+        match *self {
+            Value::Float64(x) => !x.is_finite(),
+            Value::Float32(x) => !x.is_finite(),
+            _ => false,
+        }
+    }
+
+    /// The value as the model description writes it (`start`): floats in
+    /// Rust's shortest round-trip form, Booleans as `true`/`false`, Binary
+    /// as hexadecimal digits (FMI 3.0 section 2.4.7.6).
+    pub fn to_text(&self) -> String {
+        match self {
+            Value::Float64(x) => x.to_string(),
+            Value::Float32(x) => x.to_string(),
+            Value::Int8(x) => x.to_string(),
+            Value::UInt8(x) => x.to_string(),
+            Value::Int16(x) => x.to_string(),
+            Value::UInt16(x) => x.to_string(),
+            Value::Int32(x) => x.to_string(),
+            Value::UInt32(x) => x.to_string(),
+            Value::Int64(x) => x.to_string(),
+            Value::UInt64(x) => x.to_string(),
+            Value::Boolean(b) => if *b { "true" } else { "false" }.to_string(),
+            Value::String(s) => s.clone(),
+            Value::Binary(bytes) => bytes.iter().map(|b| format!("{b:02x}")).collect(),
         }
     }
 }
 
-impl From<f64> for Value {
-    fn from(x: f64) -> Self {
-        Value::Real(x)
+macro_rules! value_from {
+    ($($t:ty => $variant:ident),* $(,)?) => {
+        $(impl From<$t> for Value {
+            fn from(x: $t) -> Self {
+                Value::$variant(x)
+            }
+        })*
+    };
+}
+
+value_from! {
+    f64 => Float64, f32 => Float32, i8 => Int8, u8 => UInt8, i16 => Int16, u16 => UInt16,
+    i32 => Int32, u32 => UInt32, i64 => Int64, u64 => UInt64, bool => Boolean,
+    String => String, Vec<u8> => Binary,
+}
+
+impl From<&str> for Value {
+    fn from(x: &str) -> Self {
+        Value::String(x.to_owned())
     }
 }
 
-impl From<i32> for Value {
-    fn from(x: i32) -> Self {
-        Value::Integer(x)
-    }
-}
-
-impl From<bool> for Value {
-    fn from(x: bool) -> Self {
-        Value::Boolean(x)
+impl From<&[u8]> for Value {
+    fn from(x: &[u8]) -> Self {
+        Value::Binary(x.to_vec())
     }
 }
 
@@ -106,7 +321,7 @@ impl From<bool> for Value {
 /// [`Variable::input`], [`Variable::output`],
 /// [`Variable::calculated_parameter`]) and refined with the builder methods;
 /// [`variables!`](macro@crate::variables) gives each its value reference.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Variable {
     /// Name, unique in the model.
     pub name: String,
@@ -124,13 +339,13 @@ pub struct Variable {
     pub scalar_type: ScalarType,
     /// Start value (of `scalar_type`), where one is required or allowed.
     pub start: Option<Value>,
-    /// Unit name (Real only), declared in [`ModelInfo::units`].
+    /// Unit name (floats only), declared in [`ModelInfo::units`].
     pub unit: Option<String>,
     /// Inclusive lower bound declared in the model description.
     pub min: Option<f64>,
     /// Inclusive upper bound declared in the model description.
     pub max: Option<f64>,
-    /// The nominal value of a continuous state (Real only): one for every
+    /// The nominal value of a continuous state (floats only): one for every
     /// element, or one per element of an array.
     pub nominal: Vec<f64>,
     /// An array: its largest size and the structural parameter that gives
@@ -151,7 +366,7 @@ pub struct Variable {
 }
 
 /// An enumeration type (`<TypeDefinitions><SimpleType><Enumeration>`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnumerationType {
     /// The type's name, which variables declare.
     pub name: String,
@@ -162,7 +377,7 @@ pub struct EnumerationType {
 }
 
 /// One item of an [`EnumerationType`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnumerationItem {
     /// The item's name.
     pub name: String,
@@ -205,7 +420,7 @@ impl EnumerationType {
 }
 
 /// An array variable's size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Dimension {
     /// The largest size (what FMI 2.0 serves).
     pub max: usize,
@@ -214,7 +429,7 @@ pub struct Dimension {
 }
 
 /// A dependency of an unknown on a known.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Dependency {
     /// On every element of the known.
     Whole(ValueReference),
@@ -268,7 +483,10 @@ impl Variable {
         }
     }
 
-    /// A fixed parameter with its start value (initial exact).
+    /// A fixed parameter with its start value (initial exact), of the
+    /// value's type: `Variable::parameter("k", 1.0, ..)` is a Float64,
+    /// `(.., 3, ..)` an Int32, `(.., 2.5f32, ..)` a Float32, `(.., "text", ..)`
+    /// a String. [`Variable::tunable`] lets it change during the run.
     pub fn parameter(name: &str, start: impl Into<Value>, description: &str) -> Self {
         let start = start.into();
         Self::row(
@@ -290,20 +508,29 @@ impl Variable {
         v
     }
 
-    /// A continuous Real input with its start value.
-    pub fn input(name: &str, start: f64, description: &str) -> Self {
+    /// An input with its start value, of the value's type: continuous for
+    /// a float, discrete for any other type.
+    pub fn input(name: &str, start: impl Into<Value>, description: &str) -> Self {
+        let start = start.into();
+        let t = start.scalar_type();
         Self::row(
             name,
             description,
             Causality::Input,
-            Variability::Continuous,
+            if t.is_float() {
+                Variability::Continuous
+            } else {
+                Variability::Discrete
+            },
             None,
-            ScalarType::Real,
-            Some(Value::Real(start)),
+            t,
+            Some(start),
         )
     }
 
-    /// A continuous Real output, computed by the model (initial calculated).
+    /// A continuous Float64 output, computed by the model (initial
+    /// calculated); [`Variable::of_type`] for another type, [`Variable::start`]
+    /// for one that starts from a given value (a state, say).
     pub fn output(name: &str, description: &str) -> Self {
         Self::row(
             name,
@@ -311,13 +538,13 @@ impl Variable {
             Causality::Output,
             Variability::Continuous,
             Some(Initial::Calculated),
-            ScalarType::Real,
+            ScalarType::Float64,
             None,
         )
     }
 
-    /// A continuous Real local variable computed by the model (initial
-    /// calculated): a continuous state or a derivative.
+    /// A continuous Float64 local variable computed by the model (initial
+    /// calculated): a continuous state or a derivative, say.
     pub fn local(name: &str, description: &str) -> Self {
         Self::row(
             name,
@@ -325,12 +552,26 @@ impl Variable {
             Causality::Local,
             Variability::Continuous,
             Some(Initial::Calculated),
-            ScalarType::Real,
+            ScalarType::Float64,
             None,
         )
     }
 
-    /// A fixed Real calculated parameter (initial calculated).
+    /// A constant (causality local, variability constant) of the value's type.
+    pub fn constant(name: &str, value: impl Into<Value>, description: &str) -> Self {
+        let value = value.into();
+        Self::row(
+            name,
+            description,
+            Causality::Local,
+            Variability::Constant,
+            Some(Initial::Exact),
+            value.scalar_type(),
+            Some(value),
+        )
+    }
+
+    /// A fixed Float64 calculated parameter (initial calculated).
     pub fn calculated_parameter(name: &str, description: &str) -> Self {
         Self::row(
             name,
@@ -338,9 +579,50 @@ impl Variable {
             Causality::CalculatedParameter,
             Variability::Fixed,
             Some(Initial::Calculated),
-            ScalarType::Real,
+            ScalarType::Float64,
             None,
         )
+    }
+
+    /// Of another type (of a computed variable): discrete unless a float.
+    pub fn of_type(mut self, t: ScalarType) -> Self {
+        self.scalar_type = t;
+        if !t.is_float() && self.variability == Variability::Continuous {
+            self.variability = Variability::Discrete;
+        }
+        self
+    }
+
+    /// Starts from `value` (initial exact): an output or local that is a
+    /// continuous or discrete state, of the value's type.
+    pub fn start(self, value: impl Into<Value>) -> Self {
+        self.initially_is(value.into(), Initial::Exact)
+    }
+
+    /// Starts from the guess `value` (initial approx), of the value's type.
+    pub fn approx(self, value: impl Into<Value>) -> Self {
+        self.initially_is(value.into(), Initial::Approx)
+    }
+
+    fn initially_is(self, value: Value, initial: Initial) -> Self {
+        let mut v = self.of_type(value.scalar_type());
+        v.start = Some(value);
+        v.initial = Some(initial);
+        v
+    }
+
+    /// A parameter that may change during the run (variability tunable):
+    /// settable in Event Mode and between Co-Simulation steps; the model
+    /// hears of it through [`Model::tune`](crate::Model::tune).
+    pub fn tunable(mut self) -> Self {
+        self.variability = Variability::Tunable;
+        self
+    }
+
+    /// Continuous: it changes continuously in time (floats only).
+    pub fn continuous(mut self) -> Self {
+        self.variability = Variability::Continuous;
+        self
     }
 
     /// Discrete: it changes only at events or communication points (a
@@ -350,7 +632,7 @@ impl Variable {
         self
     }
 
-    /// With a unit (declared in [`ModelInfo::units`]).
+    /// With a unit (declared in [`ModelInfo::units`]; floats only).
     pub fn unit(mut self, unit: &str) -> Self {
         self.unit = Some(unit.into());
         self
@@ -553,7 +835,7 @@ macro_rules! variables {
 }
 
 /// A unit with its SI base-unit exponents: value in SI = factor · value.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Unit {
     /// Unit name as used by variables (`N.m`, `kg.m2`, ...).
     pub name: String,
@@ -579,7 +861,7 @@ impl Unit {
 pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 
 /// The model's suggested experiment.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DefaultExperiment {
     /// Start time (s).
     pub start_time: f64,
@@ -591,7 +873,7 @@ pub struct DefaultExperiment {
 
 /// The interfaces and optional capabilities the layer serves for this model
 /// (Co-Simulation always; Model Exchange when `model_exchange`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Capabilities {
     /// `canHandleVariableCommunicationStepSize`.
     pub variable_step_size: bool,
@@ -607,7 +889,7 @@ pub struct Capabilities {
 }
 
 /// Identity, units, capabilities and the variable table of a model.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ModelInfo {
     /// `modelName`.
     pub model_name: String,
@@ -629,9 +911,111 @@ pub struct ModelInfo {
     pub enumerations: Vec<EnumerationType>,
     /// The variable table, in `ModelVariables` order.
     pub variables: Vec<Variable>,
+    /// The event indicators, each named by the continuous float variable it
+    /// stands for (FMI 3.0's `<EventIndicator>`; FMI 2.0 counts them): their
+    /// values are [`Model::event_indicators`](crate::Model::event_indicators).
+    pub event_indicators: Vec<ValueReference>,
+    /// The step of the fixed-step forward Euler with which the layer's
+    /// default Co-Simulation step integrates the model's states and meets
+    /// its events ([`Model::do_step`](crate::Model::do_step)); FMI 3.0's
+    /// `fixedInternalStepSize`.
+    pub fixed_internal_step: Option<f64>,
 }
 
 impl ModelInfo {
+    /// A model `identifier` (also its name) with these variables, both
+    /// interfaces, FMU state and its serialization, variable communication
+    /// steps; no units, experiment, enumerations or events. The builder
+    /// methods below add them.
+    pub fn new(identifier: &str, variables: Vec<Variable>) -> Self {
+        ModelInfo {
+            model_name: identifier.into(),
+            model_identifier: identifier.into(),
+            description: String::new(),
+            version: "1.0".into(),
+            generation_tool: concat!(
+                "FlexibleBeam-FMU exporter (fmi-core ",
+                env!("CARGO_PKG_VERSION"),
+                ")"
+            )
+            .into(),
+            units: Vec::new(),
+            default_experiment: None,
+            capabilities: Capabilities {
+                variable_step_size: true,
+                fmu_state: true,
+                serialize_fmu_state: true,
+                directional_derivative: false,
+                model_exchange: true,
+            },
+            enumerations: Vec::new(),
+            variables,
+            event_indicators: Vec::new(),
+            fixed_internal_step: None,
+        }
+    }
+
+    /// With a description.
+    pub fn description(mut self, text: &str) -> Self {
+        self.description = text.into();
+        self
+    }
+
+    /// With a version.
+    pub fn version(mut self, version: &str) -> Self {
+        self.version = version.into();
+        self
+    }
+
+    /// With the units its variables use.
+    pub fn units(mut self, units: Vec<Unit>) -> Self {
+        self.units = units;
+        self
+    }
+
+    /// With enumeration types.
+    pub fn enumerations(mut self, types: Vec<EnumerationType>) -> Self {
+        self.enumerations = types;
+        self
+    }
+
+    /// With a default experiment (start, stop, communication step).
+    pub fn experiment(mut self, start_time: f64, stop_time: f64, step_size: f64) -> Self {
+        self.default_experiment = Some(DefaultExperiment {
+            start_time,
+            stop_time,
+            step_size,
+        });
+        self
+    }
+
+    /// With the internal step of the default Co-Simulation step.
+    pub fn fixed_internal_step(mut self, h: f64) -> Self {
+        self.fixed_internal_step = Some(h);
+        self
+    }
+
+    /// With event indicators (see [`ModelInfo::event_indicators`]).
+    pub fn event_indicators(mut self, vrs: &[ValueReference]) -> Self {
+        self.event_indicators = vrs.to_vec();
+        self
+    }
+
+    /// With other capabilities.
+    pub fn capabilities(mut self, capabilities: Capabilities) -> Self {
+        self.capabilities = capabilities;
+        self
+    }
+
+    /// The number of event indicators (every indicator variable at its size).
+    pub fn event_indicator_count(&self) -> usize {
+        self.event_indicators
+            .iter()
+            .filter_map(|&vr| self.variable(vr))
+            .map(Variable::size)
+            .sum()
+    }
+
     /// The variable with value reference `vr`.
     pub fn variable(&self, vr: ValueReference) -> Option<&Variable> {
         self.variables.iter().find(|v| v.value_reference == vr)
@@ -675,6 +1059,13 @@ impl ModelInfo {
         }
         for e in &self.enumerations {
             let _ = write!(text, "enum:{}:{}:{:?}|", e.name, e.description, e.items);
+        }
+        if !self.event_indicators.is_empty() || self.fixed_internal_step.is_some() {
+            let _ = write!(
+                text,
+                "events:{:?}:{:?}|",
+                self.event_indicators, self.fixed_internal_step
+            );
         }
         for v in &self.variables {
             let _ = write!(
@@ -742,10 +1133,10 @@ impl ModelInfo {
                 )));
             }
             next_vr += v.size() as ValueReference;
-            if v.scalar_type != ScalarType::Real && v.variability == Variability::Continuous {
-                return Err(ctx("only Real variables can be continuous"));
+            if !v.scalar_type.is_float() && v.variability == Variability::Continuous {
+                return Err(ctx("only Float64 and Float32 variables can be continuous"));
             }
-            if let Some(s) = v.start {
+            if let Some(s) = &v.start {
                 if s.scalar_type() != v.scalar_type {
                     return Err(ctx("start value of the wrong type"));
                 }
@@ -754,9 +1145,7 @@ impl ModelInfo {
             use Initial as I;
             use Variability as V;
             let ok = match (v.causality, v.variability, v.initial) {
-                // Tunable parameters would need the model to take new values
-                // between steps without losing its state: not implemented.
-                (C::Parameter, V::Fixed, Some(I::Exact)) => v.start.is_some(),
+                (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact)) => v.start.is_some(),
                 (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Calculated)) => {
                     v.start.is_none()
                 }
@@ -764,6 +1153,7 @@ impl ModelInfo {
                     v.start.is_some()
                 }
                 (C::Input, V::Discrete | V::Continuous, None) => v.start.is_some(),
+                (C::Output | C::Local, V::Constant, Some(I::Exact)) => v.start.is_some(),
                 (C::Output | C::Local, V::Discrete | V::Continuous, Some(I::Calculated)) => {
                     v.start.is_none()
                 }
@@ -778,9 +1168,25 @@ impl ModelInfo {
                     v.causality, v.variability, v.initial, v.start
                 )));
             }
+            if (v.min.is_some() || v.max.is_some()) && !v.scalar_type.is_numeric() {
+                return Err(ctx("only numeric variables have min and max"));
+            }
+            if let (Some(lo), Some(hi)) = (v.min, v.max) {
+                if lo > hi {
+                    return Err(ctx(&format!("min = {lo} > max = {hi}")));
+                }
+            }
+            if let Some(x) = v.start.as_ref().and_then(Value::as_f64) {
+                if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
+                    return Err(ctx(&format!(
+                        "start = {x} is outside [{:?}, {:?}]",
+                        v.min, v.max
+                    )));
+                }
+            }
             if let Some(u) = &v.unit {
-                if v.scalar_type != ScalarType::Real {
-                    return Err(ctx("only Real variables have units"));
+                if !v.scalar_type.is_float() {
+                    return Err(ctx("only Float64 and Float32 variables have units"));
                 }
                 if !self.units.iter().any(|d| &d.name == u) {
                     return Err(ctx(&format!("unit {u} is not declared")));
@@ -790,10 +1196,10 @@ impl ModelInfo {
                 let Some(e) = self.enumeration_of(v) else {
                     return Err(ctx(&format!("its type {t} is not declared")));
                 };
-                if v.scalar_type != ScalarType::Integer {
-                    return Err(ctx("an Enumeration holds Integer values"));
+                if v.scalar_type != ScalarType::Int32 {
+                    return Err(ctx("an Enumeration holds Int32 values"));
                 }
-                if let Some(Value::Integer(s)) = v.start {
+                if let Some(Value::Int32(s)) = v.start {
                     if e.item(s).is_none() {
                         return Err(ctx(&format!(
                             "start {s} is not an item of {t}: allowed {}",
@@ -809,7 +1215,7 @@ impl ModelInfo {
                 match self.variable(d.length) {
                     Some(p)
                         if p.causality == C::Parameter
-                            && p.scalar_type == ScalarType::Integer
+                            && p.scalar_type == ScalarType::Int32
                             && p.dimension.is_none() => {}
                     _ => {
                         return Err(ctx(&format!(
@@ -829,11 +1235,13 @@ impl ModelInfo {
                 match self.variable(state) {
                     Some(x)
                         if x.variability == V::Continuous
-                            && x.scalar_type == ScalarType::Real
+                            && x.scalar_type == v.scalar_type
+                            && x.scalar_type.is_float()
+                            && matches!(x.causality, C::Output | C::Local)
                             && x.size() == v.size() => {}
                     _ => {
                         return Err(ctx(&format!(
-                            "the derivative of {state}, which is not a continuous Real of its size"
+                            "the derivative of {state}, which is not a continuous output or local of its type and size"
                         )))
                     }
                 }
@@ -854,6 +1262,29 @@ impl ModelInfo {
                         known.name
                     )));
                 }
+            }
+        }
+        for (i, &vr) in self.event_indicators.iter().enumerate() {
+            match self.variable(vr) {
+                Some(v) if v.variability == Variability::Continuous && v.scalar_type.is_float() => {
+                }
+                Some(v) => {
+                    return Err(format!(
+                        "event indicator {i}: {} is not a continuous Float64 or Float32",
+                        v.name
+                    ))
+                }
+                None => return Err(format!("event indicator {i}: no value reference {vr}")),
+            }
+            if self.event_indicators[..i].contains(&vr) {
+                return Err(format!("event indicator {i}: value reference {vr} twice"));
+            }
+        }
+        if let Some(h) = self.fixed_internal_step {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(format!(
+                    "fixed internal step {h}: it must be finite and > 0"
+                ));
             }
         }
         Ok(())

@@ -282,24 +282,17 @@ fn illegal(function: Function, interface: Interface, state: State) -> String {
 pub fn may_set(state: State, v: &Variable, element: usize, is_state: bool) -> Result<(), String> {
     use Causality as C;
     let not_constant = v.variability != Variability::Constant;
-    let allowed = match (state, v.causality) {
-        (State::ContinuousTimeMode, _) => {
-            is_state || (v.causality == C::Input && v.variability == Variability::Continuous)
+    let input = v.causality == C::Input;
+    let allowed = match state {
+        State::Instantiated => {
+            input || (not_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
         }
-        (_, C::Output | C::CalculatedParameter | C::Local | C::Independent) => false,
-        (_, C::Input) => matches!(
-            state,
-            State::Instantiated
-                | State::InitializationMode
-                | State::StepComplete
-                | State::EventMode
-        ),
-        (State::Instantiated, _) => {
-            not_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx))
+        State::InitializationMode => input || (not_constant && v.initial == Some(Initial::Exact)),
+        State::StepComplete | State::EventMode => {
+            input || (v.causality == C::Parameter && v.variability == Variability::Tunable)
         }
-        (State::InitializationMode, _) => not_constant && v.initial == Some(Initial::Exact),
-        (State::StepComplete | State::EventMode, C::Parameter) => {
-            v.variability == Variability::Tunable
+        State::ContinuousTimeMode => {
+            is_state || (input && v.variability == Variability::Continuous)
         }
         _ => false,
     };

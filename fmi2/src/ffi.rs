@@ -88,6 +88,9 @@ struct Slot<M: Model> {
     /// pointer is used only when it is one of these, and they are freed with
     /// the instance.
     states: HashSet<usize>,
+    /// The strings the last fmi2GetString returned (FMI 2.0 section 2.1.7:
+    /// valid until the next call).
+    strings: Vec<CString>,
 }
 
 /// The importer's logger, with its environment and our copy of the instance name.
@@ -182,6 +185,77 @@ unsafe fn with<M: Model>(
     with_states::<M>(c, function, |inst, _| f(inst))
 }
 
+/// Runs `f` on the whole slot behind `c` (the instance and its buffers),
+/// catching panics.
+///
+/// # Safety
+/// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+unsafe fn with_slot<M: Model>(
+    c: Component,
+    function: Function,
+    f: impl FnOnce(&mut Slot<M>) -> Status,
+) -> c_int {
+    let Some(s) = slot::<M>(c) else {
+        return Status::Error as c_int;
+    };
+    let slot: *mut Slot<M> = s;
+    match catch_unwind(AssertUnwindSafe(|| {
+        let slot = &mut *slot;
+        let status = f(slot);
+        slot.instance.trace_return(function, status);
+        status
+    })) {
+        Ok(status) => status as c_int,
+        Err(payload) => {
+            let text = panic_text(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                (*slot).instance.panicked(function, &text)
+            }));
+            Status::Error as c_int
+        }
+    }
+}
+
+/// The folder of fmi2Instantiate's fmuResourceLocation: a `file:` URI
+/// (`file:///path`, `file:/path`, `file://localhost/path`), percent-escapes
+/// decoded; None for anything else (the model says so if it needs one).
+pub fn resource_folder(uri: &str) -> Option<std::path::PathBuf> {
+    let rest = uri.strip_prefix("file:")?;
+    let path = if let Some(authority) = rest.strip_prefix("//") {
+        // file://host/path: only the local host.
+        let slash = authority.find('/')?;
+        let (host, path) = authority.split_at(slash);
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return None;
+        }
+        path
+    } else {
+        rest
+    };
+    let bytes = path.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            decoded.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            decoded.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let text = String::from_utf8(decoded).ok()?;
+    // A Windows path comes as file:///C:/dir.
+    let text = match text.as_bytes() {
+        [b'/', drive, b':', ..] if drive.is_ascii_alphabetic() && cfg!(windows) => {
+            text[1..].to_owned()
+        }
+        _ => text,
+    };
+    Some(std::path::PathBuf::from(text))
+}
+
 /// A slice from a C array, or an error when it is NULL with n > 0.
 ///
 /// # Safety
@@ -228,7 +302,7 @@ pub unsafe fn instantiate<M: Model>(
     instance_name: FmiString,
     fmu_type: c_int,
     guid: FmiString,
-    _resource_location: FmiString,
+    resource_location: FmiString,
     functions: *const CallbackFunctions,
     _visible: c_int,
     logging_on: c_int,
@@ -280,6 +354,11 @@ pub unsafe fn instantiate<M: Model>(
                 table.guid()
             ));
         }
+        let resources = if resource_location.is_null() {
+            None
+        } else {
+            resource_folder(&CStr::from_ptr(resource_location).to_string_lossy())
+        };
         let importer = ImporterLogger {
             logger: sink.logger,
             env: sink.env,
@@ -291,8 +370,9 @@ pub unsafe fn instantiate<M: Model>(
                 magic: MAGIC,
                 tag: M::cell().tag(),
             },
-            instance: Instance::<M>::new(&name, table, log, logging_on != 0, interface),
+            instance: Instance::<M>::new(&name, table, log, logging_on != 0, interface, resources),
             states: HashSet::new(),
+            strings: Vec::new(),
         });
         Ok(Box::into_raw(slot) as Component)
     }));
@@ -502,7 +582,8 @@ pub unsafe fn get_boolean<M: Model>(
     })
 }
 
-/// fmi2GetString (no String variables).
+/// fmi2GetString: the strings stay valid until the next call on the
+/// instance that returns strings (FMI 2.0 section 2.1.7).
 ///
 /// # Safety
 /// `vr` and `value` point to `n` elements when n > 0.
@@ -512,8 +593,25 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     value: *mut FmiString,
 ) -> c_int {
-    get_values::<M, FmiString>(c, Function::GetString, vr, n, value, |i, v, _| {
-        i.no_strings(Function::GetString, v)
+    const F: Function = Function::GetString;
+    with_slot::<M>(c, F, |slot| {
+        let inst = &mut slot.instance;
+        if let Err(s) = inst.enter(F) {
+            return s;
+        }
+        let (Some(vrs), Some(out)) = (input_slice(vr, n), output_slice(value, n)) else {
+            return inst.refuse(F, &format!("vr or value is NULL with nvr = {n}"));
+        };
+        let mut strings = vec![String::new(); n];
+        let status = inst.get_string(vrs, &mut strings);
+        if status != Status::Ok {
+            return status;
+        }
+        slot.strings = strings.into_iter().map(|s| to_cstring(&s)).collect();
+        for (o, s) in out.iter_mut().zip(&slot.strings) {
+            *o = s.as_ptr();
+        }
+        Status::Ok
     })
 }
 
@@ -586,18 +684,30 @@ pub unsafe fn set_boolean<M: Model>(
     })
 }
 
-/// fmi2SetString (no String variables).
+/// fmi2SetString: each string NUL-terminated UTF-8.
 ///
 /// # Safety
-/// `vr` and `value` point to `n` elements when n > 0.
+/// `vr` and `value` point to `n` elements when n > 0; each string is NULL
+/// or NUL-terminated.
 pub unsafe fn set_string<M: Model>(
     c: Component,
     vr: *const ValueReference,
     n: usize,
     value: *const FmiString,
 ) -> c_int {
-    set_values::<M, FmiString>(c, Function::SetString, vr, n, value, |i, v, _| {
-        i.no_strings(Function::SetString, v)
+    const F: Function = Function::SetString;
+    set_values::<M, FmiString>(c, F, vr, n, value, |inst, vrs, raw| {
+        let mut strings = Vec::with_capacity(raw.len());
+        for (i, &p) in raw.iter().enumerate() {
+            if p.is_null() {
+                return inst.refuse(F, &format!("value[{i}] is NULL"));
+            }
+            match CStr::from_ptr(p).to_str() {
+                Ok(s) => strings.push(s.to_owned()),
+                Err(_) => return inst.refuse(F, &format!("value[{i}] is not UTF-8")),
+            }
+        }
+        inst.set_string(vrs, &strings)
     })
 }
 
@@ -944,7 +1054,7 @@ pub unsafe fn new_discrete_states<M: Model>(c: Component, info: *mut CEventInfo)
         }
         match inst.new_discrete_states() {
             Ok(EventInfo {
-                new_discrete_states_needed,
+                discrete_states_need_update: new_discrete_states_needed,
                 terminate_simulation,
                 nominals_of_continuous_states_changed,
                 values_of_continuous_states_changed,

@@ -18,12 +18,13 @@
 //! From the error state, fmi2Reset or fmi2SetFMUstate with a state taken
 //! before lead on (section 2.1.3).
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
 use fmi_core::{
-    type_name, Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType,
-    Slot, Status, StepError, StepOutcome, Value, ValueReference, Variable,
+    type_name, Category, Causality, Element, EventUpdate, LogFilter, LogSink, Model, ModelTable,
+    ScalarType, Slot, Status, StepError, StepOutcome, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 2.0's modes.
@@ -64,25 +65,88 @@ impl StatusKind {
     }
 }
 
-/// fmi2EventInfo, as fmi2NewDiscreteStates returns it.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct EventInfo {
-    /// newDiscreteStatesNeeded.
-    pub new_discrete_states_needed: bool,
-    /// terminateSimulation.
-    pub terminate_simulation: bool,
-    /// nominalsOfContinuousStatesChanged.
-    pub nominals_of_continuous_states_changed: bool,
-    /// valuesOfContinuousStatesChanged.
-    pub values_of_continuous_states_changed: bool,
-    /// nextEventTimeDefined (and nextEventTime).
-    pub next_event_time: Option<f64>,
+/// fmi2EventInfo, as fmi2NewDiscreteStates returns it: the model's
+/// [`EventUpdate`] (newDiscreteStatesNeeded is its
+/// `discrete_states_need_update`).
+pub type EventInfo = EventUpdate;
+
+/// The FMI 2.0 types with their C representation in the layer's getters
+/// and setters.
+pub trait Fmi2Type: Sized {
+    /// The table's type.
+    const TYPE: ScalarType;
+    /// The table value of a C value, or why it is none.
+    fn to_value(&self) -> Result<Value, String>;
+    /// The C value of a table value.
+    fn from_value(v: &Value) -> Self;
+}
+
+impl Fmi2Type for f64 {
+    const TYPE: ScalarType = ScalarType::Float64;
+    fn to_value(&self) -> Result<Value, String> {
+        Ok(Value::Float64(*self))
+    }
+    fn from_value(v: &Value) -> Self {
+        match v {
+            Value::Float64(x) => *x,
+            _ => f64::NAN,
+        }
+    }
+}
+
+impl Fmi2Type for i32 {
+    const TYPE: ScalarType = ScalarType::Int32;
+    fn to_value(&self) -> Result<Value, String> {
+        Ok(Value::Int32(*self))
+    }
+    fn from_value(v: &Value) -> Self {
+        match v {
+            Value::Int32(x) => *x,
+            _ => 0,
+        }
+    }
+}
+
+/// fmi2Boolean as the importer passes it: fmi2True (1) or fmi2False (0).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Boolean(pub i32);
+
+impl Fmi2Type for Boolean {
+    const TYPE: ScalarType = ScalarType::Boolean;
+    fn to_value(&self) -> Result<Value, String> {
+        match self.0 {
+            0 => Ok(Value::Boolean(false)),
+            1 => Ok(Value::Boolean(true)),
+            other => Err(format!(
+                "value {other} is not fmi2True (1) or fmi2False (0)"
+            )),
+        }
+    }
+    fn from_value(v: &Value) -> Self {
+        Boolean(i32::from(matches!(v, Value::Boolean(true))))
+    }
+}
+
+impl Fmi2Type for String {
+    const TYPE: ScalarType = ScalarType::String;
+    fn to_value(&self) -> Result<Value, String> {
+        Ok(Value::String(self.clone()))
+    }
+    fn from_value(v: &Value) -> Self {
+        match v {
+            Value::String(s) => s.clone(),
+            _ => String::new(),
+        }
+    }
 }
 
 /// A model instance with its state machine, values and logger.
 pub struct Instance<M: Model> {
     name: String,
     table: Arc<ModelTable>,
+    /// The FMU's unpacked `resources/` folder, from fmi2Instantiate's
+    /// fmuResourceLocation (a `file:` URI).
+    resources: Option<PathBuf>,
     log: LogSink,
     logging: LogFilter,
     /// Everything an FMU state restores: held as a [`Snapshot`], so that a
@@ -101,16 +165,19 @@ const TIME_MATCH: f64 = 1e-12;
 const STOP_MATCH: f64 = 1e-9;
 
 impl<M: Model> Instance<M> {
-    /// A new instance of `interface` in state `instantiated`, with the default values.
+    /// A new instance of `interface` in state `instantiated`, with the
+    /// default values; `resources` the FMU's unpacked `resources/` folder.
     pub fn new(
         name: &str,
         table: Arc<ModelTable>,
         log: LogSink,
         logging_on: bool,
         interface: Interface,
+        resources: Option<PathBuf>,
     ) -> Self {
         Instance {
             name: name.to_owned(),
+            resources,
             core: Snapshot::initial(&table, interface),
             table,
             log,
@@ -140,7 +207,7 @@ impl<M: Model> Instance<M> {
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.core.time
+        self.core.values.time
     }
 
     fn log(&self, status: Status, category: Category, function: Function, message: &str) {
@@ -279,7 +346,8 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn build_model(&mut self, function: Function) -> Result<(), Status> {
-        match M::build(&self.core.values, self.core.start_time, self.core.interface) {
+        let context = self.core.context(self.resources.as_ref());
+        match M::build(&self.core.values, &context) {
             Ok(m) => {
                 self.core.model = Some(m);
                 Ok(())
@@ -297,6 +365,15 @@ impl<M: Model> Instance<M> {
         }
         if let Err(s) = self.ensure_model(F) {
             return s;
+        }
+        if self.core.interface == Interface::CoSimulation {
+            // Co-Simulation runs the initial event iteration that a Model
+            // Exchange importer runs with fmi2NewDiscreteStates.
+            let model = self.core.model.as_mut().expect("built above");
+            match fmi_core::integrate::initialize(model, &mut self.core.values) {
+                Ok(terminate) => self.core.terminated = terminate,
+                Err(e) => return self.fail(F, &e),
+            }
         }
         self.core.state = match self.core.interface {
             Interface::CoSimulation => State::StepComplete,
@@ -347,6 +424,17 @@ impl<M: Model> Instance<M> {
         slot: Option<Slot>,
     ) -> Status {
         match slot {
+            Some(s) if s.scalar_type.fmi2_name().is_none() => {
+                let v = &self.table.info().variables[s.position];
+                self.refuse(
+                    function,
+                    &format!(
+                        "value reference {vr} is {} of type {}, which FMI 2.0 does not have (it is served by the FMI 3.0 FMU)",
+                        v.element_name(s.element),
+                        s.scalar_type.name()
+                    ),
+                )
+            }
             Some(s) => {
                 let v = &self.table.info().variables[s.position];
                 self.refuse(
@@ -363,10 +451,10 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The value of an output or calculated parameter. In the error state
+    /// The value of a variable the model computes. In the error state
     /// without a model (its parameters did not build), values are for
-    /// debugging only (FMI 2.0 table condition 7) and read as NaN (Real), 0
-    /// or false.
+    /// debugging only (FMI 2.0 table condition 7) and read as NaN (Real), 0,
+    /// false or "".
     #[inline(always)]
     fn computed(
         &mut self,
@@ -378,7 +466,7 @@ impl<M: Model> Instance<M> {
             return self.computed_without_model(function, variable, scalar_type);
         };
         match model.compute(variable, &self.core.values) {
-            Ok(Value::Real(x)) if !x.is_finite() => Err(self.not_finite(function, variable, x)),
+            Ok(Value::Float64(x)) if !x.is_finite() => Err(self.not_finite(function, variable, x)),
             Ok(v) => Ok(v),
             Err(e) => Err(self.refuse(function, &e)),
         }
@@ -417,47 +505,40 @@ impl<M: Model> Instance<M> {
         scalar_type: ScalarType,
     ) -> Result<Value, Status> {
         if self.core.state == State::Error {
-            return Ok(match scalar_type {
-                ScalarType::Real => Value::Real(f64::NAN),
-                ScalarType::Integer => Value::Integer(0),
-                ScalarType::Boolean => Value::Boolean(false),
-            });
+            return Ok(scalar_type.unknown());
         }
         self.build_model(function)?;
         self.computed(function, variable, scalar_type)
     }
 
-    /// Reads the values of `vrs` (all of type `want`) into `out` via `convert`.
-    /// On an error the contents of `out` are unspecified, as FMI allows.
-    fn get<T>(
+    /// fmi2Get{Real, Integer, Boolean, String}: the values of `vrs` into
+    /// `out`. Parameters and inputs are read from the store, every other
+    /// variable from the model. On an error the contents of `out` are
+    /// unspecified, as FMI allows.
+    pub fn get<T: Fmi2Type>(
         &mut self,
         function: Function,
         vrs: &[ValueReference],
         out: &mut [T],
-        want: ScalarType,
-        convert: impl Fn(Value) -> T,
     ) -> Status {
         if let Err(s) = self.enter(function) {
             return s;
         }
         for (out, &vr) in out.iter_mut().zip(vrs) {
-            let slot = match self.slot(function, vr, want) {
+            let slot = match self.slot(function, vr, T::TYPE) {
                 Ok(s) => s,
                 Err(s) => return s,
             };
-            let value = match slot.causality {
-                Causality::Output | Causality::CalculatedParameter | Causality::Local => {
-                    match self.computed(function, self.element(slot), want) {
-                        Ok(v) => v,
-                        Err(s) => return s,
-                    }
-                }
-                _ => match self.core.values.get(vr) {
-                    Some(v) => v,
+            *out = match slot.causality {
+                Causality::Parameter | Causality::Input => match self.core.values.get(vr) {
+                    Some(v) => T::from_value(v),
                     None => return self.no_value(function, slot),
                 },
+                _ => match self.computed(function, self.element(slot), T::TYPE) {
+                    Ok(v) => T::from_value(&v),
+                    Err(s) => return s,
+                },
             };
-            *out = convert(value);
         }
         Status::Ok
     }
@@ -470,57 +551,53 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
-        self.get(Function::GetReal, vrs, out, ScalarType::Real, |v| match v {
-            Value::Real(x) => x,
-            _ => f64::NAN,
-        })
+        self.get(Function::GetReal, vrs, out)
     }
 
     /// fmi2GetInteger.
     pub fn get_integer(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Status {
-        self.get(
-            Function::GetInteger,
-            vrs,
-            out,
-            ScalarType::Integer,
-            |v| match v {
-                Value::Integer(x) => x,
-                _ => 0,
-            },
-        )
+        self.get(Function::GetInteger, vrs, out)
     }
 
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [bool]) -> Status {
-        self.get(Function::GetBoolean, vrs, out, ScalarType::Boolean, |v| {
-            matches!(v, Value::Boolean(true))
-        })
+        let mut raw = vec![Boolean(0); out.len()];
+        let status = self.get(Function::GetBoolean, vrs, &mut raw);
+        for (o, b) in out.iter_mut().zip(raw) {
+            *o = b.0 != 0;
+        }
+        status
     }
 
-    /// Checks every value first, then stores them all (a refused call changes nothing).
-    fn set<T: Copy>(
+    /// fmi2GetString.
+    pub fn get_string(&mut self, vrs: &[ValueReference], out: &mut [String]) -> Status {
+        self.get(Function::GetString, vrs, out)
+    }
+
+    /// fmi2Set{Real, Integer, Boolean, String}: checks every value first,
+    /// then stores them all (a refused call changes nothing). Continuous
+    /// states go into the model's state vector; a tunable parameter set
+    /// during the run reaches the model through [`Model::tune`] (its
+    /// refusal restores the old values).
+    pub fn set<T: Fmi2Type>(
         &mut self,
         function: Function,
         vrs: &[ValueReference],
         values: &[T],
-        want: ScalarType,
-        to_value: impl Fn(T) -> Result<Value, String>,
     ) -> Status {
         if let Err(s) = self.enter(function) {
             return s;
         }
         let mut parameters_changed = false;
         let mut states_changed = false;
-        for (&vr, &x) in vrs.iter().zip(values) {
-            let slot = match self.slot(function, vr, want) {
+        for (&vr, x) in vrs.iter().zip(values) {
+            let slot = match self.slot(function, vr, T::TYPE) {
                 Ok(s) => s,
                 Err(s) => return s,
             };
             let var = &self.table.info().variables[slot.position];
-            // Only computed variables can be states.
-            let is_state = matches!(slot.causality, Causality::Output | Causality::Local)
-                && self.table.state_at(vr).is_some();
-            match to_value(x) {
+            let is_state = self.is_state(vr, slot);
+            match x.to_value() {
                 Err(e) => {
                     return self.refuse(
                         function,
@@ -530,18 +607,17 @@ impl<M: Model> Instance<M> {
                         ),
                     )
                 }
-                Ok(Value::Real(r))
-                    if (var.causality == Causality::Input || is_state) && !r.is_finite() =>
-                {
+                Ok(v) if (var.causality == Causality::Input || is_state) && v.is_non_finite() => {
                     return self.refuse(
                         function,
                         &format!(
-                            "{} = {r} is invalid: allowed finite values",
-                            var.element_name(slot.element)
+                            "{} = {} is invalid: allowed finite values",
+                            var.element_name(slot.element),
+                            v.to_text()
                         ),
                     );
                 }
-                Ok(Value::Integer(i)) if var.declared_type.is_some() => {
+                Ok(Value::Int32(i)) if var.declared_type.is_some() => {
                     if let Err(s) = self.check_item(function, var, i) {
                         return s;
                     }
@@ -553,23 +629,45 @@ impl<M: Model> Instance<M> {
                 return self.refuse(function, &e);
             }
             parameters_changed |= slot.causality == Causality::Parameter;
-            states_changed |= is_state && !matches!(var.causality, Causality::Input);
+            states_changed |= is_state;
         }
+        let running = !matches!(
+            self.core.state,
+            State::Instantiated | State::InitializationMode
+        );
+        let before = (parameters_changed && running && self.core.model.is_some())
+            .then(|| self.core.values.clone());
         if states_changed {
-            self.set_states(vrs, values, &to_value);
+            self.set_states(vrs, values);
         } else {
-            for (&vr, &x) in vrs.iter().zip(values) {
-                let Ok(v) = to_value(x) else {
-                    unreachable!("checked above")
-                };
+            for (&vr, x) in vrs.iter().zip(values) {
+                let v = x.to_value().expect("checked above");
                 self.core.values.store(vr, v);
             }
         }
         if parameters_changed {
-            // Rebuilt from the new values when next needed.
-            self.core.model = None;
+            match before {
+                // A tunable parameter during the run: the model hears of it.
+                Some(before) => {
+                    let model = self.core.model.as_mut().expect("checked above");
+                    if let Err(e) = model.tune(&self.core.values) {
+                        self.core.values = before;
+                        return self.refuse(function, &format!("refused by the model: {e}"));
+                    }
+                }
+                // Before the run: rebuilt from the new values when next needed.
+                None => self.core.model = None,
+            }
         }
         Status::Ok
+    }
+
+    /// Whether `vr` is (an element of) a continuous state the model holds:
+    /// set through the model's state vector.
+    fn is_state(&self, vr: ValueReference, slot: Slot) -> bool {
+        self.core.model.is_some()
+            && matches!(slot.causality, Causality::Output | Causality::Local)
+            && self.table.state_at(vr).is_some()
     }
 
     /// An Enumeration takes the values of its type's items only.
@@ -592,86 +690,47 @@ impl<M: Model> Instance<M> {
 
     /// Stores checked values of which some are continuous states (set by
     /// value reference in continuous-time mode, FMI 2.0.1 condition 5): those
-    /// go into the state vector.
+    /// go into the model's state vector.
     #[cold]
-    fn set_states<T: Copy>(
-        &mut self,
-        vrs: &[ValueReference],
-        values: &[T],
-        to_value: &impl Fn(T) -> Result<Value, String>,
-    ) {
+    fn set_states<T: Fmi2Type>(&mut self, vrs: &[ValueReference], values: &[T]) {
         let mut x = vec![0.0; self.table.state_count()];
-        if let Some(m) = &self.core.model {
-            m.continuous_states(&mut x);
-        }
-        for (&vr, &value) in vrs.iter().zip(values) {
-            let (Some(slot), Ok(v)) = (self.table.slot(vr), to_value(value)) else {
+        let model = self
+            .core
+            .model
+            .as_mut()
+            .expect("states are set in a built model");
+        model.continuous_states(&self.core.values, &mut x);
+        for (&vr, value) in vrs.iter().zip(values) {
+            let (Some(slot), Ok(v)) = (self.table.slot(vr), value.to_value()) else {
                 unreachable!("checked above")
             };
             match (self.table.state_at(vr), v) {
-                (Some(i), Value::Real(r)) if slot.causality != Causality::Input => x[i] = r,
-                _ => self.core.values.store(vr, v),
+                (Some(i), Value::Float64(r)) if slot.causality != Causality::Input => x[i] = r,
+                (_, v) => self.core.values.store(vr, v),
             }
         }
-        if let Some(m) = self.core.model.as_mut() {
-            m.set_continuous_states(&x);
-        }
+        model.set_continuous_states(&mut self.core.values, &x);
     }
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
-        self.set(Function::SetReal, vrs, values, ScalarType::Real, |x| {
-            Ok(Value::Real(x))
-        })
+        self.set(Function::SetReal, vrs, values)
     }
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        self.set(
-            Function::SetInteger,
-            vrs,
-            values,
-            ScalarType::Integer,
-            |x| Ok(Value::Integer(x)),
-        )
+        self.set(Function::SetInteger, vrs, values)
     }
 
     /// fmi2SetBoolean: values other than fmi2False (0) and fmi2True (1) are refused.
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        self.set(
-            Function::SetBoolean,
-            vrs,
-            values,
-            ScalarType::Boolean,
-            |x| match x {
-                0 => Ok(Value::Boolean(false)),
-                1 => Ok(Value::Boolean(true)),
-                other => Err(format!(
-                    "value {other} is not fmi2True (1) or fmi2False (0)"
-                )),
-            },
-        )
+        let raw: Vec<Boolean> = values.iter().map(|&b| Boolean(b)).collect();
+        self.set(Function::SetBoolean, vrs, &raw)
     }
 
-    /// fmi2GetString / fmi2SetString: the layer serves no String variables.
-    pub fn no_strings(&self, function: Function, vrs: &[ValueReference]) -> Status {
-        if let Err(s) = self.enter(function) {
-            return s;
-        }
-        match vrs.first() {
-            None => Status::Ok,
-            Some(vr) => match self.table.variable(*vr) {
-                Some(v) => self.refuse(
-                    function,
-                    &format!(
-                        "value reference {vr} is {} of type {}, not String",
-                        v.name,
-                        type_name(v.scalar_type)
-                    ),
-                ),
-                None => self.refuse(function, &format!("unknown value reference {vr}")),
-            },
-        }
+    /// fmi2SetString.
+    pub fn set_string(&mut self, vrs: &[ValueReference], values: &[String]) -> Status {
+        self.set(Function::SetString, vrs, values)
     }
 
     /// fmi2DoStep: exact step over [t, t + h] with the inputs held.
@@ -687,13 +746,14 @@ impl<M: Model> Instance<M> {
             );
         }
         if !t.is_finite()
-            || (t - self.core.time).abs() > TIME_MATCH * t.abs().max(self.core.time.abs())
+            || (t - self.core.values.time).abs()
+                > TIME_MATCH * t.abs().max(self.core.values.time.abs())
         {
             return self.refuse(
                 F,
                 &format!(
                     "currentCommunicationPoint = {t} does not match the instance time {}",
-                    self.core.time
+                    self.core.values.time
                 ),
             );
         }
@@ -702,19 +762,48 @@ impl<M: Model> Instance<M> {
                 return self.past_stop(t, h, stop);
             }
         }
+        if self.core.terminated {
+            return self.discard(
+                F,
+                &format!(
+                    "the model asked to terminate the simulation at t = {} (fmi2GetBooleanStatus(fmi2Terminated) is fmi2True)",
+                    self.core.last_successful_time
+                ),
+            );
+        }
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("stepComplete implies a built model")
         };
-        match model.do_step(&self.core.values, h) {
-            Ok(outcome) => {
-                self.core.time = t + h;
-                self.core.last_successful_time = self.core.time;
-                self.report(F, outcome)
-            }
+        match model.do_step(&mut self.core.values, h) {
+            Ok(outcome) => match outcome.terminated_at {
+                None => {
+                    self.core.values.time = t + h;
+                    self.core.last_successful_time = t + h;
+                    self.report(F, outcome)
+                }
+                Some(at) => {
+                    // FMI 2.0 section 4.2.3: fmi2Discard, and fmi2Terminated
+                    // says the slave wants to end the simulation.
+                    self.core.values.time = at;
+                    self.core.last_successful_time = at;
+                    self.core.terminated = true;
+                    let _ = self.report(F, outcome);
+                    self.discard(
+                        F,
+                        &format!(
+                            "the model asked to terminate the simulation at t = {at} (fmi2GetBooleanStatus(fmi2Terminated) is fmi2True; fmi2LastSuccessfulTime is {at})"
+                        ),
+                    )
+                }
+            },
             Err(StepError::Refused(e)) => self.refuse(F, &e),
             Err(StepError::Discard(e)) => self.discard(
                 F,
                 &format!("{e}; nothing was computed (state stepFailed, last successful time {t})"),
+            ),
+            Err(StepError::Failed(e)) => self.fail(
+                F,
+                &format!("{e} (state error: fmi2Reset or fmi2SetFMUstate lead on)"),
             ),
         }
     }
@@ -749,8 +838,14 @@ impl<M: Model> Instance<M> {
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         const F: Function = Function::DeSerializeFMUstate;
         self.enter(F)?;
-        Snapshot::deserialize(&self.table, bytes, self.core.interface, Some(&self.core))
-            .map_err(|e| self.refuse(F, &format!("refused: {e}")))
+        Snapshot::deserialize(
+            &self.table,
+            bytes,
+            self.core.interface,
+            self.resources.as_ref(),
+            Some(&self.core),
+        )
+        .map_err(|e| self.refuse(F, &format!("refused: {e}")))
     }
 
     /// fmi2SetFMUstate: the instance continues from `snapshot`, in its mode
@@ -761,7 +856,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.core.clone_from(snapshot);
-        let (time, state) = (self.core.time, self.core.state);
+        let (time, state) = (self.core.values.time, self.core.state);
         self.trace(F, || format!("restored to t = {time} in state {state}"));
         Status::Ok
     }
@@ -786,7 +881,7 @@ impl<M: Model> Instance<M> {
                 return Err(format!("unknown value reference {vr}"));
             };
             let v = &table.info().variables[s.position];
-            let fits = s.scalar_type == ScalarType::Real
+            let fits = s.scalar_type == ScalarType::Float64
                 && if unknown {
                     s.causality == Causality::Output || table.derivative_at(vr).is_some()
                 } else {
@@ -886,11 +981,22 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi2NewDiscreteStates: the model has no discrete states, no events and
-    /// no time events; every flag is false.
+    /// fmi2NewDiscreteStates: the model's discrete update at the current
+    /// time (the next time event is kept for the record). A model that
+    /// cannot go on: fmi2Error, state error.
     pub fn new_discrete_states(&mut self) -> Result<EventInfo, Status> {
-        self.enter(Function::NewDiscreteStates)?;
-        Ok(EventInfo::default())
+        const F: Function = Function::NewDiscreteStates;
+        self.enter(F)?;
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("eventMode implies a built model")
+        };
+        match model.update_discrete_states(&mut self.core.values) {
+            Ok(update) => {
+                self.core.values.next_event_time = update.next_event_time;
+                Ok(update)
+            }
+            Err(e) => Err(self.fail(F, &e)),
+        }
     }
 
     /// fmi2EnterContinuousTimeMode.
@@ -907,12 +1013,13 @@ impl<M: Model> Instance<M> {
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool, Status), Status> {
         const F: Function = Function::CompletedIntegratorStep;
         self.enter(F)?;
-        self.core.last_successful_time = self.core.time;
+        self.core.last_successful_time = self.core.values.time;
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("continuousTimeMode implies a built model")
         };
         let outcome = model.completed_integrator_step(&self.core.values);
-        Ok((false, false, self.report(F, outcome)))
+        let terminate = outcome.terminated_at.is_some();
+        Ok((false, terminate, self.report(F, outcome)))
     }
 
     /// The status of a step the model took: fmi2Warning, logged, when it
@@ -943,7 +1050,7 @@ impl<M: Model> Instance<M> {
         if !t.is_finite() {
             return self.refuse(F, &format!("time = {t} is not finite"));
         }
-        self.core.time = t;
+        self.core.values.time = t;
         if let Some(stop) = self.core.stop_time {
             if t > stop + STOP_MATCH * stop.abs().max(1.0) {
                 self.log(
@@ -975,7 +1082,7 @@ impl<M: Model> Instance<M> {
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("continuousTimeMode implies a built model")
         };
-        model.set_continuous_states(x);
+        model.set_continuous_states(&mut self.core.values, x);
         Status::Ok
     }
 
@@ -986,7 +1093,10 @@ impl<M: Model> Instance<M> {
             return s;
         }
         match self.model_for(F) {
-            Ok(Some(m)) => m.continuous_states(out),
+            Ok(Some(_)) => {
+                let model = self.core.model.as_ref().expect("built above");
+                model.continuous_states(&self.core.values, out)
+            }
             Ok(None) => out.fill(f64::NAN),
             Err(s) => return s,
         }
@@ -1022,20 +1132,29 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi2GetEventIndicators: the model has none (ni must be 0).
+    /// fmi2GetEventIndicators: ni must be numberOfEventIndicators.
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
         const F: Function = Function::GetEventIndicators;
         if let Err(s) = self.enter(F) {
             return s;
         }
-        if !out.is_empty() {
+        let count = self.core.values.indicators.len();
+        if out.len() != count {
             return self.refuse(
                 F,
                 &format!(
-                    "ni = {}: the model has no event indicators (numberOfEventIndicators = 0)",
+                    "ni = {}: the model has {count} event indicators (numberOfEventIndicators)",
                     out.len()
                 ),
             );
+        }
+        match self.model_for(F) {
+            Ok(Some(_)) => {
+                let model = self.core.model.as_ref().expect("built above");
+                model.event_indicators(&self.core.values, out);
+            }
+            Ok(None) => out.fill(f64::NAN),
+            Err(s) => return s,
         }
         Status::Ok
     }
@@ -1099,13 +1218,13 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// fmi2GetBooleanStatus: fmi2Terminated (false: the model never asks to
-    /// stop); other kinds fmi2Discard.
+    /// fmi2GetBooleanStatus: fmi2Terminated (whether the model asked to end
+    /// the simulation); other kinds fmi2Discard.
     pub fn get_boolean_status(&self, kind: i32) -> Result<bool, Status> {
         const F: Function = Function::GetBooleanStatus;
         self.enter(F)?;
         match self.status_kind(F, kind)? {
-            StatusKind::Terminated => Ok(false),
+            StatusKind::Terminated => Ok(self.core.terminated),
             k => Err(self.no_information(
                 F,
                 &format!(

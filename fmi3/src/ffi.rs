@@ -8,7 +8,7 @@
 //! table of function pointers it loads.
 
 use std::collections::HashSet;
-use std::ffi::{c_char, c_int, c_void, CStr};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -201,6 +201,10 @@ struct Slot<M: Model> {
     instance: Instance<M>,
     /// The FMU states this instance handed out and has not freed.
     states: HashSet<usize>,
+    /// What the last fmi3GetString and fmi3GetBinary returned (section
+    /// 2.2.6.1: valid until the next call of the instance).
+    strings: Vec<CString>,
+    binaries: Vec<Vec<u8>>,
 }
 
 /// The importer's logger with its environment.
@@ -246,14 +250,15 @@ unsafe fn slot<'a, M: Model>(c: InstancePtr) -> Option<&'a mut Slot<M>> {
     }
 }
 
-/// Runs `f` on the instance behind `c` and its FMU states, catching panics.
+/// Runs `f` on the whole slot behind `c` (the instance, its FMU states and
+/// buffers), catching panics.
 ///
 /// # Safety
 /// `c` is NULL or an instance of this layer not yet freed.
-unsafe fn with_states<M: Model>(
+unsafe fn with_slot<M: Model>(
     c: InstancePtr,
     call: Call,
-    f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
+    f: impl FnOnce(&mut Slot<M>) -> Status,
 ) -> StatusCode {
     let Some(s) = slot::<M>(c) else {
         return Status::Error as StatusCode;
@@ -261,7 +266,7 @@ unsafe fn with_states<M: Model>(
     let slot: *mut Slot<M> = s;
     match catch_unwind(AssertUnwindSafe(|| {
         let slot = &mut *slot;
-        let status = f(&mut slot.instance, &mut slot.states);
+        let status = f(slot);
         slot.instance.trace_return(call, status);
         status
     })) {
@@ -272,6 +277,18 @@ unsafe fn with_states<M: Model>(
             Status::Error as StatusCode
         }
     }
+}
+
+/// Runs `f` on the instance behind `c` and its FMU states, catching panics.
+///
+/// # Safety
+/// `c` is NULL or an instance of this layer not yet freed.
+unsafe fn with_states<M: Model>(
+    c: InstancePtr,
+    call: Call,
+    f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
+) -> StatusCode {
+    with_slot::<M>(c, call, |slot| f(&mut slot.instance, &mut slot.states))
 }
 
 /// As [`with_states`], for calls that do not touch FMU states (the
@@ -335,9 +352,25 @@ pub fn get_version<M: Model>() -> FmiString {
 struct Instantiation {
     name: FmiString,
     token: FmiString,
+    resources: FmiString,
     logging_on: Flag,
     env: Environment,
     log: LogMessage,
+}
+
+/// The folder of an instantiation's resourcePath: an absolute path (FMI
+/// 3.0 section 2.3.1: "the absolute file path, with a trailing file
+/// separator"); None when NULL or not UTF-8 (the model says so if it needs
+/// one).
+///
+/// # Safety
+/// `path` is NULL or NUL-terminated.
+unsafe fn resource_folder(path: FmiString) -> Option<std::path::PathBuf> {
+    if path.is_null() {
+        return None;
+    }
+    let text = CStr::from_ptr(path).to_str().ok()?;
+    (!text.is_empty()).then(|| std::path::PathBuf::from(text))
 }
 
 /// Creates an instance, or NULL after logging why (when a logger is given).
@@ -384,8 +417,16 @@ unsafe fn instantiate<M: Model>(
                 magic: MAGIC,
                 tag: M::cell().tag(),
             },
-            instance: Instance::<M>::new(table, sink, args.logging_on != 0, interface),
+            instance: Instance::<M>::new(
+                table,
+                sink,
+                args.logging_on != 0,
+                interface,
+                resource_folder(args.resources),
+            ),
             states: HashSet::new(),
+            strings: Vec::new(),
+            binaries: Vec::new(),
         });
         Ok(Box::into_raw(slot) as InstancePtr)
     }));
@@ -415,7 +456,7 @@ unsafe fn instantiate<M: Model>(
 pub unsafe fn instantiate_model_exchange<M: Model>(
     name: FmiString,
     token: FmiString,
-    _resources: FmiString,
+    resources: FmiString,
     _visible: Flag,
     logging_on: Flag,
     env: Environment,
@@ -424,6 +465,7 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
     let args = Instantiation {
         name,
         token,
+        resources,
         logging_on,
         env,
         log,
@@ -435,8 +477,9 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
     )
 }
 
-/// fmi3InstantiateCoSimulation: eventModeUsed and early return are not
-/// offered (the model has no events), so eventModeUsed = true is refused.
+/// fmi3InstantiateCoSimulation: Event Mode and early return are not
+/// offered (the model's events are handled inside fmi3DoStep), so
+/// eventModeUsed = true is refused.
 ///
 /// # Safety
 /// The strings are NUL-terminated or NULL.
@@ -444,7 +487,7 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
 pub unsafe fn instantiate_co_simulation<M: Model>(
     name: FmiString,
     token: FmiString,
-    _resources: FmiString,
+    resources: FmiString,
     _visible: Flag,
     logging_on: Flag,
     event_mode_used: Flag,
@@ -456,7 +499,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     _update: UnusedCallback,
 ) -> InstancePtr {
     let interface = if event_mode_used != 0 {
-        Err("eventModeUsed = fmi3True: the FMU has no events (hasEventMode = false)".to_owned())
+        Err("eventModeUsed = fmi3True: Event Mode in Co-Simulation is not offered (hasEventMode = false); the model's events are handled inside fmi3DoStep".to_owned())
     } else if n_required != 0 {
         Err(format!("nRequiredIntermediateVariables = {n_required}: the FMU provides no intermediate update"))
     } else {
@@ -465,6 +508,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     let args = Instantiation {
         name,
         token,
+        resources,
         logging_on,
         env,
         log,
@@ -480,7 +524,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
 pub unsafe fn instantiate_scheduled_execution<M: Model>(
     name: FmiString,
     token: FmiString,
-    _resources: FmiString,
+    resources: FmiString,
     _visible: Flag,
     logging_on: Flag,
     env: Environment,
@@ -492,6 +536,7 @@ pub unsafe fn instantiate_scheduled_execution<M: Model>(
     let args = Instantiation {
         name,
         token,
+        resources,
         logging_on,
         env,
         log,
@@ -659,26 +704,6 @@ unsafe fn set<M: Model, T: FmiType>(
     })
 }
 
-/// A getter or setter of a type no variable has: any value reference is refused.
-///
-/// # Safety
-/// `vr` points to `nvr` elements when nvr > 0.
-unsafe fn none_of<M: Model>(
-    c: InstancePtr,
-    call: Call,
-    type_name: &'static str,
-    vr: *const ValueReference,
-    nvr: usize,
-) -> StatusCode {
-    with::<M>(c, call, |inst| match input(vr, nvr) {
-        Some(vrs) => inst.no_values_of(call, type_name, vrs),
-        None => inst.refuse(
-            call,
-            &format!("valueReferences is NULL with nValueReferences = {nvr}"),
-        ),
-    })
-}
-
 macro_rules! typed {
     ($get:ident, $set:ident, $t:ty, $type_name:literal, $get_name:literal, $set_name:literal) => {
         /// fmi3Get of this type.
@@ -785,38 +810,7 @@ pub unsafe fn set_boolean<M: Model>(
     )
 }
 
-macro_rules! untyped {
-    ($get:ident, $set:ident, $t:ty, $type_name:literal, $get_name:literal, $set_name:literal) => {
-        /// fmi3Get of a type no variable has.
-        ///
-        /// # Safety
-        /// `vr` points to `nvr` elements when nvr > 0.
-        pub unsafe fn $get<M: Model>(
-            c: InstancePtr,
-            vr: *const u32,
-            nvr: usize,
-            _values: *mut $t,
-            _n: usize,
-        ) -> StatusCode {
-            none_of::<M>(c, Call::new(Function::Get, $get_name), $type_name, vr, nvr)
-        }
-        /// fmi3Set of a type no variable has.
-        ///
-        /// # Safety
-        /// `vr` points to `nvr` elements when nvr > 0.
-        pub unsafe fn $set<M: Model>(
-            c: InstancePtr,
-            vr: *const u32,
-            nvr: usize,
-            _values: *const $t,
-            _n: usize,
-        ) -> StatusCode {
-            none_of::<M>(c, Call::new(Function::Set, $set_name), $type_name, vr, nvr)
-        }
-    };
-}
-
-untyped!(
+typed!(
     get_float32,
     set_float32,
     f32,
@@ -824,8 +818,8 @@ untyped!(
     "fmi3GetFloat32",
     "fmi3SetFloat32"
 );
-untyped!(get_int8, set_int8, i8, "Int8", "fmi3GetInt8", "fmi3SetInt8");
-untyped!(
+typed!(get_int8, set_int8, i8, "Int8", "fmi3GetInt8", "fmi3SetInt8");
+typed!(
     get_uint8,
     set_uint8,
     u8,
@@ -833,7 +827,7 @@ untyped!(
     "fmi3GetUInt8",
     "fmi3SetUInt8"
 );
-untyped!(
+typed!(
     get_int16,
     set_int16,
     i16,
@@ -841,7 +835,7 @@ untyped!(
     "fmi3GetInt16",
     "fmi3SetInt16"
 );
-untyped!(
+typed!(
     get_uint16,
     set_uint16,
     u16,
@@ -849,7 +843,7 @@ untyped!(
     "fmi3GetUInt16",
     "fmi3SetUInt16"
 );
-untyped!(
+typed!(
     get_uint32,
     set_uint32,
     u32,
@@ -857,55 +851,143 @@ untyped!(
     "fmi3GetUInt32",
     "fmi3SetUInt32"
 );
-untyped!(
-    get_string,
-    set_string,
-    FmiString,
-    "String",
-    "fmi3GetString",
-    "fmi3SetString"
-);
 
-/// fmi3GetBinary (no Binary variables).
+/// fmi3GetString: the strings stay valid until the next call of the
+/// instance that returns strings.
 ///
 /// # Safety
-/// `vr` points to `nvr` elements when nvr > 0.
+/// `vr` points to `nvr` and `values` to `n` elements when non-zero.
+pub unsafe fn get_string<M: Model>(
+    c: InstancePtr,
+    vr: *const u32,
+    nvr: usize,
+    values: *mut FmiString,
+    n: usize,
+) -> StatusCode {
+    const F: Call = Call::new(Function::Get, "fmi3GetString");
+    with_slot::<M>(c, F, |slot| match (input(vr, nvr), output(values, n)) {
+        (Some(vrs), Some(out)) => {
+            let mut strings = vec![String::new(); n];
+            let status = slot.instance.get(F, vrs, &mut strings);
+            if status == Status::Ok {
+                slot.strings = strings.iter().map(|s| to_cstring(s)).collect();
+                for (o, s) in out.iter_mut().zip(&slot.strings) {
+                    *o = s.as_ptr();
+                }
+            }
+            status
+        }
+        _ => slot.instance.refuse(
+            F,
+            &format!("valueReferences or values is NULL (nValueReferences = {nvr}, nValues = {n})"),
+        ),
+    })
+}
+
+/// fmi3SetString: each string NUL-terminated UTF-8.
+///
+/// # Safety
+/// `vr` points to `nvr` and `values` to `n` elements when non-zero; each
+/// string is NULL or NUL-terminated.
+pub unsafe fn set_string<M: Model>(
+    c: InstancePtr,
+    vr: *const u32,
+    nvr: usize,
+    values: *const FmiString,
+    n: usize,
+) -> StatusCode {
+    const F: Call = Call::new(Function::Set, "fmi3SetString");
+    with::<M>(c, F, |inst| match (input(vr, nvr), input(values, n)) {
+        (Some(vrs), Some(raw)) => {
+            let mut strings = Vec::with_capacity(n);
+            for (i, &p) in raw.iter().enumerate() {
+                if p.is_null() {
+                    return inst.refuse(F, &format!("values[{i}] is NULL"));
+                }
+                match CStr::from_ptr(p).to_str() {
+                    Ok(s) => strings.push(s.to_owned()),
+                    Err(_) => return inst.refuse(F, &format!("values[{i}] is not UTF-8")),
+                }
+            }
+            inst.set(F, vrs, &strings)
+        }
+        _ => inst.refuse(
+            F,
+            &format!("valueReferences or values is NULL (nValueReferences = {nvr}, nValues = {n})"),
+        ),
+    })
+}
+
+/// fmi3GetBinary: the bytes stay valid until the next call of the
+/// instance that returns binaries.
+///
+/// # Safety
+/// `vr` points to `nvr`, `sizes` and `values` to `n` elements when non-zero.
 pub unsafe fn get_binary<M: Model>(
     c: InstancePtr,
     vr: *const u32,
     nvr: usize,
-    _sizes: *mut usize,
-    _values: *mut *const u8,
-    _n: usize,
+    sizes: *mut usize,
+    values: *mut *const u8,
+    n: usize,
 ) -> StatusCode {
-    none_of::<M>(
-        c,
-        Call::new(Function::Get, "fmi3GetBinary"),
-        "Binary",
-        vr,
-        nvr,
-    )
+    const F: Call = Call::new(Function::Get, "fmi3GetBinary");
+    with_slot::<M>(c, F, |slot| {
+        match (input(vr, nvr), output(sizes, n), output(values, n)) {
+            (Some(vrs), Some(sizes), Some(out)) => {
+                let mut binaries = vec![Vec::new(); n];
+                let status = slot.instance.get(F, vrs, &mut binaries);
+                if status == Status::Ok {
+                    slot.binaries = binaries;
+                    for ((o, size), b) in out.iter_mut().zip(sizes).zip(&slot.binaries) {
+                        *o = b.as_ptr();
+                        *size = b.len();
+                    }
+                }
+                status
+            }
+            _ => slot.instance.refuse(
+                F,
+                &format!("valueReferences, valueSizes or values is NULL (nValueReferences = {nvr}, nValues = {n})"),
+            ),
+        }
+    })
 }
 
-/// fmi3SetBinary (no Binary variables).
+/// fmi3SetBinary.
 ///
 /// # Safety
-/// `vr` points to `nvr` elements when nvr > 0.
+/// `vr` points to `nvr`, `sizes` and `values` to `n` elements when
+/// non-zero; each value points to its size in bytes (or is NULL with size 0).
 pub unsafe fn set_binary<M: Model>(
     c: InstancePtr,
     vr: *const u32,
     nvr: usize,
-    _sizes: *const usize,
-    _values: *const *const u8,
-    _n: usize,
+    sizes: *const usize,
+    values: *const *const u8,
+    n: usize,
 ) -> StatusCode {
-    none_of::<M>(
-        c,
-        Call::new(Function::Set, "fmi3SetBinary"),
-        "Binary",
-        vr,
-        nvr,
-    )
+    const F: Call = Call::new(Function::Set, "fmi3SetBinary");
+    with::<M>(c, F, |inst| {
+        match (input(vr, nvr), input(sizes, n), input(values, n)) {
+            (Some(vrs), Some(sizes), Some(raw)) => {
+                let mut binaries = Vec::with_capacity(n);
+                for (i, (&p, &size)) in raw.iter().zip(sizes).enumerate() {
+                    match input(p, size) {
+                        Some(bytes) => binaries.push(bytes.to_vec()),
+                        None => {
+                            return inst.refuse(F, &format!("values[{i}] is NULL with size {size}"))
+                        }
+                    }
+                }
+                inst.set(F, vrs, &binaries)
+            }
+            _ => inst.refuse(
+                F,
+                &format!("valueReferences, valueSizes or values is NULL (nValueReferences = {nvr}, nValues = {n})"),
+            ),
+        }
+    })
 }
 
 /// A function of a capability the model description does not declare.

@@ -15,13 +15,14 @@
 //!
 //! Every refusal is logged with its reason when the category is on.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
-use crate::view::{self, Type3, View};
+use crate::view::{self, View};
 use fmi_core::{
-    Category, Causality, Element, LogFilter, LogSink, Model, ModelTable, ScalarType, StateRow,
-    Status, StepError, StepOutcome, Value, ValueReference, Variable,
+    Category, Causality, Element, EventUpdate, LogFilter, LogSink, Model, ModelTable, ScalarType,
+    StateRow, Status, StepError, StepOutcome, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 3.0's modes.
@@ -43,64 +44,91 @@ impl Call {
     }
 }
 
-/// The value types of FMI 3.0 that this layer's variables take, with their
-/// C representation.
-pub trait FmiType: Copy + Default {
-    /// The type.
-    const TYPE: Type3;
-    /// The table value of a C value, or why it is none.
-    fn to_value(self) -> Result<Value, String>;
+/// The value types of FMI 3.0 with their C representation in the layer's
+/// getters and setters (String and Binary as owned values: the C layer
+/// converts the pointers).
+pub trait FmiType: Clone + Default {
+    /// The type in the function's name (`fmi3Get{TYPE}`).
+    const TYPE: ScalarType;
+    /// The table value of a C value for a variable stored as `storage`, or
+    /// why it is none.
+    fn to_value(&self, storage: ScalarType) -> Result<Value, String>;
     /// The C value of a table value.
-    fn from_value(v: Value) -> Self;
+    fn from_value(v: &Value) -> Self;
+}
+
+macro_rules! fmi_type {
+    ($($t:ty => $variant:ident),* $(,)?) => {
+        $(impl FmiType for $t {
+            const TYPE: ScalarType = ScalarType::$variant;
+            fn to_value(&self, _storage: ScalarType) -> Result<Value, String> {
+                Ok(Value::$variant(self.clone()))
+            }
+            fn from_value(v: &Value) -> Self {
+                match v {
+                    Value::$variant(x) => x.clone(),
+                    _ => Self::default(),
+                }
+            }
+        })*
+    };
+}
+
+fmi_type! {
+    f32 => Float32, i8 => Int8, u8 => UInt8, i16 => Int16, u16 => UInt16, i32 => Int32,
+    u32 => UInt32, String => String, Vec<u8> => Binary,
 }
 
 impl FmiType for f64 {
-    const TYPE: Type3 = Type3::Float64;
-    fn to_value(self) -> Result<Value, String> {
-        Ok(Value::Real(self))
+    const TYPE: ScalarType = ScalarType::Float64;
+    fn to_value(&self, _storage: ScalarType) -> Result<Value, String> {
+        Ok(Value::Float64(*self))
     }
-    fn from_value(v: Value) -> Self {
+    fn from_value(v: &Value) -> Self {
         match v {
-            Value::Real(x) => x,
+            Value::Float64(x) => *x,
             _ => f64::NAN,
         }
     }
 }
 
-impl FmiType for i32 {
-    const TYPE: Type3 = Type3::Int32;
-    fn to_value(self) -> Result<Value, String> {
-        Ok(Value::Integer(self))
+/// Int64: also an Enumeration's values (stored as Int32).
+impl FmiType for i64 {
+    const TYPE: ScalarType = ScalarType::Int64;
+    fn to_value(&self, storage: ScalarType) -> Result<Value, String> {
+        match storage {
+            ScalarType::Int32 => i32::try_from(*self)
+                .map(Value::Int32)
+                .map_err(|_| format!("value {self} is outside the items' range")),
+            _ => Ok(Value::Int64(*self)),
+        }
     }
-    fn from_value(v: Value) -> Self {
-        match v {
-            Value::Integer(x) => x,
+    fn from_value(v: &Value) -> Self {
+        match *v {
+            Value::Int64(x) => x,
+            Value::Int32(x) => i64::from(x),
             _ => 0,
         }
     }
 }
 
-impl FmiType for i64 {
-    const TYPE: Type3 = Type3::Int64;
-    fn to_value(self) -> Result<Value, String> {
-        i32::try_from(self)
-            .map(Value::Integer)
-            .map_err(|_| format!("value {self} is outside the items' range"))
-    }
-    fn from_value(v: Value) -> Self {
-        i64::from(i32::from_value(v))
-    }
-}
-
+/// UInt64: also a structural parameter's values (stored as Int32).
 impl FmiType for u64 {
-    const TYPE: Type3 = Type3::UInt64;
-    fn to_value(self) -> Result<Value, String> {
-        i32::try_from(self)
-            .map(Value::Integer)
-            .map_err(|_| format!("value {self} is too large"))
+    const TYPE: ScalarType = ScalarType::UInt64;
+    fn to_value(&self, storage: ScalarType) -> Result<Value, String> {
+        match storage {
+            ScalarType::Int32 => i32::try_from(*self)
+                .map(Value::Int32)
+                .map_err(|_| format!("value {self} is too large")),
+            _ => Ok(Value::UInt64(*self)),
+        }
     }
-    fn from_value(v: Value) -> Self {
-        u64::try_from(i32::from_value(v)).unwrap_or(0)
+    fn from_value(v: &Value) -> Self {
+        match *v {
+            Value::UInt64(x) => x,
+            Value::Int32(x) => u64::try_from(x).unwrap_or(0),
+            _ => 0,
+        }
     }
 }
 
@@ -110,15 +138,15 @@ impl FmiType for u64 {
 pub struct Boolean(pub u8);
 
 impl FmiType for Boolean {
-    const TYPE: Type3 = Type3::Boolean;
-    fn to_value(self) -> Result<Value, String> {
+    const TYPE: ScalarType = ScalarType::Boolean;
+    fn to_value(&self, _storage: ScalarType) -> Result<Value, String> {
         match self.0 {
             0 => Ok(Value::Boolean(false)),
             1 => Ok(Value::Boolean(true)),
             other => Err(format!("byte {other} is not fmi3True (1) or fmi3False (0)")),
         }
     }
-    fn from_value(v: Value) -> Self {
+    fn from_value(v: &Value) -> Self {
         Boolean(u8::from(matches!(v, Value::Boolean(true))))
     }
 }
@@ -126,9 +154,10 @@ impl FmiType for Boolean {
 /// What fmi3DoStep returns besides its status.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepResult {
-    /// eventHandlingNeeded (never: the model has no events).
+    /// eventHandlingNeeded (never: Event Mode in Co-Simulation is not
+    /// offered; the model's events are handled inside the step).
     pub event_handling_needed: bool,
-    /// terminateSimulation (never).
+    /// terminateSimulation: the model asked to end the simulation.
     pub terminate_simulation: bool,
     /// earlyReturn (never: early return is not offered).
     pub early_return: bool,
@@ -138,21 +167,8 @@ pub struct StepResult {
     pub status: Status,
 }
 
-/// What fmi3UpdateDiscreteStates returns: every flag false (no discrete
-/// states, no events, no time events).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct DiscreteUpdate {
-    /// discreteStatesNeedUpdate.
-    pub discrete_states_need_update: bool,
-    /// terminateSimulation.
-    pub terminate_simulation: bool,
-    /// nominalsOfContinuousStatesChanged.
-    pub nominals_of_continuous_states_changed: bool,
-    /// valuesOfContinuousStatesChanged.
-    pub values_of_continuous_states_changed: bool,
-    /// nextEventTimeDefined and nextEventTime.
-    pub next_event_time: Option<f64>,
-}
+/// What fmi3UpdateDiscreteStates returns: the model's [`EventUpdate`].
+pub type DiscreteUpdate = EventUpdate;
 
 /// The communication point a master passes may differ from the instance's
 /// time by the rounding of t + h: 1e-12 relative (thousands of ulps).
@@ -166,6 +182,8 @@ const STOP_MATCH: f64 = 1e-9;
 /// A model instance with its state machine, values and logger.
 pub struct Instance<M: Model> {
     table: Arc<ModelTable>,
+    /// The FMU's `resources/` folder (fmi3Instantiate's resourcePath).
+    resources: Option<PathBuf>,
     view: View,
     log: Option<LogSink>,
     logging: LogFilter,
@@ -180,15 +198,18 @@ pub struct Instance<M: Model> {
 
 impl<M: Model> Instance<M> {
     /// A new instance of `interface` in state Instantiated, with the default
-    /// values; `log` is None when the importer gave no logger.
+    /// values; `log` is None when the importer gave no logger; `resources`
+    /// the FMU's unpacked `resources/` folder.
     pub fn new(
         table: Arc<ModelTable>,
         log: Option<LogSink>,
         logging_on: bool,
         interface: Interface,
+        resources: Option<PathBuf>,
     ) -> Self {
         let core = Snapshot::initial(&table, interface);
         let mut instance = Instance {
+            resources,
             view: View::new(&table),
             layout: Vec::with_capacity(table.states().len()),
             padded: vec![0.0; table.state_count()],
@@ -222,7 +243,7 @@ impl<M: Model> Instance<M> {
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.core.time
+        self.core.values.time
     }
 
     fn log(&self, status: Status, category: Category, call: Call, message: &str) {
@@ -363,7 +384,8 @@ impl<M: Model> Instance<M> {
 
     #[cold]
     fn build_model(&mut self, call: Call) -> Result<(), Status> {
-        match M::build(&self.core.values, self.core.start_time, self.core.interface) {
+        let context = self.core.context(self.resources.as_ref());
+        match M::build(&self.core.values, &context) {
             Ok(m) => {
                 self.core.model = Some(m);
                 Ok(())
@@ -380,6 +402,15 @@ impl<M: Model> Instance<M> {
         }
         if let Err(s) = self.ensure_model(call) {
             return s;
+        }
+        if self.core.interface == Interface::CoSimulation {
+            // The initial event iteration a Model Exchange importer runs
+            // with fmi3UpdateDiscreteStates.
+            let model = self.core.model.as_mut().expect("built above");
+            match fmi_core::integrate::initialize(model, &mut self.core.values) {
+                Ok(terminate) => self.core.terminated = terminate,
+                Err(e) => return self.refuse(call, &e),
+            }
         }
         self.core.state = match self.core.interface {
             Interface::CoSimulation => State::StepMode,
@@ -415,7 +446,7 @@ impl<M: Model> Instance<M> {
     fn row<T: FmiType>(&mut self, call: Call, vr: ValueReference) -> Result<Option<usize>, Status> {
         match view::position(&self.table, vr) {
             Some(p) if self.view.type_of(p) == T::TYPE => Ok(Some(p)),
-            None if vr == view::TIME && T::TYPE == Type3::Float64 => Ok(None),
+            None if vr == view::TIME && T::TYPE == ScalarType::Float64 => Ok(None),
             _ => Err(self.wrong_row::<T>(call, vr)),
         }
     }
@@ -490,7 +521,7 @@ impl<M: Model> Instance<M> {
                 Ok(Some(p)) => p,
                 Ok(None) => {
                     if at < n {
-                        out[at] = T::from_value(Value::Real(self.core.time));
+                        out[at] = T::from_value(&Value::Float64(self.core.values.time));
                     }
                     at += 1;
                     continue;
@@ -507,15 +538,17 @@ impl<M: Model> Instance<M> {
                 continue;
             }
             for k in 0..len {
-                let value = if matches!(causality, Causality::Parameter | Causality::Input) {
-                    self.core.values.get(row_vr)
+                out[at] = if matches!(causality, Causality::Parameter | Causality::Input) {
+                    self.core
+                        .values
+                        .get(row_vr)
+                        .map_or_else(T::default, T::from_value)
                 } else {
-                    match self.computed(call, (row_vr, k)) {
-                        Ok(v) => Some(v),
+                    match self.computed(call, (row_vr, k), p) {
+                        Ok(v) => T::from_value(&v),
                         Err(s) => return s,
                     }
                 };
-                out[at] = value.map_or_else(T::default, T::from_value);
                 at += 1;
             }
         }
@@ -526,21 +559,23 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// A value the model computes, the model built when needed.
+    /// A value the model computes, the model built when needed (in
+    /// Terminated without a model: NaN, 0, false or empty, for debugging).
     #[inline(always)]
-    fn computed(&mut self, call: Call, element: Element) -> Result<Value, Status> {
+    fn computed(&mut self, call: Call, element: Element, p: usize) -> Result<Value, Status> {
         if self.core.model.is_none() && self.core.state == State::Terminated {
-            return Ok(Value::Real(f64::NAN));
+            return Ok(self.table.info().variables[p].scalar_type.unknown());
         }
         self.ensure_model(call)?;
         let model = self.core.model.as_ref().expect("built above");
         match model.compute(element, &self.core.values) {
-            Ok(Value::Real(x)) if !x.is_finite() => {
+            Ok(v) if v.is_non_finite() => {
                 let name = self.element_name(element);
                 Err(self.discard(
                     call,
                     &format!(
-                        "{name} = {x} at the current state: the state is too large for the model"
+                        "{name} = {} at the current state: the state is too large for the model",
+                        v.to_text()
                     ),
                 ))
             }
@@ -589,7 +624,7 @@ impl<M: Model> Instance<M> {
                 );
                 return self.refuse(call, &text);
             }
-            for &x in values.iter().skip(count).take(len) {
+            for x in values.iter().skip(count).take(len) {
                 if let Err(e) = check_value(&self.table, v, structural, is_state, x) {
                     let text = format!("{} (value reference {vr}): {e}", v.name);
                     return self.refuse(call, &text);
@@ -603,26 +638,33 @@ impl<M: Model> Instance<M> {
         if count != values.len() {
             return self.wrong_count(call, vrs.len(), values.len(), count);
         }
+        let running = !matches!(
+            self.core.state,
+            State::Instantiated | State::ConfigurationMode | State::InitializationMode
+        );
+        let before = (parameters_changed && running && self.core.model.is_some())
+            .then(|| self.core.values.clone());
         if states_changed {
             if let Some(model) = self.core.model.as_ref() {
-                model.continuous_states(&mut self.padded);
+                model.continuous_states(&self.core.values, &mut self.padded);
             }
         }
         let mut at = 0;
         for &vr in vrs {
             let p = view::position(&self.table, vr).expect("checked above");
             let len = self.len(p);
+            let storage = self.table.info().variables[p].scalar_type;
             match self.table.state_of(p) {
                 Some(row) if self.is_state(p) => {
-                    for (k, &x) in values[at..at + len].iter().enumerate() {
-                        if let Ok(Value::Real(r)) = x.to_value() {
+                    for (k, x) in values[at..at + len].iter().enumerate() {
+                        if let Some(r) = x.to_value(storage).ok().as_ref().and_then(Value::as_f64) {
                             self.padded[row.offset + k] = r;
                         }
                     }
                 }
                 _ => {
                     let row_vr = self.table.info().variables[p].value_reference;
-                    let value = values[at].to_value().expect("checked above");
+                    let value = values[at].to_value(storage).expect("checked above");
                     self.core.values.store(row_vr, value);
                 }
             }
@@ -630,10 +672,17 @@ impl<M: Model> Instance<M> {
         }
         if states_changed {
             if let Some(model) = self.core.model.as_mut() {
-                model.set_continuous_states(&self.padded);
+                model.set_continuous_states(&mut self.core.values, &self.padded);
             }
         }
-        if parameters_changed || structural_changed {
+        if let Some(before) = before {
+            // A tunable parameter during the run: the model hears of it.
+            let model = self.core.model.as_mut().expect("checked above");
+            if let Err(e) = model.tune(&self.core.values) {
+                self.core.values = before;
+                return self.refuse(call, &format!("refused by the model: {e}"));
+            }
+        } else if parameters_changed || structural_changed {
             // Rebuilt from the new values when next needed.
             self.core.model = None;
         }
@@ -641,32 +690,6 @@ impl<M: Model> Instance<M> {
             self.refresh_layout();
         }
         Status::Ok
-    }
-
-    /// fmi3Get/SetString, fmi3Get/SetBinary, and the numeric types no
-    /// variable has: every value reference is refused with its variable's type.
-    pub fn no_values_of(&mut self, call: Call, type_name: &str, vrs: &[ValueReference]) -> Status {
-        if let Err(s) = self.enter(call) {
-            return s;
-        }
-        match vrs.first() {
-            None => Status::Ok,
-            Some(&vr) if vr == view::TIME => self.refuse(
-                call,
-                &format!("value reference 0 is time of type Float64, not {type_name}"),
-            ),
-            Some(&vr) => match view::position(&self.table, vr) {
-                Some(p) => {
-                    let text = format!(
-                        "value reference {vr} is {} of type {}, not {type_name}",
-                        self.table.info().variables[p].name,
-                        self.view.type_of(p).name()
-                    );
-                    self.refuse(call, &text)
-                }
-                None => self.refuse(call, &format!("unknown value reference {vr}")),
-            },
-        }
     }
 
     /// fmi3DoStep: exact step over [t, t + h] with the inputs held. A step
@@ -680,7 +703,7 @@ impl<M: Model> Instance<M> {
                 &format!("communicationStepSize = {h} is invalid: allowed finite and > 0"),
             ));
         }
-        let now = self.core.time;
+        let now = self.core.values.time;
         if !t.is_finite() || (t - now).abs() > TIME_MATCH * t.abs().max(now.abs()) {
             return Err(self.refuse(
                 call,
@@ -696,15 +719,25 @@ impl<M: Model> Instance<M> {
                 return Err(self.refuse(call, &text));
             }
         }
+        if self.core.terminated {
+            let text = format!(
+                "the model asked to terminate the simulation at t = {} (terminateSimulation): fmi3Terminate ends the run",
+                self.core.last_successful_time
+            );
+            return Err(self.refuse(call, &text));
+        }
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("Step Mode implies a built model")
         };
-        match model.do_step(&self.core.values, h) {
+        match model.do_step(&mut self.core.values, h) {
             Ok(outcome) => {
-                self.core.time = t + h;
-                self.core.last_successful_time = self.core.time;
+                let end = outcome.terminated_at.unwrap_or(t + h);
+                self.core.values.time = end;
+                self.core.last_successful_time = end;
+                self.core.terminated = outcome.terminated_at.is_some();
                 Ok(StepResult {
-                    last_successful_time: self.core.time,
+                    terminate_simulation: self.core.terminated,
+                    last_successful_time: end,
                     status: self.report(call, outcome),
                     ..StepResult::default()
                 })
@@ -714,6 +747,7 @@ impl<M: Model> Instance<M> {
                 let text = format!("{e}; nothing was computed (lastSuccessfulTime {t})");
                 Err(self.discard(call, &text))
             }
+            Err(StepError::Failed(e)) => Err(self.refuse(call, &e)),
         }
     }
 
@@ -740,8 +774,14 @@ impl<M: Model> Instance<M> {
     /// fmi3DeserializeFMUState: parses bytes into a state of this model.
     pub fn deserialize(&mut self, call: Call, bytes: &[u8]) -> Result<Snapshot<M>, Status> {
         self.enter(call)?;
-        Snapshot::deserialize(&self.table, bytes, self.core.interface, Some(&self.core))
-            .map_err(|e| self.refuse(call, &format!("refused: {e}")))
+        Snapshot::deserialize(
+            &self.table,
+            bytes,
+            self.core.interface,
+            self.resources.as_ref(),
+            Some(&self.core),
+        )
+        .map_err(|e| self.refuse(call, &format!("refused: {e}")))
     }
 
     /// fmi3SetFMUState: the instance continues from `snapshot`, in its
@@ -775,7 +815,7 @@ impl<M: Model> Instance<M> {
                 return Err(self.refuse(call, &format!("value reference {vr} is {what}: not a Real output, derivative, input or state")));
             };
             let v = &table.info().variables[p];
-            let fits = v.scalar_type == ScalarType::Real
+            let fits = v.scalar_type == ScalarType::Float64
                 && if unknown {
                     v.causality == Causality::Output || table.derivative_of(p).is_some()
                 } else {
@@ -877,10 +917,10 @@ impl<M: Model> Instance<M> {
         Ok(self.layout.iter().map(|(_, _, n)| n).sum())
     }
 
-    /// fmi3GetNumberOfEventIndicators: none.
+    /// fmi3GetNumberOfEventIndicators.
     pub fn number_of_event_indicators(&mut self, call: Call) -> Result<usize, Status> {
         self.enter(call)?;
-        Ok(0)
+        Ok(self.core.values.indicators.len())
     }
 
     /// fmi3EnterEventMode (Model Exchange; in Co-Simulation only with
@@ -890,13 +930,25 @@ impl<M: Model> Instance<M> {
         self.transition(call, State::EventMode)
     }
 
-    /// fmi3UpdateDiscreteStates: nothing to update.
+    /// fmi3UpdateDiscreteStates: the model's discrete update at the current
+    /// time. A model that cannot go on: fmi3Error.
     pub fn update_discrete_states(&mut self, call: Call) -> Result<DiscreteUpdate, Status> {
         self.enter(call)?;
-        Ok(DiscreteUpdate::default())
+        let Some(model) = self.core.model.as_mut() else {
+            unreachable!("Event Mode implies a built model")
+        };
+        match model.update_discrete_states(&mut self.core.values) {
+            Ok(update) => {
+                self.core.values.next_event_time = update.next_event_time;
+                Ok(update)
+            }
+            Err(e) => Err(self.refuse(call, &e)),
+        }
     }
 
-    /// fmi3EvaluateDiscreteStates: nothing to evaluate (no discrete states).
+    /// fmi3EvaluateDiscreteStates: optional for the importer, and the FMU
+    /// must not rely on it (section 2.3.5): fmi3UpdateDiscreteStates
+    /// evaluates them; nothing to do here.
     pub fn evaluate_discrete_states(&mut self, call: Call) -> Status {
         match self.enter(call) {
             Ok(()) => Status::Ok,
@@ -916,12 +968,13 @@ impl<M: Model> Instance<M> {
         call: Call,
     ) -> Result<(bool, bool, Status), Status> {
         self.enter(call)?;
-        self.core.last_successful_time = self.core.time;
+        self.core.last_successful_time = self.core.values.time;
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("Continuous-Time Mode implies a built model")
         };
         let outcome = model.completed_integrator_step(&self.core.values);
-        Ok((false, false, self.report(call, outcome)))
+        let terminate = outcome.terminated_at.is_some();
+        Ok((false, terminate, self.report(call, outcome)))
     }
 
     /// The status of a step the model took: fmi3Warning, logged, when it
@@ -946,7 +999,7 @@ impl<M: Model> Instance<M> {
         if !t.is_finite() {
             return self.refuse(call, &format!("time = {t} is not finite"));
         }
-        self.core.time = t;
+        self.core.values.time = t;
         if let Some(stop) = self.core.stop_time {
             if t > stop + STOP_MATCH * stop.abs().max(1.0) {
                 self.log(
@@ -975,9 +1028,9 @@ impl<M: Model> Instance<M> {
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("Continuous-Time Mode implies a built model")
         };
-        model.continuous_states(&mut self.padded);
+        model.continuous_states(&self.core.values, &mut self.padded);
         view::expand(&self.layout, x, &mut self.padded);
-        model.set_continuous_states(&self.padded);
+        model.set_continuous_states(&mut self.core.values, &self.padded);
         Status::Ok
     }
 
@@ -1000,7 +1053,7 @@ impl<M: Model> Instance<M> {
         match self.model_for(call) {
             Ok(Some(_)) => {
                 let model = self.core.model.as_ref().expect("built above");
-                model.continuous_states(&mut self.padded);
+                model.continuous_states(&self.core.values, &mut self.padded);
             }
             Ok(None) => self.padded.fill(f64::NAN),
             Err(s) => return s,
@@ -1035,17 +1088,26 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// fmi3GetEventIndicators: the model has none (nEventIndicators must be 0).
+    /// fmi3GetEventIndicators: nEventIndicators must be their number.
     pub fn get_event_indicators(&mut self, call: Call, out: &mut [f64]) -> Status {
         if let Err(s) = self.enter(call) {
             return s;
         }
-        if !out.is_empty() {
+        let count = self.core.values.indicators.len();
+        if out.len() != count {
             let text = format!(
-                "nEventIndicators = {}: the model has no event indicators",
+                "nEventIndicators = {}: the model has {count} event indicators",
                 out.len()
             );
             return self.refuse(call, &text);
+        }
+        match self.model_for(call) {
+            Ok(Some(_)) => {
+                let model = self.core.model.as_ref().expect("built above");
+                model.event_indicators(&self.core.values, out);
+            }
+            Ok(None) => out.fill(f64::NAN),
+            Err(s) => return s,
         }
         Status::Ok
     }
@@ -1075,13 +1137,13 @@ fn check_value<T: FmiType>(
     v: &Variable,
     structural: bool,
     is_state: bool,
-    x: T,
+    x: &T,
 ) -> Result<(), String> {
-    match x.to_value()? {
-        Value::Real(r) if (v.causality == Causality::Input || is_state) && !r.is_finite() => {
-            Err(format!("{r} is invalid: allowed finite values"))
+    match x.to_value(v.scalar_type)? {
+        r if (v.causality == Causality::Input || is_state) && r.is_non_finite() => {
+            Err(format!("{} is invalid: allowed finite values", r.to_text()))
         }
-        Value::Integer(i) if v.declared_type.is_some() => match table.info().enumeration_of(v) {
+        Value::Int32(i) if v.declared_type.is_some() => match table.info().enumeration_of(v) {
             Some(e) if e.item(i).is_none() => Err(format!(
                 "{i} is not an item of {}: allowed {}",
                 e.name,
@@ -1089,7 +1151,7 @@ fn check_value<T: FmiType>(
             )),
             _ => Ok(()),
         },
-        Value::Integer(i) if structural => {
+        Value::Int32(i) if structural => {
             let (min, max) = (v.min.unwrap_or(1.0), v.max.unwrap_or(f64::MAX));
             if f64::from(i) < min || f64::from(i) > max {
                 Err(format!(

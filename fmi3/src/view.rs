@@ -28,49 +28,21 @@ pub fn is_structural(table: &ModelTable, position: usize) -> bool {
     let vars = &table.info().variables;
     let v = &vars[position];
     v.causality == Causality::Parameter
-        && v.scalar_type == ScalarType::Integer
+        && v.scalar_type == ScalarType::Int32
         && vars
             .iter()
             .any(|w| w.dimension.is_some_and(|d| d.length == v.value_reference))
 }
 
-/// The FMI 3.0 types of this layer's variables.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Type3 {
-    /// Float64 (Real).
-    Float64,
-    /// Int32 (Integer).
-    Int32,
-    /// Int64 (an Enumeration is read and written as Int64).
-    Int64,
-    /// UInt64 (a structural parameter, section 2.4.7.5).
-    UInt64,
-    /// Boolean.
-    Boolean,
-}
-
-impl Type3 {
-    /// The name in fmi3Get{Type} and in the model description.
-    pub fn name(self) -> &'static str {
-        match self {
-            Type3::Float64 => "Float64",
-            Type3::Int32 => "Int32",
-            Type3::Int64 => "Int64",
-            Type3::UInt64 => "UInt64",
-            Type3::Boolean => "Boolean",
-        }
-    }
-}
-
-/// The FMI 3.0 type of the row at `position`.
-pub fn type_of(table: &ModelTable, position: usize) -> Type3 {
+/// The FMI 3.0 type of the row at `position`: its own, but for an
+/// Enumeration (stored as Int32, read and written as Int64) and a
+/// structural parameter (stored as Int32, a UInt64: section 2.4.7.5).
+pub fn type_of(table: &ModelTable, position: usize) -> ScalarType {
     let v = &table.info().variables[position];
     match (v.scalar_type, v.declared_type.is_some()) {
-        (ScalarType::Real, _) => Type3::Float64,
-        (ScalarType::Integer, _) if is_structural(table, position) => Type3::UInt64,
-        (ScalarType::Integer, true) => Type3::Int64,
-        (ScalarType::Integer, false) => Type3::Int32,
-        (ScalarType::Boolean, _) => Type3::Boolean,
+        (ScalarType::Int32, _) if is_structural(table, position) => ScalarType::UInt64,
+        (ScalarType::Int32, true) => ScalarType::Int64,
+        (t, _) => t,
     }
 }
 
@@ -84,7 +56,7 @@ pub fn type_name(table: &ModelTable, position: usize) -> &'static str {
 /// it is a structural parameter (computed once per instance).
 #[derive(Debug, Clone)]
 pub struct View {
-    rows: Vec<(Type3, bool)>,
+    rows: Vec<(ScalarType, bool)>,
 }
 
 impl View {
@@ -98,7 +70,7 @@ impl View {
 
     /// The type of row `position`.
     #[inline]
-    pub fn type_of(&self, position: usize) -> Type3 {
+    pub fn type_of(&self, position: usize) -> ScalarType {
         self.rows[position].0
     }
 
@@ -120,7 +92,7 @@ pub fn len(v: &Variable, values: &Values) -> usize {
     match v.dimension {
         None => 1,
         Some(d) => match values.get(d.length) {
-            Some(Value::Integer(n)) if n >= 1 => (n as usize).min(d.max),
+            Some(&Value::Int32(n)) if n >= 1 => (n as usize).min(d.max),
             _ => d.max,
         },
     }

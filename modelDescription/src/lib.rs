@@ -59,25 +59,41 @@ pub(crate) fn initial(i: Initial) -> &'static str {
     }
 }
 
+/// Whether FMI 2.0 serves variable `v`: one of its four types (the others
+/// are FMI 3.0's only, and left out, as the Reference-FMUs do).
+pub fn in_fmi2(v: &fmi2::Variable) -> bool {
+    v.scalar_type.fmi2_name().is_some()
+}
+
 /// The model description of `info`, with its content-derived GUID. Array
 /// rows are served at their largest size, as scalars `name[1]` … with
-/// consecutive value references; a scalar's index in `ModelVariables` is
-/// its value reference plus one.
+/// consecutive value references; variables of types FMI 2.0 does not have
+/// are left out (their value references stay unused).
 pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
     info.check().map_err(Error::Table)?;
     let row_of = |vr: u32| info.variables.iter().find(|v| v.value_reference == vr);
-    // The 1-based indices of what `deps` names, for element `k` of the unknown.
+    // The 1-based index in ModelVariables of every scalar FMI 2.0 serves,
+    // by value reference.
+    let mut index_of = std::collections::HashMap::new();
+    for v in info.variables.iter().filter(|v| in_fmi2(v)) {
+        for k in 0..v.size() {
+            let next = index_of.len() + 1;
+            index_of.insert(v.value_reference + k as u32, next);
+        }
+    }
+    // The indices of what `deps` names, for element `k` of the unknown.
     let deps = |deps: &[Dependency], k: usize| -> Option<String> {
         let mut idx: Vec<usize> = Vec::new();
         for d in deps {
             let Some(known) = row_of(d.on()) else {
                 continue;
             };
-            let first = known.value_reference as usize + 1;
-            match d {
-                Dependency::Whole(_) => idx.extend(first..first + known.size()),
-                Dependency::Element(_) => idx.push(first + k),
-            }
+            let first = known.value_reference;
+            let vrs: Vec<u32> = match d {
+                Dependency::Whole(_) => (0..known.size() as u32).map(|j| first + j).collect(),
+                Dependency::Element(_) => vec![first + k as u32],
+            };
+            idx.extend(vrs.iter().filter_map(|vr| index_of.get(vr)));
         }
         idx.sort_unstable();
         idx.dedup();
@@ -102,11 +118,14 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
     // (index, row, element) of every scalar.
     let mut scalars = Vec::new();
     for (row, v) in info.variables.iter().enumerate() {
+        if !in_fmi2(v) {
+            continue;
+        }
         for k in 0..v.size() {
-            let value_type = match (v.scalar_type, v.start) {
-                (ScalarType::Real, start) => TypeElement::Real(RealType {
+            let value_type = match (v.scalar_type, &v.start) {
+                (ScalarType::Float64, start) => TypeElement::Real(RealType {
                     start: match start {
-                        Some(Value::Real(x)) => Some(x),
+                        Some(Value::Float64(x)) => Some(*x),
                         _ => None,
                     },
                     unit: v.unit.clone(),
@@ -117,20 +136,22 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                         1 => Some(v.nominal[0]),
                         _ => Some(v.nominal[k]),
                     },
-                    derivative: v.derivative.map(|state| state as usize + k + 1),
+                    derivative: v
+                        .derivative
+                        .and_then(|state| index_of.get(&(state + k as u32)).copied()),
                 }),
-                (ScalarType::Integer, start) if v.declared_type.is_some() => {
+                (ScalarType::Int32, start) if v.declared_type.is_some() => {
                     TypeElement::Enumeration(EnumerationVariable {
                         declared_type: v.declared_type.clone().unwrap_or_default(),
                         start: match start {
-                            Some(Value::Integer(x)) => Some(x),
+                            Some(Value::Int32(x)) => Some(*x),
                             _ => None,
                         },
                     })
                 }
-                (ScalarType::Integer, start) => TypeElement::Integer(IntegerType {
+                (ScalarType::Int32, start) => TypeElement::Integer(IntegerType {
                     start: match start {
-                        Some(Value::Integer(x)) => Some(x),
+                        Some(Value::Int32(x)) => Some(*x),
                         _ => None,
                     },
                     min: v.min.map(|x| x as i32),
@@ -138,10 +159,17 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                 }),
                 (ScalarType::Boolean, start) => TypeElement::Boolean(BooleanType {
                     start: match start {
-                        Some(Value::Boolean(x)) => Some(x),
+                        Some(Value::Boolean(x)) => Some(*x),
                         _ => None,
                     },
                 }),
+                (ScalarType::String, start) => TypeElement::String(StringType {
+                    start: match start {
+                        Some(Value::String(x)) => Some(x.clone()),
+                        _ => None,
+                    },
+                }),
+                (other, _) => unreachable!("{other:?} is left out of FMI 2.0 above"),
             };
             let name = v.element_name(k);
             let vr = v.value_reference + k as u32;
@@ -154,7 +182,7 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                 initial: v.initial.map(|i| initial(i).into()),
                 value_type,
             });
-            scalars.push((vr as usize + 1, row, k));
+            scalars.push((index_of[&vr], row, k));
         }
     }
 
@@ -225,7 +253,7 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
         version: Some(info.version.clone()),
         generation_tool: Some(info.generation_tool.clone()),
         variable_naming_convention: Some("structured".into()),
-        number_of_event_indicators: Some(0),
+        number_of_event_indicators: Some(info.event_indicator_count() as u32),
         model_exchange: info.capabilities.model_exchange.then(|| ModelExchange {
             model_identifier: info.model_identifier.clone(),
             needs_execution_tool: false,

@@ -362,6 +362,8 @@ pub enum TypeElement {
     Boolean(BooleanType),
     /// `<Enumeration>`.
     Enumeration(EnumerationVariable),
+    /// `<String>`.
+    String(StringType),
 }
 
 /// Attributes of `<Real>`.
@@ -422,6 +424,14 @@ pub struct BooleanType {
     /// start.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<bool>,
+}
+
+/// Attributes of `<String>`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct StringType {
+    /// start.
+    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
 }
 
 /// `<ModelStructure>`.

@@ -131,6 +131,10 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
                 some(flag(caps.variable_step_size)),
             ),
             ("hasEventMode", some("false")),
+            (
+                "fixedInternalStepSize",
+                info.fixed_internal_step.map(|h| h.to_string()),
+            ),
         ],
     )?;
 
@@ -166,7 +170,7 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
     for unit in time_unit.iter().chain(
         info.variables
             .iter()
-            .filter(|v| v.scalar_type == ScalarType::Real)
+            .filter(|v| v.scalar_type == ScalarType::Float64)
             .filter_map(|v| v.unit.as_ref()),
     ) {
         if !float_units.contains(unit) {
@@ -251,18 +255,20 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
     )?;
     for (p, v) in info.variables.iter().enumerate() {
         let tag = match (v.scalar_type, v.declared_type.is_some()) {
-            (ScalarType::Integer, true) => "Enumeration",
+            (ScalarType::Int32, true) => "Enumeration",
             _ => view::type_name(table, p),
         };
-        let start = v.start.map(|s| match s {
-            Value::Real(x) => x.to_string(),
-            Value::Integer(i) => i.to_string(),
-            Value::Boolean(b) => flag(b).to_string(),
-        });
-        let numeric = v.scalar_type != ScalarType::Boolean && v.declared_type.is_none();
-        let bound = |b: Option<f64>| match v.scalar_type {
-            ScalarType::Integer => b.map(|x| (x as i64).to_string()),
-            _ => b.map(|x| x.to_string()),
+        // A String's and a Binary's start is a <Start> element.
+        let child_start = matches!(v.scalar_type, ScalarType::String | ScalarType::Binary);
+        let start = v
+            .start
+            .as_ref()
+            .filter(|_| !child_start)
+            .map(Value::to_text);
+        let numeric = v.scalar_type.is_numeric() && v.declared_type.is_none();
+        let bound = |b: Option<f64>| match v.scalar_type.is_integer() {
+            true => b.map(|x| (x as i128).to_string()),
+            false => b.map(|x| x.to_string()),
         };
         let attributes = [
             ("name", some(&v.name)),
@@ -277,9 +283,15 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             (
                 "declaredType",
                 match v.scalar_type {
-                    ScalarType::Real => v.unit.clone(),
+                    ScalarType::Float64 => v.unit.clone(),
                     _ => v.declared_type.clone(),
                 },
+            ),
+            (
+                "unit",
+                v.unit
+                    .clone()
+                    .filter(|_| v.scalar_type == ScalarType::Float32),
             ),
             ("min", bound(v.min).filter(|_| numeric)),
             ("max", bound(v.max).filter(|_| numeric)),
@@ -294,6 +306,14 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             ),
             ("start", start),
         ];
+        if child_start {
+            open(&mut w, tag, &attributes)?;
+            if let Some(s) = &v.start {
+                empty(&mut w, "Start", &[("value", some(s.to_text()))])?;
+            }
+            close(&mut w, tag)?;
+            continue;
+        }
         match v.dimension {
             None => empty(&mut w, tag, &attributes)?,
             Some(d) => {
@@ -348,6 +368,11 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
                     ("dependencies", some(deps(&v.initial_dependencies))),
                 ],
             )?;
+        }
+    }
+    for &vr in &info.event_indicators {
+        if let Some(x) = vr3(vr) {
+            empty(&mut w, "EventIndicator", &[("valueReference", some(x))])?;
         }
     }
     close(&mut w, "ModelStructure")?;

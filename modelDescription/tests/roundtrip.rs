@@ -60,7 +60,7 @@ fn every_variable_reads_back_as_in_the_table() {
         // ModelVariables index = value reference + 1: references are dense.
         assert_eq!(x.value_reference, v.value_reference + *k as u32);
         let start = match (&x.value_type, v.scalar_type) {
-            (TypeElement::Real(r), ScalarType::Real) => {
+            (TypeElement::Real(r), ScalarType::Float64) => {
                 assert_eq!(r.unit, v.unit, "{name}");
                 let nominal = match v.nominal.len() {
                     0 => None,
@@ -68,19 +68,19 @@ fn every_variable_reads_back_as_in_the_table() {
                     _ => Some(v.nominal[*k]),
                 };
                 assert_eq!(r.nominal, nominal, "{name}");
-                r.start.map(Value::Real)
+                r.start.map(Value::Float64)
             }
-            (TypeElement::Integer(i), ScalarType::Integer) => {
+            (TypeElement::Integer(i), ScalarType::Int32) => {
                 assert!(v.declared_type.is_none(), "{name}");
-                i.start.map(Value::Integer)
+                i.start.map(Value::Int32)
             }
-            (TypeElement::Enumeration(e), ScalarType::Integer) => {
+            (TypeElement::Enumeration(e), ScalarType::Int32) => {
                 // An Enumeration names its declared type, whose items hold the start.
                 assert_eq!(Some(&e.declared_type), v.declared_type.as_ref(), "{name}");
                 let types = &md.type_definitions.as_ref().unwrap().types;
                 let t = types.iter().find(|t| t.name == e.declared_type).unwrap();
                 assert!(t.enumeration.items.iter().any(|i| Some(i.value) == e.start));
-                e.start.map(Value::Integer)
+                e.start.map(Value::Int32)
             }
             (TypeElement::Boolean(b), ScalarType::Boolean) => b.start.map(Value::Boolean),
             other => panic!("{name}: type {other:?}"),
@@ -308,12 +308,14 @@ fn an_inconsistent_table_is_refused() {
     bad.variables[i].start = None;
     assert!(generate(&bad).is_err(), "an input needs a start value");
     let mut bad = info().clone();
-    let i = bad.index_of("L").unwrap();
+    let i = bad.index_of("tip_position").unwrap();
     bad.variables[i].variability = fmi2::Variability::Tunable;
-    assert!(
-        generate(&bad).is_err(),
-        "tunable parameters are not served (yet)"
-    );
+    assert!(generate(&bad).is_err(), "an output cannot be tunable");
+    let mut bad = info().clone();
+    let i = bad.index_of("tau_in").unwrap();
+    bad.variables[i].scalar_type = fmi2::ScalarType::Int32;
+    bad.variables[i].start = Some(fmi2::Value::Int32(0));
+    assert!(generate(&bad).is_err(), "an Int32 cannot be continuous");
     // Arrays, states and derivatives: what the table says must fit.
     let refused = |bad: &ModelInfo, why: &str| {
         let e = generate(bad).unwrap_err().to_string();
@@ -323,10 +325,16 @@ fn an_inconsistent_table_is_refused() {
     let vr = |name: &str| info().variables[row(name)].value_reference;
     let mut bad = info().clone();
     bad.variables[row("der(theta_dot)")].derivative = Some(vr("L"));
-    refused(&bad, "not a continuous Real of its size");
+    refused(
+        &bad,
+        "not a continuous output or local of its type and size",
+    );
     let mut bad = info().clone();
     bad.variables[row("der(q_dot)")].derivative = Some(vr("theta"));
-    refused(&bad, "not a continuous Real of its size");
+    refused(
+        &bad,
+        "not a continuous output or local of its type and size",
+    );
     let mut bad = info().clone();
     bad.variables[row("q")].dimension.as_mut().unwrap().length = vr("L");
     refused(&bad, "is not an Integer parameter");

@@ -181,18 +181,25 @@ fn bad_bytes_are_refused_with_a_reason() {
         b[n..].copy_from_slice(&crc.to_le_bytes());
         b
     };
-    let mut v3 = bytes.clone();
-    v3[8..12].copy_from_slice(&3u32.to_le_bytes());
-    refused(&resealed(v3), "format version 3");
+    let mut v4 = bytes.clone();
+    v4[8..12].copy_from_slice(&4u32.to_le_bytes());
+    refused(&resealed(v4), "format version 4");
     let mut other = bytes.clone();
     other[17] ^= 0x01; // a character of the GUID
     refused(&resealed(other), "not of this FMU");
-    // A value of the wrong kind (n_modes stored as Real).
+    // A value of the wrong type (n_modes stored as a Float64).
     let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    // Header, interface, mode, three times, the stop time, the value count.
-    let values_at = 16 + guid_len + 1 + 1 + 24 + 9 + 4;
+    // Header, interface, mode, three times, the stop time, the termination
+    // flag, the next time event, no event indicators, the value count.
+    let mut at = 16 + guid_len + 1 + 1 + 24 + 9 + 1 + 9 + 4 + 4;
+    // Each value: a tag (0 none, else 1 + the type's index in ScalarType's
+    // order: Float64 is 1, Int32 7) and 8 bytes (no String or Binary here).
+    for _ in 0..Var::NModes.vr() {
+        at += if bytes[at] == 0 { 1 } else { 9 };
+    }
+    assert_eq!(bytes[at], 7, "n_modes is an Int32");
     let mut wrong = bytes.clone();
-    wrong[values_at + 9 * Var::NModes.vr() as usize] = 1;
+    wrong[at] = 1;
     refused(&resealed(wrong), "n_modes");
     refused(b"not a state at all", "not a serialized FMU state");
     // A buffer that is too small for fmi2SerializeFMUstate.

@@ -11,7 +11,7 @@ use std::ffi::c_int;
 
 use fmi2::ffi::{self, CallbackFunctions, FmuState};
 use fmi2::{
-    Capabilities, Causality, Element, Initial, Interface, Model, ModelInfo, ScalarType, StepError,
+    Capabilities, Causality, Context, Element, Initial, Model, ModelInfo, ScalarType, StepError,
     StepOutcome, TableCell, Value, ValueReference, Values, Variability, Variable,
 };
 use fmu_tests::LogStore;
@@ -77,6 +77,8 @@ impl Model for Integrator {
             default_experiment: None,
             capabilities: Capabilities::default(),
             enumerations: vec![],
+            event_indicators: vec![],
+            fixed_internal_step: None,
             variables: vec![
                 var(
                     "gain",
@@ -84,8 +86,8 @@ impl Model for Integrator {
                     Causality::Parameter,
                     Variability::Fixed,
                     Some(Initial::Exact),
-                    ScalarType::Real,
-                    Some(Value::Real(2.0)),
+                    ScalarType::Float64,
+                    Some(Value::Float64(2.0)),
                 ),
                 var(
                     "explode",
@@ -102,8 +104,8 @@ impl Model for Integrator {
                     Causality::Input,
                     Variability::Continuous,
                     None,
-                    ScalarType::Real,
-                    Some(Value::Real(0.0)),
+                    ScalarType::Float64,
+                    Some(Value::Float64(0.0)),
                 ),
                 var(
                     "y",
@@ -111,14 +113,15 @@ impl Model for Integrator {
                     Causality::Output,
                     Variability::Continuous,
                     Some(Initial::Calculated),
-                    ScalarType::Real,
+                    ScalarType::Float64,
                     None,
                 ),
             ],
         }
     }
 
-    fn build(values: &Values, start_time: f64, _interface: Interface) -> Result<Self, String> {
+    fn build(values: &Values, context: &Context) -> Result<Self, String> {
+        let start_time = context.start_time;
         if values.real(GAIN) < 0.0 {
             return Err(format!(
                 "parameter gain = {} is out of range: allowed >= 0",
@@ -133,10 +136,10 @@ impl Model for Integrator {
     }
 
     fn compute(&self, _variable: Element, _values: &Values) -> Result<Value, String> {
-        Ok(Value::Real(self.y))
+        Ok(Value::Float64(self.y))
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+    fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
         if values.boolean(EXPLODE) {
             panic!("the integrator exploded");
         }
@@ -356,11 +359,13 @@ impl Model for Decay {
                 ..Capabilities::default()
             },
             enumerations: vec![],
+            event_indicators: vec![],
+            fixed_internal_step: None,
             variables: D::rows(),
         }
     }
 
-    fn build(values: &Values, _start_time: f64, _interface: Interface) -> Result<Self, String> {
+    fn build(values: &Values, _context: &Context) -> Result<Self, String> {
         Ok(Decay {
             k: values.real(D::K.vr()),
             x: 0.0,
@@ -369,13 +374,13 @@ impl Model for Decay {
 
     fn compute(&self, (vr, _): Element, values: &Values) -> Result<Value, String> {
         match D::from_vr(vr) {
-            Some(D::X | D::Y) => Ok(Value::Real(self.x)),
-            Some(D::DerX) => Ok(Value::Real(-self.k * self.x + values.real(D::U.vr()))),
+            Some(D::X | D::Y) => Ok(Value::Float64(self.x)),
+            Some(D::DerX) => Ok(Value::Float64(-self.k * self.x + values.real(D::U.vr()))),
             _ => Err(format!("{vr} is not computed")),
         }
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+    fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
         let u = values.real(D::U.vr());
         let e = (-self.k * h).exp();
         self.x = e * self.x + (1.0 - e) * u / self.k;
@@ -404,11 +409,11 @@ impl Model for Decay {
         }
     }
 
-    fn continuous_states(&self, x: &mut [f64]) {
+    fn continuous_states(&self, _values: &Values, x: &mut [f64]) {
         x[0] = self.x;
     }
 
-    fn set_continuous_states(&mut self, x: &[f64]) {
+    fn set_continuous_states(&mut self, _values: &mut Values, x: &[f64]) {
         self.x = x[0];
     }
 

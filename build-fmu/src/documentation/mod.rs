@@ -17,13 +17,13 @@ pub fn escape(s: &str) -> String {
 }
 
 fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
-    match v.start {
-        Some(Value::Real(x)) => format!("{x}"),
-        Some(Value::Integer(x)) => match enumeration.and_then(|e| e.item(x)) {
+    match &v.start {
+        Some(Value::Int32(x)) => match enumeration.and_then(|e| e.item(*x)) {
             Some(item) => format!("{x} ({})", item.name),
             None => format!("{x}"),
         },
-        Some(Value::Boolean(x)) => format!("{x}"),
+        Some(Value::String(s)) => format!("\"{s}\""),
+        Some(other) => other.to_text(),
         None => "(calculated)".into(),
     }
 }

@@ -24,7 +24,7 @@ use beam::{
     Shaper,
 };
 use fmi_core::{
-    Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+    Context, Element, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
 };
 use nalgebra::DVector;
 
@@ -111,7 +111,7 @@ impl Model for BeamController {
         variables::build_info()
     }
 
-    fn build(values: &Values, _start_time: f64, _interface: Interface) -> Result<Self, String> {
+    fn build(values: &Values, _context: &Context) -> Result<Self, String> {
         let params = Self::parameters(values)?;
         let design = ControllerDesign::new(&params).map_err(|e| e.to_string())?;
         Ok(BeamController {
@@ -136,10 +136,10 @@ impl Model for BeamController {
             Some(Var::Zeta1) => design.first_mode().zeta,
             _ => return Err(format!("value reference {vr} is not computed by the model")),
         };
-        Ok(Value::Real(value))
+        Ok(Value::Float64(value))
     }
 
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+    fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
         let inputs = Self::inputs(values);
         let until = self.time + h;
         let mut next = self.state.clone();

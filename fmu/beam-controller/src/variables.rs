@@ -135,6 +135,8 @@ pub fn build_info() -> ModelInfo {
         },
         enumerations: enumeration_types(),
         variables: Var::rows(),
+        event_indicators: vec![],
+        fixed_internal_step: None,
     }
 }
 

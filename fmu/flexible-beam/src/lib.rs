@@ -22,7 +22,7 @@ use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
 use fmi_core::{
-    Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+    Context, Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
 };
 use nalgebra::DVector;
 
@@ -303,10 +303,10 @@ impl FlexibleBeam {
     fn compute_other(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
         let var = Var::from_vr(vr).ok_or_else(|| format!("value reference {vr} is not a row"))?;
         if var == Var::RateLimit {
-            return Ok(Value::Real(self.envelope.rate_limit));
+            return Ok(Value::Float64(self.envelope.rate_limit));
         }
         if var == Var::DeflectionLimit {
-            return Ok(Value::Real(self.envelope.deflection_limit));
+            return Ok(Value::Float64(self.envelope.deflection_limit));
         }
         let physical = self.physical();
         let value = if var == Var::Omega {
@@ -333,7 +333,7 @@ impl FlexibleBeam {
                 "{var:?} (value reference {vr}) is not computed by the model"
             ));
         };
-        Ok(Value::Real(value))
+        Ok(Value::Float64(value))
     }
 }
 
@@ -346,7 +346,8 @@ impl Model for FlexibleBeam {
         variables::build_info()
     }
 
-    fn build(values: &Values, start_time: f64, interface: Interface) -> Result<Self, String> {
+    fn build(values: &Values, context: &Context) -> Result<Self, String> {
+        let (start_time, interface) = (context.start_time, context.interface);
         let params = Self::parameters(values)?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
         let mut simulator = system.simulator();
@@ -390,7 +391,7 @@ impl Model for FlexibleBeam {
             } else {
                 d * values.real(Var::TauIn.vr())
             };
-            return Ok(Value::Real(self.cx[row] + feedthrough));
+            return Ok(Value::Float64(self.cx[row] + feedthrough));
         }
         self.compute_other((vr, k), values)
     }
@@ -509,7 +510,7 @@ impl Model for FlexibleBeam {
 
     /// The exact step, then the validity envelope: at the step's end, and
     /// inside a long one.
-    fn do_step(&mut self, values: &Values, h: f64) -> Result<StepOutcome, StepError> {
+    fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
         let u = values.real(Var::TauIn.vr());
         let interior = self.interior_excursion(u, h);
         self.simulator.step(u, h).map_err(|e| match e {
@@ -528,7 +529,7 @@ impl Model for FlexibleBeam {
         self.check_envelope(None)
     }
 
-    fn continuous_states(&self, out: &mut [f64]) {
+    fn continuous_states(&self, _values: &Values, out: &mut [f64]) {
         match &self.x {
             Some(x) => out.copy_from_slice(x),
             None => {
@@ -543,7 +544,7 @@ impl Model for FlexibleBeam {
         }
     }
 
-    fn set_continuous_states(&mut self, x: &[f64]) {
+    fn set_continuous_states(&mut self, _values: &mut Values, x: &[f64]) {
         if let Some(state) = &mut self.x {
             state.copy_from_slice(x);
             self.refresh_outputs();

@@ -273,6 +273,8 @@ pub fn build_info() -> ModelInfo {
         },
         enumerations: vec![basis_type()],
         variables: Var::rows(),
+        event_indicators: vec![],
+        fixed_internal_step: None,
     }
 }
 
