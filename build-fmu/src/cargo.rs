@@ -5,31 +5,35 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::models::ModelEntry;
+use crate::workspace::ModelCrate;
 
-/// What one `cargo build` gave.
-pub struct Built {
-    /// The shared library of each model, in the order asked for.
-    pub libraries: Vec<PathBuf>,
-    /// The target directory, as cargo reports it.
-    pub target_dir: PathBuf,
-}
-
-/// Builds the cdylib packages of `models` in one cargo invocation.
-pub fn build_libraries(models: &[&ModelEntry]) -> Result<Built, String> {
+/// Builds the cdylib targets of `models` in one cargo invocation, for
+/// `target` (a Rust target triple; the host's when None); their libraries,
+/// in the order asked for.
+pub fn build_libraries(
+    manifest: &Path,
+    models: &[&ModelCrate],
+    target: Option<&str>,
+    suffix: &str,
+) -> Result<Vec<PathBuf>, String> {
+    if models.is_empty() {
+        return Ok(Vec::new());
+    }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
     let mut command = Command::new(&cargo);
     command.args(["build", "--release", "--lib"]);
     for m in models {
-        command.args(["-p", m.package]);
+        command.args(["-p", &m.package]);
+    }
+    if let Some(t) = target {
+        command.args(["--target", t]);
     }
     let mut child = command
         .args([
             "--message-format=json-render-diagnostics",
             "--manifest-path",
         ])
-        .arg(&manifest)
+        .arg(manifest)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -45,15 +49,17 @@ pub fn build_libraries(models: &[&ModelEntry]) -> Result<Built, String> {
             continue;
         }
         for (m, slot) in models.iter().zip(libraries.iter_mut()) {
-            if msg["target"]["name"] == m.lib_target {
-                if let Some(files) = msg["filenames"].as_array() {
-                    if let Some(so) = files
-                        .iter()
-                        .filter_map(|f| f.as_str())
-                        .find(|f| f.ends_with(".so"))
-                    {
-                        *slot = Some(PathBuf::from(so));
-                    }
+            if msg["target"]["name"] == m.lib_target.as_str()
+                && msg["package_id"]
+                    .as_str()
+                    .is_some_and(|id| id.contains(&m.package))
+            {
+                let files = msg["filenames"].as_array().into_iter().flatten();
+                if let Some(lib) = files
+                    .filter_map(|f| f.as_str())
+                    .find(|f| f.ends_with(suffix))
+                {
+                    *slot = Some(PathBuf::from(lib));
                 }
             }
         }
@@ -62,32 +68,22 @@ pub fn build_libraries(models: &[&ModelEntry]) -> Result<Built, String> {
         .wait()
         .map_err(|e| format!("waiting for cargo: {e}"))?;
     if !status.success() {
-        let packages: Vec<&str> = models.iter().map(|m| m.package).collect();
+        let packages: Vec<&str> = models.iter().map(|m| m.package.as_str()).collect();
         return Err(format!(
             "`cargo build --release -p {}` failed ({status})",
             packages.join(" -p ")
         ));
     }
-    let libraries = models
+    models
         .iter()
         .zip(libraries)
         .map(|(m, lib)| {
             lib.ok_or_else(|| {
                 format!(
-                    "cargo built no shared library for {} (is this Linux?)",
-                    m.lib_target
+                    "cargo built no {suffix} library for {} (package {})",
+                    m.lib_target, m.package
                 )
             })
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    // <target>/release/lib….so
-    let target_dir = libraries[0]
-        .parent()
-        .and_then(Path::parent)
-        .ok_or("unexpected library path")?
-        .to_path_buf();
-    Ok(Built {
-        libraries,
-        target_dir,
-    })
+        .collect()
 }

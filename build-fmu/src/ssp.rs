@@ -424,11 +424,13 @@ pub fn system_description(system: &System) -> Result<String, String> {
                             Value::String(value) => ParameterValue::String {
                                 value: value.clone(),
                             },
-                            other => return Err(format!(
+                            other => {
+                                return Err(format!(
                                 "{}.{name}: a {} value cannot be bound in a system of FMI 2.0 FMUs",
                                 c.name,
                                 other.scalar_type().name()
-                            )),
+                            ))
+                            }
                         },
                     })
                 })

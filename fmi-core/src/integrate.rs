@@ -19,7 +19,7 @@
 //!
 //! A model that asks to terminate ends the step where it asked.
 
-use crate::model::{Model, StepError, StepOutcome, Values};
+use crate::model::{Model, Scratch, StepError, StepOutcome, Values};
 
 /// Two times closer than this (relative to the larger, or absolutely for
 /// times near 0) are the same instant: far above the rounding of t + h by
@@ -73,8 +73,7 @@ pub fn advance<M: Model>(
     values: &mut Values,
     h: f64,
 ) -> Result<StepOutcome, StepError> {
-    let table = M::table();
-    let nx = table.state_count();
+    let nx = values.table().state_count();
     let nz = values.indicators.len();
     let t0 = values.time;
     let t_end = t0 + h;
@@ -83,19 +82,37 @@ pub fn advance<M: Model>(
         values.time = t_end;
         return Ok(StepOutcome::OK);
     }
-    let dt = match table.info().fixed_internal_step {
+    let dt = match values.table().info().fixed_internal_step {
         Some(dt) => Some(dt),
         None if nx == 0 && nz == 0 => None,
         None => {
             return Err(StepError::Refused(format!(
                 "{} has {nx} continuous states and {nz} event indicators but declares no fixed internal step (ModelInfo::fixed_internal_step) for the default Co-Simulation step",
-                table.info().model_identifier
+                values.table().info().model_identifier
             )))
         }
     };
-    let mut x = vec![0.0; nx];
-    let mut dx = vec![0.0; nx];
-    let mut z = vec![0.0; nz];
+    // The buffers are kept in the store between steps: a step allocates nothing.
+    let mut scratch = std::mem::take(&mut values.scratch);
+    scratch.x.resize(nx, 0.0);
+    scratch.dx.resize(nx, 0.0);
+    scratch.z.resize(nz, 0.0);
+    let result = steps(model, values, &mut scratch, t0, t_end, dt);
+    values.scratch = scratch;
+    result
+}
+
+/// The internal steps of [`advance`], with its buffers.
+fn steps<M: Model>(
+    model: &mut M,
+    values: &mut Values,
+    scratch: &mut Scratch,
+    t0: f64,
+    t_end: f64,
+    dt: Option<f64>,
+) -> Result<StepOutcome, StepError> {
+    let Scratch { x, dx, z } = scratch;
+    let (nx, nz) = (x.len(), z.len());
     let mut grid = 0u64;
     loop {
         let t = values.time;
@@ -132,8 +149,8 @@ pub fn advance<M: Model>(
             }
         }
         if nx > 0 {
-            model.continuous_states(values, &mut x);
-            model.derivatives(values, &mut dx);
+            model.continuous_states(values, x);
+            model.derivatives(values, dx);
             if let Some((i, d)) = dx.iter().enumerate().find(|(_, d)| !d.is_finite()) {
                 return Err(StepError::Failed(format!(
                     "the derivative of state {i} is {d} at t = {t}: the model cannot be integrated on"
@@ -145,10 +162,10 @@ pub fn advance<M: Model>(
                 (true, Some(dt)) => dt,
                 _ => next - t,
             };
-            for (x, d) in x.iter_mut().zip(&dx) {
+            for (x, d) in x.iter_mut().zip(dx.iter()) {
                 *x += step * d;
             }
-            model.set_continuous_states(values, &x);
+            model.set_continuous_states(values, x);
         }
         if full || dt.is_some_and(|dt| same_instant(next, t0 + (grid + 1) as f64 * dt)) {
             grid += 1;
@@ -156,12 +173,12 @@ pub fn advance<M: Model>(
         values.time = next;
         // A state event: an indicator changed sign in this step.
         if nz > 0 {
-            model.event_indicators(values, &mut z);
+            model.event_indicators(values, z);
             let crossed = z
                 .iter()
                 .zip(&values.indicators)
                 .any(|(&z, &pre)| (pre <= 0.0 && z > 0.0) || (pre > 0.0 && z <= 0.0));
-            values.indicators.copy_from_slice(&z);
+            values.indicators.copy_from_slice(z);
             if crossed && handle_event(model, values).map_err(StepError::Failed)? {
                 return Ok(terminated(next));
             }

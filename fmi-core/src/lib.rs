@@ -23,13 +23,13 @@ pub mod table;
 pub mod variables;
 
 pub use interface::Interface;
-pub use logging::{Category, LogFilter, LogSink, LOG_CATEGORIES};
+pub use logging::{escape_html, Category, LogFilter, LogSink, LOG_CATEGORIES};
 pub use model::{type_name, Context, Element, EventUpdate, Model, StepError, StepOutcome, Values};
 pub use snapshot::{Mode, Snapshot};
 pub use status::Status;
 pub use table::{ModelTable, Slot, StateRow, TableCell};
 pub use variables::{
-    on, Capabilities, Causality, DefaultExperiment, Dependency, Dimension, EnumerationItem,
+    on, Alias, Capabilities, Causality, DefaultExperiment, Dependency, Dimension, EnumerationItem,
     EnumerationType, Initial, ModelInfo, ScalarType, Unit, Value, ValueReference, Variability,
     Variable, BASE_UNITS,
 };

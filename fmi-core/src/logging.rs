@@ -126,3 +126,11 @@ pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         "unknown panic".to_owned()
     }
 }
+
+/// Escapes text for HTML (a model's documentation sections, the generated
+/// page).
+pub fn escape_html(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}

@@ -127,10 +127,11 @@ pub trait Model: Sized + Send + Clone + 'static {
     }
 
     /// Sections of the model's `documentation/index.html` (an HTML
-    /// fragment) that the generated page puts before the variable table:
-    /// what the model is, its equations, where it holds.
-    fn documentation(_table: &ModelTable) -> String {
-        String::new()
+    /// fragment, from `<h2>` down) that the generated page puts before the
+    /// variable table: what the model is, its equations, where it holds.
+    /// By default none. The error says why they cannot be written.
+    fn documentation(_table: &ModelTable) -> Result<String, String> {
+        Ok(String::new())
     }
 
     /// Builds the model from the current values (its parameters), at rest
@@ -156,7 +157,7 @@ pub trait Model: Sized + Send + Clone + 'static {
         if let Some(v) = values.element(vr, k) {
             return Ok(v.clone());
         }
-        let table = Self::table();
+        let table = values.table();
         if let Some(position) = table.slot(vr).map(|s| s.position) {
             if let Some(row) = table.derivative_of(position) {
                 let mut dx = vec![0.0; table.state_count()];
@@ -204,11 +205,16 @@ pub trait Model: Sized + Send + Clone + 'static {
         }
     }
 
-    /// ∂unknown/∂known at the current state: `unknown` an output or a
-    /// derivative, `known` an input or a continuous state. The error says why
-    /// a pair is not provided. By default none is (a model that declares
-    /// `directional_derivative` provides them).
-    fn partial_derivative(&self, _unknown: Element, _known: Element) -> Result<f64, String> {
+    /// ∂unknown/∂known at the current state and inputs (`values`):
+    /// `unknown` an output or a derivative, `known` an input or a continuous
+    /// state. The error says why a pair is not provided. By default none is
+    /// (a model that declares `directional_derivative` provides them).
+    fn partial_derivative(
+        &self,
+        _unknown: Element,
+        _known: Element,
+        _values: &Values,
+    ) -> Result<f64, String> {
         Err("the model provides no partial derivatives".into())
     }
 
@@ -216,7 +222,7 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// layout ([`ModelTable::states`]: every state row at its largest size).
     /// By default read from the store.
     fn continuous_states(&self, values: &Values, x: &mut [f64]) {
-        let table = Self::table();
+        let table = values.table();
         for row in table.states() {
             let vr = table.info().variables[row.state].value_reference;
             for k in 0..row.size {
@@ -228,7 +234,11 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// Model Exchange: sets the continuous states (finite, checked by the
     /// layer), in the same layout. By default written to the store.
     fn set_continuous_states(&mut self, values: &mut Values, x: &[f64]) {
-        let table = Self::table();
+        let Values {
+            table,
+            values: slots,
+            ..
+        } = values;
         for row in table.states() {
             let v = &table.info().variables[row.state];
             for k in 0..row.size {
@@ -236,7 +246,7 @@ pub trait Model: Sized + Send + Clone + 'static {
                     ScalarType::Float32 => Value::Float32(x[row.offset + k] as f32),
                     _ => Value::Float64(x[row.offset + k]),
                 };
-                values.store(v.value_reference + k as ValueReference, value);
+                slots[v.value_reference as usize + k] = Some(value);
             }
         }
     }
@@ -297,8 +307,10 @@ macro_rules! table_cell {
 /// discrete states), indexed by value reference, the time, and the
 /// bookkeeping of events (the next time event, the event indicators after
 /// the last event). An FMU state holds a copy.
-#[derive(Debug, PartialEq)]
+#[derive(Debug)]
 pub struct Values {
+    /// The table the values are of.
+    table: Arc<ModelTable>,
     values: Vec<Option<Value>>,
     /// The model's time: the experiment's start, then the communication
     /// point reached (Co-Simulation) or the time fmi2SetTime set (Model
@@ -309,19 +321,44 @@ pub struct Values {
     /// The event indicators after the last event or step (the default
     /// Co-Simulation step detects sign changes against them).
     pub indicators: Vec<f64>,
+    /// Working space of the default Co-Simulation step (not a value: not
+    /// cloned, compared or serialized).
+    pub(crate) scratch: Scratch,
+}
+
+/// The default step's buffers, kept between steps.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    pub(crate) x: Vec<f64>,
+    pub(crate) dx: Vec<f64>,
+    pub(crate) z: Vec<f64>,
+}
+
+impl PartialEq for Values {
+    fn eq(&self, other: &Self) -> bool {
+        self.values == other.values
+            && self.time.to_bits() == other.time.to_bits()
+            && self.next_event_time.map(f64::to_bits) == other.next_event_time.map(f64::to_bits)
+            && self.indicators == other.indicators
+    }
 }
 
 impl Clone for Values {
     fn clone(&self) -> Self {
         Values {
+            table: Arc::clone(&self.table),
             values: self.values.clone(),
             time: self.time,
             next_event_time: self.next_event_time,
             indicators: self.indicators.clone(),
+            scratch: Scratch::default(),
         }
     }
 
     fn clone_from(&mut self, source: &Self) {
+        if !Arc::ptr_eq(&self.table, &source.table) {
+            self.table = Arc::clone(&source.table);
+        }
         self.values.clone_from(&source.values);
         self.time = source.time;
         self.next_event_time = source.next_event_time;
@@ -330,9 +367,15 @@ impl Clone for Values {
 }
 
 impl Values {
+    /// The table the values are of.
+    #[inline]
+    pub fn table(&self) -> &ModelTable {
+        &self.table
+    }
+
     /// The start values of the table (every variable with one, every
     /// element of an array), time 0, no events.
-    pub fn defaults(table: &ModelTable) -> Self {
+    pub fn defaults(table: &Arc<ModelTable>) -> Self {
         let mut values = vec![None; table.vr_count()];
         for v in &table.info().variables {
             if let Some(start) = &v.start {
@@ -342,10 +385,12 @@ impl Values {
             }
         }
         Values {
+            table: Arc::clone(table),
             values,
             time: 0.0,
             next_event_time: None,
             indicators: vec![0.0; table.info().event_indicator_count()],
+            scratch: Scratch::default(),
         }
     }
 

@@ -29,6 +29,7 @@
 use std::fmt;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::interface::Interface;
 use crate::model::{Context, Model, Values};
@@ -107,7 +108,7 @@ impl<M: Model, S: Mode> Clone for Snapshot<M, S> {
 
 impl<M: Model, S: Mode> Snapshot<M, S> {
     /// The state right after instantiation: default values, no model, t = 0.
-    pub fn initial(table: &ModelTable, interface: Interface) -> Self {
+    pub fn initial(table: &Arc<ModelTable>, interface: Interface) -> Self {
         Snapshot {
             interface,
             state: S::INSTANTIATED,
@@ -197,7 +198,7 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
     /// parameters, cloned from it: building is deterministic, so both give
     /// the same model, and the clone costs a copy.
     pub fn deserialize(
-        table: &ModelTable,
+        table: &Arc<ModelTable>,
         bytes: &[u8],
         interface: Interface,
         resources: Option<&PathBuf>,

@@ -363,6 +363,22 @@ pub struct Variable {
     /// For an Enumeration: the name of its type in [`ModelInfo::enumerations`]
     /// (the variable is an Integer to the API, its values the type's items).
     pub declared_type: Option<String>,
+    /// Other names of the variable (FMI 3.0 `<Alias>`; FMI 2.0 leaves them
+    /// out, as the Reference-FMUs do).
+    #[serde(default)]
+    pub aliases: Vec<Alias>,
+}
+
+/// Another name of a variable (FMI 3.0 `<Alias>`), maybe shown in another
+/// unit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Alias {
+    /// The name, unique in the model.
+    pub name: String,
+    /// What it means.
+    pub description: String,
+    /// A display unit of the variable's unit in which to show it.
+    pub display_unit: Option<String>,
 }
 
 /// An enumeration type (`<TypeDefinitions><SimpleType><Enumeration>`).
@@ -480,6 +496,7 @@ impl Variable {
             dependencies: vec![],
             initial_dependencies: vec![],
             declared_type: None,
+            aliases: vec![],
         }
     }
 
@@ -609,6 +626,25 @@ impl Variable {
         v.start = Some(value);
         v.initial = Some(initial);
         v
+    }
+
+    /// With another name, shown in `display_unit` (one of its unit's
+    /// [`Unit::display`] units) when given.
+    pub fn alias(mut self, name: &str, description: &str, display_unit: Option<&str>) -> Self {
+        self.aliases.push(Alias {
+            name: name.into(),
+            description: description.into(),
+            display_unit: display_unit.map(Into::into),
+        });
+        self
+    }
+
+    /// Of the enumeration type `type_name` (of [`ModelInfo::enumerations`]):
+    /// an Int32 whose values are the type's items.
+    pub fn enumerated(mut self, type_name: &str) -> Self {
+        self = self.of_type(ScalarType::Int32);
+        self.declared_type = Some(type_name.into());
+        self
     }
 
     /// A parameter that may change during the run (variability tunable):
@@ -843,6 +879,9 @@ pub struct Unit {
     pub exponents: [i32; 8],
     /// Factor to SI.
     pub factor: f64,
+    /// Units to show values in: (name, factor), value shown = factor · value.
+    #[serde(default)]
+    pub display_units: Vec<(String, f64)>,
 }
 
 impl Unit {
@@ -853,7 +892,15 @@ impl Unit {
             name: name.into(),
             exponents,
             factor: 1.0,
+            display_units: vec![],
         }
+    }
+
+    /// With a display unit: `name`, a value shown in it is `factor` times
+    /// the value in this unit.
+    pub fn display(mut self, name: &str, factor: f64) -> Self {
+        self.display_units.push((name.into(), factor));
+        self
     }
 }
 
@@ -867,8 +914,8 @@ pub struct DefaultExperiment {
     pub start_time: f64,
     /// Stop time (s).
     pub stop_time: f64,
-    /// Communication step (s).
-    pub step_size: f64,
+    /// Communication step (s), when the model suggests one.
+    pub step_size: Option<f64>,
 }
 
 /// The interfaces and optional capabilities the layer serves for this model
@@ -979,8 +1026,15 @@ impl ModelInfo {
         self
     }
 
-    /// With a default experiment (start, stop, communication step).
-    pub fn experiment(mut self, start_time: f64, stop_time: f64, step_size: f64) -> Self {
+    /// With a default experiment: start, stop and (`f64` or `None`) a
+    /// suggested communication step.
+    pub fn experiment(
+        mut self,
+        start_time: f64,
+        stop_time: f64,
+        step_size: impl Into<Option<f64>>,
+    ) -> Self {
+        let step_size = step_size.into();
         self.default_experiment = Some(DefaultExperiment {
             start_time,
             stop_time,
@@ -1050,12 +1104,16 @@ impl ModelInfo {
         if let Some(e) = &self.default_experiment {
             let _ = write!(
                 text,
-                "exp:{:e}:{:e}:{:e}|",
+                "exp:{:e}:{:e}:{:?}|",
                 e.start_time, e.stop_time, e.step_size
             );
         }
         for u in &self.units {
-            let _ = write!(text, "unit:{}:{:?}:{:e}|", u.name, u.exponents, u.factor);
+            let _ = write!(
+                text,
+                "unit:{}:{:?}:{:e}:{:?}|",
+                u.name, u.exponents, u.factor, u.display_units
+            );
         }
         for e in &self.enumerations {
             let _ = write!(text, "enum:{}:{}:{:?}|", e.name, e.description, e.items);
@@ -1089,6 +1147,13 @@ impl ModelInfo {
                 v.initial_dependencies,
                 v.declared_type
             );
+            for a in &v.aliases {
+                let _ = write!(
+                    text,
+                    "alias:{}:{}:{:?}|",
+                    a.name, a.description, a.display_unit
+                );
+            }
         }
         let id = uuid::Uuid::new_v5(&uuid::Uuid::NAMESPACE_OID, text.as_bytes());
         format!("{{{id}}}")
@@ -1204,6 +1269,28 @@ impl ModelInfo {
                         return Err(ctx(&format!(
                             "start {s} is not an item of {t}: allowed {}",
                             e.items_text()
+                        )));
+                    }
+                }
+            }
+            for a in &v.aliases {
+                let taken = self.variables.iter().any(|w| {
+                    w.name == a.name
+                        || (w.value_reference != v.value_reference
+                            && w.aliases.iter().any(|b| b.name == a.name))
+                }) || v.aliases.iter().filter(|b| b.name == a.name).count() > 1;
+                if taken {
+                    return Err(ctx(&format!("alias {}: the name is taken", a.name)));
+                }
+                if let Some(du) = &a.display_unit {
+                    let unit = v
+                        .unit
+                        .as_ref()
+                        .and_then(|u| self.units.iter().find(|d| &d.name == u));
+                    if !unit.is_some_and(|u| u.display_units.iter().any(|(n, _)| n == du)) {
+                        return Err(ctx(&format!(
+                            "alias {}: {du} is not a display unit of its unit",
+                            a.name
                         )));
                     }
                 }

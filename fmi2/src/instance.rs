@@ -926,15 +926,15 @@ impl<M: Model> Instance<M> {
             dv_unknown.fill(f64::NAN);
             return Status::Ok;
         }
-        let model = match self.ensure_model(F) {
-            Ok(m) => m,
-            Err(s) => return s,
-        };
+        if let Err(s) = self.ensure_model(F) {
+            return s;
+        }
+        let model = self.core.model.as_ref().expect("built above");
         let mut result = Ok(());
         for (out, &unknown) in dv_unknown.iter_mut().zip(&u) {
             let mut sum = 0.0;
             for (&known, &dv) in k.iter().zip(dv_known) {
-                match model.partial_derivative(unknown, known) {
+                match model.partial_derivative(unknown, known, &self.core.values) {
                     Ok(j) => sum += j * dv,
                     Err(e) => {
                         result = Err(e);

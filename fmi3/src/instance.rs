@@ -879,14 +879,14 @@ impl<M: Model> Instance<M> {
             sensitivity.fill(f64::NAN);
             return Status::Ok;
         }
-        let model = match self.ensure_model(call) {
-            Ok(m) => m,
-            Err(s) => return s,
-        };
+        if let Err(s) = self.ensure_model(call) {
+            return s;
+        }
         sensitivity.fill(0.0);
         for (i, &unknown) in u.iter().enumerate() {
             for (j, &known) in k.iter().enumerate() {
-                let d = match model.partial_derivative(unknown, known) {
+                let model = self.core.model.as_ref().expect("built above");
+                let d = match model.partial_derivative(unknown, known, &self.core.values) {
                     Ok(d) => d,
                     Err(e) => return self.refuse(call, &e),
                 };

@@ -241,6 +241,14 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
                     rad: e(7),
                     factor: (u.factor != 1.0).then_some(u.factor),
                 }),
+                display_units: u
+                    .display_units
+                    .iter()
+                    .map(|(name, factor)| DisplayUnit {
+                        name: name.clone(),
+                        factor: *factor,
+                    })
+                    .collect(),
             }
         })
         .collect::<Vec<_>>();
@@ -314,7 +322,7 @@ pub fn from_info(info: &ModelInfo) -> Result<FmiModelDescription, Error> {
         default_experiment: info.default_experiment.map(|e| DefaultExperiment {
             start_time: Some(e.start_time),
             stop_time: Some(e.stop_time),
-            step_size: Some(e.step_size),
+            step_size: e.step_size,
         }),
         model_variables: ModelVariables { variables },
         model_structure: ModelStructure {

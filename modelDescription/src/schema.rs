@@ -230,6 +230,20 @@ pub struct Unit {
     /// Its SI base-unit exponents.
     #[serde(rename = "BaseUnit", default, skip_serializing_if = "Option::is_none")]
     pub base_unit: Option<BaseUnit>,
+    /// Units to show its values in.
+    #[serde(rename = "DisplayUnit", default, skip_serializing_if = "Vec::is_empty")]
+    pub display_units: Vec<DisplayUnit>,
+}
+
+/// `<DisplayUnit>`: shown value = factor · value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DisplayUnit {
+    /// Its name.
+    #[serde(rename = "@name")]
+    pub name: String,
+    /// factor.
+    #[serde(rename = "@factor")]
+    pub factor: f64,
 }
 
 /// `<BaseUnit>`: exponents of the SI base units (absent = 0) and a factor.

@@ -151,6 +151,13 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             .collect();
         base.push(("factor", (u.factor != 1.0).then(|| u.factor.to_string())));
         empty(&mut w, "BaseUnit", &base)?;
+        for (name, factor) in &u.display_units {
+            empty(
+                &mut w,
+                "DisplayUnit",
+                &[("name", some(name)), ("factor", some(factor))],
+            )?;
+        }
         close(&mut w, "Unit")?;
     }
     if !info.units.is_empty() {
@@ -235,7 +242,7 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             &[
                 ("startTime", some(e.start_time)),
                 ("stopTime", some(e.stop_time)),
-                ("stepSize", some(e.step_size)),
+                ("stepSize", e.step_size.map(|h| h.to_string())),
             ],
         )?;
     }
@@ -306,11 +313,36 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
             ),
             ("start", start),
         ];
-        if child_start {
+        let aliases = |w: &mut Xml| -> Result<(), Error> {
+            for a in &v.aliases {
+                empty(
+                    w,
+                    "Alias",
+                    &[
+                        ("name", some(&a.name)),
+                        (
+                            "description",
+                            (!a.description.is_empty()).then(|| a.description.clone()),
+                        ),
+                        ("displayUnit", a.display_unit.clone()),
+                    ],
+                )?;
+            }
+            Ok(())
+        };
+        if child_start || !v.aliases.is_empty() {
+            // Children in the schema's order: Dimension, Start, Alias.
             open(&mut w, tag, &attributes)?;
-            if let Some(s) = &v.start {
+            if let Some(d) = v.dimension {
+                let length = vr3(d.length).ok_or_else(|| {
+                    Error::Table(format!("{}: its dimension refers to no variable", v.name))
+                })?;
+                empty(&mut w, "Dimension", &[("valueReference", some(length))])?;
+            }
+            if let (true, Some(s)) = (child_start, &v.start) {
                 empty(&mut w, "Start", &[("value", some(s.to_text()))])?;
             }
+            aliases(&mut w)?;
             close(&mut w, tag)?;
             continue;
         }

@@ -58,6 +58,7 @@ fn var(
         dependencies: vec![],
         initial_dependencies: vec![],
         declared_type: None,
+        aliases: vec![],
     }
 }
 
@@ -166,7 +167,12 @@ impl Model for Integrator {
         }
     }
 
-    fn partial_derivative(&self, _unknown: Element, _known: Element) -> Result<f64, String> {
+    fn partial_derivative(
+        &self,
+        _unknown: Element,
+        _known: Element,
+        _values: &Values,
+    ) -> Result<f64, String> {
         Ok(0.0)
     }
 }
@@ -400,6 +406,7 @@ impl Model for Decay {
         &self,
         (unknown, _): Element,
         (known, _): Element,
+        _values: &Values,
     ) -> Result<f64, String> {
         match (D::from_vr(unknown), D::from_vr(known)) {
             (Some(D::DerX), Some(D::X)) => Ok(-self.k),

@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod documentation;
 pub mod variables;
 
 use std::sync::Arc;
@@ -24,7 +25,8 @@ use beam::{
     Shaper,
 };
 use fmi_core::{
-    Context, Element, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+    Context, Element, Model, ModelInfo, ModelTable, StepError, StepOutcome, TableCell, Value,
+    Values,
 };
 use nalgebra::DVector;
 
@@ -109,6 +111,10 @@ impl Model for BeamController {
 
     fn build_info() -> ModelInfo {
         variables::build_info()
+    }
+
+    fn documentation(_table: &ModelTable) -> Result<String, String> {
+        documentation::sections()
     }
 
     fn build(values: &Values, _context: &Context) -> Result<Self, String> {
@@ -226,6 +232,7 @@ impl Model for BeamController {
         &self,
         (unknown, _): Element,
         (known, _): Element,
+        _values: &Values,
     ) -> Result<f64, String> {
         match (Var::from_vr(unknown), Var::from_vr(known)) {
             // The outputs are computed from earlier samples: no input reaches

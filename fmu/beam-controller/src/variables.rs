@@ -124,7 +124,7 @@ pub fn build_info() -> ModelInfo {
             start_time: 0.0,
             // The default slew (10 s) and its settling.
             stop_time: 20.0,
-            step_size: C.sample_period,
+            step_size: Some(C.sample_period),
         }),
         capabilities: Capabilities {
             variable_step_size: true,

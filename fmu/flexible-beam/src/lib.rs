@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod documentation;
 pub mod variables;
 
 use std::sync::{Arc, OnceLock};
@@ -22,7 +23,8 @@ use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
 use fmi_core::{
-    Context, Element, Interface, Model, ModelInfo, StepError, StepOutcome, TableCell, Value, Values,
+    Context, Element, Interface, Model, ModelInfo, ModelTable, StepError, StepOutcome, TableCell,
+    Value, Values,
 };
 use nalgebra::DVector;
 
@@ -346,6 +348,10 @@ impl Model for FlexibleBeam {
         variables::build_info()
     }
 
+    fn documentation(_table: &ModelTable) -> Result<String, String> {
+        documentation::sections()
+    }
+
     fn build(values: &Values, context: &Context) -> Result<Self, String> {
         let (start_time, interface) = (context.start_time, context.interface);
         let params = Self::parameters(values)?;
@@ -467,7 +473,12 @@ impl Model for FlexibleBeam {
 
     /// The entries of A, B, C, D in physical coordinates (with the feedback
     /// in closed loop); 0 for the entries of modes beyond `n_modes`.
-    fn partial_derivative(&self, unknown: Element, known: Element) -> Result<f64, String> {
+    fn partial_derivative(
+        &self,
+        unknown: Element,
+        known: Element,
+        _values: &Values,
+    ) -> Result<f64, String> {
         let physical = self.physical();
         let system = &physical.system;
         // The column: the input (None) or a physical coordinate; a state of

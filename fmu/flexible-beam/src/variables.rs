@@ -262,7 +262,7 @@ pub fn build_info() -> ModelInfo {
             start_time: 0.0,
             // The thesis run: two periods of the first flexible mode.
             stop_time: 2.0 * 2.0 * std::f64::consts::PI / w1,
-            step_size: 0.003,
+            step_size: Some(0.003),
         }),
         capabilities: Capabilities {
             variable_step_size: true,

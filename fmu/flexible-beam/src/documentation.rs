@@ -11,13 +11,8 @@ fn frequencies_row(label: &str, values: &[f64]) -> String {
     format!("<tr><th>{label}</th>{cells}</tr>\n")
 }
 
-/// FlexibleBeam's page.
-pub fn index_html(table: &fmi2::ModelTable) -> Result<String, String> {
-    super::page(table, "flexible slewing beam", &sections()?)
-}
-
-/// The model's own sections of the page.
-fn sections() -> Result<String, String> {
+/// The model's own sections of its `documentation/index.html`.
+pub fn sections() -> Result<String, String> {
     let e = |err: beam::ModelError| err.to_string();
     let defaults = Parameters::default();
     let exact = exact_frequencies(&defaults, 4).map_err(e)?;

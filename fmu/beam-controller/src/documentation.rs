@@ -11,15 +11,6 @@ use beam::robustness;
 use beam::{BeamSystem, ControllerDesign, ControllerParameters, DesignMethod, Parameters, Shaper};
 use nalgebra::Complex;
 
-/// BeamController's page.
-pub fn index_html(table: &fmi2::ModelTable) -> Result<String, String> {
-    super::page(
-        table,
-        "digital controller of the flexible beam",
-        &sections()?,
-    )
-}
-
 fn pole(z: &Complex<f64>) -> String {
     format!(
         "{:.6} {} {:.6}i",
@@ -180,7 +171,7 @@ fn robustness_table() -> Result<String, String> {
             "<td>{:.6} {} ({})</td></tr>",
             row.worst.0,
             verdict(row.worst.0),
-            super::escape(&row.worst.1)
+            fmi_core::escape_html(&row.worst.1)
         );
     }
     Ok(rows)
@@ -224,7 +215,8 @@ fn shaper_table() -> Result<String, String> {
     Ok(rows)
 }
 
-fn sections() -> Result<String, String> {
+/// The model's own sections of its `documentation/index.html`.
+pub fn sections() -> Result<String, String> {
     let d = ControllerParameters::DEFAULT;
     let t = d.sample_period;
     let collocated = collocated_table()?;

@@ -1,20 +1,12 @@
 //! `documentation/index.html` of each FMU: a generic page (identity, every
-//! variable from the table, the default experiment, how calls fail and how
-//! to recover, all the same for every model of the layer) around the
-//! model's own sections.
-pub mod beam_controller;
-pub mod flexible_beam;
+//! variable from the table, the default experiment, what the FMUs offer and
+//! how calls fail and how to recover, the same for every model of the layer
+//! and written from its table) around the model's own sections (from its
+//! library's description).
 
 use std::fmt::Write;
 
-use fmi2::{EnumerationType, ModelTable, Value, Variable};
-
-/// Escapes text for HTML.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+use fmi2::{escape_html as escape, EnumerationType, ModelTable, Value, Variable};
 
 fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
     match &v.start {
@@ -30,7 +22,7 @@ fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
 
 /// The page of `table`'s model, with the model's own `sections` (HTML,
 /// starting at an `<h2>`) after its identity.
-pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, String> {
+pub fn page(table: &ModelTable, sections: &str) -> Result<String, String> {
     let info = table.info();
     let mut vars = String::new();
     for (position, v) in info.variables.iter().enumerate() {
@@ -49,7 +41,10 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
         // An Enumeration: its type and items.
         let type_text = match info.enumeration_of(v) {
             Some(e) => format!("Enumeration {}: {}", e.name, e.items_text()),
-            None => format!("{:?}", v.scalar_type),
+            None if v.scalar_type.fmi2_name().is_none() => {
+                format!("{} (FMI 3.0 only)", v.scalar_type.name())
+            }
+            None => v.scalar_type.name().to_owned(),
         };
         let _ = writeln!(
             vars,
@@ -65,9 +60,16 @@ pub fn page(table: &ModelTable, title: &str, sections: &str) -> Result<String, S
             escape(&v.description)
         );
     }
-    let exp = info
-        .default_experiment
-        .ok_or("the model has no default experiment")?;
+    let experiment = match info.default_experiment {
+        Some(e) => format!(
+            "<p>Default experiment: start {} s, stop {:.4} s{}.</p>",
+            e.start_time,
+            e.stop_time,
+            e.step_size
+                .map_or_else(String::new, |h| format!(", step {h} s"))
+        ),
+        None => "<p>The model has no default experiment.</p>".to_owned(),
+    };
     let interfaces = if info.capabilities.model_exchange {
         "FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange"
     } else {
@@ -88,12 +90,62 @@ then has exactly as many continuous states as the configured model (<code>fmi3Ge
             structural.join(", ")
         )
     };
+    let fmi3_only: Vec<String> = info
+        .variables
+        .iter()
+        .filter(|v| v.scalar_type.fmi2_name().is_none())
+        .map(|v| format!("<code>{}</code>", escape(&v.name)))
+        .collect();
+    let fmi3_only = if fmi3_only.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " FMI 2.0 has no {}: {} are served by the FMI 3.0 FMU only (the FMI 2.0 model description leaves them out, their value references unused).",
+            "Float32, Int8 to UInt64 or Binary types",
+            fmi3_only.join(", ")
+        )
+    };
+    let derivatives = if info.capabilities.directional_derivative {
+        "Directional and adjoint derivatives are provided."
+    } else {
+        "Directional and adjoint derivatives are not provided."
+    };
+    let tunable: Vec<String> = info
+        .variables
+        .iter()
+        .filter(|v| v.variability == fmi2::Variability::Tunable)
+        .map(|v| format!("<code>{}</code>", escape(&v.name)))
+        .collect();
+    let tunable = if tunable.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " Tunable parameters ({}) may also be set in Event Mode and between Co-Simulation steps.",
+            tunable.join(", ")
+        )
+    };
+    let indicators = info.event_indicator_count();
+    let co_simulation = match info.fixed_internal_step {
+        Some(h) => format!(
+            "Co-Simulation integrates the model with forward Euler at a fixed internal step of {h} s (the last step of \
+a communication step shortened to end on it), meets time events exactly, and handles a state event at the \
+internal step where an event indicator changes sign; events are handled inside the step (no Event Mode, no early \
+return). A model that asks to terminate ends the step there: FMI 2.0 returns fmi2Discard with \
+<code>fmi2Terminated</code> true, FMI 3.0 <code>terminateSimulation</code>."
+        ),
+        None => "Co-Simulation takes the model's own step (no Event Mode, no early return, no intermediate update).".to_owned(),
+    };
+    let events = format!(
+        "The model has {indicators} event indicator{} (<code>numberOfEventIndicators</code>; FMI 3.0 \
+<code>&lt;EventIndicator&gt;</code>). {co_simulation}",
+        if indicators == 1 { "" } else { "s" }
+    );
     Ok(format!(
         r#"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
-<title>{name}: {title} ({interfaces})</title>
+<title>{name} ({interfaces})</title>
 <style>
 body {{ font-family: sans-serif; max-width: 60em; margin: 2em auto; line-height: 1.4; }}
 table {{ border-collapse: collapse; margin: 1em 0; }}
@@ -109,16 +161,15 @@ code, pre {{ background: #f4f4f4; }}
 <table>
 <tr><th>name</th><th>value reference (FMI 2.0)</th><th>value reference (FMI 3.0)</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>default</th><th>meaning</th></tr>
 {vars}</table>
-<p>Default experiment: start {start} s, stop {stop:.4} s, step {step} s.</p>
+{experiment}
 
 <h2>FMI 2.0 and FMI 3.0</h2>
 <p>The FMI 2.0 FMU (<code>target/fmu/</code>) and the FMI 3.0 FMU (<code>target/fmu/fmi3/</code>) are built
 from the same variable table and the same binary; they have the same names, units, defaults and numbers. Through
 FMI 3.0 an array is one variable (its elements in order), the independent variable <code>time</code> has value
 reference 0 and every variable its own value reference (the column above), Enumerations are read and written
-with <code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>. {structural} Directional and adjoint derivatives
-are provided; Co-Simulation has no Event Mode (<code>eventModeUsed</code> must be false), no early return, no
-intermediate update; there are no clocks and no per-element dependencies (the <code>ModelStructure</code> lists
+with <code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>.{fmi3_only} {structural} {derivatives}{tunable}
+{events} There are no clocks and no per-element dependencies (the FMI 3.0 <code>ModelStructure</code> lists
 them per variable). In FMI 3.0 every call that returns fmi3Error moves the instance to Terminated (section 2.3);
 <code>fmi3SetFMUState</code> or <code>fmi3Reset</code> lead on, as from the FMI 2.0 error state below; a discarded
 step leaves the instance as it was. With <code>loggingOn = false</code> nothing is logged (section 2.3).</p>
@@ -140,8 +191,10 @@ in the current state</td><td>fmi2Error</td><td>unchanged (the call had no effect
 computed, fmi2LastSuccessfulTime is the step's start; fmi2SetFMUstate, fmi2Terminate or fmi2Reset lead on</td></tr>
 <tr><td>a step past the stop time given to fmi2SetupExperiment (1e-9 relative); in Model Exchange, a time
 past it given to fmi2SetTime</td><td>fmi2Error</td><td>error</td></tr>
-<tr><td>Model Exchange: a state vector of another size than the model's, a non-finite state, event indicators
-asked for (the model has none)</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>Model Exchange: a state vector or event-indicator vector of another size than the model's, a non-finite
+state</td><td>fmi2Error</td><td>unchanged</td></tr>
+<tr><td>an event the model cannot handle, a derivative that is not finite inside a Co-Simulation step</td>
+<td>fmi2Error</td><td>error</td></tr>
 <tr><td>a computed value that overflows: an output or derivative under a huge input, or (Model Exchange) at a state
 set too large</td><td>fmi2Discard</td><td>unchanged (in Model Exchange the integrator reduces its step)</td></tr>
 <tr><td>a parameter outside its range (named with its value and the allowed range), when the model is built:
@@ -163,9 +216,6 @@ off with <code>fmi2SetDebugLogging</code>; <code>logCalls</code> (every call and
         description = escape(&info.description),
         version = escape(&info.version),
         guid = table.guid(),
-        start = exp.start_time,
-        stop = exp.stop_time,
-        step = exp.step_size,
         interfaces = interfaces,
         structural = structural,
     ))

@@ -1,0 +1,120 @@
+"""The Modelica Reference-FMUs, written with the exporter (fmu/bouncing-ball,
+dahlquist, feedthrough, resource, stair, van-der-pol), against the
+originals: their interface as fmpy reads it, and their results in fmpy on
+the default experiments (Feedthrough with inputs on every type fmpy can
+drive), FMI 2.0 and 3.0, Co-Simulation and Model Exchange. The originals'
+results are test data (reference_fmus/, manifest.json says where they came
+from: built from source with cmake, run in the same fmpy); CI cannot build
+them.
+"""
+
+import json
+import pathlib
+import zipfile
+
+import fmpy
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from reference_fmus.generate import MODELS, interface_of, simulate
+
+DATA = pathlib.Path(__file__).parent / "reference_fmus"
+REFERENCE = json.loads((DATA / "interfaces.json").read_text())
+
+# What differs from the originals by design (the closing note of issue 17
+# lists them): FMI 2.0's model description has no independent variable
+# `time` (it is optional there; FMI 3.0 has it); VanDerPol's FMI 2.0
+# modelName is capitalised in the original ("Van der Pol").
+DIFFERENCES = {("time", 2), ("modelName", "VanDerPol", 2)}
+
+
+def ours(model, version):
+    path = ROOT / "target" / "fmu" / ("fmi3" if version == 3 else "") / f"{model}.fmu"
+    if not path.exists():
+        pytest.fail(f"{path} does not exist: run `cargo run --release -p build-fmu` first")
+    return path
+
+
+def number(x):
+    return None if x is None else float(x)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("model", MODELS)
+def test_the_model_description_is_valid_and_says_what_the_originals_says(model, version):
+    md = fmpy.read_model_description(str(ours(model, version)), validate=True)
+    mine, theirs = interface_of(md), REFERENCE[f"{model}_fmi{version}"]
+    if ("modelName", model, version) not in DIFFERENCES:
+        assert mine["modelName"] == theirs["modelName"]
+    for key in ["description", "numberOfEventIndicators", "interfaces", "eventIndicators"]:
+        assert mine[key] == theirs[key], key
+    e, f = mine["defaultExperiment"], theirs["defaultExperiment"]
+    assert (number(e["startTime"]) or 0.0, number(e["stopTime"]), number(e["stepSize"])) == (
+        number(f["startTime"]) or 0.0, number(f["stopTime"]), number(f["stepSize"]))
+    expected = [v for v in theirs["variables"] if not (v["name"] == "time" and ("time", version) in DIFFERENCES)]
+    assert [v["name"] for v in mine["variables"]] == [v["name"] for v in expected]
+    for a, b in zip(mine["variables"], expected):
+        for key in ["type", "causality", "variability", "derivative", "unit"]:
+            assert a[key] == b[key], (a["name"], key)
+        # A start, bound or initial the original leaves to its default is the
+        # same value written out (FMI's defaults: initial from the table of
+        # causality and variability).
+        if b["initial"] is not None:
+            assert a["initial"] == b["initial"], a["name"]
+        for key in ["start", "min", "max"]:
+            if a["type"] in ("String", "Binary", "Boolean"):
+                assert a[key] == b[key], (a["name"], key)
+            else:
+                assert number(a[key]) == number(b[key]), (a["name"], key)
+
+
+def load(name):
+    return np.genfromtxt(DATA / name, delimiter=",", names=True, dtype=None, encoding=None)
+
+
+def runs():
+    for model in MODELS:
+        for version in [2, 3]:
+            for interface in ["CoSimulation", "ModelExchange"]:
+                yield model, version, interface
+
+
+@pytest.mark.parametrize("model,version,interface", list(runs()))
+def test_the_results_are_the_originals(model, version, interface):
+    reference = load(f"{model}_fmi{version}_{interface}.csv")
+    result = simulate(ours(model, version), version, interface, model)
+    assert result.dtype.names == reference.dtype.names
+    # The same output grid (and, for Model Exchange, the same events and
+    # solver steps of fmpy's CVode).
+    assert len(result) == len(reference)
+    assert np.array_equal(result["time"], reference["time"])
+    for name in reference.dtype.names[1:]:
+        got, want = np.asarray(result[name]), np.asarray(reference[name])
+        if got.dtype.kind in "fc" and interface == "ModelExchange":
+            # The same equations in the same order, integrated by the same
+            # CVode: bit for bit (reached); the issue's bound, 1e-3 of the
+            # peak, is far above. 1e-12 of the peak leaves room for a libm
+            # that rounds one operation differently.
+            peak = max(np.max(np.abs(want)), 1e-300)
+            assert np.max(np.abs(got - want)) <= 1e-12 * peak, name
+        elif got.dtype.kind in "fc":
+            # Co-Simulation: the same forward Euler steps: exactly.
+            assert np.array_equal(got.astype(np.float64), want.astype(np.float64)), name
+        else:
+            # Discrete values (integers, Booleans, the Enumeration): exactly.
+            assert np.array_equal(got.astype(want.dtype), want), name
+
+
+def test_the_manifest_names_the_source_and_every_run():
+    manifest = json.loads((DATA / "manifest.json").read_text())
+    assert manifest["source"] == "modelica/Reference-FMUs" and len(manifest["commit"]) == 40
+    assert sorted(manifest["runs"]) == sorted(f"{m}_fmi{v}_{i}.csv" for m, v, i in runs())
+
+
+def test_resource_ships_its_file_and_reads_it_through_both_resource_locations():
+    for version in [2, 3]:
+        with zipfile.ZipFile(ours("Resource", version)) as z:
+            assert z.read("resources/y.txt").startswith(b"a")
+        result = simulate(ours("Resource", version), version, "CoSimulation", "Resource")
+        assert set(result["y"]) == {ord("a")}
