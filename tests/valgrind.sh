@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs the C ABI fuzzers (bounded slices), the lifecycle / FMU-state cycles and
-# the FMU-state, second-model, controller and FMI 3.0 tests under valgrind memcheck: any invalid
+# Runs the C ABI fuzzers (bounded slices; FlexibleBeam and the Reference-FMUs'
+# BouncingBall, a model with events), the lifecycle / FMU-state cycles and
+# the FMU-state, second-model, controller, FMI 3.0, events and types tests under valgrind memcheck: any invalid
 # access, use of uninitialised memory or definitely/indirectly lost block fails
 # the run.
 #   FUZZ_SEEDS, FUZZ_ITERATIONS, CYCLES: size of the slice (defaults below).
@@ -11,11 +12,11 @@ if ! command -v valgrind >/dev/null; then
     apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
 fi
 # Optimised test binaries keep the valgrind run short; the checks are the same.
-executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --test controller --test fmi3 --no-run --message-format=json 2>/dev/null \
+executables=$(cargo test --release -p fmu-tests --test fuzz --test cycles --test fmu_state --test generic_model --test controller --test fmi3 --test events --test types --no-run --message-format=json 2>/dev/null \
     | python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller", "fmi3"):
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller", "fmi3", "events", "types"):
         print(m["executable"])')
 [ -n "$executables" ] || { echo "valgrind.sh: no test executables built" >&2; exit 1; }
 export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-10000}"

@@ -52,7 +52,7 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Writes a model crate to start from, fmu/<name>/ (a first-order lag
+    /// Writes a model crate to start from, `fmu/<name>/` (a first-order lag
     /// with its test and documentation), that builds and packages as it is.
     New {
         /// The model identifier (a C identifier, e.g. MyModel).

@@ -26,6 +26,11 @@ use crate::model::{Model, Scratch, StepError, StepOutcome, Values};
 /// a master, far below any internal step.
 const SAME_INSTANT: f64 = 1e-12;
 
+/// A communication step longer than this many internal steps is refused
+/// before anything is computed (about a second of a small model's steps):
+/// a step of 10³⁰⁰ s would never end.
+const MAX_INTERNAL_STEPS: f64 = 1e8;
+
 /// An event iteration that needs more updates than this at one instant is
 /// a model that cannot settle.
 const MAX_EVENT_ITERATIONS: usize = 1000;
@@ -92,6 +97,14 @@ pub fn advance<M: Model>(
             )))
         }
     };
+    if let Some(dt) = dt {
+        let n = h / dt;
+        if n > MAX_INTERNAL_STEPS {
+            return Err(StepError::Refused(format!(
+                "a communication step of {h} s is {n:.3e} internal steps of {dt} s, more than {MAX_INTERNAL_STEPS:e}: take shorter communication steps"
+            )));
+        }
+    }
     // The buffers are kept in the store between steps: a step allocates nothing.
     let mut scratch = std::mem::take(&mut values.scratch);
     scratch.x.resize(nx, 0.0);

@@ -155,7 +155,7 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// derivative, the element of [`Model::derivatives`].
     fn compute(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
         if let Some(v) = values.element(vr, k) {
-            return Ok(v.clone());
+            return Ok(v);
         }
         let table = values.table();
         if let Some(position) = table.slot(vr).map(|s| s.position) {
@@ -171,6 +171,22 @@ pub trait Model: Sized + Send + Clone + 'static {
         Err(format!(
             "{name}: the model computes no value for it (no start value, no `compute`)"
         ))
+    }
+
+    /// [`Model::compute`] of a Float64 variable, on the getters' fast path:
+    /// by default the store's value when it holds one, else `compute`'s.
+    #[inline]
+    fn compute_real(&self, (vr, k): Element, values: &Values) -> Result<f64, String> {
+        if let Some(x) = values.stored_real(vr + k as ValueReference) {
+            return Ok(x);
+        }
+        match self.compute((vr, k), values)? {
+            Value::Float64(x) => Ok(x),
+            other => Err(format!(
+                "value reference {vr}: the model computes a {} for a Float64",
+                other.scalar_type().name()
+            )),
+        }
     }
 
     /// Co-Simulation: advances by `h` > 0 with the inputs in `values` held
@@ -236,17 +252,22 @@ pub trait Model: Sized + Send + Clone + 'static {
     fn set_continuous_states(&mut self, values: &mut Values, x: &[f64]) {
         let Values {
             table,
-            values: slots,
+            kinds,
+            reals,
+            others,
             ..
         } = values;
         for row in table.states() {
             let v = &table.info().variables[row.state];
             for k in 0..row.size {
-                let value = match v.scalar_type {
-                    ScalarType::Float32 => Value::Float32(x[row.offset + k] as f32),
-                    _ => Value::Float64(x[row.offset + k]),
-                };
-                slots[v.value_reference as usize + k] = Some(value);
+                let i = v.value_reference as usize + k;
+                if v.scalar_type == ScalarType::Float32 {
+                    kinds[i] = Held::Other;
+                    others[i] = Some(Value::Float32(x[row.offset + k] as f32));
+                } else {
+                    kinds[i] = Held::Float64;
+                    reals[i] = x[row.offset + k];
+                }
             }
         }
     }
@@ -307,11 +328,20 @@ macro_rules! table_cell {
 /// discrete states), indexed by value reference, the time, and the
 /// bookkeeping of events (the next time event, the event indicators after
 /// the last event). An FMU state holds a copy.
+///
+/// Float64 values, the ones a model reads and writes on every step, are
+/// kept in a dense array of their own (a read or write is one access);
+/// the other types as [`Value`]s.
 #[derive(Debug)]
 pub struct Values {
     /// The table the values are of.
     table: Arc<ModelTable>,
-    values: Vec<Option<Value>>,
+    /// Per value reference: what it holds.
+    kinds: Vec<Held>,
+    /// The Float64 values (where `kinds` says [`Held::Float64`]).
+    reals: Vec<f64>,
+    /// The values of the other types (where `kinds` says [`Held::Other`]).
+    others: Vec<Option<Value>>,
     /// The model's time: the experiment's start, then the communication
     /// point reached (Co-Simulation) or the time fmi2SetTime set (Model
     /// Exchange).
@@ -326,6 +356,15 @@ pub struct Values {
     pub(crate) scratch: Scratch,
 }
 
+/// What a value reference of the store holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+enum Held {
+    Nothing,
+    Float64,
+    Other,
+}
+
 /// The default step's buffers, kept between steps.
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
@@ -336,18 +375,31 @@ pub(crate) struct Scratch {
 
 impl PartialEq for Values {
     fn eq(&self, other: &Self) -> bool {
-        self.values == other.values
+        (0..self.len().max(other.len()) as ValueReference)
+            .all(|vr| same_bits(self.get(vr), other.get(vr)))
             && self.time.to_bits() == other.time.to_bits()
             && self.next_event_time.map(f64::to_bits) == other.next_event_time.map(f64::to_bits)
             && self.indicators == other.indicators
     }
 }
 
+/// Equal to the bit (NaN equal to itself).
+fn same_bits(a: Option<Value>, b: Option<Value>) -> bool {
+    let bits = |v: Option<Value>| match v {
+        Some(Value::Float64(x)) => Some(Value::UInt64(x.to_bits())),
+        Some(Value::Float32(x)) => Some(Value::UInt32(x.to_bits())),
+        other => other,
+    };
+    bits(a) == bits(b)
+}
+
 impl Clone for Values {
     fn clone(&self) -> Self {
         Values {
             table: Arc::clone(&self.table),
-            values: self.values.clone(),
+            kinds: self.kinds.clone(),
+            reals: self.reals.clone(),
+            others: self.others.clone(),
             time: self.time,
             next_event_time: self.next_event_time,
             indicators: self.indicators.clone(),
@@ -359,7 +411,9 @@ impl Clone for Values {
         if !Arc::ptr_eq(&self.table, &source.table) {
             self.table = Arc::clone(&source.table);
         }
-        self.values.clone_from(&source.values);
+        self.kinds.clone_from(&source.kinds);
+        self.reals.clone_from(&source.reals);
+        self.others.clone_from(&source.others);
         self.time = source.time;
         self.next_event_time = source.next_event_time;
         self.indicators.clone_from(&source.indicators);
@@ -376,85 +430,127 @@ impl Values {
     /// The start values of the table (every variable with one, every
     /// element of an array), time 0, no events.
     pub fn defaults(table: &Arc<ModelTable>) -> Self {
-        let mut values = vec![None; table.vr_count()];
-        for v in &table.info().variables {
-            if let Some(start) = &v.start {
-                for k in 0..v.size() {
-                    values[v.value_reference as usize + k] = Some(start.clone());
-                }
-            }
-        }
-        Values {
+        let n = table.vr_count();
+        let mut values = Values {
             table: Arc::clone(table),
-            values,
+            kinds: vec![Held::Nothing; n],
+            reals: vec![0.0; n],
+            others: vec![None; n],
             time: 0.0,
             next_event_time: None,
             indicators: vec![0.0; table.info().event_indicator_count()],
             scratch: Scratch::default(),
+        };
+        for v in &table.info().variables {
+            if let Some(start) = &v.start {
+                for k in 0..v.size() {
+                    values.store(v.value_reference + k as ValueReference, start.clone());
+                }
+            }
         }
+        values
     }
 
     /// Whether every parameter of `table` has the same value (bit for bit) here and in `other`.
     pub fn same_parameters(&self, other: &Values, table: &ModelTable) -> bool {
-        let bits = |v: Option<&Value>| match v {
-            Some(Value::Float64(x)) => Some(Value::UInt64(x.to_bits())),
-            Some(Value::Float32(x)) => Some(Value::UInt32(x.to_bits())),
-            other => other.cloned(),
-        };
         table
             .info()
             .variables
             .iter()
             .filter(|v| v.causality == Causality::Parameter)
-            .all(|v| bits(self.get(v.value_reference)) == bits(other.get(v.value_reference)))
+            .all(|v| same_bits(self.get(v.value_reference), other.get(v.value_reference)))
     }
 
-    /// The stored value of `vr`, if any.
+    /// The stored value of `vr`, if any (a copy).
     #[inline]
-    pub fn get(&self, vr: ValueReference) -> Option<&Value> {
-        self.values.get(vr as usize).and_then(Option::as_ref)
+    pub fn get(&self, vr: ValueReference) -> Option<Value> {
+        let i = vr as usize;
+        match self.kinds.get(i)? {
+            Held::Nothing => None,
+            Held::Float64 => Some(Value::Float64(self.reals[i])),
+            Held::Other => self.others[i].clone(),
+        }
+    }
+
+    /// The stored Float64 of `vr`, if it holds one.
+    #[inline]
+    pub fn stored_real(&self, vr: ValueReference) -> Option<f64> {
+        let i = vr as usize;
+        match self.kinds.get(i) {
+            Some(Held::Float64) => Some(self.reals[i]),
+            _ => None,
+        }
+    }
+
+    /// Whether `vr` holds a value.
+    #[inline]
+    pub fn holds(&self, vr: ValueReference) -> bool {
+        self.kinds
+            .get(vr as usize)
+            .is_some_and(|k| *k != Held::Nothing)
     }
 
     /// The stored value of element `k` of the row at `vr` (FMI 2.0 layout:
     /// an array's elements at consecutive value references).
     #[inline]
-    pub fn element(&self, vr: ValueReference, k: usize) -> Option<&Value> {
+    pub fn element(&self, vr: ValueReference, k: usize) -> Option<Value> {
         self.get(vr + k as ValueReference)
     }
 
     /// Stores a value for `vr` (checked by the caller against the table).
     #[inline]
     pub fn store(&mut self, vr: ValueReference, v: impl Into<Value>) {
-        self.values[vr as usize] = Some(v.into());
+        let i = vr as usize;
+        match v.into() {
+            Value::Float64(x) => self.store_real(vr, x),
+            other => {
+                self.kinds[i] = Held::Other;
+                self.others[i] = Some(other);
+            }
+        }
+    }
+
+    /// Stores a Float64 for `vr` (checked by the caller against the table).
+    #[inline]
+    pub fn store_real(&mut self, vr: ValueReference, x: f64) {
+        let i = vr as usize;
+        self.kinds[i] = Held::Float64;
+        self.reals[i] = x;
     }
 
     /// Forgets the stored value of `vr`.
     pub fn clear(&mut self, vr: ValueReference) {
-        self.values[vr as usize] = None;
+        let i = vr as usize;
+        self.kinds[i] = Held::Nothing;
+        self.others[i] = None;
     }
 
     /// The number of value references the store holds.
     pub fn len(&self) -> usize {
-        self.values.len()
+        self.kinds.len()
     }
 
     /// Whether the store holds no value reference.
     pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
+        self.kinds.is_empty()
     }
 
     #[cold]
     #[inline(never)]
-    fn not_stored(vr: ValueReference, want: &str, got: Option<&Value>) -> ! {
-        panic!("value reference {vr} is not a stored {want}: {got:?}")
+    fn not_stored(&self, vr: ValueReference, want: &str) -> ! {
+        panic!(
+            "value reference {vr} is not a stored {want}: {:?}",
+            self.get(vr)
+        )
     }
 
     /// A stored Float64. Panics if `vr` holds none (a bug in the model).
     #[inline]
     pub fn real(&self, vr: ValueReference) -> f64 {
-        match self.get(vr) {
-            Some(Value::Float64(x)) => *x,
-            other => Self::not_stored(vr, "Float64", other),
+        let i = vr as usize;
+        match self.kinds.get(i) {
+            Some(Held::Float64) => self.reals[i],
+            _ => self.not_stored(vr, "Float64"),
         }
     }
 
@@ -462,50 +558,61 @@ impl Values {
     /// Panics if it holds none.
     #[inline]
     pub fn float(&self, vr: ValueReference, k: usize) -> f64 {
-        match self.element(vr, k) {
-            Some(Value::Float64(x)) => *x,
-            Some(Value::Float32(x)) => f64::from(*x),
-            other => Self::not_stored(vr + k as ValueReference, "float", other),
+        let vr = vr + k as ValueReference;
+        let i = vr as usize;
+        match self.kinds.get(i) {
+            Some(Held::Float64) => self.reals[i],
+            Some(Held::Other) => match self.others[i] {
+                Some(Value::Float32(x)) => f64::from(x),
+                _ => self.not_stored(vr, "float"),
+            },
+            _ => self.not_stored(vr, "float"),
         }
+    }
+
+    /// A stored value of another type than Float64.
+    #[inline]
+    fn other(&self, vr: ValueReference) -> Option<&Value> {
+        self.others.get(vr as usize).and_then(Option::as_ref)
     }
 
     /// A stored Int32 (or Enumeration). Panics if `vr` holds none.
     pub fn integer(&self, vr: ValueReference) -> i32 {
-        match self.get(vr) {
+        match self.other(vr) {
             Some(Value::Int32(x)) => *x,
-            other => Self::not_stored(vr, "Int32", other),
+            _ => self.not_stored(vr, "Int32"),
         }
     }
 
     /// A stored Boolean. Panics if `vr` holds none.
     pub fn boolean(&self, vr: ValueReference) -> bool {
-        match self.get(vr) {
+        match self.other(vr) {
             Some(Value::Boolean(x)) => *x,
-            other => Self::not_stored(vr, "Boolean", other),
+            _ => self.not_stored(vr, "Boolean"),
         }
     }
 
     /// A stored String. Panics if `vr` holds none.
     pub fn string(&self, vr: ValueReference) -> &str {
-        match self.get(vr) {
+        match self.other(vr) {
             Some(Value::String(s)) => s,
-            other => Self::not_stored(vr, "String", other),
+            _ => self.not_stored(vr, "String"),
         }
     }
 
     /// A stored Binary. Panics if `vr` holds none.
     pub fn binary(&self, vr: ValueReference) -> &[u8] {
-        match self.get(vr) {
+        match self.other(vr) {
             Some(Value::Binary(b)) => b,
-            other => Self::not_stored(vr, "Binary", other),
+            _ => self.not_stored(vr, "Binary"),
         }
     }
 
-    /// The stored value of `vr`, of any type (a clone). Panics if it holds none.
+    /// The stored value of `vr`, of any type (a copy). Panics if it holds none.
     pub fn value(&self, vr: ValueReference) -> Value {
         match self.get(vr) {
-            Some(v) => v.clone(),
-            None => Self::not_stored(vr, "value", None),
+            Some(v) => v,
+            None => self.not_stored(vr, "value"),
         }
     }
 }

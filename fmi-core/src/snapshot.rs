@@ -170,7 +170,7 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
         }
         b.extend_from_slice(&(self.values.len() as u32).to_le_bytes());
         for vr in 0..self.values.len() {
-            write_value(&mut b, self.values.get(vr as u32));
+            write_value(&mut b, self.values.get(vr as u32).as_ref());
         }
         match &self.model {
             None => {

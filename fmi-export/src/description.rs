@@ -2,14 +2,22 @@
 //! its variable table and identity ([`ModelInfo`]), its GUID, and its
 //! documentation sections, as JSON behind one exported C function,
 //! `fmi_export_description`. Both sides of that interface are here, with
-//! its only `unsafe` code: the export ([`export_description!`]) and,
+//! its only `unsafe` code: the export ([`export_description!`](crate::export_description)) and,
 //! with the `loader` feature, the reading ([`describe_library`]).
 
 use fmi_core::{Model, ModelInfo, ModelTable};
 use serde::{Deserialize, Serialize};
 
-/// The name of the exported function (`const char *fmi_export_description(void)`).
+/// The name of the exported function (`char *fmi_export_description(void)`):
+/// the description as NUL-terminated JSON, owned by the caller, who returns
+/// it to [`FREE_SYMBOL`].
 pub const SYMBOL: &str = "fmi_export_description";
+
+/// The name of the function that frees what [`SYMBOL`] returned
+/// (`void fmi_export_description_free(char *)`). Nothing the description
+/// allocates outlives the call pair: a library loaded to be described and
+/// unloaded again leaves no memory behind.
+pub const FREE_SYMBOL: &str = "fmi_export_description_free";
 
 /// The version of the description's format.
 pub const FORMAT: u32 = 1;
@@ -32,13 +40,16 @@ impl Description {
     /// The description of `M`; the error is the model's documentation's.
     pub fn of<M: Model>() -> Result<Self, String> {
         let table = M::table();
-        let documentation = M::documentation(&table)?;
-        Ok(Description {
+        let description = M::documentation(&table).map(|documentation| Description {
             format: FORMAT,
             info: table.info().clone(),
             guid: table.guid().to_owned(),
             documentation,
-        })
+        });
+        // The table is held for instances; none needs it now.
+        drop(table);
+        M::cell().release_unused();
+        description
     }
 
     /// The table, checked against the GUID the library computed.
@@ -67,23 +78,36 @@ pub fn json<M: Model>() -> String {
     })
 }
 
-/// Exports `fmi_export_description` for `model` (part of [`crate::export!`]).
+/// Exports `fmi_export_description` and `fmi_export_description_free` for
+/// `model` (part of [`crate::export!`]).
 #[macro_export]
 macro_rules! export_description {
     ($model:ty) => {
-        /// The model's description for build-fmu: NUL-terminated JSON, valid
-        /// while the library is loaded.
+        /// The model's description for build-fmu: NUL-terminated JSON, owned
+        /// by the caller, who frees it with `fmi_export_description_free`.
         #[no_mangle]
-        pub extern "C" fn fmi_export_description() -> *const ::std::ffi::c_char {
-            static TEXT: ::std::sync::OnceLock<::std::ffi::CString> = ::std::sync::OnceLock::new();
-            TEXT.get_or_init(|| {
-                let json = ::std::panic::catch_unwind($crate::description::json::<$model>)
-                    .unwrap_or_else(|_| {
-                        "{\"Err\":\"the model panicked while describing itself\"}".to_owned()
-                    });
-                ::std::ffi::CString::new(json).unwrap_or_default()
-            })
-            .as_ptr()
+        pub extern "C" fn fmi_export_description() -> *mut ::std::ffi::c_char {
+            let json = ::std::panic::catch_unwind($crate::description::json::<$model>)
+                .unwrap_or_else(|_| {
+                    "{\"Err\":\"the model panicked while describing itself\"}".to_owned()
+                });
+            ::std::ffi::CString::new(json)
+                .unwrap_or_default()
+                .into_raw()
+        }
+
+        /// Frees a description `fmi_export_description` returned (NULL is
+        /// ignored).
+        ///
+        /// # Safety
+        /// `text` is NULL or a pointer `fmi_export_description` returned,
+        /// not freed before.
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi_export_description_free(text: *mut ::std::ffi::c_char) {
+            if !text.is_null() {
+                // SAFETY: the caller passes back what CString::into_raw gave.
+                drop(unsafe { ::std::ffi::CString::from_raw(text) });
+            }
         }
     };
 }
@@ -93,22 +117,29 @@ macro_rules! export_description {
 pub fn describe_library(path: &std::path::Path) -> Result<Description, String> {
     let shown = path.display();
     // SAFETY: loading a library built from this workspace's model crates
-    // (its initialisers are Rust's); the symbol, when present, has the
-    // signature `export_description!` gives it, and returns a
-    // NUL-terminated string that lives as long as the library, which is
-    // copied before the library is unloaded.
+    // (its initialisers are Rust's); the symbols, when present, have the
+    // signatures `export_description!` gives them: the first returns a
+    // NUL-terminated string, copied here and handed back to the second
+    // once, before the library is unloaded.
     let text = unsafe {
         let lib = libloading::Library::new(path).map_err(|e| format!("loading {shown}: {e}"))?;
         let describe = lib
-            .get::<unsafe extern "C" fn() -> *const std::ffi::c_char>(SYMBOL.as_bytes())
+            .get::<unsafe extern "C" fn() -> *mut std::ffi::c_char>(SYMBOL.as_bytes())
             .map_err(|e| {
                 format!("{shown} exports no {SYMBOL} ({e}): is the model exported with fmi_export::export!?")
+            })?;
+        let free = lib
+            .get::<unsafe extern "C" fn(*mut std::ffi::c_char)>(FREE_SYMBOL.as_bytes())
+            .map_err(|e| {
+                format!("{shown} exports no {FREE_SYMBOL} ({e}): rebuild it with this fmi-export")
             })?;
         let p = describe();
         if p.is_null() {
             return Err(format!("{shown}: {SYMBOL} returned NULL"));
         }
-        std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned()
+        let text = std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned();
+        free(p);
+        text
     };
     let result: Result<Description, String> = serde_json::from_str(&text)
         .map_err(|e| format!("{shown}: its description is not readable: {e}"))?;

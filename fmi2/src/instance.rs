@@ -75,6 +75,12 @@ pub type EventInfo = EventUpdate;
 pub trait Fmi2Type: Sized {
     /// The table's type.
     const TYPE: ScalarType;
+    /// Whether it is Real (read through [`Model::compute_real`]).
+    const REAL: bool = false;
+    /// The C value of a Real (only called when [`Fmi2Type::REAL`]).
+    fn from_real(_x: f64) -> Self {
+        unreachable!("only Reals are read as Reals")
+    }
     /// The table value of a C value, or why it is none.
     fn to_value(&self) -> Result<Value, String>;
     /// The C value of a table value.
@@ -83,6 +89,10 @@ pub trait Fmi2Type: Sized {
 
 impl Fmi2Type for f64 {
     const TYPE: ScalarType = ScalarType::Float64;
+    const REAL: bool = true;
+    fn from_real(x: f64) -> Self {
+        x
+    }
     fn to_value(&self) -> Result<Value, String> {
         Ok(Value::Float64(*self))
     }
@@ -472,6 +482,22 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// [`Instance::computed`] of a Real, on the getters' fast path.
+    #[inline(always)]
+    fn computed_real(&mut self, function: Function, variable: Element) -> Result<f64, Status> {
+        let Some(model) = &self.core.model else {
+            return match self.computed_without_model(function, variable, ScalarType::Float64)? {
+                Value::Float64(x) => Ok(x),
+                _ => Ok(f64::NAN),
+            };
+        };
+        match model.compute_real(variable, &self.core.values) {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(x) => Err(self.not_finite(function, variable, x)),
+            Err(e) => Err(self.refuse(function, &e)),
+        }
+    }
+
     /// A computed value that overflowed (Model Exchange: a state the
     /// importer set too large): fmi2Discard, as for a model not defined at
     /// that state (FMI 2.0 section 3.2.2: the integrator reduces its step).
@@ -531,8 +557,12 @@ impl<M: Model> Instance<M> {
             };
             *out = match slot.causality {
                 Causality::Parameter | Causality::Input => match self.core.values.get(vr) {
-                    Some(v) => T::from_value(v),
+                    Some(v) => T::from_value(&v),
                     None => return self.no_value(function, slot),
+                },
+                _ if T::REAL => match self.computed_real(function, self.element(slot)) {
+                    Ok(x) => T::from_real(x),
+                    Err(s) => return s,
                 },
                 _ => match self.computed(function, self.element(slot), T::TYPE) {
                     Ok(v) => T::from_value(&v),

@@ -50,6 +50,12 @@ impl Call {
 pub trait FmiType: Clone + Default {
     /// The type in the function's name (`fmi3Get{TYPE}`).
     const TYPE: ScalarType;
+    /// Whether it is Float64 (read through [`Model::compute_real`]).
+    const REAL: bool = false;
+    /// The C value of a Float64 (only called when [`FmiType::REAL`]).
+    fn from_real(_x: f64) -> Self {
+        unreachable!("only Float64 values are read as Float64")
+    }
     /// The table value of a C value for a variable stored as `storage`, or
     /// why it is none.
     fn to_value(&self, storage: ScalarType) -> Result<Value, String>;
@@ -81,6 +87,10 @@ fmi_type! {
 
 impl FmiType for f64 {
     const TYPE: ScalarType = ScalarType::Float64;
+    const REAL: bool = true;
+    fn from_real(x: f64) -> Self {
+        x
+    }
     fn to_value(&self, _storage: ScalarType) -> Result<Value, String> {
         Ok(Value::Float64(*self))
     }
@@ -542,7 +552,16 @@ impl<M: Model> Instance<M> {
                     self.core
                         .values
                         .get(row_vr)
-                        .map_or_else(T::default, T::from_value)
+                        .map_or_else(T::default, |v| T::from_value(&v))
+                } else if T::REAL && self.core.model.is_some() {
+                    let model = self.core.model.as_ref().expect("checked");
+                    match model.compute_real((row_vr, k), &self.core.values) {
+                        Ok(x) if x.is_finite() => T::from_real(x),
+                        _ => match self.computed(call, (row_vr, k), p) {
+                            Ok(v) => T::from_value(&v),
+                            Err(s) => return s,
+                        },
+                    }
                 } else {
                     match self.computed(call, (row_vr, k), p) {
                         Ok(v) => T::from_value(&v),

@@ -92,7 +92,7 @@ pub fn len(v: &Variable, values: &Values) -> usize {
     match v.dimension {
         None => 1,
         Some(d) => match values.get(d.length) {
-            Some(&Value::Int32(n)) if n >= 1 => (n as usize).min(d.max),
+            Some(Value::Int32(n)) if n >= 1 => (n as usize).min(d.max),
             _ => d.max,
         },
     }

@@ -10,12 +10,56 @@
 //! the fuzzer switched that log category off); every value an accepted
 //! getter returns is finite. FMU states are mostly used by the instance that
 //! made them, sometimes by another (which must refuse them). Under
-//! tests/valgrind.sh it also runs with memcheck.
+//! tests/valgrind.sh it also runs with memcheck. Two models: FlexibleBeam
+//! (arrays, a structural parameter, its own exact step) and the
+//! Reference-FMUs' BouncingBall written with fmi-export (a state event, a
+//! tunable parameter, the default step with its events).
 
 use std::ffi::{c_int, c_void};
+use std::ops::RangeInclusive;
 
 use flexible_beam::variables::Var;
-use fmu_tests::{Instance, Library, LogStore, CO_SIMULATION, DISCARD, ERROR, OK, WARNING};
+use fmu_tests::{
+    Instance, Library, LogStore, BOUNCING_BALL, CO_SIMULATION, DISCARD, ERROR, OK, WARNING,
+};
+
+/// What the fuzzer knows of the model under test.
+struct Target {
+    guid: String,
+    /// One past the largest value reference.
+    vr_count: u32,
+    /// The value references below this one are chosen more often.
+    frequent: u32,
+    /// The computed Real variables (finite whenever a getter succeeds, but
+    /// in the error state).
+    computed: RangeInclusive<u32>,
+    /// The length of the state vector.
+    nx: usize,
+}
+
+impl Target {
+    fn flexible_beam() -> Self {
+        Target {
+            guid: flexible_beam::variables::table().guid().to_owned(),
+            vr_count: Var::VR_COUNT as u32,
+            // The parameters, input and outputs more often than the arrays.
+            frequent: Var::Omega.vr(),
+            computed: Var::TipPosition.vr()..=Var::DerThetaDot.vr(),
+            nx: 2 * beam::MAX_MODES + 2,
+        }
+    }
+
+    fn bouncing_ball(lib: &Library) -> Self {
+        Target {
+            guid: lib.table.guid().to_owned(),
+            vr_count: lib.table.vr_count() as u32,
+            frequent: lib.table.vr_count() as u32,
+            // h, der(h), v, der(v): states and derivatives.
+            computed: lib.vr("h")..=lib.vr("der(v)"),
+            nx: 2,
+        }
+    }
+}
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name)
@@ -56,6 +100,7 @@ struct Live<'a> {
 
 struct Fuzzer<'a> {
     lib: &'a Library,
+    target: &'a Target,
     rng: fastrand::Rng,
     live: Vec<Live<'a>>,
     blobs: Vec<Vec<u8>>,
@@ -74,12 +119,11 @@ impl<'a> Fuzzer<'a> {
     }
 
     fn vr(&mut self) -> u32 {
-        let count = Var::VR_COUNT as u32;
+        let count = self.target.vr_count;
         match self.rng.u8(0..10) {
             0 => self.rng.u32(..),
             1 => self.rng.u32(count..count + 40),
-            // The parameters, input and outputs more often than the arrays.
-            2..=5 => self.rng.u32(0..Var::Omega.vr()),
+            2..=5 => self.rng.u32(0..self.target.frequent),
             _ => self.rng.u32(0..count),
         }
     }
@@ -89,11 +133,11 @@ impl<'a> Fuzzer<'a> {
         (0..n).map(|_| self.vr()).collect()
     }
 
-    /// A state-vector length: mostly the model's (42).
+    /// A state-vector length: mostly the model's.
     fn nx(&mut self) -> usize {
         match self.rng.u8(0..8) {
             0 => self.rng.usize(0..50),
-            _ => 2 * beam::MAX_MODES + 2,
+            _ => self.target.nx,
         }
     }
 
@@ -141,7 +185,7 @@ impl<'a> Fuzzer<'a> {
         if self.live.len() >= 4 {
             return;
         }
-        let guid = flexible_beam::variables::table().guid().to_owned();
+        let guid = self.target.guid.clone();
         let (name, ty, g) = match self.rng.u8(0..10) {
             0 => (None, CO_SIMULATION, Some(guid.as_str())),
             // Model Exchange.
@@ -208,8 +252,7 @@ impl<'a> Fuzzer<'a> {
                         // except NaN in the error state after parameters that did
                         // not build (values for debugging only). fmi2GetRealStatus
                         // is out of sequence there, which tells that state.
-                        let computed = flexible_beam::variables::Var::TipPosition.vr()
-                            ..=flexible_beam::variables::Var::DerThetaDot.vr();
+                        let computed = self.target.computed.clone();
                         let in_error = || (api.fmi2GetRealStatus)(c, 2, &mut 0.0) == ERROR;
                         for (vr, v) in vrs.iter().zip(&out) {
                             assert!(
@@ -521,15 +564,14 @@ impl Drop for Fuzzer<'_> {
     }
 }
 
-#[test]
-fn random_call_sequences() {
-    let lib = Library::load();
+fn fuzz(lib: &Library, target: &Target) {
     let first = env("FUZZ_SEED", 1);
     let seeds = env("FUZZ_SEEDS", 4);
     let iterations = env("FUZZ_ITERATIONS", 3000);
     for seed in first..first + seeds {
         let mut f = Fuzzer {
-            lib: &lib,
+            lib,
+            target,
             rng: fastrand::Rng::with_seed(seed),
             live: Vec::new(),
             blobs: Vec::new(),
@@ -540,4 +582,17 @@ fn random_call_sequences() {
             f.one_call();
         }
     }
+}
+
+#[test]
+fn random_call_sequences() {
+    let lib = Library::load();
+    fuzz(&lib, &Target::flexible_beam());
+}
+
+#[test]
+fn random_call_sequences_on_a_model_with_events() {
+    let lib = Library::load_model(&BOUNCING_BALL);
+    let target = Target::bouncing_ball(&lib);
+    fuzz(&lib, &target);
 }

@@ -269,6 +269,63 @@ pub const BEAM_CONTROLLER: Model = Model {
     table: beam_controller::variables::table,
 };
 
+/// A table read from a model library's own description (the models written
+/// with fmi-export alone are not linked into the tests: their libraries
+/// export the FMI symbols too).
+fn described(model: &Model) -> Arc<ModelTable> {
+    let description = fmi_export::description::describe_library(&library_path(model))
+        .unwrap_or_else(|e| panic!("{e}"));
+    Arc::new(description.table().unwrap_or_else(|e| panic!("{e}")))
+}
+
+macro_rules! reference_model {
+    ($(#[$doc:meta])* $name:ident, $table:ident, $stem:literal, $env:literal) => {
+        fn $table() -> Arc<ModelTable> {
+            static TABLE: std::sync::OnceLock<Arc<ModelTable>> = std::sync::OnceLock::new();
+            Arc::clone(TABLE.get_or_init(|| described(&$name)))
+        }
+
+        $(#[$doc])*
+        pub const $name: Model = Model {
+            stem: $stem,
+            env: $env,
+            table: $table,
+        };
+    };
+}
+
+reference_model!(
+    /// The Reference-FMUs' BouncingBall, written with fmi-export: a state event.
+    BOUNCING_BALL, bouncing_ball_table, "bouncing_ball", "BOUNCING_BALL_LIB"
+);
+reference_model!(
+    /// The Reference-FMUs' Stair: time events, terminateSimulation.
+    STAIR, stair_table, "stair", "STAIR_LIB"
+);
+reference_model!(
+    /// The Reference-FMUs' Feedthrough: every type.
+    FEEDTHROUGH, feedthrough_table, "feedthrough", "FEEDTHROUGH_LIB"
+);
+reference_model!(
+    /// The Reference-FMUs' Dahlquist.
+    DAHLQUIST, dahlquist_table, "dahlquist", "DAHLQUIST_LIB"
+);
+reference_model!(
+    /// The Reference-FMUs' VanDerPol.
+    VAN_DER_POL, van_der_pol_table, "van_der_pol", "VAN_DER_POL_LIB"
+);
+
+impl Library {
+    /// The value reference of the variable named `name`.
+    pub fn vr(&self, name: &str) -> u32 {
+        let info = self.table.info();
+        let i = info
+            .index_of(name)
+            .unwrap_or_else(|| panic!("no variable {name}"));
+        info.variables[i].value_reference
+    }
+}
+
 /// A loaded model library.
 pub struct Library {
     /// Keeps the library mapped while the function pointers are used.
@@ -315,17 +372,18 @@ impl Library {
 
     /// Loads `model`'s library and resolves all 44 entry points.
     pub fn load_model(model: &Model) -> Library {
-        let path = library_path(model);
+        Self::load_path(&library_path(model), (model.table)())
+    }
+
+    /// Loads the FMI 2.0 library at `path` (another exporter's, say) with
+    /// `table` for the GUID the instantiations pass.
+    pub fn load_path(path: &std::path::Path, table: Arc<ModelTable>) -> Library {
         // SAFETY: loading our own FMU library; its initialisers are Rust's.
         unsafe {
-            let lib = libloading::Library::new(&path)
+            let lib = libloading::Library::new(path)
                 .unwrap_or_else(|e| panic!("loading {}: {e}", path.display()));
             let api = Api::load(&lib).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            Library {
-                lib,
-                api,
-                table: (model.table)(),
-            }
+            Library { lib, api, table }
         }
     }
 

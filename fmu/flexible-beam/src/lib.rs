@@ -24,7 +24,7 @@ use beam::{
 };
 use fmi_core::{
     Context, Element, Interface, Model, ModelInfo, ModelTable, StepError, StepOutcome, TableCell,
-    Value, Values,
+    Value, ValueReference, Values,
 };
 use nalgebra::DVector;
 
@@ -299,6 +299,19 @@ impl FlexibleBeam {
         dz
     }
 
+    /// Output `vr` (C x + D u), when it is one.
+    #[inline(always)]
+    fn output(&self, vr: ValueReference, values: &Values) -> Option<f64> {
+        let row = OUTPUT_ROW.get(vr as usize).copied().flatten()?;
+        let d = self.d[row];
+        let feedthrough = if d == 0.0 {
+            0.0
+        } else {
+            d * values.real(Var::TauIn.vr())
+        };
+        Some(self.cx[row] + feedthrough)
+    }
+
     /// The computed variables other than the outputs: the frequencies, the
     /// states and the derivatives (out of the outputs' hot path).
     #[inline(never)]
@@ -390,16 +403,22 @@ impl Model for FlexibleBeam {
 
     #[inline]
     fn compute(&self, (vr, k): Element, values: &Values) -> Result<Value, String> {
-        if let Some(row) = OUTPUT_ROW.get(vr as usize).copied().flatten() {
-            let d = self.d[row];
-            let feedthrough = if d == 0.0 {
-                0.0
-            } else {
-                d * values.real(Var::TauIn.vr())
-            };
-            return Ok(Value::Float64(self.cx[row] + feedthrough));
+        match self.output(vr, values) {
+            Some(y) => Ok(Value::Float64(y)),
+            None => self.compute_other((vr, k), values),
         }
-        self.compute_other((vr, k), values)
+    }
+
+    /// The outputs without a detour through [`Value`] (the getters' path).
+    #[inline]
+    fn compute_real(&self, (vr, k): Element, values: &Values) -> Result<f64, String> {
+        match self.output(vr, values) {
+            Some(y) => Ok(y),
+            None => match self.compute_other((vr, k), values)? {
+                Value::Float64(x) => Ok(x),
+                other => Err(format!("value reference {vr} is {other:?}, not a Float64")),
+            },
+        }
     }
 
     /// Whether the run has left the envelope (1 or 0), then in
