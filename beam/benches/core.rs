@@ -4,7 +4,9 @@
 //! the same run; the open-loop step block by block against the dense exact
 //! step of the same system; and, per basis and N = 1 to 10, the error of
 //! omega[1] and omega[2] against the exact beam with a payload, with the
-//! step's cost. Run with `cargo bench -p beam`.
+//! step's cost; the rotating beam's consistent model (issue 18's
+//! stiffening, Radau IIA with error control) beside the exact linear step,
+//! per N. Run with `cargo bench -p beam`.
 
 mod timer;
 
@@ -58,6 +60,84 @@ fn main() {
     }
     open_loop_steps();
     fidelity();
+    rotation_cost();
+}
+
+/// One step of the rotating beam's consistent model (Radau IIA with error
+/// control, rel_tol 1e-8, the accuracy the tests reach) against the exact
+/// linear step of the same beam, measured in the same run: the thesis
+/// experiment's 3 ms step (0.1 N·m, from its state at 1 s, on the system's
+/// 0.5 kg·m² hub: without one the first-order model needs a hub, see
+/// `beam::rotating`) and the Kane–Ryan–Banerjee spin-up's 10 ms step
+/// (from 4 rad/s, at rest in the hub's frame, after 15 s).
+fn rotation_cost() {
+    use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+    use beam::AssumedModesModel;
+    println!();
+    println!(
+        "{:>3} {:>10} {:>16} {:>16} {:>10} {:>14}",
+        "N", "case", "linear (us)", "consistent (us)", "ratio", "internal steps"
+    );
+    let hub = Parameters {
+        hub_inertia: 0.5,
+        ..Default::default()
+    };
+    let krb = Parameters {
+        length: 10.0,
+        ei: 1.4e4,
+        rho: 1.2,
+        zeta: 0.0,
+        ..Default::default()
+    };
+    for n in [2usize, 4, 10, 20] {
+        let cases: [(&str, Parameters, Drive, f64, f64, f64); 2] = [
+            ("thesis", hub, Drive::Torque, 0.1, 0.003, 1.0),
+            ("spin-up", krb, Drive::Motion, 0.0, 0.01, 15.0),
+        ];
+        for (case, base, drive, input, h, warm) in cases {
+            let p = Parameters { n_modes: n, ..base };
+            let model = AssumedModesModel::new(&p).unwrap();
+            let beam = RotatingBeam::new(&model, RotationModel::Consistent).unwrap();
+            let mut integrator = beam::rotating::integrator(&model, 1e-8);
+            let mut x = vec![0.0; 2 * n + 2];
+            if case == "spin-up" {
+                // Spun up to 4 rad/s: θ̇ = 4, at rest in the rotating frame.
+                x[2 * n + 1] = 4.0;
+            }
+            let system = Driven {
+                beam: &beam,
+                drive,
+                input,
+            };
+            for _ in 0..(warm / h).round() as usize {
+                integrator.advance(&system, &mut x, h).unwrap();
+            }
+            let start = x.clone();
+            let before = integrator.accepted;
+            let mut y = start.clone();
+            integrator.advance(&system, &mut y, h).unwrap();
+            let internal = integrator.accepted - before;
+            let consistent = timer::time_per_call(|| {
+                let mut y = start.clone();
+                let mut it = integrator.clone();
+                it.advance(&system, &mut y, black_box(h)).unwrap();
+                black_box(y);
+            });
+            let sys = BeamSystem::new(&p).unwrap();
+            let mut sim = sys.simulator();
+            sim.step(input, h).unwrap();
+            let linear = timer::time_per_call(|| {
+                sim.step(black_box(input), h).unwrap();
+            });
+            println!(
+                "{n:>3} {case:>10} {:>16.2} {:>16.2} {:>10.0} {:>14}",
+                linear.as_secs_f64() * 1e6,
+                consistent.as_secs_f64() * 1e6,
+                consistent.as_secs_f64() / linear.as_secs_f64(),
+                internal
+            );
+        }
+    }
 }
 
 /// The open-loop step block by block against the dense exact step of the

@@ -23,6 +23,8 @@
 
 use std::f64::consts::PI;
 
+use nalgebra::Complex;
+
 /// One shape function of a beam of length `L` clamped at η = 0, its end at
 /// η = L free or carrying a point mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,5 +236,105 @@ impl ClampedShape {
             return self.beta.powi(4) * self.length;
         }
         self.beta.powi(4) * self.norm_squared() - self.tip_value() * self.tip_shear()
+    }
+}
+
+/// One term c e^{a (η − η₀)} of a shape's slope written as a sum of
+/// exponentials (trigonometric terms as complex ones), anchored where its
+/// modulus is largest on [0, L] so that no term overflows.
+#[derive(Debug, Clone, Copy)]
+struct ExpTerm {
+    c: Complex<f64>,
+    a: Complex<f64>,
+    anchor: f64,
+}
+
+/// ∫_{u₀}^{u₁} uⁿ e^{a u} du for n = 0, 1, 2, where Re(a) u ≤ 0 on the
+/// interval (no growth): by the antiderivative e^{au} Σ_k (−1)^k n!/(n−k)!
+/// u^{n−k}/a^{k+1}, or, when |a| (u₁ − u₀) < 2 (where that form cancels),
+/// by the power series of e^{au} (40 terms: 2⁴⁰/40! < 10⁻³⁵).
+fn exp_moments(a: Complex<f64>, u0: f64, u1: f64) -> [Complex<f64>; 3] {
+    let span = u1 - u0;
+    if a.norm() * span < 2.0 {
+        let mut out = [Complex::new(0.0, 0.0); 3];
+        for (n, o) in out.iter_mut().enumerate() {
+            let mut coef = Complex::new(1.0, 0.0); // a^k / k!
+            for k in 0..40 {
+                let p = (n + k + 1) as i32;
+                *o += coef * ((u1.powi(p) - u0.powi(p)) / p as f64);
+                coef *= a / (k + 1) as f64;
+            }
+        }
+        return out;
+    }
+    let anti = |u: f64| {
+        let e = (a * u).exp();
+        let (a1, a2, a3) = (a, a * a, a * a * a);
+        [
+            e / a1,
+            e * (u / a1 - 1.0 / a2),
+            e * (u * u / a1 - 2.0 * u / a2 + 2.0 / a3),
+        ]
+    };
+    let (f1, f0) = (anti(u1), anti(u0));
+    [f1[0] - f0[0], f1[1] - f0[1], f1[2] - f0[2]]
+}
+
+impl ClampedShape {
+    /// φ' as four exponential terms: β [g e^{β(η−L)} − c e^{−βη}
+    /// + ((σ − i)/2) e^{iβη} + ((σ + i)/2) e^{−iβη}], c = (1 + σ)/2.
+    fn slope_terms(&self) -> [ExpTerm; 4] {
+        let (b, s) = (self.beta, self.sigma);
+        let c = 0.5 * (1.0 + s);
+        let re = |x: f64| Complex::new(x, 0.0);
+        [
+            ExpTerm {
+                c: re(b * self.g),
+                a: re(b),
+                anchor: self.length,
+            },
+            ExpTerm {
+                c: re(-b * c),
+                a: re(-b),
+                anchor: 0.0,
+            },
+            ExpTerm {
+                c: Complex::new(0.5 * b * s, -0.5 * b),
+                a: Complex::new(0.0, b),
+                anchor: 0.0,
+            },
+            ExpTerm {
+                c: Complex::new(0.5 * b * s, 0.5 * b),
+                a: Complex::new(0.0, -b),
+                anchor: 0.0,
+            },
+        ]
+    }
+
+    /// ∫₀ᴸ (w₀ + w₂ η²) φ_a'(η) φ_b'(η) dη in closed form: the product of
+    /// the two slopes is a sum of 16 exponentials, each integrated against
+    /// the quadratic exactly (by the antiderivative or, for small
+    /// exponents, the series), re-anchored at the end of [0, L] where it
+    /// is largest, so that for high modes (e^{βL} ≈ 10²⁶)
+    /// nothing overflows or cancels. It is the geometric stiffness of a
+    /// rotating beam with the axial force w₀ + w₂ η² (see
+    /// [`crate::rotating`]).
+    pub fn weighted_slope_product(&self, other: &ClampedShape, w0: f64, w2: f64) -> f64 {
+        let l = self.length;
+        let mut sum = Complex::new(0.0, 0.0);
+        for s in self.slope_terms() {
+            for t in other.slope_terms() {
+                let a = s.a + t.a;
+                let anchor = if a.re > 0.0 { l } else { 0.0 };
+                // e^{a_s(η−η_s)} e^{a_t(η−η_t)} = e^{a(η−η₀)} e^{a_s(η₀−η_s) + a_t(η₀−η_t)}.
+                let shift = (s.a * (anchor - s.anchor) + t.a * (anchor - t.anchor)).exp();
+                let [j0, j1, j2] = exp_moments(a, -anchor, l - anchor);
+                // w₀ + w₂ (u + η₀)² = (w₀ + w₂ η₀²) + 2 w₂ η₀ u + w₂ u².
+                let integral =
+                    j0 * (w0 + w2 * anchor * anchor) + j1 * (2.0 * w2 * anchor) + j2 * w2;
+                sum += s.c * t.c * shift * integral;
+            }
+        }
+        sum.re
     }
 }

@@ -1,0 +1,420 @@
+//! Rotation effects: the beam's equations when the hub spins fast.
+//!
+//! The thesis's model is linear: it has no centrifugal effects. The
+//! consistent first-order model keeps them. A point at η on the beam sits,
+//! in the hub's frame, at (η − s(η), u(η)), where s(η) = ½ ∫₀^η u'² dξ is
+//! the axial foreshortening of an inextensible beam (second order in the
+//! deflection). Its velocity in the inertial frame has the components
+//! (−ṡ − θ̇ u, u̇ + θ̇ (η − s)), so the kinetic energy, to second order in
+//! the deflection (q, q̇), is
+//!
+//! ```text
+//! T = ½ J_r θ̇² + θ̇ mᵀ q̇ + ½ q̇ᵀ M_qq q̇ + ½ θ̇² qᵀ (M_qq − K_G) q
+//! K_G,ij = ∫₀ᴸ N(η) φ_i' φ_j' dη,  N(η) = ρ (L² − η²)/2 + m_t L
+//! ```
+//!
+//! (J_r the rigid inertia with the hub, m the θ–q coupling of the linear
+//! mass matrix): −θ̇² K_G comes from the foreshortening ∫ρ η s dη + m_t L
+//! s(L), the centrifugal tension N θ̇² acting through the slopes; θ̇² M_qq
+//! from the transverse displacement's own share of the rotation, ½θ̇²∫ρu².
+//! V = ½ qᵀ K q as before. Lagrange's equations (θ is cyclic):
+//!
+//! ```text
+//! M_qq q̈ + m θ̈ + C_qq q̇ + (K − θ̇² D) q = 0
+//! (J_r + qᵀ D q) θ̈ + mᵀ q̈ + 2 θ̇ qᵀ D q̇ = τ,     D = M_qq − K_G
+//! ```
+//!
+//! The hub sees an inertia that depends on the deflection and a Coriolis
+//! torque; the beam a stiffness K + θ̇² (K_G − M_qq). It is first order:
+//! every term of the equations is kept to first order in the deflection
+//! (the energy to second); what is dropped is O(q²) in the beam's equation
+//! (θ̇ ṡ u-type Coriolis terms, the foreshortening's own inertia) and
+//! O(q³) in the hub's. Without K_G (D = M_qq, the "conventional" model)
+//! the stiffness K − θ̇² M_qq loses definiteness once θ̇ passes the
+//! hub-locked first frequency, and the deflection diverges (Kane, Ryan and
+//! Banerjee 1987); with K_G alone (no −θ̇² M_qq) the beam is over-stiffened.
+//! The damping is the linear model's modal C (a rigid rotation undamped).
+//! The equations conserve E = T + V up to the damping: dE/dt = θ̇ τ −
+//! żᵀ C ż.
+//!
+//! [`RotationModel::Linear`] (D = 0) is the thesis's model, bit for bit the
+//! same matrices.
+//!
+//! The model needs a hub for the torque drive. K_G outweighs M_qq on the
+//! beam's shapes (the foreshortening pulls mass inwards), so J(q) falls
+//! with the deflection; the hub's own share of the inertia, the Schur
+//! complement J_r − mᵀ M_qq⁻¹ m, tends to J_h as N grows (4.6e-4 kg·m² at
+//! N = 10 on the thesis's massless hub). When −qᵀ D q reaches it the
+//! truncated mass matrix is no longer positive definite: on the thesis's
+//! direct drive (J_h = 0) this happens in the 0.1 N·m step for N ≥ 10. The
+//! motion drive (θ̈ given) has no such limit; with the system's 0.5 kg·m²
+//! hub the torque drive holds at any N.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::assumed_modes::AssumedModesModel;
+use crate::ModelError;
+
+/// Which rotation effects the equations keep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RotationModel {
+    /// None: the thesis's linear model (D = 0).
+    Linear,
+    /// Centrifugal softening only (D = M_qq): diverges near the hub-locked
+    /// first frequency; kept to show why it is not used.
+    Conventional,
+    /// The consistent first-order model (D = M_qq − K_G).
+    Consistent,
+}
+
+/// How the hub is driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// The torque τ is the input; θ̈ follows.
+    Torque,
+    /// The hub's acceleration θ̈ is the input (the hub follows a prescribed
+    /// motion); τ is what that motion needs.
+    Motion,
+}
+
+/// The rotating beam's equations for one configuration: the state is
+/// x = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇), the physical coordinates z = (q, θ)
+/// and their rates.
+#[derive(Debug, Clone)]
+pub struct RotatingBeam {
+    n: usize,
+    model: RotationModel,
+    m_qq: DMatrix<f64>,
+    m_tq: DVector<f64>,
+    j_rigid: f64,
+    k_qq: DMatrix<f64>,
+    c_qq: DMatrix<f64>,
+    /// The geometric stiffness per unit θ̇², K_G.
+    k_g: DMatrix<f64>,
+    /// D = M_qq − K_G (consistent), M_qq (conventional), 0 (linear).
+    d: DMatrix<f64>,
+    /// The Cholesky factor of M_qq (the motion drive's solve).
+    m_qq_chol: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    /// LU of the linear mass matrix M₀ and M₀⁻¹ e_θ (the torque drive's
+    /// solve: M(q) = M₀ + e_θ e_θᵀ qᵀDq, by Sherman–Morrison).
+    m0_lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    m0_inv_e: DVector<f64>,
+}
+
+/// The accelerations and the torque at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accelerations {
+    /// q̈ (N entries).
+    pub q: DVector<f64>,
+    /// θ̈.
+    pub theta: f64,
+    /// τ: the input (torque drive) or what the motion needs (motion drive).
+    pub tau: f64,
+}
+
+impl RotatingBeam {
+    /// The equations of `model`'s beam under the rotation effects `which`.
+    pub fn new(model: &AssumedModesModel, which: RotationModel) -> Result<Self, ModelError> {
+        let p = model.params();
+        let n = model.n_modes();
+        let (l, rho, mt) = (p.length, p.rho, p.tip_mass);
+        let mass = model.mass();
+        let m_qq = mass.view((0, 0), (n, n)).clone_owned();
+        let m_tq = mass.view((0, n), (n, 1)).column(0).clone_owned();
+        // N(η) = ρ (L² − η²)/2 + m_t L: w₀ + w₂ η².
+        let (w0, w2) = (0.5 * rho * l * l + mt * l, -0.5 * rho);
+        let shapes = model.shapes();
+        let k_g = DMatrix::from_fn(n, n, |i, j| {
+            let (a, b) = if i <= j { (i, j) } else { (j, i) };
+            shapes[a].weighted_slope_product(&shapes[b], w0, w2)
+        });
+        let d = match which {
+            RotationModel::Linear => DMatrix::zeros(n, n),
+            RotationModel::Conventional => m_qq.clone(),
+            RotationModel::Consistent => &m_qq - &k_g,
+        };
+        let m_qq_chol = m_qq
+            .clone()
+            .cholesky()
+            .ok_or_else(|| ModelError::Numerical("M_qq is not positive definite".into()))?;
+        let m0_lu = mass.clone().lu();
+        let mut e = DVector::zeros(n + 1);
+        e[n] = 1.0;
+        let m0_inv_e = m0_lu
+            .solve(&e)
+            .ok_or_else(|| ModelError::Numerical("the mass matrix is singular".into()))?;
+        Ok(RotatingBeam {
+            n,
+            model: which,
+            m_qq,
+            m_tq,
+            j_rigid: mass[(n, n)],
+            k_qq: model.stiffness().view((0, 0), (n, n)).clone_owned(),
+            c_qq: model.damping().view((0, 0), (n, n)).clone_owned(),
+            k_g,
+            d,
+            m_qq_chol,
+            m0_lu,
+            m0_inv_e,
+        })
+    }
+
+    /// Number of modes N.
+    pub fn n_modes(&self) -> usize {
+        self.n
+    }
+
+    /// The rotation effects kept.
+    pub fn rotation_model(&self) -> RotationModel {
+        self.model
+    }
+
+    /// The geometric stiffness per unit θ̇², K_G (N × N).
+    pub fn geometric_stiffness(&self) -> &DMatrix<f64> {
+        &self.k_g
+    }
+
+    /// D: the deflection's share of the centrifugal terms.
+    pub fn centrifugal(&self) -> &DMatrix<f64> {
+        &self.d
+    }
+
+    /// The accelerations at state `x` (length 2N + 2) under `input`: τ for
+    /// [`Drive::Torque`], θ̈ for [`Drive::Motion`].
+    pub fn accelerations(&self, x: &[f64], drive: Drive, input: f64) -> Accelerations {
+        let n = self.n;
+        let q = DVector::from_column_slice(&x[..n]);
+        let qd = DVector::from_column_slice(&x[n + 1..2 * n + 1]);
+        let w = x[2 * n + 1];
+        let dq = &self.d * &q;
+        // The beam's forces other than inertia: −C q̇ − (K − θ̇² D) q.
+        let f_q = -(&self.c_qq * &qd) - &self.k_qq * &q + &dq * (w * w);
+        match drive {
+            Drive::Torque => {
+                // [M_qq m; mᵀ J_r + qᵀDq] z̈ = (f_q, τ − 2θ̇ qᵀ D q̇).
+                let mut r = DVector::zeros(n + 1);
+                r.rows_mut(0, n).copy_from(&f_q);
+                r[n] = input - 2.0 * w * dq.dot(&qd);
+                let y = self.m0_lu.solve(&r).expect("factored at build");
+                let delta = q.dot(&dq);
+                let zdd = if delta == 0.0 {
+                    y
+                } else {
+                    let factor = delta * y[n] / (1.0 + delta * self.m0_inv_e[n]);
+                    &y - &self.m0_inv_e * factor
+                };
+                Accelerations {
+                    q: zdd.rows(0, n).clone_owned(),
+                    theta: zdd[n],
+                    tau: input,
+                }
+            }
+            Drive::Motion => {
+                let qdd = self.m_qq_chol.solve(&(f_q - &self.m_tq * input));
+                let tau = (self.j_rigid + q.dot(&dq)) * input
+                    + self.m_tq.dot(&qdd)
+                    + 2.0 * w * dq.dot(&qd);
+                Accelerations {
+                    q: qdd,
+                    theta: input,
+                    tau,
+                }
+            }
+        }
+    }
+
+    /// ẋ at `x`: (q̇, θ̇, q̈, θ̈), with the torque.
+    pub fn rates(&self, x: &[f64], drive: Drive, input: f64, dx: &mut [f64]) -> f64 {
+        let n = self.n;
+        let acc = self.accelerations(x, drive, input);
+        dx[..n + 1].copy_from_slice(&x[n + 1..]);
+        dx[n + 1..2 * n + 1].copy_from_slice(acc.q.as_slice());
+        dx[2 * n + 1] = acc.theta;
+        acc.tau
+    }
+
+    /// The exact Jacobian of ẋ and of τ at `x`: (∂ẋ/∂x, ∂ẋ/∂input,
+    /// ∂τ/∂x, ∂τ/∂input). For the torque drive τ is the input.
+    pub fn jacobian(
+        &self,
+        x: &[f64],
+        drive: Drive,
+        input: f64,
+    ) -> (DMatrix<f64>, DVector<f64>, DVector<f64>, f64) {
+        let n = self.n;
+        let s = 2 * n + 2;
+        let q = DVector::from_column_slice(&x[..n]);
+        let qd = DVector::from_column_slice(&x[n + 1..2 * n + 1]);
+        let w = x[2 * n + 1];
+        let dq = &self.d * &q;
+        let dqd = &self.d * &qd;
+        let acc = self.accelerations(x, drive, input);
+        let mut a = DMatrix::zeros(s, s);
+        for i in 0..n + 1 {
+            a[(i, n + 1 + i)] = 1.0;
+        }
+        // ∂f_q/∂(q, q̇, θ̇) of f_q = −C q̇ − (K − θ̇² D) q.
+        let df_q_dq = -&self.k_qq + &self.d * (w * w);
+        let df_q_dqd = -&self.c_qq;
+        let df_q_dw = &dq * (2.0 * w);
+        let mut b = DVector::zeros(s);
+        let mut dtau = DVector::zeros(s);
+        let dtau_du;
+        match drive {
+            Drive::Torque => {
+                // M(q) z̈ = r: ∂z̈ = M(q)⁻¹ (∂r − (∂M) z̈), ∂M/∂q_k = 2 (Dq)_k e eᵀ.
+                let mut dr = DMatrix::zeros(n + 1, s);
+                dr.view_mut((0, 0), (n, n)).copy_from(&df_q_dq);
+                dr.view_mut((0, n + 1), (n, n)).copy_from(&df_q_dqd);
+                dr.view_mut((0, 2 * n + 1), (n, 1)).copy_from(&df_q_dw);
+                for k in 0..n {
+                    // r_θ = τ − 2θ̇ qᵀDq̇, less (∂M/∂q_k) z̈.
+                    dr[(n, k)] = -2.0 * w * dqd[k] - 2.0 * dq[k] * acc.theta;
+                    dr[(n, n + 1 + k)] = -2.0 * w * dq[k];
+                }
+                dr[(n, 2 * n + 1)] = -2.0 * q.dot(&dqd);
+                let mm = self.mass_at(&q);
+                let lu = mm.lu();
+                let dzdd = lu.solve(&dr).expect("the mass matrix is positive definite");
+                a.view_mut((n + 1, 0), (n + 1, s)).copy_from(&dzdd);
+                let mut e = DVector::zeros(n + 1);
+                e[n] = 1.0;
+                let bz = lu.solve(&e).expect("the mass matrix is positive definite");
+                b.rows_mut(n + 1, n + 1).copy_from(&bz);
+                dtau_du = 1.0;
+            }
+            Drive::Motion => {
+                // M_qq q̈ = f_q − m θ̈; θ̈ = input.
+                let inv = |m: &DMatrix<f64>| self.m_qq_chol.solve(m);
+                let dqdd_dq = inv(&df_q_dq);
+                let dqdd_dqd = inv(&df_q_dqd);
+                let dqdd_dw = self.m_qq_chol.solve(&df_q_dw);
+                let dqdd_du = -self.m_qq_chol.solve(&self.m_tq);
+                a.view_mut((n + 1, 0), (n, n)).copy_from(&dqdd_dq);
+                a.view_mut((n + 1, n + 1), (n, n)).copy_from(&dqdd_dqd);
+                a.view_mut((n + 1, 2 * n + 1), (n, 1)).copy_from(&dqdd_dw);
+                b.rows_mut(n + 1, n).copy_from(&dqdd_du);
+                b[2 * n + 1] = 1.0;
+                // τ = (J_r + qᵀDq) a + mᵀ q̈ + 2 θ̇ qᵀ D q̇.
+                let u = input;
+                for k in 0..n {
+                    dtau[k] =
+                        2.0 * dq[k] * u + self.m_tq.dot(&dqdd_dq.column(k)) + 2.0 * w * dqd[k];
+                    dtau[n + 1 + k] = self.m_tq.dot(&dqdd_dqd.column(k)) + 2.0 * w * dq[k];
+                }
+                dtau[2 * n + 1] = self.m_tq.dot(&dqdd_dw) + 2.0 * q.dot(&dqd);
+                dtau_du = self.j_rigid + q.dot(&dq) + self.m_tq.dot(&dqdd_du);
+            }
+        }
+        (a, b, dtau, dtau_du)
+    }
+
+    /// M(q) = M₀ + e_θ e_θᵀ qᵀ D q.
+    pub fn mass_at(&self, q: &DVector<f64>) -> DMatrix<f64> {
+        let n = self.n;
+        let mut m = DMatrix::zeros(n + 1, n + 1);
+        m.view_mut((0, 0), (n, n)).copy_from(&self.m_qq);
+        m.view_mut((0, n), (n, 1)).copy_from(&self.m_tq);
+        m.view_mut((n, 0), (1, n)).copy_from(&self.m_tq.transpose());
+        m[(n, n)] = self.j_rigid + q.dot(&(&self.d * q));
+        m
+    }
+
+    /// E = T + V at `x` (the energy the equations conserve without damping
+    /// and torque).
+    pub fn energy(&self, x: &[f64]) -> f64 {
+        let n = self.n;
+        let q = DVector::from_column_slice(&x[..n]);
+        let zd = DVector::from_column_slice(&x[n + 1..]);
+        let kinetic = 0.5 * zd.dot(&(self.mass_at(&q) * &zd));
+        kinetic + 0.5 * q.dot(&(&self.k_qq * &q))
+    }
+
+    /// The natural frequencies (rad/s, ascending) of small vibrations about
+    /// a steady spin at `rate`: the beam's stiffness K + rate² (K_G − M_qq)
+    /// (for the model kept: K − rate² D), with the hub locked or free. A
+    /// frequency whose square is negative (the conventional model past its
+    /// limit) is returned as −√|ω²|: an unstable, growing mode.
+    pub fn spinning_frequencies(&self, rate: f64, hub_locked: bool) -> Vec<f64> {
+        let n = self.n;
+        let k = &self.k_qq - &self.d * (rate * rate);
+        let m = if hub_locked {
+            self.m_qq.clone()
+        } else {
+            // The free hub: θ = −mᵀ q / J_r in every flexible mode; the
+            // Schur complement of the hub's inertia.
+            &self.m_qq - &self.m_tq * self.m_tq.transpose() / self.j_rigid
+        };
+        let chol = m.cholesky().expect("the mass is positive definite");
+        let l_inv = chol
+            .l()
+            .solve_lower_triangular(&DMatrix::identity(n, n))
+            .expect("a Cholesky factor is regular");
+        let reduced = &l_inv * k * l_inv.transpose();
+        let reduced = (&reduced + reduced.transpose()) * 0.5;
+        let mut w2: Vec<f64> = reduced
+            .symmetric_eigen()
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        w2.sort_by(f64::total_cmp);
+        w2.into_iter()
+            .map(|x| x.signum() * x.abs().sqrt())
+            .collect()
+    }
+}
+
+/// The hub's acceleration in Kane, Ryan and Banerjee's spin-up (J.
+/// Guidance 10(2), 1987) at time `t`: θ̇ = ω_s/T_s (t − T_s/(2π)
+/// sin(2πt/T_s)) up to T_s, then ω_s, so θ̈ = ω_s/T_s (1 − cos(2πt/T_s))
+/// up to T_s, then 0.
+pub fn spin_up_acceleration(omega_s: f64, t_s: f64, t: f64) -> f64 {
+    if t < t_s {
+        omega_s / t_s * (1.0 - (2.0 * std::f64::consts::PI * t / t_s).cos())
+    } else {
+        0.0
+    }
+}
+
+/// The integrator for `model`'s rotating beam at `rel_tol`: the states'
+/// nominals ([`crate::state_space::physical_scales`]), the deflections,
+/// the hub angle, the deflection rates and the hub rate each a group.
+pub fn integrator(model: &AssumedModesModel, rel_tol: f64) -> crate::implicit::Integrator {
+    let n = model.n_modes();
+    let groups = (0..2 * n + 2)
+        .map(|i| match i {
+            i if i < n => 0,
+            i if i == n => 1,
+            i if i < 2 * n + 1 => 2,
+            _ => 3,
+        })
+        .collect();
+    crate::implicit::Integrator::new(rel_tol, crate::state_space::physical_scales(model))
+        .with_groups(groups)
+}
+
+/// The rotating beam under an input held over a step, as the integrator
+/// ([`crate::implicit`]) sees it.
+pub struct Driven<'a> {
+    /// The equations.
+    pub beam: &'a RotatingBeam,
+    /// What the input is.
+    pub drive: Drive,
+    /// τ or θ̈, held.
+    pub input: f64,
+}
+
+impl crate::implicit::System for Driven<'_> {
+    fn dimension(&self) -> usize {
+        2 * self.beam.n + 2
+    }
+
+    fn rates(&self, x: &[f64], dx: &mut [f64]) {
+        self.beam.rates(x, self.drive, self.input, dx);
+    }
+
+    fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
+        self.beam.jacobian(x, self.drive, self.input).0
+    }
+}
