@@ -151,25 +151,7 @@ unsafe fn with_states<M: Model>(
     function: Function,
     f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
 ) -> c_int {
-    let Some(s) = slot::<M>(c) else {
-        return Status::Error as c_int;
-    };
-    let slot: *mut Slot<M> = s;
-    match catch_unwind(AssertUnwindSafe(|| {
-        let slot = &mut *slot;
-        let status = f(&mut slot.instance, &mut slot.states);
-        slot.instance.trace_return(function, status);
-        status
-    })) {
-        Ok(status) => status as c_int,
-        Err(payload) => {
-            let text = panic_text(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                (*slot).instance.panicked(function, &text)
-            }));
-            Status::Error as c_int
-        }
-    }
+    with_slot::<M>(c, function, |slot| f(&mut slot.instance, &mut slot.states))
 }
 
 /// Runs `f` on the instance behind `c`, catching panics.
@@ -190,6 +172,7 @@ unsafe fn with<M: Model>(
 ///
 /// # Safety
 /// `c` is NULL or an instance returned by [`instantiate`] and not yet freed.
+#[inline]
 unsafe fn with_slot<M: Model>(
     c: Component,
     function: Function,

@@ -9,7 +9,7 @@
 
 use std::ffi::{c_char, CStr, CString};
 
-use fmu_tests::harness3::{Kind, Library3};
+use fmu_tests::harness3::{Instance3, Kind, Library3};
 use fmu_tests::{Library, ERROR, FEEDTHROUGH, OK};
 
 #[test]
@@ -242,24 +242,7 @@ fn fmi3_every_type_goes_through() {
     let bytes: Vec<u8> = (0..=255).collect();
     // SAFETY: arrays of their sizes; the returned bytes are read before the next call.
     unsafe {
-        let mut sizes = [0usize];
-        let mut values = [std::ptr::null::<u8>()];
-        assert_eq!(
-            (inst.api().fmi3GetBinary)(
-                inst.c,
-                bin_out.as_ptr(),
-                1,
-                sizes.as_mut_ptr(),
-                values.as_mut_ptr(),
-                1
-            ),
-            OK
-        );
-        assert_eq!(
-            std::slice::from_raw_parts(values[0], sizes[0]),
-            b"foo",
-            "the start value"
-        );
+        assert_eq!(binary(&inst, bin_out[0]), b"foo", "the start value");
         assert_eq!(
             (inst.api().fmi3SetBinary)(
                 inst.c,
@@ -271,18 +254,7 @@ fn fmi3_every_type_goes_through() {
             ),
             OK
         );
-        assert_eq!(
-            (inst.api().fmi3GetBinary)(
-                inst.c,
-                bin_out.as_ptr(),
-                1,
-                sizes.as_mut_ptr(),
-                values.as_mut_ptr(),
-                1
-            ),
-            OK
-        );
-        assert_eq!(std::slice::from_raw_parts(values[0], sizes[0]), &bytes[..]);
+        assert_eq!(binary(&inst, bin_out[0]), bytes);
         let (s_in, s_out) = ([lib.vr("String_input")], [lib.vr("String_output")]);
         let text = CString::new("Résultat").unwrap();
         assert_eq!(
@@ -335,20 +307,7 @@ fn fmi3_every_type_goes_through() {
             OK
         );
         assert_eq!((fresh.api().fmi3SetFMUState)(fresh.c, state), OK);
-        let mut sizes = [0usize];
-        let mut values = [std::ptr::null::<u8>()];
-        assert_eq!(
-            (fresh.api().fmi3GetBinary)(
-                fresh.c,
-                bin_out.as_ptr(),
-                1,
-                sizes.as_mut_ptr(),
-                values.as_mut_ptr(),
-                1
-            ),
-            OK
-        );
-        assert_eq!(std::slice::from_raw_parts(values[0], sizes[0]), b"xyz");
+        assert_eq!(binary(&fresh, bin_out[0]), b"xyz");
         assert_eq!((fresh.api().fmi3FreeFMUState)(fresh.c, &mut state), OK);
     }
 }
@@ -399,4 +358,27 @@ fn fmi3_a_value_that_does_not_fit_or_is_of_another_type_is_refused() {
         "{:?}",
         log.records()
     );
+}
+
+/// The Binary variable `vr` of `inst`, read with fmi3GetBinary (which must
+/// return fmi3OK) and copied before the next call.
+fn binary(inst: &Instance3, vr: u32) -> Vec<u8> {
+    let mut sizes = [0usize];
+    let mut values = [std::ptr::null::<u8>()];
+    // SAFETY: arrays of one element, as nValueReferences and nValues say;
+    // the bytes are valid until the next call on the instance.
+    unsafe {
+        assert_eq!(
+            (inst.api().fmi3GetBinary)(
+                inst.c,
+                [vr].as_ptr(),
+                1,
+                sizes.as_mut_ptr(),
+                values.as_mut_ptr(),
+                1
+            ),
+            OK
+        );
+        std::slice::from_raw_parts(values[0], sizes[0]).to_vec()
+    }
 }
