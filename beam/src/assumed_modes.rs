@@ -141,6 +141,29 @@ impl AssumedModesModel {
         w
     }
 
+    /// The bending moment at η of the centrifugal loads per unit θ̇² and
+    /// unit q_i, for a beam spinning at θ̇ (force summation as
+    /// [`AssumedModesModel::moment_weights`], in the hub's frame): a point
+    /// at ξ beyond η, deflected by u(ξ), needs the transverse force
+    /// −ρ θ̇² u(ξ) (its centripetal acceleration across the beam) and the
+    /// radial −ρ θ̇² ξ, whose moment about the deflected point (η, u(η)) is
+    /// the arm u(ξ) − u(η). Their sum is
+    /// θ̇² [ρ (η ∫_η^L u dξ − u(η) (L² − η²)/2) + m_t (η u(L) − L u(η))],
+    /// these weights times q; 0 at the root (the hub's equation holds
+    /// unchanged) and at the tip.
+    pub fn centrifugal_moment_weights(&self, eta: f64) -> DVector<f64> {
+        let p = &self.params;
+        let (l, rho, mt) = (p.length, p.rho, p.tip_mass);
+        DVector::from_iterator(
+            self.n_modes(),
+            self.shapes.iter().map(|s| {
+                let at = s.value(eta);
+                rho * (eta * s.integral_beyond(eta) - at * 0.5 * (l * l - eta * eta))
+                    + mt * (eta * s.tip_value() - l * at)
+            }),
+        )
+    }
+
     /// Mass matrix M, (N+1)×(N+1), θ last.
     pub fn mass(&self) -> &DMatrix<f64> {
         &self.mass

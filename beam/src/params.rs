@@ -5,65 +5,89 @@ use std::fmt;
 /// Largest number of assumed modes the model supports.
 pub const MAX_MODES: usize = 20;
 
-/// The assumed shapes of the beam's deflection.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Basis {
-    /// The clamped-free beam's modes (the thesis's basis).
-    ClampedFree,
-    /// The modes of the clamped beam carrying the tip mass at its free end:
-    /// the clamped-free ones without a tip mass, and far faster to converge
-    /// with one.
-    ClampedPayload,
-}
-
-impl Basis {
-    /// Every basis, in the order of their interface values 1, 2.
-    pub const ALL: [Basis; 2] = [Basis::ClampedFree, Basis::ClampedPayload];
-
-    /// The interface name (`clamped_free`, `clamped_payload`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Basis::ClampedFree => "clamped_free",
-            Basis::ClampedPayload => "clamped_payload",
+/// Declares an enumeration of the interface (a parameter whose values are
+/// named items, 1, 2, …): the Rust enum with its items in order (`ALL`),
+/// each item's interface name, value and description, what the choice is
+/// about (`DESCRIPTION`), the (name, value, description) triples of the
+/// model description (`items`), and `from_value`, whose error names the
+/// parameter and the allowed items.
+macro_rules! interface_enum {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident {
+            parameter: $parameter:literal,
+            about: $about:literal,
+            allowed: $allowed:literal,
+            $( $(#[$item_meta:meta])* $item:ident = $value:literal, $text:literal, $description:literal; )+
         }
-    }
-
-    /// The interface value: its place in [`Basis::ALL`], from 1.
-    pub const fn value(self) -> i32 {
-        match self {
-            Basis::ClampedFree => 1,
-            Basis::ClampedPayload => 2,
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $name {
+            $( $(#[$item_meta])* $item, )+
         }
-    }
 
-    /// The basis of an interface value; another value names the allowed items.
-    pub fn from_value(value: i32) -> Result<Basis, ParameterError> {
-        Basis::ALL
-            .into_iter()
-            .find(|b| b.value() == value)
-            .ok_or_else(|| ParameterError {
-                name: "basis",
-                value: value.to_string(),
-                allowed: "clamped_free (1), clamped_payload (2)",
-            })
-    }
+        impl $name {
+            /// Every item, in the order of their interface values from 1.
+            pub const ALL: [$name; [$($value),+].len()] = [$($name::$item),+];
 
-    /// What the choice is about, in a sentence.
-    pub const DESCRIPTION: &'static str = "The assumed shapes of the beam's deflection";
+            /// What the choice is about, in a sentence.
+            pub const DESCRIPTION: &'static str = $about;
 
-    /// (name, value, description) of every basis, in order.
-    pub fn items() -> [(&'static str, i32, &'static str); 2] {
-        Basis::ALL.map(|b| (b.name(), b.value(), b.description()))
-    }
+            /// The interface name.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($name::$item => $text,)+
+                }
+            }
 
-    /// What it is, in a sentence.
-    pub const fn description(self) -> &'static str {
-        match self {
-            Basis::ClampedFree => "The clamped-free beam's modes (the thesis's basis)",
-            Basis::ClampedPayload => {
-                "The modes of the clamped beam carrying the tip mass at its end (the clamped-free ones without a tip mass)"
+            /// The interface value, from 1.
+            pub const fn value(self) -> i32 {
+                match self {
+                    $($name::$item => $value,)+
+                }
+            }
+
+            /// What it is, in a sentence.
+            pub const fn description(self) -> &'static str {
+                match self {
+                    $($name::$item => $description,)+
+                }
+            }
+
+            /// (name, value, description) of every item, in order.
+            pub fn items() -> [(&'static str, i32, &'static str); [$($value),+].len()] {
+                $name::ALL.map(|i| (i.name(), i.value(), i.description()))
+            }
+
+            /// The item of an interface value; another value names the items.
+            pub fn from_value(value: i32) -> Result<$name, $crate::params::ParameterError> {
+                $name::ALL
+                    .into_iter()
+                    .find(|i| i.value() == value)
+                    .ok_or_else(|| $crate::params::ParameterError {
+                        name: $parameter,
+                        value: value.to_string(),
+                        allowed: $allowed,
+                    })
             }
         }
+    };
+}
+pub(crate) use interface_enum;
+
+interface_enum! {
+    /// The assumed shapes of the beam's deflection.
+    pub enum Basis {
+        parameter: "basis",
+        about: "The assumed shapes of the beam's deflection",
+        allowed: "clamped_free (1), clamped_payload (2)",
+        /// The clamped-free beam's modes (the thesis's basis).
+        ClampedFree = 1, "clamped_free", "The clamped-free beam's modes (the thesis's basis)";
+        /// The modes of the clamped beam carrying the tip mass at its free
+        /// end: the clamped-free ones without a tip mass, and far faster to
+        /// converge with one.
+        ClampedPayload = 2, "clamped_payload", "The modes of the clamped beam carrying the tip mass at its end (the clamped-free ones without a tip mass)";
     }
 }
 

@@ -16,78 +16,29 @@
 
 use std::f64::consts::PI;
 
-use crate::params::ParameterError;
+use crate::params::interface_enum;
 
 /// Longest accepted `slew_time` (s): the reference keeps every set-point
 /// change of the last `slew_time`, so its cost grows with it.
 pub const MAX_SLEW_TIME: f64 = 1000.0;
 
-/// The input shaper on the set-point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Shaper {
-    /// No shaping: the profile itself.
-    None,
-    /// Zero vibration: two impulses half a damped period apart.
-    Zv,
-    /// Zero vibration and derivative: three impulses, robust to an error in
-    /// the mode's frequency.
-    Zvd,
+interface_enum! {
+    /// The input shaper on the set-point.
+    pub enum Shaper {
+        parameter: "shaper",
+        about: "The input shaper on the set-point, tuned to the design loop's first flexible mode",
+        allowed: "none (1), zv (2), zvd (3)",
+        /// No shaping: the profile itself.
+        None = 1, "none", "No shaper: the set-point follows the profile";
+        /// Zero vibration: two impulses half a damped period apart.
+        Zv = 2, "zv", "Zero vibration: two impulses half a damped period apart";
+        /// Zero vibration and derivative: three impulses, robust to an error
+        /// in the mode's frequency.
+        Zvd = 3, "zvd", "Zero vibration and derivative: three impulses over a damped period, robust to a frequency error";
+    }
 }
 
 impl Shaper {
-    /// Every shaper, in the order of their interface values 1, 2, 3.
-    pub const ALL: [Shaper; 3] = [Shaper::None, Shaper::Zv, Shaper::Zvd];
-
-    /// What the choice is about, in a sentence.
-    pub const DESCRIPTION: &'static str =
-        "The input shaper on the set-point, tuned to the design loop's first flexible mode";
-
-    /// The interface name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Shaper::None => "none",
-            Shaper::Zv => "zv",
-            Shaper::Zvd => "zvd",
-        }
-    }
-
-    /// The interface value, from 1.
-    pub const fn value(self) -> i32 {
-        match self {
-            Shaper::None => 1,
-            Shaper::Zv => 2,
-            Shaper::Zvd => 3,
-        }
-    }
-
-    /// What it is, in a sentence.
-    pub const fn description(self) -> &'static str {
-        match self {
-            Shaper::None => "No shaper: the set-point follows the profile",
-            Shaper::Zv => "Zero vibration: two impulses half a damped period apart",
-            Shaper::Zvd => {
-                "Zero vibration and derivative: three impulses over a damped period, robust to a frequency error"
-            }
-        }
-    }
-
-    /// (name, value, description) of every shaper, in order.
-    pub fn items() -> [(&'static str, i32, &'static str); 3] {
-        Shaper::ALL.map(|s| (s.name(), s.value(), s.description()))
-    }
-
-    /// The shaper of an interface value; another value names the items.
-    pub fn from_value(value: i32) -> Result<Shaper, ParameterError> {
-        Shaper::ALL
-            .into_iter()
-            .find(|s| s.value() == value)
-            .ok_or_else(|| ParameterError {
-                name: "shaper",
-                value: value.to_string(),
-                allowed: "none (1), zv (2), zvd (3)",
-            })
-    }
-
     /// The impulses (delay in s, amplitude) that cancel a mode of natural
     /// frequency `omega` (rad/s) and damping `zeta`. An overdamped mode
     /// (ζ ≥ 1) has no residual oscillation: a single impulse.

@@ -53,6 +53,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::assumed_modes::AssumedModesModel;
+use crate::params::interface_enum;
+use crate::state_space::{acceleration_outputs, Output, StateSpace};
 use crate::ModelError;
 
 /// Which rotation effects the equations keep.
@@ -67,14 +69,18 @@ pub enum RotationModel {
     Consistent,
 }
 
-/// How the hub is driven.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Drive {
-    /// The torque τ is the input; θ̈ follows.
-    Torque,
-    /// The hub's acceleration θ̈ is the input (the hub follows a prescribed
-    /// motion); τ is what that motion needs.
-    Motion,
+interface_enum! {
+    /// How the hub is driven.
+    pub enum Drive {
+        parameter: "drive",
+        about: "How the hub is driven: by a torque, or along a prescribed motion",
+        allowed: "torque (1), motion (2)",
+        /// The torque τ is the input; θ̈ follows.
+        Torque = 1, "torque", "The joint torque is the input (tau_in); the hub's motion follows";
+        /// The hub's acceleration θ̈ is the input (the hub follows a
+        /// prescribed motion); τ is what that motion needs.
+        Motion = 2, "motion", "The hub follows the prescribed acceleration theta_ddot_in; tau is the torque that motion needs";
+    }
 }
 
 /// The rotating beam's equations for one configuration: the state is
@@ -99,6 +105,25 @@ pub struct RotatingBeam {
     /// solve: M(q) = M₀ + e_θ e_θᵀ qᵀDq, by Sherman–Morrison).
     m0_lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     m0_inv_e: DVector<f64>,
+    /// State feedback of the torque drive: τ = input − gᵀ x (None: open loop).
+    gains: Option<DVector<f64>>,
+    /// The sensors ([`RotatingBeam::outputs`]).
+    sensors: Sensors,
+}
+
+/// What the outputs of [`Output`] are made of: the rows of those that are
+/// the state's linear functions, the weights of those that weigh the
+/// accelerations, the gauge's centrifugal weights.
+#[derive(Debug, Clone)]
+struct Sensors {
+    /// Rows C z of the kinematic outputs (0 for τ and the acceleration
+    /// outputs), of [`StateSpace::physical_open_loop`].
+    kinematic: DMatrix<f64>,
+    /// Per acceleration output, its weights on z̈ = (q̈, θ̈).
+    accelerations: [(Output, DVector<f64>); 3],
+    /// The gauge's moment per θ̇² and q ([`AssumedModesModel::centrifugal_moment_weights`];
+    /// 0 for the linear model).
+    gauge_centrifugal: DVector<f64>,
 }
 
 /// The accelerations and the torque at one state.
@@ -108,7 +133,8 @@ pub struct Accelerations {
     pub q: DVector<f64>,
     /// θ̈.
     pub theta: f64,
-    /// τ: the input (torque drive) or what the motion needs (motion drive).
+    /// τ: what the torque drive applies (the input, less the feedback) or
+    /// what the motion needs (motion drive).
     pub tau: f64,
 }
 
@@ -143,7 +169,25 @@ impl RotatingBeam {
         let m0_inv_e = m0_lu
             .solve(&e)
             .ok_or_else(|| ModelError::Numerical("the mass matrix is singular".into()))?;
+        let mut kinematic = StateSpace::physical_open_loop(model).c;
+        let accelerations = acceleration_outputs(model);
+        for o in [Output::Tau]
+            .into_iter()
+            .chain(accelerations.iter().map(|(o, _)| *o))
+        {
+            kinematic.row_mut(o.index()).fill(0.0);
+        }
+        let gauge_centrifugal = match which {
+            RotationModel::Linear => DVector::zeros(n),
+            _ => model.centrifugal_moment_weights(p.gauge_position),
+        };
         Ok(RotatingBeam {
+            gains: None,
+            sensors: Sensors {
+                kinematic,
+                accelerations,
+                gauge_centrifugal,
+            },
             n,
             model: which,
             m_qq,
@@ -157,6 +201,102 @@ impl RotatingBeam {
             m0_lu,
             m0_inv_e,
         })
+    }
+
+    /// The same equations under the state feedback τ = input − gᵀ x of the
+    /// torque drive (`gains` in the state's coordinates, 2N + 2 entries;
+    /// the motion drive ignores it).
+    pub fn with_feedback(mut self, gains: &DVector<f64>) -> Self {
+        assert_eq!(gains.len(), 2 * self.n + 2, "one gain per state");
+        self.gains = Some(gains.clone());
+        self
+    }
+
+    /// The torque the drive applies at `x`: the input, less the feedback.
+    fn torque(&self, x: &[f64], input: f64) -> f64 {
+        match &self.gains {
+            None => input,
+            Some(g) => input - g.iter().zip(x).map(|(g, x)| g * x).sum::<f64>(),
+        }
+    }
+
+    /// The hub's own share of the inertia at deflection `q`: the Schur
+    /// complement of M(q), 1 / (M(q)⁻¹)_θθ (kg·m²). The torque drive's mass
+    /// matrix is positive definite while it is positive; it falls with the
+    /// deflection when K_G outweighs M_qq (see the module's notes).
+    pub fn hub_share(&self, q: &[f64]) -> f64 {
+        let qv = DVector::from_column_slice(&q[..self.n]);
+        let delta = qv.dot(&(&self.d * &qv));
+        let e = self.m0_inv_e[self.n];
+        (1.0 + delta * e) / e
+    }
+
+    /// The outputs of [`Output`] at `x` with the accelerations `acc` there
+    /// (from [`RotatingBeam::accelerations`]): the kinematic ones as in the
+    /// linear model (C z), τ, the root moment τ − J_h θ̈, the tip's
+    /// tangential acceleration, and the gauge's moment by force summation
+    /// with the centrifugal loads (θ̇² hᵀ q, not in the linear model).
+    pub fn outputs(&self, x: &[f64], acc: &Accelerations) -> [f64; Output::ALL.len()] {
+        let n = self.n;
+        let mut y = [0.0; Output::ALL.len()];
+        for (j, &xj) in x.iter().enumerate() {
+            for (yi, c) in y.iter_mut().zip(self.sensors.kinematic.column(j).iter()) {
+                *yi += c * xj;
+            }
+        }
+        y[Output::Tau.index()] = acc.tau;
+        for (o, w) in &self.sensors.accelerations {
+            let weighted = w.rows(0, n).dot(&acc.q) + w[n] * acc.theta;
+            y[o.index()] = weighted;
+        }
+        y[Output::RootMoment.index()] += acc.tau;
+        let rate = x[2 * n + 1];
+        let centrifugal: f64 = self
+            .sensors
+            .gauge_centrifugal
+            .iter()
+            .zip(&x[..n])
+            .map(|(h, q)| h * q)
+            .sum();
+        y[Output::GaugeMoment.index()] += rate * rate * centrifugal;
+        y
+    }
+
+    /// The Jacobian of [`RotatingBeam::outputs`]: ∂y/∂x (one row per
+    /// output) and ∂y/∂input, from [`RotatingBeam::jacobian`].
+    pub fn output_jacobian(
+        &self,
+        x: &[f64],
+        drive: Drive,
+        input: f64,
+    ) -> (DMatrix<f64>, DVector<f64>) {
+        let n = self.n;
+        let (a, b, dtau, dtau_du) = self.jacobian(x, drive, input);
+        let mut c = self.sensors.kinematic.clone();
+        let mut d = DVector::zeros(Output::ALL.len());
+        let tau = Output::Tau.index();
+        c.row_mut(tau).copy_from(&dtau.transpose());
+        d[tau] = dtau_du;
+        for (o, w) in &self.sensors.accelerations {
+            let i = o.index();
+            // The rows n + 1 … 2N + 1 of ẋ are z̈.
+            let rows = a.rows(n + 1, n + 1);
+            c.row_mut(i).copy_from(&(w.transpose() * rows));
+            d[i] = w.dot(&b.rows(n + 1, n + 1));
+        }
+        let root = Output::RootMoment.index();
+        let root_row = c.row(root) + dtau.transpose();
+        c.row_mut(root).copy_from(&root_row);
+        d[root] += dtau_du;
+        let gauge = Output::GaugeMoment.index();
+        let rate = x[2 * n + 1];
+        let h = &self.sensors.gauge_centrifugal;
+        for k in 0..n {
+            c[(gauge, k)] += rate * rate * h[k];
+        }
+        c[(gauge, 2 * n + 1)] +=
+            2.0 * rate * h.iter().zip(&x[..n]).map(|(h, q)| h * q).sum::<f64>();
+        (c, d)
     }
 
     /// Number of modes N.
@@ -194,7 +334,8 @@ impl RotatingBeam {
                 // [M_qq m; mᵀ J_r + qᵀDq] z̈ = (f_q, τ − 2θ̇ qᵀ D q̇).
                 let mut r = DVector::zeros(n + 1);
                 r.rows_mut(0, n).copy_from(&f_q);
-                r[n] = input - 2.0 * w * dq.dot(&qd);
+                let tau = self.torque(x, input);
+                r[n] = tau - 2.0 * w * dq.dot(&qd);
                 let y = self.m0_lu.solve(&r).expect("factored at build");
                 let delta = q.dot(&dq);
                 let zdd = if delta == 0.0 {
@@ -206,7 +347,7 @@ impl RotatingBeam {
                 Accelerations {
                     q: zdd.rows(0, n).clone_owned(),
                     theta: zdd[n],
-                    tau: input,
+                    tau,
                 }
             }
             Drive::Motion => {
@@ -282,6 +423,11 @@ impl RotatingBeam {
                 let bz = lu.solve(&e).expect("the mass matrix is positive definite");
                 b.rows_mut(n + 1, n + 1).copy_from(&bz);
                 dtau_du = 1.0;
+                if let Some(g) = &self.gains {
+                    // τ = input − gᵀ x: ∂ẋ/∂x gains −b gᵀ, ∂τ/∂x = −g.
+                    a -= &b * g.transpose();
+                    dtau.copy_from(&(-g));
+                }
             }
             Drive::Motion => {
                 // M_qq q̈ = f_q − m θ̈; θ̈ = input.

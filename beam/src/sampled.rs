@@ -50,7 +50,7 @@ use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 use crate::collocated::{self, CollocatedDesign, HubDrivenBeam, SampledPlant};
 use crate::control::{design_poles, open_loop_poles};
 use crate::loop_modes::{spectral_radius, LoopMode};
-use crate::params::{ParameterError, Parameters};
+use crate::params::{interface_enum, ParameterError, Parameters};
 use crate::placement::robust_place;
 use crate::reference::{Profile, ReferenceState, Shaper, MAX_SLEW_TIME};
 use crate::simulation::Discretization;
@@ -64,65 +64,16 @@ type C64 = Complex<f64>;
 /// from the exact grid by rounding (about 1e-9 of T after 10⁴ steps).
 const GRID_TOLERANCE: f64 = 1e-6;
 
-/// The feedback law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum DesignMethod {
-    /// Hub-angle and hub-rate feedback, gains from the design model.
-    Collocated,
-    /// The thesis's pole choice through a sampled observer.
-    PolePlacement,
-}
-
-impl DesignMethod {
-    /// Every method, in the order of their interface values 1, 2.
-    pub const ALL: [DesignMethod; 2] = [DesignMethod::Collocated, DesignMethod::PolePlacement];
-
-    /// What the choice is about, in a sentence.
-    pub const DESCRIPTION: &'static str = "The feedback law of the digital controller";
-
-    /// The interface name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            DesignMethod::Collocated => "collocated",
-            DesignMethod::PolePlacement => "pole_placement",
-        }
-    }
-
-    /// The interface value, from 1.
-    pub const fn value(self) -> i32 {
-        match self {
-            DesignMethod::Collocated => 1,
-            DesignMethod::PolePlacement => 2,
-        }
-    }
-
-    /// What it is, in a sentence.
-    pub const fn description(self) -> &'static str {
-        match self {
-            DesignMethod::Collocated => {
-                "Hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study"
-            }
-            DesignMethod::PolePlacement => {
-                "The thesis's pole choice through a full-order observer on theta, theta_dot and gauge_moment"
-            }
-        }
-    }
-
-    /// (name, value, description) of every method, in order.
-    pub fn items() -> [(&'static str, i32, &'static str); 2] {
-        DesignMethod::ALL.map(|m| (m.name(), m.value(), m.description()))
-    }
-
-    /// The method of an interface value; another value names the items.
-    pub fn from_value(value: i32) -> Result<DesignMethod, ParameterError> {
-        DesignMethod::ALL
-            .into_iter()
-            .find(|m| m.value() == value)
-            .ok_or_else(|| ParameterError {
-                name: "design",
-                value: value.to_string(),
-                allowed: "collocated (1), pole_placement (2)",
-            })
+interface_enum! {
+    /// The feedback law.
+    pub enum DesignMethod {
+        parameter: "design",
+        about: "The feedback law of the digital controller",
+        allowed: "collocated (1), pole_placement (2)",
+        /// Hub-angle and hub-rate feedback, gains from the design model.
+        Collocated = 1, "collocated", "Hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study";
+        /// The thesis's pole choice through a sampled observer.
+        PolePlacement = 2, "pole_placement", "The thesis's pole choice through a full-order observer on theta, theta_dot and gauge_moment";
     }
 }
 

@@ -164,6 +164,23 @@ impl ClampedShape {
                 - self.sigma * s)
     }
 
+    /// φ'''(η).
+    pub fn third_derivative(&self, eta: f64) -> f64 {
+        let bx = self.beta * eta;
+        let (s, c) = bx.sin_cos();
+        self.beta.powi(3)
+            * (self.g * (self.beta * (eta - self.length)).exp()
+                - 0.5 * (1.0 + self.sigma) * (-bx).exp()
+                - s
+                - self.sigma * c)
+    }
+
+    /// ∫_η^L φ(ξ) dξ = (φ'''(L) − φ'''(η)) / β⁴ (φ'''' = β⁴ φ). At η = 0
+    /// it is [`ClampedShape::integral`].
+    pub fn integral_beyond(&self, eta: f64) -> f64 {
+        (self.tip_shear() - self.third_derivative(eta)) / self.beta.powi(4)
+    }
+
     /// φ(L): ±2 for μ = 0.
     pub fn tip_value(&self) -> f64 {
         self.value(self.length)

@@ -259,7 +259,7 @@ impl StateSpace {
 /// hub inertia, that is τ − J_h θ̈ (the θ row of M q̈ = τ), so its weights
 /// are −J_h e_θ and the torque is added ([`StateSpace::add_torque`]): exact,
 /// the torque itself when J_h = 0.
-fn acceleration_outputs(model: &AssumedModesModel) -> [(Output, DVector<f64>); 3] {
+pub(crate) fn acceleration_outputs(model: &AssumedModesModel) -> [(Output, DVector<f64>); 3] {
     let n = model.n_modes();
     let mut hub = DVector::zeros(n + 1);
     hub[n] = -model.params().hub_inertia;

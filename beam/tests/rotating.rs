@@ -24,18 +24,7 @@ fn thesis(n: usize, basis: Basis, tip_mass: f64) -> AssumedModesModel {
 /// panels: the 20th mode's slope has some 10 half-waves, so each panel
 /// sees a fraction of one and the rule is exact to rounding.
 fn quadrature(model: &AssumedModesModel, i: usize, j: usize, w0: f64, w2: f64) -> f64 {
-    const X: [f64; 4] = [
-        0.183_434_642_495_649_8,
-        0.525_532_409_916_329,
-        0.796_666_477_413_626_7,
-        0.960_289_856_497_536_3,
-    ];
-    const W: [f64; 4] = [
-        0.362_683_783_378_362,
-        0.313_706_645_877_887_3,
-        0.222_381_034_453_374_5,
-        0.101_228_536_290_376_3,
-    ];
+    let (x_nodes, weights) = gauss_legendre_8();
     let l = model.params().length;
     let (a, b) = (&model.shapes()[i], &model.shapes()[j]);
     let panels = 400;
@@ -43,7 +32,7 @@ fn quadrature(model: &AssumedModesModel, i: usize, j: usize, w0: f64, w2: f64) -
     let mut sum = 0.0;
     for p in 0..panels {
         let mid = (p as f64 + 0.5) * h;
-        for (x, w) in X.iter().zip(W) {
+        for (x, w) in x_nodes.iter().zip(weights) {
             for eta in [mid - 0.5 * h * x, mid + 0.5 * h * x] {
                 sum += 0.5 * h * w * (w0 + w2 * eta * eta) * a.slope(eta) * b.slope(eta);
             }
@@ -428,4 +417,146 @@ fn where_the_linear_model_holds_the_consistent_one_agrees_with_it() {
         "θ {} vs {linear}: {relative:e}",
         x[4]
     );
+}
+
+/// Gains of a state feedback in physical coordinates, for the tests: any
+/// values of the size a pole placement gives.
+fn some_gains(n: usize) -> nalgebra::DVector<f64> {
+    nalgebra::DVector::from_fn(2 * n + 2, |i, _| 0.3 + 0.1 * i as f64)
+}
+
+#[test]
+fn the_outputs_jacobian_is_exact_with_and_without_feedback() {
+    for drive in [Drive::Torque, Drive::Motion] {
+        for which in [RotationModel::Linear, RotationModel::Consistent] {
+            for feedback in [false, true] {
+                let model = thesis(4, Basis::ClampedPayload, 0.3);
+                let mut beam = RotatingBeam::new(&model, which).unwrap();
+                if feedback {
+                    beam = beam.with_feedback(&some_gains(4));
+                }
+                let x = state(4);
+                let input = 0.4;
+                let (c, d) = beam.output_jacobian(&x, drive, input);
+                let eval = |x: &[f64], u: f64| beam.outputs(x, &beam.accelerations(x, drive, u));
+                let s = x.len();
+                for j in 0..=s {
+                    // As in the_jacobian_is_exact: central differences, h²
+                    // f''' ~ 1e-8 of the entry's scale.
+                    let h = 1e-5;
+                    let (mut xp, mut xm) = (x.clone(), x.clone());
+                    let (mut up, mut um) = (input, input);
+                    if j < s {
+                        xp[j] += h;
+                        xm[j] -= h;
+                    } else {
+                        up += h;
+                        um -= h;
+                    }
+                    let (yp, ym) = (eval(&xp, up), eval(&xm, um));
+                    for i in 0..yp.len() {
+                        let fd = (yp[i] - ym[i]) / (2.0 * h);
+                        let exact = if j < s { c[(i, j)] } else { d[i] };
+                        assert!(
+                            (fd - exact).abs() <= 1e-6 * (1.0 + exact.abs()),
+                            "{drive:?} {which:?} feedback {feedback} dy{i}/d{j}: {exact} vs {fd}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_linear_models_outputs_are_the_physical_state_spaces() {
+    // RotationModel::Linear under the torque drive is the thesis's model:
+    // its outputs and their Jacobian are C z + D u and (C, D) of
+    // StateSpace::physical_open_loop, in open and closed loop, to rounding
+    // (the two solve M z̈ = r by different factorizations: 1e-12 of the
+    // largest entry).
+    for feedback in [false, true] {
+        let model = thesis(6, Basis::ClampedPayload, 0.2);
+        let mut system = beam::StateSpace::physical_open_loop(&model);
+        let mut rotating = RotatingBeam::new(&model, RotationModel::Linear).unwrap();
+        if feedback {
+            let g = some_gains(6);
+            system = system.with_feedback(&g);
+            rotating = rotating.with_feedback(&g);
+        }
+        let x = state(6);
+        let u = 0.7;
+        let y = rotating.outputs(&x, &rotating.accelerations(&x, Drive::Torque, u));
+        let (c, d) = rotating.output_jacobian(&x, Drive::Torque, u);
+        let xv = nalgebra::DVector::from_column_slice(&x);
+        let expected = &system.c * &xv + &system.d * u;
+        let scale = system.c.amax().max(system.d.amax());
+        for i in 0..y.len() {
+            assert!(
+                (y[i] - expected[i]).abs() <= 1e-12 * scale * (1.0 + xv.amax()),
+                "feedback {feedback} output {i}: {} vs {}",
+                y[i],
+                expected[i]
+            );
+        }
+        assert!(
+            (&c - &system.c).amax() <= 1e-12 * scale,
+            "feedback {feedback}: C"
+        );
+        assert!(
+            (&d - &system.d).amax() <= 1e-12 * scale,
+            "feedback {feedback}: D"
+        );
+    }
+}
+
+#[test]
+fn the_gauges_centrifugal_moment_is_its_integral() {
+    // h(η)_i = ∫_η^L ρ (η φ_i(ξ) − ξ φ_i(η)) dξ + m_t (η φ_i(L) − L φ_i(η)),
+    // by composite Gauss–Legendre on [η, L] (exact to rounding on the
+    // smooth shapes, as `quadrature`), at the root (0), inside, at the tip.
+    let model = thesis(8, Basis::ClampedPayload, 0.4);
+    let p = model.params();
+    let (l, rho, mt) = (p.length, p.rho, p.tip_mass);
+    for eta in [0.0, 0.3 * l, 0.5 * l, 0.9 * l, l] {
+        let h = model.centrifugal_moment_weights(eta);
+        for (i, s) in model.shapes().iter().enumerate() {
+            let (x, w) = gauss_legendre_8();
+            let panels = 200;
+            let width = (l - eta) / panels as f64;
+            let mut integral = 0.0;
+            for k in 0..panels {
+                let mid = eta + (k as f64 + 0.5) * width;
+                for (x, w) in x.iter().zip(w) {
+                    for xi in [mid - 0.5 * width * x, mid + 0.5 * width * x] {
+                        integral += 0.5 * width * w * rho * (eta * s.value(xi) - xi * s.value(eta));
+                    }
+                }
+            }
+            let expected = integral + mt * (eta * s.tip_value() - l * s.value(eta));
+            assert!(
+                (h[i] - expected).abs() <= 1e-10 * (1.0 + expected.abs()),
+                "eta {eta} mode {i}: {} vs {expected}",
+                h[i]
+            );
+        }
+    }
+}
+
+/// The positive nodes and weights of the 8-point Gauss–Legendre rule.
+fn gauss_legendre_8() -> ([f64; 4], [f64; 4]) {
+    (
+        [
+            0.183_434_642_495_649_8,
+            0.525_532_409_916_329,
+            0.796_666_477_413_626_7,
+            0.960_289_856_497_536_3,
+        ],
+        [
+            0.362_683_783_378_362,
+            0.313_706_645_877_887_3,
+            0.222_381_034_453_374_5,
+            0.101_228_536_290_376_3,
+        ],
+    )
 }
