@@ -126,6 +126,22 @@ struct Sensors {
     gauge_centrifugal: DVector<f64>,
 }
 
+/// How many times the deflection's loss at the envelope's limit the hub's
+/// share of the inertia must be under the torque drive
+/// ([`RotatingBeam::torque_drive_holds`]): at the limit the hub keeps nine
+/// tenths of it. The first-order hub equation keeps qᵀDq θ̈ but drops the
+/// foreshortening's own momentum, ∫ρ (ṡ u − s u̇), whose rate is of the
+/// same order when the vibration's accelerations dominate the hub's; the
+/// two matter only against a small hub share. Measured on the thesis step
+/// (0.1 N·m, N = 8, undamped) against the exact chain of
+/// `tests/python/rotating_reference.py`: J_h = 0.5 kg·m² (30 times the
+/// loss) errs by 5.9e-4 of the tip's peak (the linear model 1.6e-4),
+/// J_h = 0.1 (6 times) by 3.3e-3 (5.4e-4); on the thesis's massless hub
+/// (3.2 times at N = 2, 0.4 at N = 4) the consistent model leaves the
+/// linear one by 1.3 % and 6 %, and at N ≥ 10 its mass matrix loses
+/// definiteness.
+pub const HUB_SHARE_MARGIN: f64 = 10.0;
+
 /// The accelerations and the torque at one state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accelerations {
@@ -231,6 +247,41 @@ impl RotatingBeam {
         (1.0 + delta * e) / e
     }
 
+    /// What a deflection of the tip by `tip_deflection` along the first
+    /// assumed shape takes from the hub's share of the inertia
+    /// ([`RotatingBeam::hub_share`]), −qᵀDq (kg·m²; positive when the
+    /// share falls): the torque drive's measure of how far the first-order
+    /// model's hub holds. The first shape is the beam's quasi-static
+    /// deflection under a hub acceleration to within a few per cent.
+    pub fn hub_share_loss(&self, tip_deflection: f64, tip_values: &[f64]) -> f64 {
+        let mut q = DVector::zeros(self.n);
+        q[0] = tip_deflection / tip_values[0];
+        -q.dot(&(&self.d * &q))
+    }
+
+    /// Whether the torque drive's hub holds up to a tip deflection of
+    /// `deflection_limit` (the validity envelope's): the hub's share of the
+    /// inertia must be at least [`HUB_SHARE_MARGIN`] times what that
+    /// deflection takes from it ([`RotatingBeam::hub_share_loss`]). Else
+    /// the error says by how much, and what to do.
+    pub fn torque_drive_holds(
+        &self,
+        deflection_limit: f64,
+        tip_values: &[f64],
+        hub_inertia: f64,
+    ) -> Result<(), ModelError> {
+        let share = self.hub_share(&vec![0.0; self.n]);
+        let loss = self.hub_share_loss(deflection_limit, tip_values);
+        if share >= HUB_SHARE_MARGIN * loss {
+            return Ok(());
+        }
+        Err(ModelError::Unsupported(format!(
+            "stiffening with drive = torque needs a hub: the hub's own share of the inertia ({share:.4e} kg.m2 with hub_inertia = {hub_inertia} and n_modes = {}) must be at least {HUB_SHARE_MARGIN} times what a tip deflection of {deflection_limit} m takes from it ({loss:.4e} kg.m2), else the first-order model's hub does not hold; a hub inertia of some {:.3e} kg.m2 more, or drive = motion, does",
+            self.n,
+            (HUB_SHARE_MARGIN * loss - share).max(0.0) * 1.05
+        )))
+    }
+
     /// The outputs of [`Output`] at `x` with the accelerations `acc` there
     /// (from [`RotatingBeam::accelerations`]): the kinematic ones as in the
     /// linear model (C z), τ, the root moment τ − J_h θ̈, the tip's
@@ -238,12 +289,7 @@ impl RotatingBeam {
     /// with the centrifugal loads (θ̇² hᵀ q, not in the linear model).
     pub fn outputs(&self, x: &[f64], acc: &Accelerations) -> [f64; Output::ALL.len()] {
         let n = self.n;
-        let mut y = [0.0; Output::ALL.len()];
-        for (j, &xj) in x.iter().enumerate() {
-            for (yi, c) in y.iter_mut().zip(self.sensors.kinematic.column(j).iter()) {
-                *yi += c * xj;
-            }
-        }
+        let mut y = self.kinematic_outputs(x);
         y[Output::Tau.index()] = acc.tau;
         for (o, w) in &self.sensors.accelerations {
             let weighted = w.rows(0, n).dot(&acc.q) + w[n] * acc.theta;
@@ -259,6 +305,19 @@ impl RotatingBeam {
             .map(|(h, q)| h * q)
             .sum();
         y[Output::GaugeMoment.index()] += rate * rate * centrifugal;
+        y
+    }
+
+    /// The outputs that are functions of the state alone (the tip's
+    /// position and deflection, θ, θ̇, the rigid link's tip, the beam's
+    /// rate), as in the linear model; 0 for the others.
+    pub fn kinematic_outputs(&self, x: &[f64]) -> [f64; Output::ALL.len()] {
+        let mut y = [0.0; Output::ALL.len()];
+        for (j, &xj) in x.iter().enumerate() {
+            for (yi, c) in y.iter_mut().zip(self.sensors.kinematic.column(j).iter()) {
+                *yi += c * xj;
+            }
+        }
         y
     }
 
@@ -416,11 +475,17 @@ impl RotatingBeam {
                 dr[(n, 2 * n + 1)] = -2.0 * q.dot(&dqd);
                 let mm = self.mass_at(&q);
                 let lu = mm.lu();
-                let dzdd = lu.solve(&dr).expect("the mass matrix is positive definite");
+                // A singular M(q) (the hub's share of inertia used up, see
+                // the module's notes) gives non-finite entries, not a panic.
+                let dzdd = lu
+                    .solve(&dr)
+                    .unwrap_or_else(|| DMatrix::from_element(n + 1, s, f64::NAN));
                 a.view_mut((n + 1, 0), (n + 1, s)).copy_from(&dzdd);
                 let mut e = DVector::zeros(n + 1);
                 e[n] = 1.0;
-                let bz = lu.solve(&e).expect("the mass matrix is positive definite");
+                let bz = lu
+                    .solve(&e)
+                    .unwrap_or_else(|| DVector::from_element(n + 1, f64::NAN));
                 b.rows_mut(n + 1, n + 1).copy_from(&bz);
                 dtau_du = 1.0;
                 if let Some(g) = &self.gains {

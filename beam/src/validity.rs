@@ -90,6 +90,19 @@ impl Envelope {
     }
 }
 
+impl Envelope {
+    /// The limit of the consistent first-order rotating-beam model
+    /// ([`crate::rotating`]) that a tip deflection passes, if it does: the
+    /// model keeps the rotation effects, so the rate is not limited; the
+    /// deflection is, as in the linear model (the model is first order in
+    /// it). Its torque drive's hub is checked once, at build
+    /// ([`crate::rotating::RotatingBeam::torque_drive_holds`]), against
+    /// this same deflection.
+    pub fn check_rotating(&self, tip_deflection: f64) -> Option<Excursion> {
+        self.check(0.0, tip_deflection)
+    }
+}
+
 impl fmt::Display for Excursion {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.quantity {

@@ -128,9 +128,10 @@ fn every_variable_reads_back_as_in_the_table() {
     assert_eq!((nm.kg, nm.m, nm.s), (Some(1), Some(2), Some(-2)));
     let exp = md.default_experiment.unwrap();
     assert!((exp.stop_time.unwrap() - 2.756).abs() < 1e-3 && exp.step_size == Some(0.003));
-    // The basis's type: its items in order, the default the payload basis.
+    // The basis's type: its items in order, the default the payload basis;
+    // then the drive's.
     let types = md.type_definitions.unwrap().types;
-    assert_eq!(types.len(), 1);
+    assert_eq!(types.len(), 2);
     let items: Vec<(&str, i32)> = types[0]
         .enumeration
         .items
@@ -138,6 +139,13 @@ fn every_variable_reads_back_as_in_the_table() {
         .map(|i| (i.name.as_str(), i.value))
         .collect();
     assert_eq!(items, [("clamped_free", 1), ("clamped_payload", 2)]);
+    let drive: Vec<(&str, i32)> = types[1]
+        .enumeration
+        .items
+        .iter()
+        .map(|i| (i.name.as_str(), i.value))
+        .collect();
+    assert_eq!(drive, [("torque", 1), ("motion", 2)]);
 }
 
 #[test]
@@ -163,13 +171,15 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
             .join(" ")
     };
     let (theta, theta_dot, tau_in) = (index("theta"), index("theta_dot"), index("tau_in"));
+    let theta_ddot_in = index("theta_ddot_in");
     let q = elements("q");
     let q_dot = elements("q_dot");
     let mut states = vec![theta, theta_dot];
     states.extend(&q);
     states.extend(&q_dot);
+    // The inputs: the torque, and the hub's acceleration of the motion drive.
     let mut everything = states.clone();
-    everything.push(tau_in);
+    everything.extend([tau_in, theta_ddot_in]);
 
     let outputs = md.model_structure.outputs.unwrap().unknowns;
     let names = [
@@ -261,22 +271,23 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         initial.iter().map(|u| u.index).collect::<Vec<_>>(),
         expected
     );
-    // At rest, the values that move depend on the torque and the inertia.
+    // At rest, the values that move depend on the drive, its input and
+    // the inertia.
     let inertial: Vec<usize> = ["L", "rho", "tip_mass", "hub_inertia", "n_modes", "basis"]
         .map(index)
         .to_vec();
+    let driven = with(inertial.clone(), &[tau_in, theta_ddot_in, index("drive")]);
     let structural = with(inertial.clone(), &[index("EI")]);
     for u in &initial {
-        let e = if u.index == index("tau") {
-            vec![tau_in]
-        } else if u.index == index("tip_acceleration")
+        let e = if u.index == index("tau")
+            || u.index == index("tip_acceleration")
             || u.index == index("root_moment")
             || der_q_dot.contains(&u.index)
             || u.index == index("der(theta_dot)")
         {
-            with(inertial.clone(), &[tau_in])
+            driven.clone()
         } else if u.index == index("gauge_moment") {
-            with(inertial.clone(), &[tau_in, index("gauge_position")])
+            with(driven.clone(), &[index("gauge_position")])
         } else if elements("omega").contains(&u.index) {
             structural.clone()
         } else if u.index == index("rate_limit") {

@@ -72,3 +72,21 @@ def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_
         rest = t["time"] > t["time"][moving[-1] + 1]
         residual[shaper] = np.max(np.abs(t[f"{shaper}beamtip_deflection"][rest]))
     assert residual["zvd"] < 0.25 * residual["none"], residual
+
+
+def test_the_rotation_example_shows_the_stiffened_beam_bending_less(fmu_path, tmp_path):
+    out = run("rotation_effects.py", fmu_path, tmp_path)
+    for name in ("spin_up.png", "slew.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    t = table(tmp_path / "spin_up.csv")
+    # The largest tip deflections of tests/python/test_rotating.py (the
+    # exact beam: 0.4001 and 0.8579 m).
+    peak = {c: np.max(np.abs(t[c])) for c in t.dtype.names if c != "time"}
+    assert abs(peak["omega4_stiffening_tip_deflection"] - 0.4003) < 5e-4
+    assert abs(peak["omega10_stiffening_tip_deflection"] - 0.8595) < 5e-4
+    assert peak["omega4_linear_tip_deflection"] > 0.419 and peak["omega10_linear_tip_deflection"] > 1.04
+    s = table(tmp_path / "slew.csv")
+    # The slew peaks at 1 rad/s, the tip below 0.1 L = 0.5 m either way.
+    assert abs(np.max(s["stiffening_beam_rate"]) - 1.0) < 1e-3
+    assert np.max(np.abs(s["stiffening_tip_deflection"])) < np.max(np.abs(s["linear_tip_deflection"])) < 0.5
+    assert "spin-up to 10 rad/s, stiffening: largest |u(L)| 0.8595 m" in out

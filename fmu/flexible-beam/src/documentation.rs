@@ -123,6 +123,49 @@ thesis experiment (0.1 N&middot;m for 2.76 s) never leaves it. The quasi-static 
 of the thesis beam is 0.465 m per N&middot;m of hub torque (11 &rho; L<sup>5</sup> / (120 EI) = 5.25 m per rad/s&sup2; of
 hub acceleration): torques and slews are sized by that.</p>
 
+<h2>Rotation effects: <code>stiffening</code> and <code>drive</code></h2>
+<p>With <code>stiffening</code> = true the equations are the consistent first-order rotating-beam model
+(derived in the <code>beam</code> crate's <code>rotating</code> module from Lagrange's equations with the axial
+foreshortening of the inextensible beam):</p>
+<pre>M_qq q'' + m theta'' + C_qq q' + (K - theta'^2 D) q = 0
+(J_r + q^T D q) theta'' + m^T q'' + 2 theta' q^T D q' = tau,      D = M_qq - K_G
+K_G,ij = int N(eta) phi_i' phi_j',   N(eta) = rho (L^2 - eta^2)/2 + tip_mass L</pre>
+<p>the centrifugal tension N &theta;'&sup2; stiffens the beam (K<sub>G</sub>, in closed form), the transverse
+centrifugal force softens it (&minus;&theta;'&sup2; M<sub>qq</sub>), the hub's inertia depends on the deflection and
+feels a Coriolis torque; every term to first order in the deflection. Without K<sub>G</sub> (the "conventional"
+model) the beam diverges once &theta;' passes the hub-locked first frequency; that model is not offered.
+With <code>drive</code> = <code>motion</code> the hub follows <code>theta_ddot_in</code> (held over each step;
+&theta;' and &theta; integrate it) and <code>tau</code> puts out the torque that motion needs; the state feedback
+of <code>control_enabled</code> needs <code>drive</code> = <code>torque</code>. Either setting makes Co-Simulation
+integrate the equations with the 3-stage Radau IIA method (order 5, L-stable: the high modes of a truncated
+model are stiff and need not be resolved), simplified Newton on the exact Jacobian and step doubling to
+<code>rel_tol</code> per internal step (global errors measured 3 to 30 times it); a communication step
+longer than a twentieth of the first period is cut there for the envelope's check. Model Exchange serves
+the same derivative, and <code>fmi2GetDirectionalDerivative</code> (FMI 3.0: directional and adjoint) the
+exact Jacobian at the current state and input. The sensors follow the same equations: the root moment is
+still &tau; &minus; <code>hub_inertia</code> &theta;'', and the gauge's moment adds the centrifugal loads'
+moment, &theta;'&sup2; [&rho; (&eta; &int;<sub>&eta;</sub><sup>L</sup> u &minus; u(&eta;)(L&sup2; &minus; &eta;&sup2;)/2)
++ tip_mass (&eta; u(L) &minus; L u(&eta;))].</p>
+<p>Verified against an independent, geometrically exact chain of rigid links (<code>tests/python/rotating_reference.py</code>):
+Kane, Ryan and Banerjee's spin-up (L = 10 m, EI = 1.4e4 N&middot;m&sup2;, &rho; = 1.2 kg/m, spun up to &omega;<sub>s</sub>
+over 15 s) puts out the largest tip deflection</p>
+<table><tr><th>&omega;<sub>s</sub></th><th>exact beam</th><th><code>stiffening</code> (error)</th><th>linear (error)</th></tr>
+<tr><td>4 rad/s</td><td>0.4001 m</td><td>0.4003 m (2.1e-4 m)</td><td>0.4194 m (0.041 m)</td></tr>
+<tr><td>10 rad/s</td><td>0.8579 m</td><td>0.8595 m (1.7e-3 m)</td><td>1.0486 m (0.35 m)</td></tr></table>
+<p>and a mid-span gauge within 0.13 % of the exact moment (the linear model: 20 % and 82 %). A rest-to-rest slew
+of the thesis beam on a 0.5 kg&middot;m&sup2; hub to 1 rad/s errs by 0.26 % of the tip's deflection (the linear
+model 9 %). Where the linear model holds the two agree (the thesis step on that hub: 8e-4 of the peak).</p>
+<p>Where the first-order model holds: |u(L)| &le; 0.1 L, at any rate; the validity warning then watches the
+deflection alone. Its torque-driven hub needs an inertia of its own: the hub's share of the inertia (the
+Schur complement of the mass matrix; it tends to <code>hub_inertia</code> as N grows) must be at least 10 times
+what a deflection of 0.1 L takes from it (&minus;q<sup>T</sup>Dq: the foreshortening pulls mass inwards), or
+<code>fmi2ExitInitializationMode</code> refuses the configuration, saying how much hub it needs. The thesis's
+massless hub fails this (with it the model's mass matrix loses definiteness from N = 10 in the thesis step);
+the system's 0.5 kg&middot;m&sup2; passes at any N, and the motion drive has no such limit. A step the integrator
+cannot take to <code>rel_tol</code> is not taken: fmi2Discard with the reason. The cost: a thesis step (3 ms) takes
+12 &micro;s at N = 2, 22 at N = 4, 660 at N = 20, 700 to 6 700 times the exact linear step
+(<code>cargo bench -p beam</code>).</p>
+
 <h2>Control</h2>
 <p>With <code>control_enabled</code>, full state feedback &tau; = <code>tau_in</code> &minus; K x places
 the closed-loop poles: every flexible mode keeps its natural frequency &omega;<sub>k</sub> and gets damping
@@ -133,7 +176,8 @@ the closed-loop poles: every flexible mode keeps its natural frequency &omega;<s
 <h2>A step</h2>
 <p><code>fmi2DoStep(t, h)</code> holds <code>tau_in</code> constant over [t, t + h] and advances the state
 by the exact state transition of the linear system over h (matrix exponential), with the feedback acting
-continuously inside the step. Results at communication points do not depend on the step size; variable
+continuously inside the step (with <code>stiffening</code> or the motion drive: the Radau integrator to
+<code>rel_tol</code>, above). Results at communication points do not depend on the step size; variable
 step sizes are allowed. The FMU starts at rest. A step it cannot compute (the largest entry of A&middot;h above
 1e19, about 1e16 s, or a state that would overflow under a huge input) is not taken: fmi2Discard.</p>
 
@@ -187,8 +231,8 @@ basis and N:</p>
 
 <h2>Limits</h2>
 <ul>
-<li>Linear, small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e),
-no centrifugal stiffening; a step that leaves the envelope above is reported with a warning.</li>
+<li>Small-deflection, planar model: no gravity, torsion, shear or rotary inertia (thesis assumptions a&ndash;e);
+linear without <code>stiffening</code>; a step that leaves the envelope above is reported with a warning.</li>
 <li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
 mass they converge fast (about N<sup>&minus;7</sup>). With a tip mass the clamped-free shapes converge only about
 as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis, the default, converges as fast as without one

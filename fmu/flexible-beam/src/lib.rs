@@ -10,6 +10,11 @@
 //! state vector has the size of the largest model (`n_modes` = 20, 42
 //! values): the entries of modes beyond `n_modes` are inert, with zero
 //! derivative and no effect on anything else.
+//!
+//! With `stiffening` or `drive = motion` the equations are those of
+//! [`beam::rotating`] (nonlinear in θ̇ and, for the hub, in q): Co-Simulation
+//! integrates them with [`beam::implicit`]'s Radau IIA to `rel_tol`, Model
+//! Exchange serves their derivative and their exact Jacobian at the state.
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
@@ -17,8 +22,11 @@
 pub mod documentation;
 pub mod variables;
 
+use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
+use beam::implicit::Integrator;
+use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
 use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
@@ -26,7 +34,7 @@ use fmi_core::{
     Context, Element, Interface, Model, ModelInfo, ModelTable, StepError, StepOutcome, TableCell,
     Value, ValueReference, Values,
 };
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use variables::*;
 
@@ -60,6 +68,197 @@ pub struct FlexibleBeam {
     envelope: Envelope,
     /// Whether the run has left the envelope (it is reported once).
     warned: bool,
+    /// The rotating beam's equations, with `stiffening` or `drive = motion`.
+    nonlinear: Option<Nonlinear>,
+}
+
+/// The rotating beam's equations and, in Co-Simulation, their state and
+/// integrator.
+#[derive(Clone)]
+struct Nonlinear {
+    beam: Arc<RotatingBeam>,
+    drive: Drive,
+    /// Whether the rotation effects are kept (else the linear equations
+    /// under the motion drive).
+    stiffening: bool,
+    /// Co-Simulation: the physical coordinates z = (q, θ, q̇, θ̇) (Model
+    /// Exchange keeps them in the state vector).
+    z: Vec<f64>,
+    /// Co-Simulation: the time of `z`.
+    time: f64,
+    /// Co-Simulation: the integrator, with the step size it found last.
+    integrator: Integrator,
+    /// The hub's share of the inertia undeflected (torque drive; a step
+    /// the integrator cannot take reports it with the share then).
+    hub_share: f64,
+    /// The Jacobian at the last state and input it was asked at (the layer
+    /// asks for it an entry at a time).
+    linearization: RefCell<Option<Linearization>>,
+}
+
+/// ∂(ẋ, y)/∂(x, input) at one point.
+#[derive(Clone)]
+struct Linearization {
+    /// The state z and the input it was formed at.
+    at: Vec<f64>,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    c: DMatrix<f64>,
+    d: DVector<f64>,
+}
+
+/// The unknown of a partial derivative: an output's row or a
+/// derivative's physical coordinate (None for a mode beyond `n_modes`).
+struct Row {
+    output: Option<usize>,
+    derivative: Option<Option<usize>>,
+    vr: ValueReference,
+}
+
+impl Row {
+    /// The entry in `column` (None: the input) of ẋ = A x + B u,
+    /// y = C x + D u.
+    fn entry(
+        &self,
+        column: Option<usize>,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        c: &DMatrix<f64>,
+        d: &[f64],
+    ) -> Result<f64, String> {
+        if let Some(row) = self.output {
+            return Ok(match column {
+                None => d[row],
+                Some(j) => c[(row, j)],
+            });
+        }
+        match self.derivative {
+            Some(Some(i)) => Ok(match column {
+                None => b[i],
+                Some(j) => a[(i, j)],
+            }),
+            Some(None) => Ok(0.0),
+            None => Err(format!(
+                "value reference {} is neither an output nor a derivative",
+                self.vr
+            )),
+        }
+    }
+}
+
+impl Nonlinear {
+    /// The input of the drive: tau_in or theta_ddot_in.
+    fn input(&self, values: &Values) -> f64 {
+        match self.drive {
+            Drive::Torque => values.real(Var::TauIn.vr()),
+            Drive::Motion => values.real(Var::ThetaDdotIn.vr()),
+        }
+    }
+
+    /// The variable of the drive's input.
+    fn input_variable(&self) -> Var {
+        match self.drive {
+            Drive::Torque => Var::TauIn,
+            Drive::Motion => Var::ThetaDdotIn,
+        }
+    }
+
+    /// The outputs at `z` under the input of `values`.
+    fn outputs(&self, z: &[f64], values: &Values) -> [f64; Output::ALL.len()] {
+        let acc = self.beam.accelerations(z, self.drive, self.input(values));
+        self.beam.outputs(z, &acc)
+    }
+
+    /// ż at `z` under the input of `values`.
+    fn rates(&self, z: &[f64], values: &Values) -> Vec<f64> {
+        let mut dz = vec![0.0; z.len()];
+        self.beam.rates(z, self.drive, self.input(values), &mut dz);
+        dz
+    }
+
+    /// Calls `f` with the Jacobian at `z` under the input of `values`,
+    /// formed once per point.
+    fn with_linearization<T>(
+        &self,
+        z: &[f64],
+        values: &Values,
+        f: impl FnOnce(&Linearization) -> T,
+    ) -> T {
+        let input = self.input(values);
+        let mut cache = self.linearization.borrow_mut();
+        let fresh = cache
+            .as_ref()
+            .is_some_and(|l| l.at[..z.len()] == *z && l.at[z.len()] == input);
+        if !fresh {
+            let (a, b, _, _) = self.beam.jacobian(z, self.drive, input);
+            let (c, d) = self.beam.output_jacobian(z, self.drive, input);
+            let mut at = z.to_vec();
+            at.push(input);
+            *cache = Some(Linearization { at, a, b, c, d });
+        }
+        f(cache.as_ref().expect("formed above"))
+    }
+
+    /// The envelope's verdict at `z`.
+    fn check(&self, envelope: &Envelope, z: &[f64]) -> Option<Excursion> {
+        let y = self.beam.kinematic_outputs(z);
+        let rate = y[Output::BeamRate.index()];
+        let deflection = y[Output::TipDeflection.index()];
+        if self.stiffening {
+            envelope.check_rotating(deflection)
+        } else {
+            envelope.check(rate, deflection)
+        }
+    }
+
+    /// Co-Simulation: integrates over `h` under the input of `values`,
+    /// checking the envelope every `spacing` when it is not yet left; the
+    /// first excursion inside. On error nothing has changed.
+    fn step(
+        &mut self,
+        values: &Values,
+        h: f64,
+        envelope: Option<(&Envelope, f64)>,
+    ) -> Result<Option<Excursion>, String> {
+        let system = Driven {
+            beam: &self.beam,
+            drive: self.drive,
+            input: self.input(values),
+        };
+        let mut z = self.z.clone();
+        let mut integrator = self.integrator.clone();
+        let mut excursion = None;
+        // Far more parts than a step needs would only cost: a step of
+        // 10⁶ spacings is checked every 10⁻⁴ of it.
+        let parts = match envelope {
+            Some((_, spacing)) if h > spacing => (h / spacing).ceil().min(1e4) as usize,
+            _ => 1,
+        };
+        for part in 0..parts {
+            let t0 = h * part as f64 / parts as f64;
+            let t1 = h * (part + 1) as f64 / parts as f64;
+            integrator.advance(&system, &mut z, t1 - t0).map_err(|e| {
+                let mut text = format!("{e} in the step from t = {}", self.time);
+                if self.stiffening && self.drive == Drive::Torque {
+                    let share = self.beam.hub_share(&z[..self.beam.n_modes()]);
+                    text += &format!(
+                        " (the hub's share of the inertia was {share:e} kg.m2 of {:e} undeflected: the deflection may have used it up)",
+                        self.hub_share
+                    );
+                }
+                text
+            })?;
+            if excursion.is_none() {
+                if let Some((envelope, _)) = envelope {
+                    excursion = self.check(envelope, &z);
+                }
+            }
+        }
+        self.z = z;
+        self.integrator = integrator;
+        self.time += h;
+        Ok(excursion)
+    }
 }
 
 /// The system in physical coordinates z = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇), and
@@ -124,6 +323,7 @@ impl Clone for FlexibleBeam {
             d: self.d,
             envelope: self.envelope,
             warned: self.warned,
+            nonlinear: self.nonlinear.clone(),
         }
     }
 
@@ -137,6 +337,7 @@ impl Clone for FlexibleBeam {
         self.d = source.d;
         self.envelope = source.envelope;
         self.warned = source.warned;
+        self.nonlinear.clone_from(&source.nonlinear);
     }
 }
 
@@ -165,19 +366,72 @@ impl FlexibleBeam {
     }
 }
 
+/// The settings of the rotation effects: `stiffening`, `drive`, `rel_tol`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotation {
+    /// The consistent first-order rotating-beam model (else the linear one).
+    pub stiffening: bool,
+    /// Torque or motion.
+    pub drive: Drive,
+    /// The integrator's relative accuracy.
+    pub rel_tol: f64,
+}
+
+impl Rotation {
+    /// The settings the importer made, checked: `rel_tol` in its range,
+    /// the motion drive only in open loop.
+    pub fn from_values(values: &Values) -> Result<Rotation, String> {
+        let drive =
+            Drive::from_value(values.integer(Var::Drive.vr())).map_err(|e| e.to_string())?;
+        let rel_tol = values.real(Var::RelTol.vr());
+        let (low, high) = REL_TOL_RANGE;
+        if !(low..=high).contains(&rel_tol) {
+            return Err(format!(
+                "rel_tol = {rel_tol} is outside {low:e} <= rel_tol <= {high:e}"
+            ));
+        }
+        if drive == Drive::Motion && values.boolean(Var::ControlEnabled.vr()) {
+            return Err(
+                "drive = motion with control_enabled = true: the state feedback commands a torque; with a prescribed motion there is none to command (set control_enabled = false, or drive = torque)"
+                    .into(),
+            );
+        }
+        Ok(Rotation {
+            stiffening: values.boolean(Var::Stiffening.vr()),
+            drive,
+            rel_tol,
+        })
+    }
+
+    /// Whether the equations are the rotating beam's (else the linear
+    /// model's exact step serves).
+    pub fn is_nonlinear(&self) -> bool {
+        self.stiffening || self.drive == Drive::Motion
+    }
+}
+
 impl FlexibleBeam {
     /// The envelope's verdict on the current state, once: the first
-    /// excursion of the run, as the warning's text.
+    /// excursion of the run (or `interior`, one inside the step), as the
+    /// warning's text.
     fn check_envelope(&mut self, interior: Option<(f64, f64)>) -> StepOutcome {
         if self.warned {
             return StepOutcome::OK;
         }
         let rate = self.cx[Output::BeamRate.index()];
         let deflection = self.cx[Output::TipDeflection.index()];
-        match interior
-            .and_then(|(rate, defl)| self.envelope.check(rate, defl))
-            .or_else(|| self.envelope.check(rate, deflection))
-        {
+        let verdict = match &self.nonlinear {
+            Some(nl) => nl.check(&self.envelope, self.physical_state().as_slice()),
+            None => interior
+                .and_then(|(rate, defl)| self.envelope.check(rate, defl))
+                .or_else(|| self.envelope.check(rate, deflection)),
+        };
+        self.report(verdict)
+    }
+
+    /// An excursion as the step's warning (the first of the run only).
+    fn report(&mut self, excursion: Option<Excursion>) -> StepOutcome {
+        match excursion {
             None => StepOutcome::OK,
             Some(e) => {
                 self.warned = true;
@@ -190,7 +444,10 @@ impl FlexibleBeam {
         match &self.x {
             None => format!(
                 "{e}; in the step ending at t = {} (reported once per run)",
-                self.simulator.time()
+                match &self.nonlinear {
+                    Some(nl) => nl.time,
+                    None => self.simulator.time(),
+                }
             ),
             Some(_) => format!("{e} (reported once per run)"),
         }
@@ -201,9 +458,8 @@ impl FlexibleBeam {
     /// the beam's rate or the tip deflection leaves the envelope: their
     /// values there (Co-Simulation).
     fn interior_excursion(&self, u: f64, h: f64) -> Option<(f64, f64)> {
-        let w1 = self.system.model().frequencies()[0];
-        let spacing = ENVELOPE_RESOLUTION * 2.0 * std::f64::consts::PI / w1;
-        if self.warned || h <= spacing || self.x.is_some() {
+        let spacing = self.envelope_spacing();
+        if self.warned || h <= spacing || self.x.is_some() || self.nonlinear.is_some() {
             return None;
         }
         // Far more parts than a step needs would only cost: a step of
@@ -216,6 +472,13 @@ impl FlexibleBeam {
             let defl = system.output(Output::TipDeflection, x, u);
             self.envelope.check(rate, defl).map(|_| (rate, defl))
         })
+    }
+
+    /// How far apart a long step is checked: [`ENVELOPE_RESOLUTION`] of the
+    /// first flexible period.
+    fn envelope_spacing(&self) -> f64 {
+        let w1 = self.system.model().frequencies()[0];
+        ENVELOPE_RESOLUTION * 2.0 * std::f64::consts::PI / w1
     }
 
     /// cx = C x, column by column (C is column-major with one row per
@@ -259,9 +522,13 @@ impl FlexibleBeam {
                 physical.position.len(),
                 physical.position.iter().map(|&p| x[p]),
             ),
-            None => {
-                beam::state_space::physical_from_modal(self.system.model()) * self.simulator.state()
-            }
+            None => match &self.nonlinear {
+                Some(nl) => DVector::from_column_slice(&nl.z),
+                None => {
+                    beam::state_space::physical_from_modal(self.system.model())
+                        * self.simulator.state()
+                }
+            },
         }
     }
 
@@ -269,7 +536,14 @@ impl FlexibleBeam {
     /// coordinate: one pass over A's columns, no allocation (Model
     /// Exchange). fmi2GetDerivatives and the derivative variables both read
     /// this, so they agree to the bit.
-    fn rates(&self, u: f64) -> [f64; STATE_COUNT] {
+    fn rates(&self, values: &Values) -> [f64; STATE_COUNT] {
+        if let Some(nl) = &self.nonlinear {
+            let mut dz = [0.0; STATE_COUNT];
+            let rates = nl.rates(self.physical_state().as_slice(), values);
+            dz[..rates.len()].copy_from_slice(&rates);
+            return dz;
+        }
+        let u = values.real(Var::TauIn.vr());
         let physical = self.physical();
         let system = &physical.system;
         let n = physical.position.len();
@@ -303,6 +577,9 @@ impl FlexibleBeam {
     #[inline(always)]
     fn output(&self, vr: ValueReference, values: &Values) -> Option<f64> {
         let row = OUTPUT_ROW.get(vr as usize).copied().flatten()?;
+        if let Some(nl) = &self.nonlinear {
+            return Some(nl.outputs(self.physical_state().as_slice(), values)[row]);
+        }
         let d = self.d[row];
         let feedthrough = if d == 0.0 {
             0.0
@@ -341,7 +618,7 @@ impl FlexibleBeam {
         } else if let Some(z) = physical.derivative((vr, k)) {
             match z {
                 None => 0.0,
-                Some(z) => self.rates(values.real(Var::TauIn.vr()))[z],
+                Some(z) => self.rates(values)[z],
             }
         } else {
             return Err(format!(
@@ -368,7 +645,40 @@ impl Model for FlexibleBeam {
     fn build(values: &Values, context: &Context) -> Result<Self, String> {
         let (start_time, interface) = (context.start_time, context.interface);
         let params = Self::parameters(values)?;
+        let rotation = Rotation::from_values(values)?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
+        let nonlinear = if rotation.is_nonlinear() {
+            let which = if rotation.stiffening {
+                RotationModel::Consistent
+            } else {
+                RotationModel::Linear
+            };
+            let mut beam = RotatingBeam::new(system.model(), which).map_err(|e| e.to_string())?;
+            if let Some(control) = system.control() {
+                beam = beam.with_feedback(&control.physical_gains);
+            }
+            if rotation.stiffening && rotation.drive == Drive::Torque {
+                beam.torque_drive_holds(
+                    Envelope::new(&params).deflection_limit,
+                    &system.model().tip_shape_values(),
+                    params.hub_inertia,
+                )
+                .map_err(|e| e.to_string())?;
+            }
+            let n = system.model().n_modes();
+            Some(Nonlinear {
+                hub_share: beam.hub_share(&vec![0.0; n]),
+                beam: Arc::new(beam),
+                drive: rotation.drive,
+                stiffening: rotation.stiffening,
+                z: vec![0.0; 2 * n + 2],
+                time: start_time,
+                integrator: beam::rotating::integrator(system.model(), rotation.rel_tol),
+                linearization: RefCell::new(None),
+            })
+        } else {
+            None
+        };
         let mut simulator = system.simulator();
         // On the master's clock, so that the step cache's tolerance follows
         // the resolution of the master's time points.
@@ -390,6 +700,7 @@ impl Model for FlexibleBeam {
             },
             envelope: Envelope::new(&params),
             warned: false,
+            nonlinear,
         };
         if model.x.is_some() {
             // Model Exchange: outputs C z + D u of the physical system.
@@ -433,6 +744,14 @@ impl Model for FlexibleBeam {
             v.extend(x);
             return v;
         }
+        if let Some(nl) = &self.nonlinear {
+            let mut v = Vec::with_capacity(3 + nl.z.len());
+            v.push(warned);
+            v.push(nl.time);
+            v.extend(&nl.z);
+            v.push(nl.integrator.next_step.unwrap_or(0.0));
+            return v;
+        }
         let cached = self.simulator.cached_step_sizes();
         let mut v = Vec::with_capacity(3 + self.simulator.state().len() + cached.len());
         v.push(warned);
@@ -466,6 +785,25 @@ impl Model for FlexibleBeam {
             self.refresh_outputs();
             return Ok(());
         }
+        if let Some(nl) = &mut self.nonlinear {
+            let n = nl.z.len();
+            if state.len() != n + 2 {
+                return Err(format!(
+                    "model state has {} entries; n_modes = {} with the rotating beam's equations needs {}",
+                    state.len() + 1,
+                    nl.beam.n_modes(),
+                    n + 3
+                ));
+            }
+            let next = state[n + 1];
+            if next < 0.0 {
+                return Err(format!("the integrator's step size {next} is negative"));
+            }
+            nl.time = state[0];
+            nl.z.copy_from_slice(&state[1..n + 1]);
+            nl.integrator.next_step = (next > 0.0).then_some(next);
+            return Ok(());
+        }
         let n = self.simulator.state().len();
         if state.len() < 1 + n {
             return Err(format!(
@@ -491,19 +829,28 @@ impl Model for FlexibleBeam {
     }
 
     /// The entries of A, B, C, D in physical coordinates (with the feedback
-    /// in closed loop); 0 for the entries of modes beyond `n_modes`.
+    /// in closed loop); 0 for the entries of modes beyond `n_modes`. With
+    /// the rotating beam's equations, their exact Jacobian at the current
+    /// state and input.
     fn partial_derivative(
         &self,
         unknown: Element,
         known: Element,
-        _values: &Values,
+        values: &Values,
     ) -> Result<f64, String> {
         let physical = self.physical();
         let system = &physical.system;
+        let input = match &self.nonlinear {
+            Some(nl) => nl.input_variable(),
+            None => Var::TauIn,
+        };
         // The column: the input (None) or a physical coordinate; a state of
-        // a mode beyond n_modes acts on nothing.
-        let column = if known.0 == Var::TauIn.vr() {
+        // a mode beyond n_modes acts on nothing, nor does the input the
+        // drive does not read.
+        let column = if known.0 == input.vr() {
             None
+        } else if known.0 == Var::TauIn.vr() || known.0 == Var::ThetaDdotIn.vr() {
+            return Ok(0.0);
         } else {
             match physical.state(known) {
                 Some(Some(z)) => Some(z),
@@ -516,31 +863,35 @@ impl Model for FlexibleBeam {
                 }
             }
         };
-        let output = OUTPUT_ROW.get(unknown.0 as usize).copied().flatten();
-        if let Some(row) = output {
-            return Ok(match column {
-                // The feedthrough the outputs use (the modal system's in
-                // Co-Simulation; they agree to rounding).
-                None => self.d[row],
-                Some(z) => system.c[(row, z)],
-            });
-        }
-        match physical.derivative(unknown) {
-            Some(Some(z)) => Ok(match column {
-                None => system.b[z],
-                Some(j) => system.a[(z, j)],
-            }),
-            Some(None) => Ok(0.0),
-            None => Err(format!(
-                "value reference {} is neither an output nor a derivative",
-                unknown.0
-            )),
+        let row = Row {
+            output: OUTPUT_ROW.get(unknown.0 as usize).copied().flatten(),
+            derivative: physical.derivative(unknown),
+            vr: unknown.0,
+        };
+        match &self.nonlinear {
+            Some(nl) => {
+                let z = self.physical_state();
+                nl.with_linearization(z.as_slice(), values, |l| {
+                    row.entry(column, &l.a, &l.b, &l.c, l.d.as_slice())
+                })
+            }
+            // The feedthrough the outputs use (the modal system's in
+            // Co-Simulation; they agree to rounding).
+            None => row.entry(column, &system.a, &system.b, &system.c, &self.d),
         }
     }
 
     /// The exact step, then the validity envelope: at the step's end, and
     /// inside a long one.
     fn do_step(&mut self, values: &mut Values, h: f64) -> Result<StepOutcome, StepError> {
+        if self.nonlinear.is_some() {
+            let envelope = self.envelope;
+            let watch = (!self.warned).then_some((&envelope, self.envelope_spacing()));
+            let nl = self.nonlinear.as_mut().expect("checked above");
+            // The integrator's failure leaves the state as it was.
+            let excursion = nl.step(values, h, watch).map_err(StepError::Discard)?;
+            return Ok(self.report(excursion));
+        }
         let u = values.real(Var::TauIn.vr());
         let interior = self.interior_excursion(u, h);
         self.simulator.step(u, h).map_err(|e| match e {
@@ -588,7 +939,7 @@ impl Model for FlexibleBeam {
         if self.x.is_none() {
             return;
         }
-        let dz = self.rates(values.real(Var::TauIn.vr()));
+        let dz = self.rates(values);
         for (&p, &d) in self.physical().position.iter().zip(&dz) {
             dx[p] = d;
         }

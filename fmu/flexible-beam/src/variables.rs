@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use beam::rotating::Drive;
 use beam::{BeamSystem, Output, Parameters};
 use fmi_core::{
     on, Capabilities, DefaultExperiment, Dependency, EnumerationType, ModelInfo, ModelTable,
@@ -47,23 +48,28 @@ pub fn basis_type() -> EnumerationType {
     EnumerationType::new(BASIS_TYPE, beam::Basis::DESCRIPTION, &beam::Basis::items())
 }
 
-/// The input and every state: what an acceleration, and τ = tau_in − K x in
-/// closed loop, depends on (all of it for the largest closed-loop model).
-const EVERYTHING: [ValueReference; 5] = [
+/// The inputs and every state: what an acceleration, and τ = tau_in − K x in
+/// closed loop, depends on (all of it for the largest closed-loop model;
+/// `theta_ddot_in` with `drive = motion`, `theta_dot` with `stiffening`).
+const EVERYTHING: [ValueReference; 6] = [
     Var::TauIn.vr(),
+    Var::ThetaDdotIn.vr(),
     Var::Theta.vr(),
     Var::Q.vr(),
     Var::QDot.vr(),
     Var::ThetaDot.vr(),
 ];
 
-/// `TauIn` with the inertial parameters: the initial dependencies of an
-/// acceleration (the FMU starts at rest).
-const fn inertial_and_input() -> [ValueReference; 7] {
-    let mut vrs = [Var::TauIn.vr(); 7];
+/// The inputs, the drive and the inertial parameters: the initial
+/// dependencies of an acceleration and of the torque (the FMU starts at
+/// rest: M z̈ = e_θ τ, or z̈_θ = theta_ddot_in).
+const fn inertial_and_input() -> [ValueReference; 9] {
+    let mut vrs = [Var::TauIn.vr(); 9];
+    vrs[1] = Var::ThetaDdotIn.vr();
+    vrs[2] = Var::Drive.vr();
     let mut i = 0;
     while i < INERTIAL.len() {
-        vrs[i + 1] = INERTIAL[i];
+        vrs[i + 3] = INERTIAL[i];
         i += 1;
     }
     vrs
@@ -71,8 +77,8 @@ const fn inertial_and_input() -> [ValueReference; 7] {
 
 /// [`inertial_and_input`] with the gauge's position: the initial
 /// dependencies of the gauge's bending moment.
-const fn inertial_input_and_gauge() -> [ValueReference; 8] {
-    let mut vrs = [Var::GaugePosition.vr(); 8];
+const fn inertial_input_and_gauge() -> [ValueReference; 10] {
+    let mut vrs = [Var::GaugePosition.vr(); 10];
     let base = inertial_and_input();
     let mut i = 0;
     while i < base.len() {
@@ -81,6 +87,22 @@ const fn inertial_input_and_gauge() -> [ValueReference; 8] {
     }
     vrs
 }
+
+/// The name of the enumeration type of `drive`.
+pub const DRIVE_TYPE: &str = "Drive";
+
+/// The enumeration type of `drive`: its items are [`Drive::ALL`].
+pub fn drive_type() -> EnumerationType {
+    EnumerationType::new(DRIVE_TYPE, Drive::DESCRIPTION, &Drive::items())
+}
+
+/// The default of `rel_tol`: the accuracy the tests reach (global errors
+/// of 10 to 80 times it, `beam::implicit`).
+pub const DEFAULT_REL_TOL: f64 = 1e-8;
+
+/// The range of `rel_tol`: below 1e-12 the error estimate is rounding; above
+/// 1e-3 the integrator's steps are not an accurate solution.
+pub const REL_TOL_RANGE: (f64, f64) = (1e-12, 1e-3);
 
 /// The largest number of modes, the size of the state arrays.
 const N: usize = beam::MAX_MODES;
@@ -110,7 +132,7 @@ fmi_core::variables! {
         ThetaDot => Variable::output("theta_dot", "Hub angular rate: a continuous state, the derivative of theta").unit("rad/s")
             .derivative_of(Var::Theta.vr()).depends_on(on(&[Var::ThetaDot.vr()])),
         Tau => Variable::output("tau", "Applied joint torque").unit("N.m")
-            .depends_on(on(&EVERYTHING)).initially(on(&[Var::TauIn.vr()])),
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
         RigidTipPosition => Variable::output("rigid_tip_position", "Tip position L theta_r of the equivalent rigid link under the same torque (theta_r = theta + sum_k m_k,theta q_k / m_theta,theta: its momentum is the beam's)").unit("m")
             .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
         RootMoment => Variable::output("root_moment", "Bending moment at the clamped root by force summation (the moment of the inertial loads of beam and payload), tau - hub_inertia theta_ddot: what a strain gauge at the hub reads").unit("N.m")
@@ -138,6 +160,10 @@ fmi_core::variables! {
         DerThetaDot => Variable::local("der(theta_dot)", "Hub angular acceleration").unit("rad/s2")
             .derivative_of(Var::ThetaDot.vr())
             .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+        Stiffening => Variable::parameter("stiffening", false, "Rotation effects: the consistent first-order rotating-beam model (centrifugal stiffening and softening, the deflection's share of the hub inertia, Coriolis coupling; integrated to rel_tol in Co-Simulation) instead of the thesis's linear model (false)"),
+        Drive => Variable::enumeration("drive", DRIVE_TYPE, Drive::Torque.value(), "How the hub is driven: torque (tau_in is the joint torque) or motion (the hub follows theta_ddot_in, tau puts out the torque that needs; open loop only)"),
+        RelTol => Variable::parameter("rel_tol", DEFAULT_REL_TOL, "Co-Simulation with stiffening or drive = motion: the relative accuracy of each internal step of the Radau IIA integrator (1e-12 <= rel_tol <= 1e-3; the global error is 10 to 100 times it)").unit("1").min(REL_TOL_RANGE.0).max(REL_TOL_RANGE.1),
+        ThetaDdotIn => Variable::input("theta_ddot_in", 0.0, "drive = motion: the hub's angular acceleration, held over each step (theta_dot and theta integrate it); unused with drive = torque").unit("rad/s2"),
     }
 }
 
@@ -271,7 +297,7 @@ pub fn build_info() -> ModelInfo {
             directional_derivative: true,
             model_exchange: true,
         },
-        enumerations: vec![basis_type()],
+        enumerations: vec![basis_type(), drive_type()],
         variables: Var::rows(),
         event_indicators: vec![],
         fixed_internal_step: None,
