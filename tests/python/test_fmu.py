@@ -33,6 +33,11 @@ CONTRACT = {
     "omega_r": ("Real", "parameter", "fixed", "rad/s", 2.0),
     "gauge_position": ("Real", "parameter", "fixed", "m", 0.5),
     "tau_in": ("Real", "input", "continuous", "N.m", 0.0),
+    # Issue 18's rotation effects.
+    "stiffening": ("Boolean", "parameter", "fixed", None, False),
+    "drive": ("Enumeration", "parameter", "fixed", None, 1),
+    "rel_tol": ("Real", "parameter", "fixed", "1", 1e-8),
+    "theta_ddot_in": ("Real", "input", "continuous", "rad/s2", 0.0),
     "tip_position": ("Real", "output", "continuous", "m", None),
     "tip_deflection": ("Real", "output", "continuous", "m", None),
     "theta": ("Real", "output", "continuous", "rad", None),
@@ -52,7 +57,7 @@ CONTRACT = {
 # SI exponents (kg, m, s, rad) of the units the contract uses.
 UNITS = {"m": (0, 1, 0, 0), "kg": (1, 0, 0, 0), "kg/m": (1, -1, 0, 0), "kg.m2": (1, 2, 0, 0),
          "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "m/s2": (0, 1, -2, 0), "rad": (0, 0, 0, 1),
-         "rad/s": (0, 0, -1, 1),
+         "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1),
          "1": (0, 0, 0, 0)}
 
 STEP = 0.003
@@ -110,11 +115,12 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
     outputs = [u.variable.name for u in md.outputs]
     assert outputs == OUTPUTS
     # tau = tau_in - K x, the tip acceleration and the moments (the inertial
-    # loads) see the input directly (system.md); the other knowns an output
+    # loads) see the input directly (system.md), the torque's or, with
+    # drive = motion, the hub's acceleration; the other knowns an output
     # depends on are states.
     direct = {u.variable.name: [d.name for d in u.dependencies if d.causality == "input"] for u in md.outputs}
     feedthrough = ("tau", "tip_acceleration", "root_moment", "gauge_moment")
-    assert direct == {name: (["tau_in"] if name in feedthrough else []) for name in OUTPUTS}
+    assert direct == {name: (["tau_in", "theta_ddot_in"] if name in feedthrough else []) for name in OUTPUTS}
     states = {d.variable.derivative.name for d in md.derivatives}
     for u in md.outputs:
         assert {d.name for d in u.dependencies if d.causality != "input"} <= states, u.variable.name
