@@ -74,7 +74,16 @@ pub struct Integrator {
     pub accepted: u64,
     /// Rejected steps (error too large or Newton not converging).
     pub rejected: u64,
+    /// The most internal steps, accepted and rejected, one
+    /// [`Integrator::advance`] may take ([`DEFAULT_MAX_STEPS`]): an interval
+    /// that needs more fails with the reason, `x` unchanged, rather than
+    /// running for hours.
+    pub max_steps: u64,
 }
+
+/// The default of [`Integrator::max_steps`]: some 10⁴ periods of a resolved
+/// mode; a minute of work at N = 20.
+pub const DEFAULT_MAX_STEPS: u64 = 100_000;
 
 impl Integrator {
     /// An integrator to `rel_tol` for states of nominal sizes `scales`.
@@ -86,6 +95,7 @@ impl Integrator {
             next_step: None,
             accepted: 0,
             rejected: 0,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 
@@ -121,7 +131,15 @@ impl Integrator {
         let mut y = x.to_vec();
         let mut step = self.next_step.unwrap_or(h).min(h);
         let mut rejections_in_a_row = 0;
+        let mut taken = 0u64;
         while t < h {
+            taken += 1;
+            if taken > self.max_steps {
+                return Err(ModelError::Numerical(format!(
+                    "the interval of {h} s needs more than {} internal steps at rel_tol = {} (reached t = {t} s of it): a shorter communication step goes on",
+                    self.max_steps, self.rel_tol
+                )));
+            }
             let last = t + step >= h * (1.0 - 1e-12);
             let dt = if last { h - t } else { step };
             match self.doubled_step(system, &y, dt) {

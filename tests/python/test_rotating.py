@@ -508,3 +508,23 @@ def test_with_stiffening_the_envelope_watches_the_deflection_alone(fmu_path, cap
     beam.free()
     out = capfd.readouterr().out
     assert out.count("the tip deflection u(L) =") == 1, out
+
+
+def test_a_step_too_long_for_the_integrator_is_discarded_with_the_reason_and_changes_nothing(fmu_path, capfd):
+    # KRB's undamped beam set ringing by a short push of the hub, then held
+    # for 1e6 s: some 6e5 periods of its first mode to resolve, more than
+    # the integrator's budget of 1e5 internal steps per communication step.
+    # fmi2Discard, the reason logged, the state as before the call.
+    beam = Beam(fmu_path, logger=True, **KRB, n_modes=4, drive=2, stiffening=True)
+    vr = beam.vr
+    beam.fmu.setReal([vr["theta_ddot_in"]], [1.0])
+    beam.fmu.doStep(0.0, 0.5)
+    before = beam.fmu.getReal([vr["theta"], vr["tip_deflection"], vr["q_dot[1]"]])
+    beam.fmu.setReal([vr["theta_ddot_in"]], [0.0])
+    with pytest.raises(FMICallException) as e:
+        beam.fmu.doStep(0.5, 1e6)
+    assert "status 2" in str(e.value)  # fmi2Discard
+    assert "needs more than 100000 internal steps" in capfd.readouterr().out
+    assert beam.fmu.getReal([vr["theta"], vr["tip_deflection"], vr["q_dot[1]"]]) == before
+    beam.fmu.terminate()
+    beam.fmu.freeInstance()

@@ -162,7 +162,8 @@ what a deflection of 0.1 L takes from it (&minus;q<sup>T</sup>Dq: the foreshorte
 <code>fmi2ExitInitializationMode</code> refuses the configuration, saying how much hub it needs. The thesis's
 massless hub fails this (with it the model's mass matrix loses definiteness from N = 10 in the thesis step);
 the system's 0.5 kg&middot;m&sup2; passes at any N, and the motion drive has no such limit. A step the integrator
-cannot take to <code>rel_tol</code> is not taken: fmi2Discard with the reason. The cost: a thesis step (3 ms) takes
+cannot take to <code>rel_tol</code>, or that needs more than 10<sup>5</sup> internal steps (an undamped beam
+held for days of simulated time), is not taken: fmi2Discard with the reason, the state as before. The cost: a thesis step (3 ms) takes
 12 &micro;s at N = 2, 22 at N = 4, 660 at N = 20, 700 to 6 700 times the exact linear step
 (<code>cargo bench -p beam</code>).</p>
 

@@ -149,10 +149,7 @@ impl Row {
 impl Nonlinear {
     /// The input of the drive: tau_in or theta_ddot_in.
     fn input(&self, values: &Values) -> f64 {
-        match self.drive {
-            Drive::Torque => values.real(Var::TauIn.vr()),
-            Drive::Motion => values.real(Var::ThetaDdotIn.vr()),
-        }
+        values.real(self.input_variable().vr())
     }
 
     /// The variable of the drive's input.
@@ -234,10 +231,17 @@ impl Nonlinear {
             Some((_, spacing)) if h > spacing => (h / spacing).ceil().min(1e4) as usize,
             _ => 1,
         };
+        // One budget of internal steps for the whole communication step.
+        let budget = integrator.max_steps;
+        let start = integrator.accepted + integrator.rejected;
         for part in 0..parts {
             let t0 = h * part as f64 / parts as f64;
             let t1 = h * (part + 1) as f64 / parts as f64;
-            integrator.advance(&system, &mut z, t1 - t0).map_err(|e| {
+            let used = integrator.accepted + integrator.rejected - start;
+            integrator.max_steps = budget.saturating_sub(used).max(1);
+            let advanced = integrator.advance(&system, &mut z, t1 - t0);
+            integrator.max_steps = budget;
+            advanced.map_err(|e| {
                 let mut text = format!("{e} in the step from t = {}", self.time);
                 if self.stiffening && self.drive == Drive::Torque {
                     let share = self.beam.hub_share(&z[..self.beam.n_modes()]);
