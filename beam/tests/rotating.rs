@@ -134,6 +134,19 @@ fn state(n: usize) -> Vec<f64> {
     x
 }
 
+/// The state and input moved by ±h in entry `j` (j = x.len(): the input).
+fn perturbed(x: &[f64], input: f64, j: usize, h: f64) -> [(Vec<f64>, f64); 2] {
+    [h, -h].map(|d| {
+        let mut y = x.to_vec();
+        let mut u = input;
+        match y.get_mut(j) {
+            Some(v) => *v += d,
+            None => u += d,
+        }
+        (y, u)
+    })
+}
+
 #[test]
 fn the_jacobian_is_exact() {
     for drive in [Drive::Torque, Drive::Motion] {
@@ -158,15 +171,7 @@ fn the_jacobian_is_exact() {
                 // truncation error is h²·f''' ~ 1e-8 at h = 1e-5 of the
                 // entry's scale, rounding 1e-16/h ~ 1e-11.
                 let h = 1e-5;
-                let (mut xp, mut xm) = (x.clone(), x.clone());
-                let (mut up, mut um) = (input, input);
-                if j < s {
-                    xp[j] += h;
-                    xm[j] -= h;
-                } else {
-                    up += h;
-                    um -= h;
-                }
+                let [(xp, up), (xm, um)] = perturbed(&x, input, j, h);
                 let ((fp, tp), (fm, tm)) = (eval(&xp, up), eval(&xm, um));
                 for i in 0..s {
                     let fd = (fp[i] - fm[i]) / (2.0 * h);
@@ -444,15 +449,7 @@ fn the_outputs_jacobian_is_exact_with_and_without_feedback() {
                     // As in the_jacobian_is_exact: central differences, h²
                     // f''' ~ 1e-8 of the entry's scale.
                     let h = 1e-5;
-                    let (mut xp, mut xm) = (x.clone(), x.clone());
-                    let (mut up, mut um) = (input, input);
-                    if j < s {
-                        xp[j] += h;
-                        xm[j] -= h;
-                    } else {
-                        up += h;
-                        um -= h;
-                    }
+                    let [(xp, up), (xm, um)] = perturbed(&x, input, j, h);
                     let (yp, ym) = (eval(&xp, up), eval(&xm, um));
                     for i in 0..yp.len() {
                         let fd = (yp[i] - ym[i]) / (2.0 * h);
