@@ -528,3 +528,58 @@ def test_a_step_too_long_for_the_integrator_is_discarded_with_the_reason_and_cha
     assert beam.fmu.getReal([vr["theta"], vr["tip_deflection"], vr["q_dot[1]"]]) == before
     beam.fmu.terminate()
     beam.fmu.freeInstance()
+
+
+def test_fmi3_directional_and_adjoint_derivatives_are_the_stiffened_jacobian(fmu_path, fmu3_path):
+    # FMI 3.0 Model Exchange with stiffening, at a deflected, spinning state:
+    # the directional derivatives (by columns) and the adjoint ones (by
+    # rows, seed^T J) are the same matrix, and that of FMI 2.0 at the same
+    # state (the FMI 2.0 one is checked against differences above).
+    from fmpy.fmi3 import FMU3Model
+    md = read_model_description(fmu3_path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    n, nx = 4, 10
+    fmu = FMU3Model(guid=md.guid, unzipDirectory=extract(fmu3_path), modelIdentifier="FlexibleBeam",
+                    instanceName="rotating3-me")
+    fmu.instantiate()
+    fmu.enterConfigurationMode()
+    fmu.setUInt64([vr["n_modes"]], [n])
+    fmu.exitConfigurationMode()
+    fmu.setFloat64([vr["tip_mass"], vr["hub_inertia"]], [0.2, 0.5])
+    fmu.setBoolean([vr["stiffening"]], [True])
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    fmu.updateDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    # The FMI 3.0 state layout: theta, q[1..n], q_dot[1..n], theta_dot.
+    x = np.zeros(nx)
+    x[0], x[-1] = 0.4, 0.8
+    x[1:n + 1] = [0.05 / (k + 1) ** 2 for k in range(n)]
+    x[n + 1:2 * n + 1] = [0.02 / (k + 1) for k in range(n)]
+    fmu.setContinuousStates((ctypes.c_double * nx)(*x), nx)
+    fmu.setFloat64([vr["tau_in"]], [0.3])
+    states = [vr[s] for s in ("theta", "q", "q_dot", "theta_dot")]
+    derivatives = [vr[s] for s in ("theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)")]
+    columns, rows = [], []
+    for j in range(nx):
+        seed = [0.0] * nx
+        seed[j] = 1.0
+        columns.append(fmu.getDirectionalDerivative(derivatives, states, seed, nx))
+        rows.append(fmu.getAdjointDerivative(derivatives, states, seed, nx))
+    fmu.freeInstance()
+    a3 = np.array(columns).T
+    assert np.array_equal(np.array(rows), a3)
+    # FMI 2.0 at the same state: its 42 states hold the n = 4 model's in
+    # theta, q[1..4], q_dot[1..4], theta_dot.
+    me = Me(fmu_path, n_modes=n, tip_mass=0.2, hub_inertia=0.5, stiffening=True)
+    try:
+        me.fmu.setReal([me.vr["tau_in"]], [0.3])
+        names = ["theta"] + [f"q[{k + 1}]" for k in range(n)] + [f"q_dot[{k + 1}]" for k in range(n)] + ["theta_dot"]
+        idx = [me.index[name] for name in names]
+        x2 = np.zeros(me.nx)
+        x2[idx] = x
+        me.set_x(x2)
+        a2 = me.jacobian()[np.ix_(idx, idx)]
+    finally:
+        me.free()
+    assert np.array_equal(a3, a2)
