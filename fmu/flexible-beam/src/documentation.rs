@@ -99,7 +99,7 @@ depend on <code>tau_in</code> directly, as <code>ModelStructure</code> says; eve
 points.</p>
 
 <h2>Where the linear model holds</h2>
-<p>The model is linear: it has no geometric (centrifugal) stiffening and assumes small deflections. Against a
+<p>Without <code>stiffening</code> the model is linear: it has no geometric (centrifugal) stiffening and assumes small deflections. Against a
 consistent first-order rotating-beam model its natural frequencies err, for the thesis beam, by (own study,
 <code>shared/spec/system.md</code>):</p>
 <table><tr><th>&theta;' (rad/s)</th><th>0.1</th><th>0.25</th><th>0.5</th><th>1</th><th>2</th></tr>
