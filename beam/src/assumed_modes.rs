@@ -4,14 +4,14 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::params::{Basis, Parameters};
-use crate::shapes::ClampedShape;
+use crate::shapes::{ClampedShape, Shape, SystemShape};
 use crate::ModelError;
 
 /// M q̈ + C q̇ + K q = e_{N+1} τ for one configuration, with its eigen-solution.
 #[derive(Debug, Clone)]
 pub struct AssumedModesModel {
     params: Parameters,
-    shapes: Vec<ClampedShape>,
+    shapes: Vec<Shape>,
     mass: DMatrix<f64>,
     stiffness: DMatrix<f64>,
     damping: DMatrix<f64>,
@@ -27,24 +27,34 @@ impl AssumedModesModel {
         let n = params.n_modes;
         let l = params.length;
         let mt = params.tip_mass;
-        // The payload basis carries the tip mass: its shapes are orthogonal
-        // with the mass of beam and tip together.
-        let (shapes, carries_tip): (Vec<ClampedShape>, bool) = match params.basis {
-            Basis::ClampedFree => (
-                (1..=n).map(|i| ClampedShape::clamped_free(i, l)).collect(),
-                false,
-            ),
-            Basis::ClampedPayload => {
-                let mu = mt / (params.rho * l);
-                (
-                    (1..=n)
-                        .map(|i| ClampedShape::clamped_payload(i, l, mu))
-                        .collect(),
-                    true,
-                )
+        let rho_l = params.rho * l;
+        let shapes: Vec<Shape> = match params.basis {
+            Basis::ClampedFree => (1..=n)
+                .map(|i| Shape::Clamped(ClampedShape::clamped_free(i, l)))
+                .collect(),
+            Basis::ClampedPayload => (1..=n)
+                .map(|i| Shape::Clamped(ClampedShape::clamped_payload(i, l, mt / rho_l)))
+                .collect(),
+            Basis::System => {
+                let j = params.hub_inertia / (rho_l * l * l);
+                SystemShape::modes(n, l, j, mt / rho_l)?
+                    .into_iter()
+                    .map(Shape::System)
+                    .collect()
             }
         };
         let tip: Vec<f64> = shapes.iter().map(|s| s.tip_value()).collect();
+        let rigid = params.rigid_inertia();
+        // ∫ρ φ_i φ_j + m φ_i(L) φ_j(L) for i ≠ j, from each basis's orthogonality.
+        let cross = |i: usize, j: usize| match (&shapes[i], &shapes[j]) {
+            // φ = Y − η s with the Y's orthogonal with the system's mass,
+            // the rigid mode's included ([`SystemShape`]): J s_i s_j.
+            (Shape::System(a), Shape::System(b)) => rigid * a.hub_slope * b.hub_slope,
+            // The uniform clamped-free shapes: ∫ρ φ_i φ_j = 0.
+            _ if params.basis == Basis::ClampedFree => mt * tip[i] * tip[j],
+            // The payload shapes: orthogonal with the mass of beam and tip.
+            _ => 0.0,
+        };
 
         let mut mass = DMatrix::zeros(n + 1, n + 1);
         let mut stiffness = DMatrix::zeros(n + 1, n + 1);
@@ -52,12 +62,8 @@ impl AssumedModesModel {
             for j in 0..n {
                 mass[(i, j)] = if i == j {
                     params.rho * shapes[i].norm_squared() + mt * tip[i] * tip[j]
-                } else if carries_tip {
-                    // ∫ρ φ_i φ_j + m φ_i(L) φ_j(L) = 0: the payload shapes' orthogonality.
-                    0.0
                 } else {
-                    // Orthogonality of the uniform clamped-free shapes: ∫ρ φ_i φ_j = 0.
-                    mt * tip[i] * tip[j]
+                    cross(i, j)
                 };
             }
             let coupling = params.rho * shapes[i].first_moment() + mt * l * tip[i];
@@ -65,7 +71,7 @@ impl AssumedModesModel {
             mass[(n, i)] = coupling;
             stiffness[(i, i)] = params.ei * shapes[i].curvature_norm_squared();
         }
-        mass[(n, n)] = params.rigid_inertia();
+        mass[(n, n)] = rigid;
 
         let (omega, modes) = solve_modes(&mass, &stiffness)?;
 
@@ -104,7 +110,7 @@ impl AssumedModesModel {
     }
 
     /// The shape functions of the basis.
-    pub fn shapes(&self) -> &[ClampedShape] {
+    pub fn shapes(&self) -> &[Shape] {
         &self.shapes
     }
 
@@ -124,7 +130,7 @@ impl AssumedModesModel {
     /// method): the moment about η of the inertial loads of the beam beyond
     /// η and of the payload, M(η) = ∫_η^L ρ (ξ − η) a(ξ) dξ + m (L − η) a(L)
     /// with a(ξ) = ξ θ̈ + Σ φ_i(ξ) q̈_i, is w(η)ᵀ q̈ with these weights (θ
-    /// last), in closed form ([`ClampedShape::moment_beyond`]). At the root
+    /// last), in closed form ([`Shape::moment_beyond`]). At the root
     /// w(0) is the θ row of M less the hub inertia, so M(0) = τ − J_h θ̈
     /// exactly, for any N.
     pub fn moment_weights(&self, eta: f64) -> DVector<f64> {
@@ -188,6 +194,14 @@ impl AssumedModesModel {
     /// e_{N+1}/√m_{N+1,N+1}, column k the k-th flexible mode.
     pub fn modes(&self) -> &DMatrix<f64> {
         &self.modes
+    }
+
+    /// The hub residues of the flexible modes, V_θk² (V mass-normalised):
+    /// θ/τ = Σ V_θk²/(s² + ω_k²) + the rigid mode's, how strongly the
+    /// torque drives each mode and the hub sees it.
+    pub fn hub_residues(&self) -> Vec<f64> {
+        let n = self.n_modes();
+        (1..=n).map(|k| self.modes[(n, k)].powi(2)).collect()
     }
 
     /// Output vector c with tip position U = cᵀ q: (φ_1(L), …, φ_N(L), L).

@@ -3,42 +3,19 @@
 //!
 //! Y(x) = A cos βx + B sin βx + C cosh βx + D sinh βx, β⁴ = rho ω²/EI, with
 //! Y(0) = 0, EI Y''(0) + J ω² Y'(0) = 0, Y''(L) = 0, EI Y'''(L) + m ω² Y(L) = 0.
-//! With λ = βL, j = J/(rho L³), μ = m/(rho L) and C = −A, the remaining 3×3
-//! determinant in (A, B, D) is a function of λ alone; its positive roots give
-//! ω = λ² √(EI/rho) / L².
+//! With λ = βL, j = J/(rho L³), μ = m/(rho L), its positive roots λ give
+//! ω = λ² √(EI/rho) / L²; they are found from a determinant in which no
+//! term grows with λ ([`crate::shapes::system_roots`], the `system`
+//! basis's), so that they hold to the last bit up to the 20th mode with a
+//! hub (the cosh-scaled form of the four coefficients loses every digit
+//! there: with 0.5 kg·m² it put spurious roots near 388 rad/s).
 
 use std::fmt;
 
-use nalgebra::Matrix3;
-
 use crate::assumed_modes::AssumedModesModel;
 use crate::params::Parameters;
+use crate::shapes::{system_roots, SystemShape};
 use crate::ModelError;
-
-/// Boundary determinant, each row scaled by a positive factor so that it stays
-/// O(1) for large λ, large hub inertia and large tip mass (the sign changes,
-/// and so the roots, are unchanged).
-fn boundary_determinant(lambda: f64, j: f64, mu: f64) -> f64 {
-    let (s, c) = lambda.sin_cos();
-    let (sh, ch) = (lambda.sinh(), lambda.cosh());
-    let jl3 = j * lambda.powi(3);
-    let ml = mu * lambda;
-    let r1 = 1.0 / (1.0 + jl3);
-    let r2 = 1.0 / ch;
-    let r3 = 1.0 / (ch * (1.0 + ml));
-    let m = Matrix3::new(
-        -2.0 * r1,
-        jl3 * r1,
-        jl3 * r1,
-        -(c + ch) * r2,
-        -s * r2,
-        sh * r2,
-        ((s - sh) + ml * (c - ch)) * r3,
-        (-c + ml * s) * r3,
-        (ch + ml * sh) * r3,
-    );
-    m.determinant()
-}
 
 /// The first `count` exact flexible natural frequencies (rad/s) of the continuous beam.
 pub fn exact_frequencies(params: &Parameters, count: usize) -> Result<Vec<f64>, ModelError> {
@@ -46,56 +23,31 @@ pub fn exact_frequencies(params: &Parameters, count: usize) -> Result<Vec<f64>, 
     let l = params.length;
     let j = params.hub_inertia / (params.rho * l.powi(3));
     let mu = params.tip_mass / (params.rho * l);
-    let f = |x: f64| boundary_determinant(x, j, mu);
     let scale = (params.ei / params.rho).sqrt() / (l * l);
-
-    // Scan for sign changes: logarithmically near 0 (heavy payloads push the
-    // first root towards 0), then in steps of 0.01, far below the ~π spacing of
-    // the roots.
-    let mut roots = Vec::with_capacity(count);
-    let mut grid = (0..=200).map(|i| 1e-4 * 10f64.powf(i as f64 * 0.02)); // 1e-4 .. 1
-    let mut prev_x = grid.next().unwrap_or(1e-4);
-    let mut prev_f = f(prev_x);
-    let limit = (count as f64 + 2.0) * std::f64::consts::PI * 2.0;
-    let linear = (1..).map(|i| 1.0 + i as f64 * 0.01);
-    for x in grid.chain(linear) {
-        if roots.len() == count || x > limit {
-            break;
-        }
-        let fx = f(x);
-        if fx == 0.0 || (fx > 0.0) != (prev_f > 0.0) {
-            roots.push(bisect(&f, prev_x, x));
-        }
-        prev_x = x;
-        prev_f = fx;
-    }
-    if roots.len() < count {
-        return Err(ModelError::Numerical(format!(
-            "found only {} of {count} exact frequencies",
-            roots.len()
-        )));
-    }
+    let roots = system_roots(count, j, mu)?;
     Ok(roots.into_iter().map(|x| x * x * scale).collect())
 }
 
-fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let f_lo = f(lo);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        let fm = f(mid);
-        if fm == 0.0 {
-            return mid;
-        }
-        if (fm > 0.0) == (f_lo > 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
+/// The exact residues of the hub's response to the torque, θ/τ =
+/// Σ r_k/(s² + ω_k²) (+ the rigid mode's): r_k = s_k²/m_k for the first
+/// `count` flexible modes of the free system, s_k = Y_k'(0) its hub slope
+/// and m_k = ρ ∫Y_k² + tip_mass Y_k(L)² + hub_inertia s_k² its modal mass
+/// ([`SystemShape`], scaled to ∫Y² = L).
+pub fn exact_hub_residues(params: &Parameters, count: usize) -> Result<Vec<f64>, ModelError> {
+    params.validate()?;
+    let l = params.length;
+    let j = params.hub_inertia / (params.rho * l.powi(3));
+    let mu = params.tip_mass / (params.rho * l);
+    Ok(SystemShape::modes(count, l, j, mu)?
+        .iter()
+        .map(|s| {
+            let slope = s.hub_slope;
+            let tip = s.tip_value() + slope * l;
+            let modal =
+                params.rho * l + params.tip_mass * tip * tip + params.hub_inertia * slope * slope;
+            slope * slope / modal
+        })
+        .collect())
 }
 
 /// One row of a fidelity report.
@@ -109,6 +61,18 @@ pub struct FidelityRow {
     pub exact: f64,
     /// (assumed − exact)/exact; ≥ 0 up to round-off (Rayleigh-Ritz bounds from above).
     pub relative_error: f64,
+    /// The model's hub residue of the mode ([`AssumedModesModel::hub_residues`]).
+    pub residue: f64,
+    /// The free system's ([`exact_hub_residues`]).
+    pub exact_residue: f64,
+}
+
+impl FidelityRow {
+    /// (residue − exact)/exact: how much more (> 0) or less the hub's torque
+    /// drives the mode than it should.
+    pub fn residue_error(&self) -> f64 {
+        (self.residue - self.exact_residue) / self.exact_residue
+    }
 }
 
 /// Each assumed-modes frequency beside the exact one.
@@ -123,15 +87,19 @@ impl FidelityReport {
     pub fn new(model: &AssumedModesModel) -> Result<Self, ModelError> {
         let assumed = model.frequencies();
         let exact = exact_frequencies(model.params(), assumed.len())?;
+        let exact_residues = exact_hub_residues(model.params(), assumed.len())?;
         let rows = assumed
             .iter()
             .zip(&exact)
+            .zip(model.hub_residues().iter().zip(&exact_residues))
             .enumerate()
-            .map(|(i, (&a, &e))| FidelityRow {
+            .map(|(i, ((&a, &e), (&r, &er)))| FidelityRow {
                 mode: i + 1,
                 assumed: a,
                 exact: e,
                 relative_error: (a - e) / e,
+                residue: r,
+                exact_residue: er,
             })
             .collect();
         Ok(FidelityReport { rows })
@@ -140,12 +108,19 @@ impl FidelityReport {
 
 impl fmt::Display for FidelityReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "mode  assumed (rad/s)  exact (rad/s)  relative error")?;
+        writeln!(
+            f,
+            "mode  assumed (rad/s)  exact (rad/s)  relative error  hub residue error"
+        )?;
         for r in &self.rows {
             writeln!(
                 f,
-                "{:>4}  {:>15.6}  {:>13.6}  {:>14.3e}",
-                r.mode, r.assumed, r.exact, r.relative_error
+                "{:>4}  {:>15.6}  {:>13.6}  {:>14.3e}  {:>17.3e}",
+                r.mode,
+                r.assumed,
+                r.exact,
+                r.relative_error,
+                r.residue_error()
             )?;
         }
         Ok(())

@@ -22,6 +22,7 @@ pub mod params;
 pub mod placement;
 pub mod reference;
 pub mod robustness;
+mod roots;
 pub mod rotating;
 pub mod sampled;
 pub mod shapes;
@@ -32,7 +33,7 @@ pub mod validity;
 
 pub use assumed_modes::AssumedModesModel;
 pub use control::{place_poles, PolePlacement};
-pub use exact::{exact_frequencies, FidelityReport};
+pub use exact::{exact_frequencies, exact_hub_residues, FidelityReport};
 pub use params::{Basis, ParameterError, Parameters, MAX_MODES};
 pub use placement::robust_place;
 pub use reference::Shaper;

@@ -81,13 +81,17 @@ interface_enum! {
     pub enum Basis {
         parameter: "basis",
         about: "The assumed shapes of the beam's deflection",
-        allowed: "clamped_free (1), clamped_payload (2)",
+        allowed: "clamped_free (1), clamped_payload (2), system (3)",
         /// The clamped-free beam's modes (the thesis's basis).
         ClampedFree = 1, "clamped_free", "The clamped-free beam's modes (the thesis's basis)";
         /// The modes of the clamped beam carrying the tip mass at its free
         /// end: the clamped-free ones without a tip mass, and far faster to
         /// converge with one.
         ClampedPayload = 2, "clamped_payload", "The modes of the clamped beam carrying the tip mass at its end (the clamped-free ones without a tip mass)";
+        /// The natural modes of the whole free system: the hub's inertia at
+        /// the beam's pinned end, the beam, the tip mass. Every retained
+        /// frequency is the exact one at any N.
+        System = 3, "system", "The natural modes of the whole free system (hub, beam, tip mass): every retained frequency exact at any n_modes";
     }
 }
 

@@ -20,6 +20,10 @@
 //!
 //! The hyperbolic terms are evaluated in a cancellation-free form, so shapes
 //! stay accurate up to the 20th mode and beyond (cosh βL ≈ 10²⁶ there).
+//!
+//! The `system` basis ([`SystemShape`]) is the free system's modes — hub,
+//! beam and end mass — seen from the hub, clamped too; [`Shape`] is one
+//! shape of any basis.
 
 use std::f64::consts::PI;
 
@@ -337,21 +341,410 @@ impl ClampedShape {
     /// rotating beam with the axial force w₀ + w₂ η² (see
     /// [`crate::rotating`]).
     pub fn weighted_slope_product(&self, other: &ClampedShape, w0: f64, w2: f64) -> f64 {
-        let l = self.length;
-        let mut sum = Complex::new(0.0, 0.0);
-        for s in self.slope_terms() {
-            for t in other.slope_terms() {
-                let a = s.a + t.a;
-                let anchor = if a.re > 0.0 { l } else { 0.0 };
-                // e^{a_s(η−η_s)} e^{a_t(η−η_t)} = e^{a(η−η₀)} e^{a_s(η₀−η_s) + a_t(η₀−η_t)}.
-                let shift = (s.a * (anchor - s.anchor) + t.a * (anchor - t.anchor)).exp();
-                let [j0, j1, j2] = exp_moments(a, -anchor, l - anchor);
-                // w₀ + w₂ (u + η₀)² = (w₀ + w₂ η₀²) + 2 w₂ η₀ u + w₂ u².
-                let integral =
-                    j0 * (w0 + w2 * anchor * anchor) + j1 * (2.0 * w2 * anchor) + j2 * w2;
-                sum += s.c * t.c * shift * integral;
-            }
+        weighted_product(
+            &self.slope_terms(),
+            &other.slope_terms(),
+            self.length,
+            w0,
+            w2,
+        )
+    }
+}
+
+/// ∫₀ᴸ (w₀ + w₂ η²) f(η) g(η) dη for f and g given as sums of exponential
+/// terms: each of the products is integrated against the quadratic
+/// exactly, re-anchored at the end of [0, L] where it is largest.
+fn weighted_product(f: &[ExpTerm], g: &[ExpTerm], l: f64, w0: f64, w2: f64) -> f64 {
+    let mut sum = Complex::new(0.0, 0.0);
+    for s in f {
+        for t in g {
+            let a = s.a + t.a;
+            let anchor = if a.re > 0.0 { l } else { 0.0 };
+            // e^{a_s(η−η_s)} e^{a_t(η−η_t)} = e^{a(η−η₀)} e^{a_s(η₀−η_s) + a_t(η₀−η_t)}.
+            let shift = (s.a * (anchor - s.anchor) + t.a * (anchor - t.anchor)).exp();
+            let [j0, j1, j2] = exp_moments(a, -anchor, l - anchor);
+            // w₀ + w₂ (u + η₀)² = (w₀ + w₂ η₀²) + 2 w₂ η₀ u + w₂ u².
+            let integral = j0 * (w0 + w2 * anchor * anchor) + j1 * (2.0 * w2 * anchor) + j2 * w2;
+            sum += s.c * t.c * shift * integral;
         }
-        sum.re
+    }
+    sum.re
+}
+
+/// The stable 3×3 boundary determinant of the free system's frequency
+/// equation (see [`SystemShape`]), in the unknowns (b, f, g) of
+/// Y = g e^{β(η−L)} + f e^{−βη} + a cos βη + b sin βη once Y(0) = 0 gives
+/// a = −f − g e^{−λ}; no term grows with λ. Rows: the hub's moment
+/// balance, no moment at the end, the end mass's shear, each scaled by a
+/// positive factor that keeps it O(1) for a heavy hub or payload.
+fn system_rows(lambda: f64, j: f64, mu: f64) -> [[f64; 3]; 3] {
+    let e = (-lambda).exp();
+    let (s, c) = lambda.sin_cos();
+    let jl3 = j * lambda.powi(3);
+    let ml = mu * lambda;
+    let (r1, r3) = (1.0 / (1.0 + jl3), 1.0 / (1.0 + ml));
+    [
+        [jl3 * r1, (2.0 - jl3) * r1, e * (2.0 + jl3) * r1],
+        [-s, e + c, 1.0 + e * c],
+        [
+            (-c + ml * s) * r3,
+            (-e - s + ml * (e - c)) * r3,
+            (1.0 - e * s + ml * (1.0 - e * c)) * r3,
+        ],
+    ]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The first `count` roots λ = βL of the free system's frequency equation
+/// ([`SystemShape`]) for a hub of `j` = J_h/(ρ L³) and an end mass of
+/// `mu` = m/(ρ L) times the beam's, in increasing order.
+pub fn system_roots(count: usize, j: f64, mu: f64) -> Result<Vec<f64>, crate::ModelError> {
+    crate::roots::scan_roots(
+        |x| {
+            let [r1, r2, r3] = system_rows(x, j, mu);
+            dot(r1, cross(r2, r3))
+        },
+        count,
+    )
+}
+
+/// One shape function of the `system` basis, seen from the hub.
+///
+/// The whole free system — a hub of inertia J_h at the beam's pinned end,
+/// the beam, a point mass m at its free end — has a rigid mode Y₀ = η and
+/// flexible modes Y(η) with Y'''' = β⁴ Y and
+///
+/// ```text
+/// Y(0) = 0,  EI Y''(0) + J_h ω² Y'(0) = 0,  Y''(L) = 0,  EI Y'''(L) + m ω² Y(L) = 0,
+/// ```
+///
+/// ω² = EI β⁴/ρ. In the model's coordinates (θ the hub's angle, u the
+/// deflection from the hub's tangent, clamped at the root) a mode is
+/// φ(η) = Y(η) − η Y'(0): the span of η and φ₁ … φ_N is the span of the
+/// rigid mode and Y₁ … Y_N, so the Ritz solution on it has exactly the
+/// frequencies and shapes of the free system's first N modes, at any N,
+/// and truncation drops modes without moving those kept.
+///
+/// With ν = J_h/ρ and the orthogonality of the Y's with the system's mass
+/// (∫ρ Y_i Y_j + m Y_i(L) Y_j(L) + J_h Y_i'(0) Y_j'(0) = 0 for i ≠ j, and
+/// with the rigid mode, ∫ρ η Y + m L Y(L) + J_h Y'(0) = 0), the mass matrix
+/// of φ₁ … φ_N, θ is diag(m_k) + J sᵀs in its flexible block (s_k = Y_k'(0),
+/// J the rigid inertia with the hub), −J s in the θ column, J in the
+/// corner; the stiffness diag(ω_k² m_k). Y is held in the stable form
+/// g e^{β(η−L)} + f e^{−βη} + a cos βη + b sin βη (no term above O(1) up
+/// to the 20th mode), scaled so that ∫₀ᴸ Y² = L and Y(L) ≥ 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystemShape {
+    /// The dimensionless root λ = βL of the frequency equation.
+    pub lambda: f64,
+    /// β = λ / L (1/m).
+    pub beta: f64,
+    /// μ = m/(ρ L), the end mass over the beam's.
+    pub mu: f64,
+    /// j = J_h/(ρ L³), the hub's inertia over the beam's scale.
+    pub hub_ratio: f64,
+    /// s = Y'(0): the hub's rotation per unit modal amplitude (rad/m).
+    pub hub_slope: f64,
+    g: f64,
+    f: f64,
+    a: f64,
+    b: f64,
+    length: f64,
+}
+
+impl SystemShape {
+    /// The first `n` flexible modes of the free system of a beam of length
+    /// `length` with the hub ratio `j` = J_h/(ρ L³) and the end-mass ratio
+    /// `mu` = m/(ρ L).
+    pub fn modes(n: usize, length: f64, j: f64, mu: f64) -> Result<Vec<Self>, crate::ModelError> {
+        Ok(system_roots(n, j, mu)?
+            .into_iter()
+            .map(|lambda| Self::with_root(lambda, j, mu, length))
+            .collect())
+    }
+
+    /// The mode of root `lambda`: (b, f, g) spans the null space of the
+    /// rank-2 boundary rows, the largest of their pairwise cross products.
+    fn with_root(lambda: f64, j: f64, mu: f64, length: f64) -> Self {
+        let [r1, r2, r3] = system_rows(lambda, j, mu);
+        let norm = |v: [f64; 3]| dot(v, v);
+        let [b, f, g] = [cross(r1, r2), cross(r1, r3), cross(r2, r3)]
+            .into_iter()
+            .max_by(|x, y| norm(*x).total_cmp(&norm(*y)))
+            .unwrap_or([0.0; 3]);
+        let a = -f - g * (-lambda).exp();
+        let mut shape = SystemShape {
+            lambda,
+            beta: lambda / length,
+            mu,
+            hub_ratio: j,
+            hub_slope: 0.0,
+            g,
+            f,
+            a,
+            b,
+            length,
+        };
+        let scale = (length / shape.y_norm_squared()).sqrt() * shape.y(length).signum();
+        shape.g *= scale;
+        shape.f *= scale;
+        shape.a *= scale;
+        shape.b *= scale;
+        shape.hub_slope = shape.beta * (shape.g * (-lambda).exp() - shape.f + shape.b);
+        shape
+    }
+
+    /// The exponentials and trigonometric terms of Y^(n)(η), n = 0 … 3:
+    /// β^n (g E + (−1)^n f F + a C_n + b S_n), E = e^{β(η−L)}, F = e^{−βη}.
+    fn derivative(&self, n: i32, eta: f64) -> f64 {
+        let bx = self.beta * eta;
+        let (s, c) = bx.sin_cos();
+        let (e, f) = ((self.beta * (eta - self.length)).exp(), (-bx).exp());
+        let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+        // cos⁽ⁿ⁾ and sin⁽ⁿ⁾ of βη over βⁿ.
+        let (cn, sn) = match n {
+            0 => (c, s),
+            1 => (-s, c),
+            2 => (-c, -s),
+            _ => (s, -c),
+        };
+        self.beta.powi(n) * (self.g * e + sign * self.f * f + self.a * cn + self.b * sn)
+    }
+
+    /// Y(η), the free system's mode.
+    fn y(&self, eta: f64) -> f64 {
+        self.derivative(0, eta)
+    }
+
+    /// Y as four exponential terms: g e^{β(η−L)} + f e^{−βη}
+    /// + ((a − i b)/2) e^{iβη} + ((a + i b)/2) e^{−iβη}.
+    fn value_terms(&self) -> [ExpTerm; 4] {
+        let b = self.beta;
+        let re = |x: f64| Complex::new(x, 0.0);
+        [
+            ExpTerm {
+                c: re(self.g),
+                a: re(b),
+                anchor: self.length,
+            },
+            ExpTerm {
+                c: re(self.f),
+                a: re(-b),
+                anchor: 0.0,
+            },
+            ExpTerm {
+                c: Complex::new(0.5 * self.a, -0.5 * self.b),
+                a: Complex::new(0.0, b),
+                anchor: 0.0,
+            },
+            ExpTerm {
+                c: Complex::new(0.5 * self.a, 0.5 * self.b),
+                a: Complex::new(0.0, -b),
+                anchor: 0.0,
+            },
+        ]
+    }
+
+    /// φ' = Y' − s as five exponential terms (the last constant).
+    fn slope_terms(&self) -> [ExpTerm; 5] {
+        let [e, f, p, m] = self.value_terms().map(|t| ExpTerm { c: t.c * t.a, ..t });
+        let constant = ExpTerm {
+            c: Complex::new(-self.hub_slope, 0.0),
+            a: Complex::new(0.0, 0.0),
+            anchor: 0.0,
+        };
+        [e, f, p, m, constant]
+    }
+
+    /// ∫₀ᴸ Y² dη in closed form (the sixteen products of its terms).
+    fn y_norm_squared(&self) -> f64 {
+        let t = self.value_terms();
+        weighted_product(&t, &t, self.length, 1.0, 0.0)
+    }
+
+    /// ∫₀ᴸ η Y dη = [η Y''' − Y'']₀ᴸ / β⁴ = (L Y'''(L) + Y''(0)) / β⁴.
+    fn y_first_moment(&self) -> f64 {
+        (self.length * self.derivative(3, self.length) + self.derivative(2, 0.0))
+            / self.beta.powi(4)
+    }
+
+    /// φ(η) = Y(η) − s η.
+    pub fn value(&self, eta: f64) -> f64 {
+        self.y(eta) - self.hub_slope * eta
+    }
+
+    /// φ'(η).
+    pub fn slope(&self, eta: f64) -> f64 {
+        self.derivative(1, eta) - self.hub_slope
+    }
+
+    /// φ''(η) = Y''(η).
+    pub fn curvature(&self, eta: f64) -> f64 {
+        self.derivative(2, eta)
+    }
+
+    /// φ'''(η) = Y'''(η).
+    pub fn third_derivative(&self, eta: f64) -> f64 {
+        self.derivative(3, eta)
+    }
+
+    /// φ(L).
+    pub fn tip_value(&self) -> f64 {
+        self.value(self.length)
+    }
+
+    /// ∫_η^L φ dξ = (Y'''(L) − Y'''(η))/β⁴ − s (L² − η²)/2.
+    pub fn integral_beyond(&self, eta: f64) -> f64 {
+        let l = self.length;
+        (self.derivative(3, l) - self.derivative(3, eta)) / self.beta.powi(4)
+            - 0.5 * self.hub_slope * (l * l - eta * eta)
+    }
+
+    /// ∫₀ᴸ φ dη.
+    pub fn integral(&self) -> f64 {
+        self.integral_beyond(0.0)
+    }
+
+    /// ∫₀ᴸ η φ dη = ∫ η Y − s L³/3.
+    pub fn first_moment(&self) -> f64 {
+        self.y_first_moment() - self.hub_slope * self.length.powi(3) / 3.0
+    }
+
+    /// ∫₀ᴸ φ² dη = ∫Y² − 2 s ∫η Y + s² L³/3.
+    pub fn norm_squared(&self) -> f64 {
+        let s = self.hub_slope;
+        self.y_norm_squared() - 2.0 * s * self.y_first_moment() + s * s * self.length.powi(3) / 3.0
+    }
+
+    /// ∫_η^L (ξ − η) φ(ξ) dξ = ((L − η) Y'''(L) + Y''(η))/β⁴
+    /// − s (L³/3 − η L²/2 + η³/6).
+    pub fn moment_beyond(&self, eta: f64) -> f64 {
+        let l = self.length;
+        ((l - eta) * self.derivative(3, l) + self.derivative(2, eta)) / self.beta.powi(4)
+            - self.hub_slope * (l.powi(3) / 3.0 - eta * l * l / 2.0 + eta.powi(3) / 6.0)
+    }
+
+    /// ∫₀ᴸ (φ'')² dη = ∫ (Y'')²: by Rayleigh's quotient of the mode,
+    /// EI ∫Y''² = ω² (ρ ∫Y² + m Y(L)² + J_h s²), so β⁴ (∫Y² + μ L Y(L)²
+    /// + j L³ s²), a sum of positive terms.
+    pub fn curvature_norm_squared(&self) -> f64 {
+        let l = self.length;
+        let tip = self.y(l);
+        self.beta.powi(4)
+            * (self.y_norm_squared()
+                + self.mu * l * tip * tip
+                + self.hub_ratio * l.powi(3) * self.hub_slope * self.hub_slope)
+    }
+
+    /// ∫₀ᴸ (w₀ + w₂ η²) φ_a' φ_b' dη in closed form, as
+    /// [`ClampedShape::weighted_slope_product`].
+    pub fn weighted_slope_product(&self, other: &SystemShape, w0: f64, w2: f64) -> f64 {
+        weighted_product(
+            &self.slope_terms(),
+            &other.slope_terms(),
+            self.length,
+            w0,
+            w2,
+        )
+    }
+}
+
+/// One assumed shape of the model, of any basis: the clamped beam's modes
+/// (the thesis's and the payload basis) or the free system's seen from the
+/// hub. Every shape is clamped at the root (φ(0) = φ'(0) = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// A clamped-free or clamped-payload mode.
+    Clamped(ClampedShape),
+    /// A mode of the free system (the `system` basis).
+    System(SystemShape),
+}
+
+macro_rules! forward {
+    ($( $(#[$meta:meta])* fn $name:ident(&self $(, $arg:ident: $ty:ty)*); )*) => {
+        $(
+            $(#[$meta])*
+            pub fn $name(&self $(, $arg: $ty)*) -> f64 {
+                match self {
+                    Shape::Clamped(s) => s.$name($($arg),*),
+                    Shape::System(s) => s.$name($($arg),*),
+                }
+            }
+        )*
+    };
+}
+
+impl Shape {
+    forward! {
+        /// φ(η).
+        fn value(&self, eta: f64);
+        /// φ'(η).
+        fn slope(&self, eta: f64);
+        /// φ''(η).
+        fn curvature(&self, eta: f64);
+        /// φ'''(η).
+        fn third_derivative(&self, eta: f64);
+        /// φ(L).
+        fn tip_value(&self);
+        /// ∫_η^L φ dξ.
+        fn integral_beyond(&self, eta: f64);
+        /// ∫₀ᴸ φ dη.
+        fn integral(&self);
+        /// ∫₀ᴸ η φ dη.
+        fn first_moment(&self);
+        /// ∫₀ᴸ φ² dη.
+        fn norm_squared(&self);
+        /// ∫_η^L (ξ − η) φ(ξ) dξ.
+        fn moment_beyond(&self, eta: f64);
+        /// ∫₀ᴸ (φ'')² dη.
+        fn curvature_norm_squared(&self);
+    }
+
+    /// β = λ/L (1/m).
+    pub fn beta(&self) -> f64 {
+        match self {
+            Shape::Clamped(s) => s.beta,
+            Shape::System(s) => s.beta,
+        }
+    }
+
+    /// The root λ = βL of the shape's frequency equation.
+    pub fn lambda(&self) -> f64 {
+        match self {
+            Shape::Clamped(s) => s.lambda,
+            Shape::System(s) => s.lambda,
+        }
+    }
+
+    /// ∫₀ᴸ (w₀ + w₂ η²) φ_a' φ_b' dη in closed form, the geometric
+    /// stiffness of [`crate::rotating`].
+    pub fn weighted_slope_product(&self, other: &Shape, w0: f64, w2: f64) -> f64 {
+        let (a, b) = (self.slope_terms(), other.slope_terms());
+        weighted_product(&a, &b, self.length(), w0, w2)
+    }
+
+    fn slope_terms(&self) -> Vec<ExpTerm> {
+        match self {
+            Shape::Clamped(s) => s.slope_terms().to_vec(),
+            Shape::System(s) => s.slope_terms().to_vec(),
+        }
+    }
+
+    fn length(&self) -> f64 {
+        match self {
+            Shape::Clamped(s) => s.length,
+            Shape::System(s) => s.length,
+        }
     }
 }

@@ -175,8 +175,9 @@ fn the_payload_basis_converges_to_the_exact_frequencies_far_faster() {
     }
     // ... where the clamped-free basis is at 2.8e-4, 1.8e-3 and 8.8e-5, 5.3e-4.
     assert!(error(4, Basis::ClampedFree)[0] > 2e-4 && error(6, Basis::ClampedFree)[0] > 8e-5);
-    // Both are upper bounds (Rayleigh-Ritz), decreasing with N.
-    for basis in Basis::ALL {
+    // Both are upper bounds (Rayleigh-Ritz), decreasing with N (the system
+    // basis is exact at every N: tests/system_basis.rs).
+    for basis in [Basis::ClampedFree, Basis::ClampedPayload] {
         let mut last = [f64::INFINITY; 2];
         for n in 2..=10 {
             let m = AssumedModesModel::new(&payload(n, basis)).unwrap();
@@ -274,11 +275,12 @@ fn the_open_loop_steps_block_by_block_as_exactly_as_the_dense_step() {
 fn a_basis_outside_the_items_is_refused_naming_them() {
     assert_eq!(Basis::from_value(1), Ok(Basis::ClampedFree));
     assert_eq!(Basis::from_value(2), Ok(Basis::ClampedPayload));
-    for bad in [0, 3, -1, i32::MAX] {
+    assert_eq!(Basis::from_value(3), Ok(Basis::System));
+    for bad in [0, 4, -1, i32::MAX] {
         let e = Basis::from_value(bad).unwrap_err().to_string();
         assert!(
             e.contains(&format!("basis = {bad}"))
-                && e.contains("clamped_free (1), clamped_payload (2)"),
+                && e.contains("clamped_free (1), clamped_payload (2), system (3)"),
             "{e}"
         );
     }

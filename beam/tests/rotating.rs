@@ -47,6 +47,8 @@ fn the_geometric_stiffness_in_closed_form_is_the_integral() {
         (Basis::ClampedFree, 0.0),
         (Basis::ClampedFree, 0.2),
         (Basis::ClampedPayload, 0.5),
+        (Basis::System, 0.0),
+        (Basis::System, 0.3),
     ] {
         let model = thesis(20, basis, tip);
         let beam = RotatingBeam::new(&model, RotationModel::Consistent).unwrap();

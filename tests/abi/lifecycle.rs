@@ -825,12 +825,12 @@ fn log_categories_passed_to_set_debug_logging_take_effect() {
 fn the_basis_is_an_enumeration_whose_items_alone_are_accepted() {
     let lib = Library::load();
     let (inst, log) = lib.instantiate("basis");
-    for bad in [0, 3, -1] {
+    for bad in [0, 4, -1] {
         assert_eq!(inst.set_integer(&[Var::Basis.vr()], &[bad]), ERROR);
         let m = log.last().unwrap().message;
         assert!(
             m.contains(&format!("basis = {bad} is not an item of Basis"))
-                && m.contains("clamped_free (1), clamped_payload (2)"),
+                && m.contains("clamped_free (1), clamped_payload (2), system (3)"),
             "{m}"
         );
     }

@@ -34,7 +34,7 @@ class Params:
 
 
 # The items of the FMU's Enumeration type Basis (shared/spec: fmu-interface).
-BASIS_ITEMS = {"clamped_free": 1, "clamped_payload": 2}
+BASIS_ITEMS = {"clamped_free": 1, "clamped_payload": 2, "system": 3}
 
 
 def clamped_free_roots(n):
@@ -231,19 +231,22 @@ OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid
 def exact_frequencies(p: Params, count: int):
     """The continuous beam's flexible natural frequencies (shared/spec/beam-model.md):
     the roots x = beta L of the 4x4 boundary determinant of Y = A cos + B sin +
-    C cosh + D sinh with Y(0) = 0, EI Y''(0) + hub_inertia w^2 Y'(0) = 0,
-    Y''(L) = 0, EI Y'''(L) + tip_mass w^2 Y(L) = 0 (columns C, D divided by
-    cosh x, which moves no root), found by a scan and brentq."""
+    G exp(beta (eta - L)) + F exp(-beta eta) with Y(0) = 0,
+    EI Y''(0) + hub_inertia w^2 Y'(0) = 0, Y''(L) = 0,
+    EI Y'''(L) + tip_mass w^2 Y(L) = 0 (no entry grows with x, so high modes
+    keep their digits; with cosh and sinh columns, which become parallel
+    there, mode 8 with a hub was 3e-8 off), found by a scan and brentq."""
     j = p.hub_inertia / (p.rho * p.L**3)
     mu = p.tip_mass / (p.rho * p.L)
 
     def det(x):
-        c, s, t, sech = np.cos(x), np.sin(x), np.tanh(x), 1.0 / np.cosh(x)
+        c, s, e = np.cos(x), np.sin(x), np.exp(-x)
+        jx, mx = j * x**3, mu * x
         m = np.array([
-            [1.0, 0.0, sech, 0.0],
-            [-1.0, j * x**3, sech, j * x**3 * sech],
-            [-c, -s, 1.0, t],
-            [s + mu * x * c, -c + mu * x * s, t + mu * x, 1.0 + mu * x * t],
+            [1.0, 0.0, e, 1.0],
+            [-1.0 / (1 + jx), jx / (1 + jx), e, (1.0 - jx) / (1 + jx)],
+            [-c, -s, 1.0, e],
+            [(s + mx * c) / (1 + mx), (-c + mx * s) / (1 + mx), 1.0, (mx - 1.0) * e / (1 + mx)],
         ])
         return np.linalg.det(m)
 

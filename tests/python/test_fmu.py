@@ -259,16 +259,38 @@ def test_the_payload_basis_converges_to_the_exact_beam(fmu_path):
     assert np.array_equal(frequencies(fmu_path, thesis), frequencies(fmu_path, replace(thesis, basis="clamped_free")))
 
 
+def test_the_system_basis_has_the_exact_frequencies_at_every_n(fmu_path):
+    # Against the reference's own determinant (brentq to 1e-15; 4e-16 of
+    # mpmath's roots at 60 digits up to mode 20): every retained frequency
+    # is the free system's at any N, with and without hub and payload, where
+    # a clamped basis's top mode is an artefact.
+    for hub, tip in ((0.0, 0.0), (0.5, 0.3)):
+        exact = exact_frequencies(Params(hub_inertia=hub, tip_mass=tip), 8)
+        for n in (1, 2, 4, 8):
+            fmu, vr = instantiate(fmu_path)
+            fmu.setupExperiment(startTime=0.0)
+            fmu.setReal([vr["tip_mass"], vr["hub_inertia"]], [tip, hub])
+            fmu.setInteger([vr["n_modes"], vr["basis"]], [n, BASIS_ITEMS["system"]])
+            fmu.enterInitializationMode()
+            w = np.array(fmu.getReal([vr[f"omega[{k}]"] for k in range(1, n + 1)]))
+            fmu.freeInstance()
+            # The eigen-solution of M and K: 1e-14 is reached.
+            assert np.all(np.abs(w / exact[:n] - 1) < 1e-13), (hub, tip, n, w / exact[:n] - 1)
+        params = Params(n_modes=8, hub_inertia=hub, tip_mass=tip)
+        clamped = frequencies(fmu_path, replace(params, basis="clamped_payload"))
+        assert np.all(clamped >= exact[:2] * (1 - 1e-12))
+
+
 def test_a_basis_that_is_not_an_item_is_refused_naming_the_items(fmu_path, capfd):
     fmu, vr = instantiate(fmu_path)
     with pytest.raises(FMICallException):
-        fmu.setInteger([vr["basis"]], [3])
+        fmu.setInteger([vr["basis"]], [4])
     out = capfd.readouterr().out
-    assert "basis = 3 is not an item of Basis: allowed clamped_free (1), clamped_payload (2)" in out
+    assert "basis = 4 is not an item of Basis: allowed clamped_free (1), clamped_payload (2), system (3)" in out
     fmu.freeInstance()
     md = read_model_description(fmu_path)
     basis = next(v for v in md.modelVariables if v.name == "basis")
-    assert [(i.name, int(i.value)) for i in basis.declaredType.items] == [("clamped_free", 1), ("clamped_payload", 2)]
+    assert [(i.name, int(i.value)) for i in basis.declaredType.items] == [("clamped_free", 1), ("clamped_payload", 2), ("system", 3)]
 
 
 def test_refused_calls_raise_fmpy_errors_and_leave_python_running(fmu_path):

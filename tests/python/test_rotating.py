@@ -203,8 +203,8 @@ def slew_reference():
                     gauge=THESIS["gauge_position"], links=(24, 48))
 
 
-def slew_run(fmu_path, stiffening, n_modes=4):
-    beam = Beam(fmu_path, **THESIS, n_modes=n_modes, stiffening=stiffening)
+def slew_run(fmu_path, stiffening, n_modes=4, basis=2):
+    beam = Beam(fmu_path, **THESIS, n_modes=n_modes, stiffening=stiffening, basis=basis)
     try:
         return beam.run("tau_in", slew_torque, SLEW_STEPS, ("tip_deflection", "gauge_moment", "theta", "beam_rate"))
     finally:
@@ -231,6 +231,22 @@ def test_in_a_fast_slew_of_the_thesis_beam_the_stiffened_fmu_follows_the_exact_b
     assert np.max(np.abs(linear[:, 0] - exact["tip_deflection"])) > 10 * tip
     assert np.max(np.abs(linear[:, 1] - exact["gauge_moment"])) > 10 * gauge
     assert np.max(np.abs(linear[:, 2] - exact["theta"])) > 10 * theta
+
+
+def test_the_system_basis_with_stiffening_follows_the_exact_beam_in_the_fast_slew(fmu_path, slew_reference):
+    # The rotation terms (K_G, the centrifugal softening, the hub's
+    # deflection-dependent inertia, the gauge's centrifugal moment) in the
+    # free system's modes: the same first-order agreement with the chain
+    # as the clamped basis (reached: tip 9.6e-4 m, gauge 6.6e-4 N.m, hub
+    # 7.9e-5 rad), and the two bases agree to 8.2e-5 m at N = 4.
+    exact, _ = slew_reference
+    system = slew_run(fmu_path, True, basis=3)
+    clamped = slew_run(fmu_path, True)
+    tip = np.max(np.abs(system[:, 0] - exact["tip_deflection"]))
+    gauge = np.max(np.abs(system[:, 1] - exact["gauge_moment"]))
+    theta = np.max(np.abs(system[:, 2] - exact["theta"]))
+    assert tip < 2e-3 and gauge < 1.5e-3 and theta < 2e-4, (tip, gauge, theta)
+    assert np.max(np.abs(system[:, 0] - clamped[:, 0])) < 1e-4
 
 
 @pytest.mark.parametrize("start", [{"hub_inertia": 0.5}, {"hub_inertia": 0.5, "n_modes": 8},

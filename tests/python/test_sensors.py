@@ -102,3 +102,36 @@ def test_force_summation_converges_to_the_fem_and_the_mode_displacement_sum_does
     # of a 0.14 N.m peak).
     fs = [errors[0.0, n]["gauge FS"] for n in (2, 4, 8, 16)]
     assert fs[3] < 0.1 * fs[0] and fs[3] < 5e-3, fs
+
+
+def test_the_system_basis_converges_to_the_fem_at_the_sensors(fmu_path, fem):
+    """The `system` basis (the free system's modes, exact at every N) on the
+    thesis step, against the FEM and beside the default clamped basis."""
+    rows, errors = [], {}
+    for hub in (0.0, 0.5):
+        truth = fem[hub, 200]
+        for basis in ("clamped_payload", "system"):
+            for n in (2, 4, 8, 16):
+                p = Params(n_modes=n, hub_inertia=hub, basis=basis)
+                r = simulate_fmu(fmu_path, start_values={**p.start_values(), "tau_in": TAU},
+                                 stop_time=TIMES[-1], output_interval=STEP, output=["tau", "root_moment", "gauge_moment"])
+                e = {"root": rms(r["root_moment"], truth["root"]), "gauge": rms(r["gauge_moment"], truth["gauge"])}
+                errors[hub, basis, n] = e
+                rows.append(f"hub {hub} {basis:>15} N {n:2d}: root {e['root']:.2e}, gauge {e['gauge']:.2e}")
+    print("\nRMS error against the 200-element FEM, thesis step (N.m):\n" + "\n".join(rows))
+    ns = (2, 4, 8, 16)
+    # Without a hub the free system's modes carry the massless hub's
+    # ringing that the clamped shapes must build from many modes: the
+    # gauge's error falls from 1.2e-2 to 6.3e-4 N.m (of a 0.14 N.m peak),
+    # 0.23-0.39 of the clamped basis's at each N; the root moment is the
+    # torque in both.
+    for n in ns:
+        system, clamped = errors[0.0, "system", n], errors[0.0, "clamped_payload", n]
+        assert system["gauge"] < 0.5 * clamped["gauge"], (n, system, clamped)
+        assert system["root"] < 1e-7
+    # On the 0.5 kg.m2 hub both bases converge alike (1.4e-3 to 5.2e-7 N.m
+    # at the gauge, 4.6e-3 to 9.8e-7 at the root, of peaks of 0.15, 0.17).
+    for n in ns:
+        system, clamped = errors[0.5, "system", n], errors[0.5, "clamped_payload", n]
+        assert all(system[k] <= 1.001 * clamped[k] for k in ("root", "gauge")), (n, system, clamped)
+    assert errors[0.5, "system", 16]["root"] < 2e-6 and errors[0.5, "system", 16]["gauge"] < 1e-6

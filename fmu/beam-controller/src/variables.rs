@@ -68,7 +68,7 @@ fmi_core::variables! {
         TipMass => Variable::parameter("tip_mass", D.tip_mass, "Design model: point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", D.hub_inertia, "Design model: hub and rotor inertia (>= 0)").unit("kg.m2").min(0.0),
         NModes => Variable::parameter("n_modes", D.n_modes as i32, "Design model: number of assumed modes (1 to 20)").min(1.0).max(beam::MAX_MODES as f64),
-        Basis => Variable::enumeration("basis", BASIS_TYPE, D.basis.value(), "Design model: the assumed shapes, clamped_free or clamped_payload (the clamped beam's modes with the tip mass)"),
+        Basis => Variable::enumeration("basis", BASIS_TYPE, D.basis.value(), "Design model: the assumed shapes, clamped_free, clamped_payload (the clamped beam's modes with the tip mass) or system (the modes of hub, beam and tip mass together)"),
         Zeta => Variable::parameter("zeta", D.zeta, "Design model: structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         GaugePosition => Variable::parameter("gauge_position", D.gauge_position, "Design model: where the plant's strain gauge (gauge_moment) sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
         Design => Variable::enumeration("design", DESIGN_TYPE, C.method.value(), "The feedback law: collocated (hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study) or pole_placement (the thesis's poles through a full-order observer on theta, theta_dot and gauge_moment)"),

@@ -6,6 +6,48 @@ use std::fmt::Write;
 
 use beam::{exact_frequencies, AssumedModesModel, Basis, FidelityReport, Parameters};
 
+/// Each basis against the exact roots, N = 1 … 10: the relative errors of
+/// omega[1], of omega[N] and the worst hub residue.
+fn fidelity_table(hub_inertia: f64, tip_mass: f64) -> Result<String, beam::ModelError> {
+    let mut out = format!(
+        "<p>hub_inertia = {hub_inertia} kg&middot;m&sup2;, tip_mass = {tip_mass} kg:</p>\n<table><tr><th rowspan=\"2\">N</th>"
+    );
+    for basis in Basis::ALL {
+        let _ = write!(out, "<th colspan=\"3\"><code>{}</code></th>", basis.name());
+    }
+    out.push_str("</tr>\n<tr>");
+    for _ in Basis::ALL {
+        out.push_str("<th>omega[1]</th><th>omega[N]</th><th>residue</th>");
+    }
+    out.push_str("</tr>\n");
+    for n_modes in 1..=10 {
+        let _ = write!(out, "<tr><td>{n_modes}</td>");
+        for basis in Basis::ALL {
+            let model = AssumedModesModel::new(&Parameters {
+                n_modes,
+                basis,
+                hub_inertia,
+                tip_mass,
+                ..Parameters::DEFAULT
+            })?;
+            let rows = FidelityReport::new(&model)?.rows;
+            let residue = rows
+                .iter()
+                .map(|r| r.residue_error())
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap_or(0.0);
+            let (first, top) = (rows[0].relative_error, rows[n_modes - 1].relative_error);
+            let _ = write!(
+                out,
+                "<td>{first:.1e}</td><td>{top:.1e}</td><td>{residue:.1e}</td>"
+            );
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</table>\n");
+    Ok(out)
+}
+
 fn frequencies_row(label: &str, values: &[f64]) -> String {
     let cells: String = values.iter().map(|w| format!("<td>{w:.5}</td>")).collect();
     format!("<tr><th>{label}</th>{cells}</tr>\n")
@@ -22,38 +64,12 @@ pub fn sections() -> Result<String, String> {
         ..defaults
     })
     .map_err(e)?;
-    let payload = Parameters {
-        tip_mass: 0.5,
-        hub_inertia: 2.0,
-        ..defaults
-    };
-    let payload_exact = exact_frequencies(&payload, 4).map_err(e)?;
     let envelope = beam::Envelope::new(&defaults);
-    // Per basis and N, the relative error of omega[1] and omega[2].
-    let mut fidelity = String::new();
-    for n in [1usize, 2, 3, 4, 6, 8, 10] {
-        let _ = write!(fidelity, "<tr><td>{n}</td>");
-        for basis in Basis::ALL {
-            let report = FidelityReport::new(
-                &AssumedModesModel::new(&Parameters {
-                    n_modes: n,
-                    basis,
-                    ..payload
-                })
-                .map_err(e)?,
-            )
-            .map_err(e)?;
-            for k in 0..2 {
-                match report.rows.get(k) {
-                    Some(r) => {
-                        let _ = write!(fidelity, "<td>{:.2e}</td>", r.relative_error);
-                    }
-                    None => fidelity.push_str("<td></td>"),
-                }
-            }
-        }
-        fidelity.push_str("</tr>\n");
-    }
+    let fidelity = [0.0, 0.5]
+        .iter()
+        .map(|&hub_inertia| fidelity_table(hub_inertia, 0.3))
+        .collect::<Result<String, _>>()
+        .map_err(e)?;
 
     Ok(format!(
         r#"<h2>The model</h2>
@@ -77,7 +93,15 @@ L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2
 1 + cos &lambda; cosh &lambda; + &mu; &lambda; (cos &lambda; sinh &lambda; &minus; sin &lambda; cosh &lambda;) = 0,
 &mu; = tip_mass/(rho L), orthogonal with the mass of beam and tip together (M's flexible block and K are
 diagonal), their integrals in closed form. Without a tip mass both are the same shapes, bit for bit, so every
-thesis figure is unchanged; with one, the payload basis converges far faster (see below).</p>
+thesis figure is unchanged; with one, the payload basis converges far faster (see below). Or <code>system</code>:
+the natural modes Y<sub>k</sub> of the whole free system &mdash; the hub's inertia at the beam's pinned end, the beam,
+the tip mass: Y(0) = 0, EI Y''(0) + hub_inertia &omega;&sup2; Y'(0) = 0, Y''(L) = 0,
+EI Y'''(L) + tip_mass &omega;&sup2; Y(L) = 0 &mdash; seen from the hub, &phi;<sub>k</sub>(&eta;) = Y<sub>k</sub>(&eta;) &minus;
+&eta; Y<sub>k</sub>'(0). With &theta; they span the rigid mode and the first N exact modes, so every retained frequency
+and hub residue is the exact one at any N: truncation drops modes and never moves the ones kept (in the clamped bases
+the top mode of every N is an artefact, see below). Their roots come from a boundary determinant in which no term grows
+with &lambda;, their integrals in closed form (the mass matrix from the modes' orthogonality with the system's mass:
+diag(m<sub>k</sub>) + J s s<sup>T</sup>, s<sub>k</sub> = Y<sub>k</sub>'(0), J the rigid inertia).</p>
 <p>Outputs: <code>tip_position</code> = L &theta; + u(L, t), <code>tip_deflection</code> = u(L, t),
 <code>theta</code>, <code>theta_dot</code>, the applied torque <code>tau</code>,
 <code>rigid_tip_position</code> = L &theta;<sub>r</sub> with
@@ -223,12 +247,13 @@ Flexible natural frequencies (rad/s):</p>
 <table>
 <tr><th></th><th>mode 1</th><th>mode 2</th><th>mode 3</th><th>mode 4</th></tr>
 {row_exact}{row_n2}{row_n8}</table>
-<p>With tip_mass = 0.5 kg and hub_inertia = 2 kg&middot;m&sup2; the exact frequencies are
-{p0:.5}, {p1:.5}, {p2:.5}, {p3:.5} rad/s; the relative errors of the assumed-modes model's first two, per
-basis and N:</p>
-<table><tr><th rowspan="2">N</th><th colspan="2"><code>clamped_free</code></th><th colspan="2"><code>clamped_payload</code></th></tr>
-<tr><th>omega[1]</th><th>omega[2]</th><th>omega[1]</th><th>omega[2]</th></tr>
-{fidelity}</table>
+<p>Each basis against the free system's exact roots, with a 0.3 kg tip mass, on the thesis's direct drive
+and on a 0.5 kg&middot;m&sup2; hub: per N, the relative error of omega[1], of the highest retained frequency
+omega[N], and the largest relative error of a hub residue (the weight V<sub>&theta;k</sub>&sup2; of mode k in
+&theta;/&tau;: how strongly the torque drives the mode and the hub sees it). A clamped basis's top mode is an artefact
+(without a hub 0.6&ndash;0.75 too high, its residue 10&ndash;30 times the physical one); the <code>system</code> basis
+is exact at every N to rounding. <code>cargo run --release -p beam --example bases</code> prints the table to N = 20.</p>
+{fidelity}
 
 <h2>Limits</h2>
 <ul>
@@ -237,8 +262,8 @@ linear without <code>stiffening</code>; a step that leaves the envelope above is
 <li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
 mass they converge fast (about N<sup>&minus;7</sup>). With a tip mass the clamped-free shapes converge only about
 as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis, the default, converges as fast as without one
-(four modes give omega[1] to 1.3e-6). The hub inertia is in neither basis (it acts through &theta;). The highest
-modes of any N are far off.</li>
+(four modes give omega[1] to 1.3e-6). The hub inertia is in neither clamped basis (it acts through &theta;), and their
+highest modes of any N are far off; the <code>system</code> basis carries hub and payload and is exact at every N.</li>
 <li>Open loop, a step costs O(N): the system is block diagonal in its modal coordinates and each rigid or flexible
 pair is stepped by its own exact 2&times;2 transition (about 90 ns at N = 20 against 420 ns for the dense
 step). The closed loop couples every mode and keeps the dense exact step.</li>
@@ -260,10 +285,6 @@ derivatives, asynchronous steps (fmi2CancelStep is out of sequence in every stat
         row_exact = frequencies_row("exact (continuous beam)", &exact),
         row_n2 = frequencies_row("assumed modes, N = 2", n2.frequencies()),
         row_n8 = frequencies_row("assumed modes, N = 8", &n8.frequencies()[..4]),
-        p0 = payload_exact[0],
-        p1 = payload_exact[1],
-        p2 = payload_exact[2],
-        p3 = payload_exact[3],
         fidelity = fidelity,
         w_c = envelope.hub_locked_frequency,
         rate = envelope.rate_limit,

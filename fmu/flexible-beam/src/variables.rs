@@ -116,7 +116,7 @@ fmi_core::variables! {
         TipMass => Variable::parameter("tip_mass", Parameters::DEFAULT.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", Parameters::DEFAULT.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
         NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed modes (1 to 20)").min(1.0).max(N as f64),
-        Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::DEFAULT.basis.value(), "The assumed shapes: clamped_free (the thesis's) or clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one)"),
+        Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::DEFAULT.basis.value(), "The assumed shapes: clamped_free (the thesis's), clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one) or system (the natural modes of hub, beam and tip mass together: every retained frequency exact)"),
         Zeta => Variable::parameter("zeta", Parameters::DEFAULT.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         ControlEnabled => Variable::parameter("control_enabled", Parameters::DEFAULT.control_enabled, "Pole-placement state feedback on (true) or off"),
         ZetaC => Variable::parameter("zeta_c", Parameters::DEFAULT.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
