@@ -138,7 +138,10 @@ fn every_variable_reads_back_as_in_the_table() {
         .iter()
         .map(|i| (i.name.as_str(), i.value))
         .collect();
-    assert_eq!(items, [("clamped_free", 1), ("clamped_payload", 2)]);
+    assert_eq!(
+        items,
+        [("clamped_free", 1), ("clamped_payload", 2), ("system", 3)]
+    );
     let drive: Vec<(&str, i32)> = types[1]
         .enumeration
         .items
