@@ -111,19 +111,102 @@ def rate_limit(values):
     return lam**2 / length**2 * math.sqrt(ei / rho) / 4
 
 
-def metrics(run, values):
-    """What the slew does: settling time (the tip within 2 % of the slew of
-    its target L theta_ref, for good), residual vibration (the largest
-    |u(L)| once the set-point is at rest), peak |u(L)| / L, peak |beam rate|
-    over the validity limit, peak |tau| over the torque limit."""
+def design_mode(ssp, values):
+    """The design loop's first flexible mode (omega_1 rad/s, zeta_1) of the
+    system's controller under `values` ({"component.variable": value}: the
+    bindings and any overrides): BeamController's calculated parameters,
+    read through fmpy from the FMU inside the SSP."""
+    import tempfile
+    import zipfile
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    with zipfile.ZipFile(ssp) as z, tempfile.TemporaryDirectory() as tmp:
+        fmu = z.extract("resources/BeamController.fmu", tmp)
+        md = read_model_description(fmu)
+        unit = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier=md.coSimulation.modelIdentifier,
+                         instanceName="design")
+        variables = {v.name: v for v in md.modelVariables}
+        unit.instantiate()
+        try:
+            unit.setupExperiment(startTime=0.0)
+            for key, value in values.items():
+                component, _, name = key.partition(".")
+                v = variables.get(name)
+                if component != "controller" or v is None or v.causality != "parameter":
+                    continue
+                if v.type == "Real":
+                    unit.setReal([v.valueReference], [float(value)])
+                elif v.type == "Boolean":
+                    unit.setBoolean([v.valueReference], [bool(value)])
+                else:
+                    unit.setInteger([v.valueReference], [int(value)])
+            unit.enterInitializationMode()
+            omega, zeta = unit.getReal([variables["omega_1"].valueReference, variables["zeta_1"].valueReference])
+        finally:
+            unit.freeInstance()
+    return omega, zeta
+
+
+def damped_period(omega, zeta):
+    """2 pi / (omega sqrt(1 - zeta^2)): the period the residual vibration
+    is measured against."""
+    return 2 * math.pi / (omega * math.sqrt(max(1 - zeta * zeta, 1e-12)))
+
+
+def rest_time(run):
+    """When the run's set-point came to rest: the first sample after its
+    last change."""
+    t, set_point = run["time"], run["controller::theta_set"]
+    moving = np.nonzero(np.diff(set_point) != 0)[0]
+    return float(t[moving[-1] + 1]) if len(moving) else float(t[0])
+
+
+def common_window(runs):
+    """Where runs compared are measured from: the latest set-point rest
+    among them (each run's own rest would measure the earlier ones while
+    their slow deflection still decays)."""
+    return max(rest_time(r) for r in runs)
+
+
+def residual_vibration(t, u, start, period):
+    """The amplitude of u's oscillation about its slow motion on [start,
+    end]: the largest |u - ubar|, ubar its moving average over one `period`
+    (an odd number of samples, centred; a sinusoid of that period averages
+    to nought, a slow motion passes), at the samples whose averaging window
+    lies in the window. NaN when the window holds less than a period (the
+    same measure as beam::closed_loop::residual_vibration)."""
+    u = np.asarray(u)[np.asarray(t) >= start]
+    width = 2 * int(round(period / STEP / 2)) + 1
+    if len(u) < width:
+        return math.nan
+    mean = np.convolve(u, np.ones(width) / width, mode="valid")
+    return float(np.max(np.abs(u[width // 2: width // 2 + len(mean)] - mean)))
+
+
+def settle_allowance(values):
+    """How long after the set-point's rest the position is judged: 5 s on a
+    hub, 10 s on the direct drive, where the position loop is slower."""
+    return 5.0 if values.get("beam.hub_inertia", 0.0) > 0 else 10.0
+
+
+def metrics(run, values, window, period):
+    """What the slew does, measured from `window` (the common window's
+    start, common_window of the runs compared) with `period` (the design
+    loop's first damped period): settling time (the tip within 2 % of the
+    slew of its target L theta_ref, for good); residual vibration (the
+    oscillation of u(L) about its slow motion on the window); the tip's and
+    the hub's positioning error settle_allowance after the window's start,
+    and the worst from then to the end; the overshoot (how far the tip went
+    past its target, of the slew); peak |u(L)| / L, peak |beam rate| over
+    the validity limit, peak |tau| over the torque limit."""
     t = run["time"]
     length = values.get("beam.L", L)
-    target = length * values.get("controller.theta_ref", 0.0)
+    theta_ref = values.get("controller.theta_ref", 0.0)
+    target = length * theta_ref
     tip = run["beam::tip_position"]
     deflection = run["beam::tip_deflection"]
-    set_point = run["controller::theta_set"]
-    moving = np.nonzero(np.diff(set_point) != 0)[0]
-    rest = t[moving[-1] + 1] if len(moving) else t[0]
     band = 0.02 * abs(target)
     outside = np.nonzero(np.abs(tip - target) > band)[0]
     if len(outside) == 0:
@@ -132,9 +215,19 @@ def metrics(run, values):
         settling = math.nan  # not settled by the end of the run
     else:
         settling = float(t[outside[-1] + 1])
+    later = t >= window + settle_allowance(values)
+    tip_error = np.abs(tip - target)
+    hub_error = np.abs(run["beam::theta"] - theta_ref)
+    at = np.argmax(later) if np.any(later) else None
+    past = (tip - target) * np.sign(target) if target != 0 else np.abs(tip)
     return {
         "settling_time": settling,
-        "residual_vibration": float(np.max(np.abs(deflection[t >= rest]))) if np.any(t >= rest) else math.nan,
+        "residual_vibration": residual_vibration(t, deflection, window, period),
+        "tip_error": float(tip_error[at]) if at is not None else math.nan,
+        "worst_tip_error": float(np.max(tip_error[later])) if at is not None else math.nan,
+        "hub_error": float(hub_error[at]) if at is not None else math.nan,
+        "worst_hub_error": float(np.max(hub_error[later])) if at is not None else math.nan,
+        "overshoot": float(max(np.max(past), 0.0) / abs(target)) if target != 0 else math.nan,
         "peak_deflection_ratio": float(np.max(np.abs(deflection)) / length),
         "peak_rate_ratio": float(np.max(np.abs(run["beam::beam_rate"])) / rate_limit(values)),
         "peak_tau_ratio": float(np.max(np.abs(run["controller::tau"])) / values.get("controller.torque_limit", 1.0)),

@@ -13,9 +13,12 @@ tip_position and the peak |tau|.
 bindings, the grid's values on top: `controller.slew_time`, `beam.tip_mass`;
 a bare name such as `hub_inertia` sets every component that has it; an
 Enumeration by item name, `controller.shaper=none,zv,zvd`); per run: the 2 %
-settling time of the tip, the residual vibration (the largest |u(L)| once
-the set-point is at rest), the peak |u(L)| / L, the peak beam rate over the
-linear model's validity limit and the peak |tau| over the torque limit.
+settling time of the tip, the residual vibration (the oscillation of u(L)
+about its slow motion, on one window for every run: from the latest
+set-point rest among them), the tip's and the hub's positioning errors 5 s
+(hub) or 10 s (direct drive) after that and the worst to the end, the
+overshoot, the peak |u(L)| / L, the peak beam rate over the linear model's
+validity limit and the peak |tau| over the torque limit.
 
 Writes DIR/results.csv (a row per grid point: its parameters, the metrics,
 an `error` column) and DIR/sweep.png.
@@ -62,9 +65,15 @@ DEFAULT_GRID = {
     "omega_r": [0.5, 1.0, 2.0, 3.0, 4.0],
     "tip_mass": [0.0, 0.1, 0.25, 0.5, 1.0],
 }
-SYSTEM_STOP_TIME = 25.0
-SYSTEM_METRICS = ["settling_time", "residual_vibration", "peak_deflection_ratio", "peak_rate_ratio",
-                  "peak_tau_ratio"]
+# Long enough for the direct drive's positioning error, read 10 s after the
+# latest set-point rest (15.8 s with a 14 s slew and ZVD).
+SYSTEM_STOP_TIME = 40.0
+SYSTEM_METRICS = ["settling_time", "residual_vibration", "tip_error", "worst_tip_error", "hub_error",
+                  "worst_hub_error", "overshoot", "peak_deflection_ratio", "peak_rate_ratio", "peak_tau_ratio",
+                  "window", "first_mode_period"]
+# What sweep.png shows of them.
+SYSTEM_PLOTTED = ["settling_time", "residual_vibration", "worst_tip_error", "peak_deflection_ratio",
+                  "peak_rate_ratio", "peak_tau_ratio"]
 DEFAULT_SYSTEM_GRID = ["controller.slew_time=3,5,7,10,14", "controller.shaper=none,zv,zvd", "hub_inertia=0,0.5"]
 
 
@@ -317,25 +326,62 @@ def run_system_point(index, point, ssp_bytes, stop_time):
     # what the FMUs say is on standard output.
     log = io.StringIO()
     try:
-        values = overrides(point, descriptions)
+        values = {**beam_system.bindings(path), **overrides(point, descriptions)}
         with contextlib.redirect_stdout(log):
-            run = beam_system.run_fmpy(path, stop_time, values)
-        row.update(beam_system.metrics(run, {**beam_system.bindings(path), **values}))
+            run = beam_system.run_fmpy(path, stop_time, overrides(point, descriptions))
+            period = beam_system.damped_period(*beam_system.design_mode(path, values))
+        # The metrics need the window every run shares: finish_system_rows.
+        row["_run"] = {k: run[k] for k in SYSTEM_SERIES}
+        row["_values"] = values
+        row["first_mode_period"] = period
     except Exception as e:  # the FMU's refusal, or fmpy's
         errors = [line for line in log.getvalue().splitlines() if line.startswith("[ERROR]")]
         row["error"] = errors[-1].removeprefix("[ERROR] ") if errors else f"{type(e).__name__}: {e}"
     return row
 
 
-def plot_system(path, grid, rows):
-    """Each metric against the first parameter, a line per value of the
-    second, a column per value of the third (further ones: their first
-    value); the limits dashed."""
+# What finish_system_rows reads of each run.
+SYSTEM_SERIES = ["time", "beam::tip_position", "beam::tip_deflection", "beam::theta", "beam::beam_rate",
+                 "controller::tau", "controller::theta_set"]
+
+
+def finish_system_rows(rows):
+    """The metrics of the system's runs, on the window they share (from the
+    latest set-point rest among the runs that ran); the runs' series
+    dropped. Returns the window's start (NaN when no run ran)."""
+    ran = [r for r in rows if "_run" in r]
+    window = beam_system.common_window([r["_run"] for r in ran]) if ran else math.nan
+    for r in ran:
+        r.update(beam_system.metrics(r.pop("_run"), r.pop("_values"), window, r["first_mode_period"]))
+        r["window"] = window
+    return window
+
+
+def grid_units(grid, descriptions):
+    """The unit of each grid parameter, from the model descriptions ("" for
+    none): "controller.slew_time" -> "s"."""
+    units = {}
+    for name in grid:
+        component, _, variable = name.rpartition(".")
+        mds = [descriptions[component]] if component else list(descriptions.values())
+        found = [parameters(md)[variable] for md in mds if variable in parameters(md)]
+        units[name] = (found[0].unit or "") if found else ""
+    return units
+
+
+def plot_system(path, grid, rows, units=None):
+    """Each plotted metric against the first parameter, a line per value of
+    the second, a column per value of the third (further ones: their first
+    value); the limits dashed; runs outside the linear model's envelope
+    (beam rate or deflection past its limit) ringed in red; a metric a run
+    has not (it failed, or never settled) left out and counted in the
+    footnote."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    units = units or {}
     names = list(grid)
     x = names[0]
     lines = names[1] if len(names) > 1 else None
@@ -343,37 +389,49 @@ def plot_system(path, grid, rows):
     fixed = {n: grid[n][0] for n in names[3:]}
     keep = [r for r in rows if all(r[n] == v for n, v in fixed.items())]
     labels = {"settling_time": "2 % settling time (s)", "residual_vibration": "residual vibration (m)",
-              "peak_deflection_ratio": "peak |u(L)| / L", "peak_rate_ratio": "peak beam rate / validity limit",
-              "peak_tau_ratio": "peak |tau| / torque limit"}
-    limits = {"peak_deflection_ratio": 0.05, "peak_rate_ratio": 1.0, "peak_tau_ratio": 1.0}
-    fig, axes = plt.subplots(len(SYSTEM_METRICS), len(facets), figsize=(4.5 * len(facets) + 1, 2.5 * len(SYSTEM_METRICS)),
-                             squeeze=False, sharex=True)
+              "worst_tip_error": "tip error from rest + 5/10 s (m)",
+              "peak_deflection_ratio": "peak |u(L)| / L (1)", "peak_rate_ratio": "peak beam rate / validity limit (1)",
+              "peak_tau_ratio": "peak |tau| / torque limit (1)"}
+    limits = {"peak_deflection_ratio": 0.1, "peak_rate_ratio": 1.0, "peak_tau_ratio": 1.0}
+    outside = lambda r: r["peak_rate_ratio"] > 1.0 or r["peak_deflection_ratio"] > 0.1  # noqa: E731
+    fig, axes = plt.subplots(len(SYSTEM_PLOTTED), len(facets),
+                             figsize=(4.5 * len(facets) + 1, 2.5 * len(SYSTEM_PLOTTED) + 0.6), squeeze=False, sharex=True)
     for j, facet in enumerate(facets):
-        for i, m in enumerate(SYSTEM_METRICS):
+        for i, m in enumerate(SYSTEM_PLOTTED):
             ax = axes[i, j]
             for value in (grid[lines] if lines else [None]):
                 sel = [r for r in keep if (facet is None or r[names[2]] == facet) and (value is None or r[lines] == value)]
                 sel.sort(key=lambda r: r[x])
                 item = _item_name(lines, value, rows) if lines else ""
                 ax.plot([r[x] for r in sel], [r[m] for r in sel], "o-", ms=3, label=f"{lines} = {item}" if lines else None)
+                out = [r for r in sel if not r["error"] and outside(r)]
+                ax.plot([r[x] for r in out], [r[m] for r in out], "o", ms=8, mfc="none", mec="red")
             if m in limits:
                 ax.axhline(limits[m], color="grey", ls="--", lw=0.8)
-            if m == "residual_vibration":
+            if m in ("residual_vibration", "worst_tip_error"):
                 ax.set_yscale("log")
             ax.grid(True, alpha=0.3)
             if j == 0:
                 ax.set_ylabel(labels[m], fontsize=8)
             if i == 0 and facet is not None:
-                ax.set_title(f"{names[2]} = {facet:g}", fontsize=9)
-            if i == len(SYSTEM_METRICS) - 1:
-                ax.set_xlabel(x)
+                ax.set_title(f"{names[2]} = {facet:g} {units.get(names[2], '')}", fontsize=9)
+            if i == len(SYSTEM_PLOTTED) - 1:
+                ax.set_xlabel(f"{x} ({units[x]})" if units.get(x) else x)
         if lines:
             axes[0, j].legend(fontsize=7)
     title = "BeamSystem.ssp: the slew of the system against its parameters"
     if fixed:
         title += " (" + ", ".join(f"{n} = {v}" for n, v in fixed.items()) + ")"
     fig.suptitle(title)
-    fig.tight_layout()
+    failed = sum(1 for r in keep if r["error"])
+    unsettled = sum(1 for r in keep if not r["error"] and math.isnan(r["settling_time"]))
+    windows = {r["window"] for r in keep if not r["error"]}
+    note = (f"Residual vibration and tip error on one window for every run, from {min(windows):.2f} s (the latest "
+            f"set-point rest); red rings: outside the linear model's envelope.\nMissing points: {failed} runs "
+            f"failed, {unsettled} never settled within 2 % (no settling time), a tip error past the run's end "
+            f"(none).") if windows else "No run ran."
+    fig.text(0.5, 0.005, note, ha="center", fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
@@ -500,6 +558,8 @@ def main(argv=None):
         print(f"{len(grid_points)} runs on {len(client.scheduler_info()['workers'])} workers "
               f"({args.scheduler or 'local cluster'})", file=sys.stderr)
         rows = run_sweep(client, path, grid_points, stop_time, progress=True, task=task)
+        if args.system:
+            finish_system_rows(rows)
     finally:
         client.close()
         if cluster is not None:
@@ -510,7 +570,7 @@ def main(argv=None):
     csv_path, png_path = args.out / "results.csv", args.out / "sweep.png"
     write_csv(csv_path, names, rows, metric_names)
     if args.system:
-        plot_system(png_path, grid, rows)
+        plot_system(png_path, grid, rows, grid_units(grid, descriptions))
     else:
         plot(png_path, grid, rows)
     failed = [r for r in rows if r["error"]]

@@ -6,7 +6,9 @@ limit) at 3 ms.
    SSP binds it (no shaper), and with the ZVD shaper in fmpy's simulate_ssp
    (libcosim does not set Enumerations): side by side, the set-point, the
    tip, the deflection against 5 % of the length, the beam's rate against
-   the linear model's validity limit and the command against its limit.
+   the linear model's validity limit and the command against its limit;
+   the residual vibration on one window for both (from the later set-point
+   rest), the tip's positioning error and the overshoot in the titles.
 2. The thesis step (r = 0.1 N.m, no hub, pole placement, no limit to speak
    of) co-simulated, against the monolithic continuous closed loop of
    FlexibleBeam.fmu (control_enabled).
@@ -47,7 +49,11 @@ def main():
     same = all(np.array_equal(unshaped[k], check[k]) for k in unshaped if k in check and k != "time")
     shaped = beam_system.run_fmpy(ssp, STOP, {"controller.shaper": 3})  # zvd
     runs = {"no shaper (libcosim)": unshaped, "ZVD shaper (fmpy simulate_ssp)": shaped}
-    figures = {label: beam_system.metrics(run, values) for label, run in runs.items()}
+    # One window for both, from the later set-point rest (the shaped one's),
+    # and the design loop's first damped period to measure the ring against.
+    window = beam_system.common_window(runs.values())
+    period = beam_system.damped_period(*beam_system.design_mode(ssp, values))
+    figures = {label: beam_system.metrics(run, values, window, period) for label, run in runs.items()}
 
     names = [k for k in unshaped if k != "time"]
     csv = out / "slew.csv"
@@ -67,8 +73,12 @@ def main():
         ax.plot(t, length * run["beam::theta"], "C2", label="L theta (hub)")
         ax.plot(t, run["beam::tip_position"], "C0", label="tip position")
         ax.set_ylabel("m")
-        ax.set_title(f"{label}\nsettled (2 %) at {m['settling_time']:.2f} s, "
-                     f"residual vibration {m['residual_vibration'] * 1e3:.2f} mm", fontsize=10)
+        ax.axvline(window, color="grey", ls=":", lw=0.8)
+        allowance = beam_system.settle_allowance(values)
+        ax.set_title(f"{label}\nresidual vibration {m['residual_vibration'] * 1e3:.2f} mm from {window:.2f} s "
+                     f"(dotted, both runs); tip error {m['worst_tip_error'] * 1e3:.1f} mm from {window + allowance:.2f} s;"
+                     f"\novershoot {100 * m['overshoot']:.1f} % of the slew; settled (2 %) at {m['settling_time']:.2f} s",
+                     fontsize=9)
         ax = axes[1, col]
         ax.plot(t, run["beam::tip_deflection"], "C0", label="tip deflection u(L)")
         ax.plot(t, run["controller::tip_deflection_est"], "C3:", label="controller's estimate")
@@ -115,7 +125,8 @@ def main():
     ax.plot(step["time"], step["beam::tip_position"], "C1", label="co-simulated: plant + BeamController (pole_placement)")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("tip position (m)")
-    ax.set_title(f"Thesis step r = 0.1 N.m: sampled controller against the monolithic loop ({err:.1e} of the peak)")
+    ax.set_title(f"Thesis step, r = 0.1 N.m: sampled controller against the monolithic loop\n"
+                 f"(largest difference {err:.1e} of the peak)", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -127,7 +138,10 @@ def main():
         print(f"{label}: peak |u(L)|/L {m['peak_deflection_ratio']:.4f}, peak beam rate "
               f"{m['peak_rate_ratio'] * rate_limit:.4f} rad/s ({100 * m['peak_rate_ratio']:.0f} % of the limit), "
               f"peak |tau| {m['peak_tau_ratio'] * limit:.3f} N.m, settling time {m['settling_time']:.2f} s, "
-              f"residual vibration {m['residual_vibration']:.2e} m")
+              f"residual vibration {m['residual_vibration']:.2e} m from {window:.2f} s, "
+              f"tip error {m['tip_error']:.2e} m at {window + beam_system.settle_allowance(values):.2f} s "
+              f"(worst after {m['worst_tip_error']:.2e} m), hub error {m['hub_error']:.2e} rad "
+              f"(worst {m['worst_hub_error']:.2e}), overshoot {100 * m['overshoot']:.2f} %")
     print(f"fmpy's simulate_ssp gives libcosim's numbers bit for bit: {same}")
     print(f"thesis step co-simulated vs continuous closed loop: {err:.2e} of the peak (the sampling and the delay)")
     print(f"libcosim wall time: {wall / STOP * 1e3:.2f} ms per simulated second")

@@ -412,16 +412,17 @@ fn the_shapers_take_out_the_residual_vibration_of_the_lightly_damped_loop() {
     // (zeta_1 ≈ 0.02): the set-point must not excite it. A 0.02 rad slew in
     // 2 s (about 1.5 periods of the 4.6 rad/s mode: it excites it; the
     // quasi-static deflection stays under 0.17 m) with each shaper, on the
-    // design model and on a plant with 0.2 kg it does not know. Measured
-    // residual vibration, of the unshaped: ZV 1.6 %, ZVD 1.1 % on the
-    // design model; ZV 35 %, ZVD 9 % with 0.2 kg.
+    // design model and on a plant with 0.2 kg it does not know, on one
+    // window from the latest set-point rest. Measured residual vibration
+    // (the ring about the slow motion), of the unshaped: ZV 1.1 %, ZVD
+    // 0.33 % on the design model; ZV 25 %, ZVD 7.3 % with 0.2 kg.
     let base = ControllerParameters {
         slew_time: 2.0,
         ..params(DesignMethod::Collocated, 2, 0.0, 0.0)
     };
     let mut table = Vec::new();
     for tip_mass in [0.0, 0.2] {
-        let mut row = Vec::new();
+        let mut runs = Vec::new();
         for shaper in Shaper::ALL {
             let c = ControllerDesign::new(&ControllerParameters { shaper, ..base }).unwrap();
             let plant = BeamSystem::new(&Parameters {
@@ -431,8 +432,19 @@ fn the_shapers_take_out_the_residual_vibration_of_the_lightly_damped_loop() {
             })
             .unwrap();
             let rows = cosimulate(&plant, &c, 3000, 0.0, 0.02, |_| 0.0);
-            row.push(closed_loop::residual_vibration(&rows, &c));
+            runs.push((c, rows));
         }
+        // One window for the three: from the latest set-point rest (ZVD's).
+        let from = runs
+            .iter()
+            .map(|(c, _)| closed_loop::rest_time(c))
+            .fold(0.0, f64::max);
+        let row: Vec<f64> = runs
+            .iter()
+            .map(|(c, rows)| {
+                closed_loop::residual_vibration(rows, from, closed_loop::first_mode_period(c))
+            })
+            .collect();
         println!("residual vibration (m), +{tip_mass} kg: none, zv, zvd = {row:?}");
         table.push(row);
     }

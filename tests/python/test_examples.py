@@ -2,10 +2,12 @@
 them, and its data, and the data say what the thesis says."""
 
 import pathlib
+import re
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -64,14 +66,35 @@ def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_
         assert np.max(tau) < 1.0, shaper
         # Settled: the last 5 s within 2 % of the slew of the target.
         assert np.all(np.abs(tip[t["time"] > 20.0] - 2.5) < 0.05), shaper
-    # The shaper takes out most of the residual vibration: the largest
-    # |u(L)| once the set-point is at rest (measured 42 mm against 6 mm).
-    residual = {}
+    # On one window from the later set-point rest (the shaped run's) the
+    # ring about the slow motion is below a millimetre with and without the
+    # shaper (measured 0.29 and 0.15 mm): the loop on the 0.5 kg.m2 hub
+    # damps the first mode, and a shaper has nothing left to take out.
+    # What remains is the slow motion, the tip's positioning error, which
+    # the figure puts beside it (measured 23 mm from 5 s after the rest).
+    rests = []
     for shaper in ("none", "zvd"):
         moving = np.nonzero(np.diff(t[f"{shaper}controllertheta_set"]) != 0)[0]
-        rest = t["time"] > t["time"][moving[-1] + 1]
-        residual[shaper] = np.max(np.abs(t[f"{shaper}beamtip_deflection"][rest]))
-    assert residual["zvd"] < 0.25 * residual["none"], residual
+        rests.append(t["time"][moving[-1] + 1])
+    start = rests[1]
+    # The ZVD shaper lasts one damped period of the design loop's first mode.
+    period = rests[1] - rests[0]
+    windows = [float(x) for x in re.findall(r"residual vibration [0-9.e+-]+ m from ([0-9.]+) s", r.stdout)]
+    assert windows == [pytest.approx(start, abs=0.006)] * 2, windows
+    printed = [float(x) for x in re.findall(r"residual vibration ([0-9.e+-]+) m from", r.stdout)]
+    for shaper, value in zip(("none", "zvd"), printed):
+        # The ring about a one-period moving average, computed here.
+        u = t[f"{shaper}beamtip_deflection"][t["time"] >= start]
+        width = 2 * int(round(period / 0.003 / 2)) + 1
+        mean = np.convolve(u, np.ones(width) / width, mode="valid")
+        ring = np.max(np.abs(u[width // 2: width // 2 + len(mean)] - mean))
+        # The period read off the rests is the design's to a sample; at
+        # 0.3 mm the measure holds the slow motion's curvature over the
+        # averaging (P^2 u''/24), which moves with the width: 2 % measured.
+        assert value == pytest.approx(ring, rel=0.05), (shaper, value, ring)
+        assert ring < 1e-3, shaper
+    tip_errors = [float(x) for x in re.findall(r"\(worst after ([0-9.e+-]+) m\)", r.stdout)]
+    assert len(tip_errors) == 2 and all(1e-3 < x < 0.05 for x in tip_errors), tip_errors
 
 
 def test_the_rotation_example_shows_the_stiffened_beam_bending_less(fmu_path, tmp_path):

@@ -167,30 +167,39 @@ def test_a_value_out_of_range_is_a_row_with_the_fmus_message(fmu_path, tmp_path)
 
 import beam_system  # noqa: E402
 
-SYSTEM_GRID = ["controller.shaper=none,zvd", "hub_inertia=0.5", "controller.slew_time=8"]
+SYSTEM_GRID = ["controller.shaper=none,zvd", "hub_inertia=0", "controller.slew_time=8"]
 SYSTEM_STOP = 12.0
 
 
 def test_a_system_sweep_on_a_local_cluster_gives_the_numbers_of_serial_runs(ssp_path):
     descriptions = sweep.system_descriptions(ssp_path)
     grid = sweep.parse_system_grid(SYSTEM_GRID, descriptions)
-    assert grid == {"controller.shaper": [1, 3], "hub_inertia": [0.5], "controller.slew_time": [8.0]}
+    assert grid == {"controller.shaper": [1, 3], "hub_inertia": [0.0], "controller.slew_time": [8.0]}
     points = sweep.points(grid)
     # A bare name sets every component that has it: the plant's hub and the
     # design model's.
     assert sweep.overrides(points[0], descriptions) == {
-        "controller.shaper": 1, "beam.hub_inertia": 0.5, "controller.hub_inertia": 0.5, "controller.slew_time": 8.0}
+        "controller.shaper": 1, "beam.hub_inertia": 0.0, "controller.hub_inertia": 0.0, "controller.slew_time": 8.0}
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, Client(cluster) as client:
         rows = sweep.run_sweep(client, ssp_path, points, SYSTEM_STOP, task=sweep.run_system_point)
-    for point, row in zip(points, rows):
-        values = sweep.overrides(point, descriptions)
-        run = beam_system.run_fmpy(ssp_path, SYSTEM_STOP, values)
-        want = beam_system.metrics(run, {**beam_system.bindings(ssp_path), **values})
-        assert row["error"] == ""
+    window = sweep.finish_system_rows(rows)
+    # The runs share one window, from the latest set-point rest: the ZVD
+    # run's, a damped period of the design loop's first mode after the
+    # unshaped one's.
+    serial = [beam_system.run_fmpy(ssp_path, SYSTEM_STOP, sweep.overrides(p, descriptions)) for p in points]
+    rests = [beam_system.rest_time(run) for run in serial]
+    assert window == max(rests) == rests[1] and rests[1] - rests[0] == pytest.approx(rows[1]["first_mode_period"], abs=0.004)
+    for point, row, run in zip(points, rows, serial):
+        values = {**beam_system.bindings(ssp_path), **sweep.overrides(point, descriptions)}
+        period = beam_system.damped_period(*beam_system.design_mode(ssp_path, values))
+        want = beam_system.metrics(run, values, window, period)
+        assert row["error"] == "" and "_run" not in row and row["window"] == window
         for key, value in want.items():
             assert row[key] == value or (math.isnan(row[key]) and math.isnan(value)), (key, row, want)
-    # The shaper takes out the vibration, the slew stays in the linear range.
-    assert rows[1]["residual_vibration"] < 0.5 * rows[0]["residual_vibration"]
+    # On the direct drive the loop damps the first mode lightly and the ZVD
+    # shaper takes out most of the ring (measured: 15 mm against 0.19 mm);
+    # the slew stays in the linear range.
+    assert rows[1]["residual_vibration"] < 0.1 * rows[0]["residual_vibration"], rows
     assert all(r["peak_deflection_ratio"] < 0.1 and r["peak_rate_ratio"] < 1 for r in rows)
 
 

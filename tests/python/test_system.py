@@ -403,14 +403,24 @@ def test_pole_placement_through_the_gauge_matches_the_reference(fmu_path, contro
         assert err < 1e-9, (col, err)
 
 
+def ring_about_slow_motion(t, u, start, period):
+    """The residual vibration: the largest |u - ubar| on [start, end], ubar
+    u's centred moving average over one period (an odd number of samples)."""
+    u = u[t >= start]
+    width = 2 * int(round(period / STEP / 2)) + 1
+    mean = np.convolve(u, np.ones(width) / width, mode="valid")
+    return np.max(np.abs(u[width // 2: width // 2 + len(mean)] - mean))
+
+
 def test_the_shapers_on_a_lightly_damped_loop(fmu_path, controller_path):
     # Without a hub the collocated feedback damps the first flexible mode by
     # little: a 0.02 rad slew in 2 s rings after it. The residual vibration
-    # (the largest |u(L)| after the shaped set-point is at rest) with each
-    # shaper, on the design model and with 0.2 kg it does not know,
-    # co-simulated and from the reference.
+    # (the ring about the slow motion, on one window for the three: from the
+    # latest shaped set-point's rest, ZVD's) with each shaper, on the design
+    # model and with 0.2 kg it does not know, co-simulated.
     table = {}
     for tip_mass in (0.0, 0.2):
+        runs = {}
         for shaper in ("none", "zv", "zvd"):
             c = ControllerParams(slew_time=2.0, shaper=shaper)
             rows = run_loop(fmu_path, controller_path, 2500, beam={"tip_mass": tip_mass, "n_modes": 8},
@@ -418,12 +428,17 @@ def test_the_shapers_on_a_lightly_damped_loop(fmu_path, controller_path):
             unit = Unit(controller_path, "probe", c.start_values())
             w1, z1 = unit.fmu.getReal([unit.vr("omega_1"), unit.vr("zeta_1")])
             unit.free()
-            impulses_end = {"none": 0.0, "zv": np.pi / (w1 * np.sqrt(1 - z1**2)),
-                            "zvd": 2 * np.pi / (w1 * np.sqrt(1 - z1**2))}[shaper]
-            end = 2.0 + impulses_end + 2 * STEP
+            period = 2 * np.pi / (w1 * np.sqrt(1 - z1**2))
+            impulses_end = {"none": 0.0, "zv": period / 2, "zvd": period}[shaper]
+            runs[shaper] = (rows, 2.0 + impulses_end + 2 * STEP, period)
+        start = max(end for _, end, _ in runs.values())
+        for shaper, (rows, _, period) in runs.items():
             t = rows[:, COLUMNS["t"]]
-            table[tip_mass, shaper] = np.max(np.abs(rows[t >= end, COLUMNS["tip_deflection"]]))
+            table[tip_mass, shaper] = ring_about_slow_motion(t, rows[:, COLUMNS["tip_deflection"]], start, period)
     print("\nresidual vibration (m):", {k: f"{v:.2e}" for k, v in table.items()})
+    # Measured, of the unshaped: ZV 1.1 %, ZVD 0.33 % on the design model;
+    # ZV 25 %, ZVD 7.3 % with 0.2 kg (the ZVD is robust to the payload's
+    # frequency error).
     for tip_mass in (0.0, 0.2):
         none = table[tip_mass, "none"]
         assert table[tip_mass, "zvd"] < 0.15 * none, tip_mass

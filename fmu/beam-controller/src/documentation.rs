@@ -177,15 +177,26 @@ fn robustness_table() -> Result<String, String> {
     Ok(rows)
 }
 
+/// How long after the set-point's rest the positioning error is read: 5 s
+/// on a hub, 10 s on the direct drive, where the position loop is slower.
+fn settle_allowance(hub_inertia: f64) -> f64 {
+    if hub_inertia > 0.0 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
 /// The residual vibration of the default 0.5 rad slew per shaper, on the
-/// converged plant and with a payload the design does not know.
+/// converged plant and with a payload the design does not know, on one
+/// window for the three (from the latest set-point rest among them), with
+/// the tip's positioning error beside it.
 fn shaper_table() -> Result<String, String> {
     let e = |err: beam::ModelError| err.to_string();
     let mut rows = String::new();
     for hub_inertia in [0.5, 0.0] {
         for payload in [0.0, 0.2] {
-            let mut cells = Vec::new();
-            let mut unshaped = 0.0;
+            let mut runs = Vec::new();
             for shaper in Shaper::ALL {
                 let p = with(DesignMethod::Collocated, hub_inertia, shaper);
                 let c = ControllerDesign::new(&p).map_err(e)?;
@@ -197,17 +208,24 @@ fn shaper_table() -> Result<String, String> {
                 .map_err(e)?;
                 let samples = (30.0 / p.sample_period) as usize;
                 let rows = closed_loop::run(&plant, &c, samples, 0.0, 0.5, |_| 0.0).map_err(e)?;
-                let r = closed_loop::residual_vibration(&rows, &c);
-                if shaper == Shaper::None {
-                    unshaped = r;
-                    cells.push(format!("{r:.2e} m"));
-                } else {
-                    cells.push(format!("{r:.2e} m ({:.0} %)", 100.0 * r / unshaped));
-                }
+                runs.push((c, rows));
+            }
+            let from = runs
+                .iter()
+                .map(|(c, _)| closed_loop::rest_time(c))
+                .fold(0.0, f64::max);
+            let at = from + settle_allowance(hub_inertia);
+            let mut cells = Vec::new();
+            for (c, rows) in &runs {
+                let r =
+                    closed_loop::residual_vibration(rows, from, closed_loop::first_mode_period(c));
+                let tip = closed_loop::positioning(rows, 0.5, c.params().design.length, at)
+                    .map_or(f64::NAN, |p| p.worst_tip_error);
+                cells.push(format!("{:.2} mm; {:.1} mm", 1e3 * r, 1e3 * tip));
             }
             let _ = writeln!(
                 rows,
-                "<tr><td>{hub_inertia}</td><td>+{payload} kg</td><td>{}</td></tr>",
+                "<tr><td>{hub_inertia}</td><td>+{payload} kg</td><td>{from:.2} s</td><td>{}</td></tr>",
                 cells.join("</td><td>")
             );
         }
@@ -266,14 +284,19 @@ period apart, <code>zvd</code> three over a period, robust to an error of the mo
 1990). On the thesis beam a 0.5 rad slew over 10 s has a peak acceleration of 0.031 rad/s&sup2;: it bends the
 5 m strip by about 5.25 m per rad/s&sup2; (11 &rho; L<sup>5</sup> / (120 EI)), 0.17 m, 3.5 % of its length, turns
 the hub at 0.086 rad/s (the validity limit is 0.26) and needs 0.37 N&middot;m.</p>
-<p>Residual vibration of that slew (the largest |u(L)| once the set-point has come to rest) on the converged plant
-(20 modes), on the design model's beam and with a payload the design does not know:</p>
-<table><tr><th>hub_inertia (kg&middot;m&sup2;)</th><th>plant</th><th><code>none</code></th><th><code>zv</code></th><th><code>zvd</code></th></tr>
+<p>Residual vibration of that slew on the converged plant (20 modes), on the design model's beam and with a payload
+the design does not know: the amplitude of the tip deflection's oscillation about its slow motion (the largest
+|u(L) &minus; &#363;| with &#363; its moving average over one damped period of the design loop's first flexible mode),
+on one window for the three shapers, from the latest set-point rest among them to 30 s; beside it the tip's
+positioning error, the largest |tip_position &minus; L &theta;<sub>ref</sub>| from 5 s (hub) or 10 s (direct drive)
+after that rest to 30 s:</p>
+<table><tr><th>hub_inertia (kg&middot;m&sup2;)</th><th>plant</th><th>window from</th><th><code>none</code>: residual; tip error</th><th><code>zv</code></th><th><code>zvd</code></th></tr>
 {shapers}</table>
-<p>With a hub the feedback damps the first flexible mode to <code>zeta_c</code> and leaves little for a shaper; the
-residual of an unknown payload is mostly the hub's slow return past the target. Without one the feedback
-damps little, and the shaper takes out most of what the profile excites: ZVD tolerates the payload's frequency
-error better than ZV.</p>
+<p>A shaper helps where the loop damps the first flexible mode lightly: on the direct drive it takes out most of
+what the profile excites, ZVD tolerating the payload's frequency error better than ZV. Where the loop already damps
+mode 1 (on the hub, to <code>zeta_c</code>) there is nothing left for it to take out: what remains after the rest is
+the slow motion, the quasi-static deflection decaying and, with an unknown payload, the hub's slow return past the
+target, which the positioning error shows and no shaper changes.</p>
 
 <h2>Collocated design</h2>
 <p>At the sample t<sub>k</sub>, with e = &theta;<sub>set</sub> &minus; &theta; and &edot; = &theta;&#775;<sub>set</sub>
