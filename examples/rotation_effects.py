@@ -5,8 +5,13 @@ thesis's linear one).
 - Kane, Ryan and Banerjee's spin-up (L = 10 m, EI = 1.4e4 N.m2, rho =
   1.2 kg/m, N = 4): the hub, with `drive = motion`, is spun up to
   omega_s = 4 and 10 rad/s over 15 s and held; the tip's deflection in the
-  hub's frame. The linear model, which lacks the centrifugal stiffening,
-  bends too far: 0.42 against 0.40 m and 1.05 against 0.86 m.
+  hub's frame, against the geometrically exact beam (a chain of rigid
+  links, Richardson-extrapolated). The linear model, which lacks the
+  centrifugal stiffening, bends too far: 0.42 against 0.40 m and 1.05
+  against 0.86 m; the conventional model (the centrifugal softening
+  without the stiffening, beam's `spin_up` example) diverges past the
+  hub-locked first frequency (3.80 rad/s): Kane, Ryan and Banerjee's
+  point.
 - The thesis beam on the system's 0.5 kg.m2 hub, torque-driven rest to rest
   to 1 rad/s (four times the linear model's rate limit) and back over 50 s:
   the tip's deflection and the hub's rate.
@@ -16,6 +21,7 @@ Usage: python examples/rotation_effects.py [path/to/FlexibleBeam.fmu] [out_dir]
 """
 
 import pathlib
+import subprocess
 import sys
 
 import numpy as np
@@ -25,6 +31,10 @@ from fmpy.fmi2 import FMU2Slave
 from thesis_figures import plt
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+# The geometrically exact beam: the tests' independent chain of rigid links
+# (tests/python/rotating_reference.py), drawn beside the FMU.
+sys.path.insert(0, str(ROOT / "tests" / "python"))
+from rotating_reference import response, spin_up_motion  # noqa: E402
 STEP = 0.01
 KRB = {"L": 10.0, "EI": 1.4e4, "rho": 1.2, "zeta": 0.0, "n_modes": 4, "drive": 2}
 T_S = 15.0
@@ -74,6 +84,19 @@ def slew_torque(t):
     return 0.0
 
 
+def conventional_spin_ups():
+    """The conventional model's spin-ups (beam's `spin_up` example, built
+    here): its tip deflection per omega_s, to where it leaves 1e3 m."""
+    cargo = ["cargo", "run", "-q", "--release", "-p", "beam", "--example", "spin_up", "--"]
+    out = {}
+    for omega_s in (4, 10):
+        r = subprocess.run(cargo + ["conventional", str(omega_s)], cwd=ROOT, capture_output=True, text=True, check=True)
+        rows = np.genfromtxt(r.stdout.splitlines(), delimiter=",", names=True)
+        u = rows["tip_deflection"]
+        out[omega_s] = u[: np.argmax(np.abs(u) > 1e3) + 1] if np.any(np.abs(u) > 1e3) else u
+    return out
+
+
 def save(path, t, columns):
     names = ["time"] + list(columns)
     np.savetxt(path, np.column_stack([t] + list(columns.values())), delimiter=",", header=",".join(names),
@@ -89,7 +112,16 @@ def main():
     t = np.arange(1, int(round(stop / STEP)) + 1) * STEP
     columns = {}
     fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    conventional = conventional_spin_ups()
     for ax, omega_s in zip(axes, (4, 10)):
+        exact, _ = response(KRB["L"], KRB["EI"], KRB["rho"], 0.0, t, motion=spin_up_motion(float(omega_s), T_S))
+        columns[f"omega{omega_s}_exact_tip_deflection"] = exact["tip_deflection"]
+        ax.plot(t, exact["tip_deflection"], "k", lw=2.5, alpha=0.35,
+                label=f"geometrically exact (chain of links): peak {np.max(np.abs(exact['tip_deflection'])):.3f} m")
+        u = conventional[omega_s]
+        shown = np.abs(u) < 2.0
+        ax.plot(t[: len(u)][shown], u[shown], "C1:",
+                label=f"conventional: diverges (|u(L)| > 1e3 m at {t[len(u) - 1]:.1f} s)")
         for stiffening, style in ((False, "C3--"), (True, "C0")):
             u = run(fmu, {**KRB, "stiffening": stiffening}, "theta_ddot_in", spin_up(omega_s), stop,
                     ["tip_deflection"])[:, 0]
@@ -98,8 +130,11 @@ def main():
             ax.plot(t, u, style, label=f"{label}: peak {np.max(np.abs(u)):.3f} m")
             print(f"spin-up to {omega_s} rad/s, {label}: largest |u(L)| {np.max(np.abs(u)):.4f} m")
         ax.set_ylabel("tip deflection (m)")
-        ax.set_title(f"Spin-up to {omega_s} rad/s over {T_S:.0f} s (Kane, Ryan and Banerjee's beam)", fontsize=10)
-        ax.legend(loc="lower left")
+        ax.set_title(f"Spin-up to {omega_s} rad/s over {T_S:.0f} s (Kane, Ryan and Banerjee's beam, N = 4):\n"
+                     f"past the hub-locked first frequency, 3.80 rad/s, only the stiffened model stays with the "
+                     f"exact beam", fontsize=9)
+        ax.set_ylim(-1.6, 0.6)
+        ax.legend(loc="lower left", fontsize=8)
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()

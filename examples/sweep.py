@@ -444,35 +444,53 @@ def _item_name(name, value, rows):
     return _ITEM_NAMES.get((name, value), f"{value:g}" if isinstance(value, float) else str(value))
 
 
-def plot(path, grid, rows):
+def plot(path, grid, rows, units=None):
     """Heat maps of each metric over the first two varying parameters, one
     column per value of a third (further ones: their first value); lines for
-    a single one."""
+    a single one. Axes carry the parameters' units; a metric with one value
+    in every run is said in the footnote instead of drawn; a run that never
+    settled is marked "n.s." where its settling time would be."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    units = units or {}
+    named = lambda n: f"{n} ({units[n]})" if units.get(n) else n  # noqa: E731
     varying = [n for n in grid if len(grid[n]) > 1]
     labels = {"peak_tip_deflection": "peak |tip deflection| (m)", "residual_vibration": "residual vibration (m RMS)",
               "settling_time": "2 % settling time (s)", "peak_tau": "peak |tau| (N.m)"}
     fixed = {n: grid[n][0] for n in varying[3:]}
     keep = [r for r in rows if all(r[n] == v for n, v in fixed.items())]
+    notes = []
+    shown = []
+    for m in METRICS:
+        finite = np.array([r[m] for r in keep if math.isfinite(r[m])])
+        if len(finite) > 1 and np.ptp(finite) <= 1e-9 * np.max(np.abs(finite)):
+            notes.append(f"{labels[m]} is {finite[0]:.4g} in every run (not drawn)")
+        else:
+            shown.append(m)
+    unsettled = sum(1 for r in keep if not r["error"] and math.isnan(r["settling_time"]))
+    failed = sum(1 for r in keep if r["error"])
+    if unsettled:
+        notes.append(f"{unsettled} runs never settled within 2 % by the end of the run (n.s.)")
+    if failed:
+        notes.append(f"{failed} runs failed (blank)")
     if len(varying) < 2:
-        fig, axes = plt.subplots(len(METRICS), 1, figsize=(7, 2.6 * len(METRICS)), squeeze=False)
+        fig, axes = plt.subplots(len(shown), 1, figsize=(7, 2.6 * len(shown) + 0.8), squeeze=False)
         x = varying[0] if varying else None
-        for ax, m in zip(axes[:, 0], METRICS):
+        for ax, m in zip(axes[:, 0], shown):
             xs = [r[x] for r in keep] if x else list(range(len(keep)))
             ax.plot(xs, [r[m] for r in keep], "o-")
             ax.set_ylabel(labels[m], fontsize=8)
             ax.grid(True, alpha=0.3)
-        axes[-1, 0].set_xlabel(x or "run")
+        axes[-1, 0].set_xlabel(named(x) if x else "run")
     else:
         a, b = varying[0], varying[1]
         facets = grid[varying[2]] if len(varying) > 2 else [None]
-        fig, axes = plt.subplots(len(METRICS), len(facets), figsize=(3.2 * len(facets) + 1, 2.7 * len(METRICS)),
+        fig, axes = plt.subplots(len(shown), len(facets), figsize=(3.2 * len(facets) + 1, 2.7 * len(shown) + 0.8),
                                  squeeze=False)
-        for i, m in enumerate(METRICS):
+        for i, m in enumerate(shown):
             values = np.array([r[m] for r in keep], dtype=float)
             vmin, vmax = np.nanmin(values) if np.any(np.isfinite(values)) else 0, np.nanmax(values) if np.any(np.isfinite(values)) else 1
             for j, facet in enumerate(facets):
@@ -481,20 +499,26 @@ def plot(path, grid, rows):
                 for r in keep:
                     if facet is None or r[varying[2]] == facet:
                         z[grid[b].index(r[b]), grid[a].index(r[a])] = r[m]
+                        if m == "settling_time" and not r["error"] and math.isnan(r[m]):
+                            ax.text(grid[a].index(r[a]), grid[b].index(r[b]), "n.s.", ha="center", va="center",
+                                    fontsize=6, color="red")
                 image = ax.imshow(z, origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap="viridis")
                 ax.set_xticks(range(len(grid[a])), [f"{v:g}" for v in grid[a]], fontsize=7)
                 ax.set_yticks(range(len(grid[b])), [f"{v:g}" for v in grid[b]], fontsize=7)
-                if i == len(METRICS) - 1:
-                    ax.set_xlabel(a)
+                if i == len(shown) - 1:
+                    ax.set_xlabel(named(a))
                 if j == 0:
-                    ax.set_ylabel(f"{b}\n{labels[m]}", fontsize=8)
+                    ax.set_ylabel(f"{named(b)}\n{labels[m]}", fontsize=8)
                 if i == 0 and facet is not None:
-                    ax.set_title(f"{varying[2]} = {facet:g}", fontsize=9)
+                    ax.set_title(f"{varying[2]} = {facet:g} {units.get(varying[2], '')}", fontsize=9)
             fig.colorbar(image, ax=axes[i, :].tolist(), shrink=0.9)
-    title = "FlexibleBeam.fmu, closed loop, 0.1 N.m step"
+    title = ("FlexibleBeam.fmu with control_enabled: the thesis's continuous full-state feedback\n"
+             "(the model's own, not BeamController), a 0.1 N.m step of the reference")
     if fixed:
         title += " (" + ", ".join(f"{n} = {v}" for n, v in fixed.items()) + ")"
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize=10)
+    if notes:
+        fig.text(0.5, 0.005, "; ".join(notes) + ".", ha="center", fontsize=8)
     fig.savefig(path, dpi=100)
     plt.close(fig)
 
@@ -572,7 +596,7 @@ def main(argv=None):
     if args.system:
         plot_system(png_path, grid, rows, grid_units(grid, descriptions))
     else:
-        plot(png_path, grid, rows)
+        plot(png_path, grid, rows, {n: (v.unit or "") for n, v in parameters(md).items()})
     failed = [r for r in rows if r["error"]]
     print(f"{len(rows)} runs in {elapsed:.1f} s ({len(rows) / elapsed:.1f} per second), {len(failed)} failed")
     for r in failed[:5]:
