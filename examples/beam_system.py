@@ -81,7 +81,7 @@ def run_libcosim(ssp, stop_time, real_overrides=None):
     for name, value in (real_overrides or {}).items():
         execution.real_initial_value(slave_index=index["controller"], variable_reference=refs["controller"][name],
                                      value=value)
-    beam_names = ["theta", "theta_dot", "tip_position", "tip_deflection", "beam_rate"]
+    beam_names = ["theta", "theta_dot", "tip_position", "tip_deflection", "beam_rate", "envelope"]
     controller_names = ["tau", "tip_deflection_est", "theta_set"]
     steps = int(round(stop_time / STEP))
     rows = []
@@ -200,7 +200,8 @@ def metrics(run, values, window, period):
     the hub's positioning error settle_allowance after the window's start,
     and the worst from then to the end; the overshoot (how far the tip went
     past its target, of the slew); peak |u(L)| / L, peak |beam rate| over
-    the validity limit, peak |tau| over the torque limit."""
+    the validity limit, peak |tau| over the torque limit; the peak of the
+    plant's `envelope` (above 1 the run left the linear model's range)."""
     t = run["time"]
     length = values.get("beam.L", L)
     theta_ref = values.get("controller.theta_ref", 0.0)
@@ -231,4 +232,5 @@ def metrics(run, values, window, period):
         "peak_deflection_ratio": float(np.max(np.abs(deflection)) / length),
         "peak_rate_ratio": float(np.max(np.abs(run["beam::beam_rate"])) / rate_limit(values)),
         "peak_tau_ratio": float(np.max(np.abs(run["controller::tau"])) / values.get("controller.torque_limit", 1.0)),
+        "peak_envelope": float(np.max(run["beam::envelope"])),
     }

@@ -70,7 +70,7 @@ DEFAULT_GRID = {
 SYSTEM_STOP_TIME = 40.0
 SYSTEM_METRICS = ["settling_time", "residual_vibration", "tip_error", "worst_tip_error", "hub_error",
                   "worst_hub_error", "overshoot", "peak_deflection_ratio", "peak_rate_ratio", "peak_tau_ratio",
-                  "window", "first_mode_period"]
+                  "peak_envelope", "window", "first_mode_period"]
 # What sweep.png shows of them.
 SYSTEM_PLOTTED = ["settling_time", "residual_vibration", "worst_tip_error", "peak_deflection_ratio",
                   "peak_rate_ratio", "peak_tau_ratio"]
@@ -342,7 +342,7 @@ def run_system_point(index, point, ssp_bytes, stop_time):
 
 # What finish_system_rows reads of each run.
 SYSTEM_SERIES = ["time", "beam::tip_position", "beam::tip_deflection", "beam::theta", "beam::beam_rate",
-                 "controller::tau", "controller::theta_set"]
+                 "beam::envelope", "controller::tau", "controller::theta_set"]
 
 
 def finish_system_rows(rows):
@@ -373,7 +373,7 @@ def plot_system(path, grid, rows, units=None):
     """Each plotted metric against the first parameter, a line per value of
     the second, a column per value of the third (further ones: their first
     value); the limits dashed; runs outside the linear model's envelope
-    (beam rate or deflection past its limit) ringed in red; a metric a run
+    (the plant's `envelope` output past 1 at some time) ringed in red; a metric a run
     has not (it failed, or never settled) left out and counted in the
     footnote."""
     import matplotlib
@@ -392,8 +392,8 @@ def plot_system(path, grid, rows, units=None):
               "worst_tip_error": "tip error from rest + 5/10 s (m)",
               "peak_deflection_ratio": "peak |u(L)| / L (1)", "peak_rate_ratio": "peak beam rate / validity limit (1)",
               "peak_tau_ratio": "peak |tau| / torque limit (1)"}
-    limits = {"peak_deflection_ratio": 0.1, "peak_rate_ratio": 1.0, "peak_tau_ratio": 1.0}
-    outside = lambda r: r["peak_rate_ratio"] > 1.0 or r["peak_deflection_ratio"] > 0.1  # noqa: E731
+    limits = {"peak_rate_ratio": 1.0, "peak_tau_ratio": 1.0}
+    outside = lambda r: r["peak_envelope"] > 1.0  # noqa: E731
     fig, axes = plt.subplots(len(SYSTEM_PLOTTED), len(facets),
                              figsize=(4.5 * len(facets) + 1, 2.5 * len(SYSTEM_PLOTTED) + 0.6), squeeze=False, sharex=True)
     for j, facet in enumerate(facets):

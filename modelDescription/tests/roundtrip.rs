@@ -196,6 +196,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         "tip_acceleration",
         "gauge_moment",
         "beam_rate",
+        "envelope",
     ];
     assert_eq!(
         outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
@@ -219,6 +220,8 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         everything.clone(),
         everything.clone(),
         with(q_dot.clone(), &[theta_dot]),
+        // The envelope: the tip's deflection and the beam's rate.
+        with(with(q.clone(), &q_dot), &[theta_dot]),
     ];
     for (u, e) in outputs.iter().zip(expected) {
         assert_eq!(
@@ -296,7 +299,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         } else if u.index == index("rate_limit") {
             ["L", "EI", "rho", "tip_mass"].map(index).to_vec()
         } else if u.index == index("deflection_limit") {
-            vec![index("L")]
+            ["L", "rho", "tip_mass"].map(index).to_vec()
         } else {
             vec![]
         };

@@ -57,12 +57,13 @@ fn the_thesis_experiment_never_leaves_the_envelope() {
 
 #[test]
 fn the_step_that_crosses_the_rate_limit_warns_once_naming_the_rate_and_the_limit() {
-    // Open loop under 0.4 N.m the beam's angular momentum is τ t exactly,
-    // so θ̇_r = τ t / J crosses ω_c1 / 4 at t* = J ω_c1 / (4 τ) = 7.3 s: the
-    // step containing t* warns, the others do not. (The tip deflects by
+    // Open loop under 0.25 N.m the beam's angular momentum is τ t exactly,
+    // so θ̇_r = τ t / J crosses ω_c1 / 4 at t* = J ω_c1 / (4 τ) = 11.7 s:
+    // the step containing t* warns, the others do not. (The tip deflects by
     // 0.465 m per N.m quasi-statically, twice that at most in the
-    // transient: 0.37 m, inside; 1 N.m would pass 0.1 L first.)
-    let tau = 0.4;
+    // transient: 0.23 m, inside the 0.30 m limit; 0.4 N.m would pass it
+    // first.)
+    let tau = 0.25;
     let lib = Library::load();
     let (inst, log) = configured(&lib, &[(Var::TauIn.vr(), tau)], 2, false);
     let p = Parameters::DEFAULT;
@@ -70,7 +71,7 @@ fn the_step_that_crosses_the_rate_limit_warns_once_naming_the_rate_and_the_limit
     let crossing = envelope.rate_limit * p.rigid_inertia() / tau;
     let mut warned = Vec::new();
     let mut saved = None;
-    for k in 0..3000 {
+    for k in 0..4500 {
         let t = f64::from(k) * H;
         if saved.is_none() && t + H > crossing - 0.1 {
             saved = Some(inst.get_state().1);
@@ -135,8 +136,9 @@ fn a_long_step_is_watched_inside() {
         peak = peak.max(sim.output(beam::Output::BeamRate, r).abs());
         deflection = deflection.max(sim.output(beam::Output::TipDeflection, r).abs());
     }
-    // r sized for a peak rate of 0.3 rad/s.
-    let scale = 0.3 / peak;
+    // r sized for a peak rate of 0.28 rad/s (the limit is 0.26; the
+    // deflection then peaks at 0.28 m, inside its 0.30 m).
+    let scale = 0.28 / peak;
     let end = (sim.output(beam::Output::BeamRate, r) * scale).abs();
     assert!(end < 0.1 * envelope.rate_limit, "{end}");
     assert!(
@@ -161,7 +163,7 @@ fn a_long_step_is_watched_inside() {
 fn the_tip_deflection_limit_warns_too() {
     // A hub held by a large inertia, shaken at the hub-locked frequency
     // with a small torque: the rate stays tiny, the deflection grows at
-    // resonance (Q = 1 / (2 zeta) = 50) past a tenth of the length.
+    // resonance (Q = 1 / (2 zeta) = 50) past its limit.
     let lib = Library::load();
     let p = Parameters {
         hub_inertia: 1000.0,
@@ -187,7 +189,8 @@ fn the_tip_deflection_limit_warns_too() {
     assert!(u.abs() > envelope.deflection_limit, "{t}: {u}");
     let m = log.last().unwrap().message;
     assert!(
-        m.contains("the tip deflection u(L) = ") && m.contains("<= 0.500000 m"),
+        m.contains("the tip deflection u(L) = ")
+            && m.contains(&format!("<= {:.6} m", envelope.deflection_limit)),
         "{m}"
     );
 }
@@ -218,9 +221,9 @@ fn fmi3_returns_fmi3_warning() {
     let lib = Library3::load(&fmu_tests::FLEXIBLE_BEAM);
     let (inst, log) = lib.instantiate(Kind::CoSimulation);
     assert_eq!(inst.initialize(), OK);
-    assert_eq!(inst.set_f64(&[lib.vr("tau_in")], &[0.4]), OK);
+    assert_eq!(inst.set_f64(&[lib.vr("tau_in")], &[0.25]), OK);
     let mut statuses = Vec::new();
-    for k in 0..2600 {
+    for k in 0..4200 {
         statuses.push(inst.do_step(f64::from(k) * H, H).0);
     }
     assert_eq!(statuses.iter().filter(|&&s| s == WARNING).count(), 1);

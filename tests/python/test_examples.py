@@ -109,7 +109,8 @@ def test_the_rotation_example_shows_the_stiffened_beam_bending_less(fmu_path, tm
     assert abs(peak["omega10_stiffening_tip_deflection"] - 0.8595) < 5e-4
     assert peak["omega4_linear_tip_deflection"] > 0.419 and peak["omega10_linear_tip_deflection"] > 1.04
     s = table(tmp_path / "slew.csv")
-    # The slew peaks at 1 rad/s, the tip below 0.1 L = 0.5 m either way.
+    # The slew peaks at 1 rad/s, the tip below 0.1 L = 0.5 m either way
+    # (past the envelope's 0.30 m: the FMU warns, once per run).
     assert abs(np.max(s["stiffening_beam_rate"]) - 1.0) < 1e-3
     assert np.max(np.abs(s["stiffening_tip_deflection"])) < np.max(np.abs(s["linear_tip_deflection"])) < 0.5
     assert "spin-up to 10 rad/s, stiffening: largest |u(L)| 0.8595 m" in out

@@ -48,6 +48,7 @@ CONTRACT = {
     "tip_acceleration": ("Real", "output", "continuous", "m/s2", None),
     "gauge_moment": ("Real", "output", "continuous", "N.m", None),
     "beam_rate": ("Real", "output", "continuous", "rad/s", None),
+    "envelope": ("Real", "output", "continuous", "1", None),
     "rate_limit": ("Real", "calculatedParameter", "fixed", "rad/s", None),
     "deflection_limit": ("Real", "calculatedParameter", "fixed", "m", None),
     "omega[1]": ("Real", "calculatedParameter", "fixed", "rad/s", None),
@@ -113,19 +114,21 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
         bu = units[name].baseUnit
         assert (bu.kg, bu.m, bu.s, bu.rad, bu.factor) == (kg, m, s, rad, 1.0), name
     outputs = [u.variable.name for u in md.outputs]
-    assert outputs == OUTPUTS
+    # The linear outputs (the reference's) and the envelope's measure.
+    assert outputs == OUTPUTS + ["envelope"]
     # tau = tau_in - K x, the tip acceleration and the moments (the inertial
     # loads) see the input directly (system.md), the torque's or, with
     # drive = motion, the hub's acceleration; the other knowns an output
     # depends on are states.
     direct = {u.variable.name: [d.name for d in u.dependencies if d.causality == "input"] for u in md.outputs}
     feedthrough = ("tau", "tip_acceleration", "root_moment", "gauge_moment")
-    assert direct == {name: (["tau_in", "theta_ddot_in"] if name in feedthrough else []) for name in OUTPUTS}
+    assert direct == {name: (["tau_in", "theta_ddot_in"] if name in feedthrough else []) for name in outputs}
     states = {d.variable.derivative.name for d in md.derivatives}
     for u in md.outputs:
         assert {d.name for d in u.dependencies if d.causality != "input"} <= states, u.variable.name
     initial = [u.variable.name for u in md.initialUnknowns]
-    assert initial[:len(outputs)] == outputs and {"omega[1]", "omega[2]"} <= set(initial)
+    # Every output among them, in index order (the envelope's comes last).
+    assert [n for n in initial if n in outputs] == outputs and {"omega[1]", "omega[2]"} <= set(initial)
     w1 = Reference(Params()).omega[0]
     # The thesis run: two periods of the first flexible mode, sampled every 3 ms.
     assert float(md.defaultExperiment.stopTime) == pytest.approx(4 * np.pi / w1, rel=1e-12)
@@ -537,15 +540,22 @@ def test_the_step_that_leaves_the_linear_range_warns_once_through_fmpy(fmu_path,
     run_fmu(fmu_path, Params())
     run_fmu(fmu_path, Params(n_modes=20))
     assert "left the linear model's range" not in capfd.readouterr().out
-    # 0.4 N.m for 10 s: the beam's rate 0.4 t / J passes a quarter of the
-    # hub-locked first frequency at 7.3 s; fmpy goes on (fmi2Warning), and
-    # the FMU says so once, with the value and the limit.
-    r = simulate_fmu(fmu_path, start_values={"tau_in": 0.4}, stop_time=10.0, output_interval=STEP,
-                     output=["theta_dot"])
-    assert r["time"][-1] == pytest.approx(10.0)
+    # 0.25 N.m for 14 s: the beam's rate 0.25 t / J passes a quarter of the
+    # hub-locked first frequency at 11.7 s (the tip stays below 0.23 m of
+    # its 0.30 m); fmpy goes on (fmi2Warning), and the FMU says so once,
+    # with the value and the limit.
+    r = simulate_fmu(fmu_path, start_values={"tau_in": 0.25}, stop_time=14.0, output_interval=STEP,
+                     output=["beam_rate", "tip_deflection", "envelope", "rate_limit", "deflection_limit"])
+    assert r["time"][-1] == pytest.approx(14.0)
     out = capfd.readouterr().out
     assert out.count("left the linear model's range") == 1, out
     assert "the beam's rate" in out and "at most 0.259637 rad/s" in out, out
+    # The output envelope: the larger ratio to a limit, past 1 where the
+    # warning came.
+    ratio = np.maximum(np.abs(r["beam_rate"]) / r["rate_limit"], np.abs(r["tip_deflection"]) / r["deflection_limit"])
+    assert np.array_equal(r["envelope"], ratio)
+    crossing = r["time"][np.argmax(r["envelope"] > 1)]
+    assert crossing == pytest.approx(11.7, abs=0.1) and np.max(np.abs(r["tip_deflection"])) < 0.25
     # The envelope is in the interface: its limits, and the rate it watches.
     # The hub-locked first frequency independently: the first root of the
     # clamped beam carrying the tip mass (reference.py's brentq).
@@ -557,4 +567,9 @@ def test_the_step_that_leaves_the_linear_range_warns_once_through_fmpy(fmu_path,
         lam = clamped_mass_roots(1, tip_mass / (p.rho * p.L))[0]
         w_c1 = lam**2 / p.L**2 * np.sqrt(p.EI / p.rho)
         assert r["rate_limit"][0] == pytest.approx(w_c1 / 4, rel=1e-12), tip_mass
-        assert r["deflection_limit"][0] == 0.5
+        # The tip slope of the quasi-static shape at the 1 % of the small-
+        # slope kinematics: (1 + psi^2)^(-3/2) = 0.99, psi(L) L / u(L) =
+        # (1/8 + mu/2) / (11/120 + mu/3).
+        psi = np.sqrt(0.99 ** (-2 / 3) - 1)
+        mu = tip_mass / (p.rho * p.L)
+        assert r["deflection_limit"][0] == pytest.approx(psi * p.L * (11 / 120 + mu / 3) / (1 / 8 + mu / 2), rel=1e-14)

@@ -35,7 +35,9 @@ TIMES = np.round(np.arange(1, 3001) * STEP, 10)
 # damping), slewed rest to rest: torque T (1 - cos(2 pi t / T_A)) for T_A,
 # then its mirror, so that the hub's rate peaks at T T_A / J = 1 rad/s
 # (four times the linear model's rate limit, the hub-locked first
-# frequency) while the tip's deflection stays below the 0.5 m of 0.1 L.
+# frequency) while the tip's deflection stays below 0.1 L, 0.5 m (past the
+# envelope's 1 % deflection, 0.30 m: the stiffened model's error there is
+# 0.26 % of the tip, below what that standard allows).
 THESIS = {"zeta": 0.0, "hub_inertia": 0.5, "gauge_position": 2.5}
 THESIS_BEAM = (5.0, 14.7917, 0.27126)
 T_A = 25.0
@@ -216,7 +218,8 @@ def test_in_a_fast_slew_of_the_thesis_beam_the_stiffened_fmu_follows_the_exact_b
     stiffened = slew_run(fmu_path, True)
     linear = slew_run(fmu_path, False)
     # The hub's rate peaks at 1 rad/s (four times the linear model's rate
-    # limit), the tip's deflection at 0.41 m (below 0.1 L).
+    # limit), the tip's deflection at 0.41 m (below 0.1 L, past the 0.30 m
+    # of the envelope's 1 %).
     assert np.max(stiffened[:, 3]) == pytest.approx(1.0, abs=0.01)
     assert 0.35 < np.max(np.abs(exact["tip_deflection"])) < 0.5
     tip = np.max(np.abs(stiffened[:, 0] - exact["tip_deflection"]))
@@ -493,10 +496,10 @@ def test_fmi3_co_simulation_gives_the_fmi2_numbers_with_stiffening(fmu_path, fmu
     ({"drive": 2, "control_enabled": True}, "drive = motion with control_enabled = true"),
     ({"drive": 3}, "drive = 3 is not an item of Drive: allowed torque (1), motion (2)"),
     # The thesis's massless hub: its own share of the inertia (0.052
-    # kg.m2 at N = 2) is less than 10 times what 0.1 L of deflection takes
-    # from it (0.016 kg.m2).
+    # kg.m2 at N = 2) is less than 10 times what the envelope's deflection
+    # (0.30 m) takes from it (0.0059 kg.m2).
     ({"stiffening": True}, "stiffening with drive = torque needs a hub: the hub's own share of the inertia"),
-    ({"stiffening": True, "hub_inertia": 0.1, "n_modes": 8}, "must be at least 10 times"),
+    ({"stiffening": True, "hub_inertia": 0.05, "n_modes": 8}, "must be at least 10 times"),
 ])
 def test_bad_rotation_settings_are_refused_naming_them(fmu_path, capfd, start, message):
     with pytest.raises(FMICallException):
@@ -505,19 +508,22 @@ def test_bad_rotation_settings_are_refused_naming_them(fmu_path, capfd, start, m
 
 
 def test_with_stiffening_the_envelope_watches_the_deflection_alone(fmu_path, capfd):
-    # The spin-up to 10 rad/s: the linear model warns of the beam's rate
-    # (0.95 rad/s passes its 0.95 limit at 3.8 s); the stiffened one holds
-    # (0.86 m < 1 m) and says nothing.
-    for stiffening, warned in ((False, "the beam's rate"), (True, None)):
+    # The spin-ups: the linear model warns of the beam's rate (at 10 rad/s
+    # 0.95 rad/s passes its 0.95 limit at 3.8 s); the stiffened one holds
+    # the rate and watches the deflection, against 0.060 L = 0.60 m: the
+    # spin-up to 4 rad/s (0.40 m) says nothing, the one to 10 rad/s (0.86 m,
+    # a tip slope of 0.12 rad) is told it left the small-slope range.
+    for omega_s, stiffening, warned in ((10.0, False, "the beam's rate"), (4.0, True, None),
+                                        (10.0, True, "the tip deflection u(L) =")):
         beam = Beam(fmu_path, logger=True, **KRB, n_modes=4, drive=2, stiffening=stiffening)
-        beam.run("theta_ddot_in", spin_up_acceleration(10.0), 1500, ("tip_deflection",))
+        beam.run("theta_ddot_in", spin_up_acceleration(omega_s), 1500, ("tip_deflection",))
         beam.free()
         out = capfd.readouterr().out
         if warned:
-            assert warned in out and "[WARNING]" in out
+            assert warned in out and out.count("[WARNING] fmi2DoStep: the") == 1, out
         else:
             assert "[WARNING]" not in out, out
-    # A torque the thesis beam bends past 0.1 L under (1.5 N.m on the
+    # A torque the thesis beam bends past its 0.30 m under (1.5 N.m on the
     # system's hub: 0.7 m quasi-static): the deflection's warning, once.
     beam = Beam(fmu_path, logger=True, hub_inertia=0.5, stiffening=True)
     beam.run("tau_in", lambda t: 1.5, 1000, ("tip_deflection",))

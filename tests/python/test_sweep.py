@@ -200,7 +200,7 @@ def test_a_system_sweep_on_a_local_cluster_gives_the_numbers_of_serial_runs(ssp_
     # shaper takes out most of the ring (measured: 15 mm against 0.19 mm);
     # the slew stays in the linear range.
     assert rows[1]["residual_vibration"] < 0.1 * rows[0]["residual_vibration"], rows
-    assert all(r["peak_deflection_ratio"] < 0.1 and r["peak_rate_ratio"] < 1 for r in rows)
+    assert all(r["peak_envelope"] < 1 and r["peak_deflection_ratio"] < 0.06 and r["peak_rate_ratio"] < 1 for r in rows)
 
 
 def run_system_cli(ssp_path, tmp_path, *grid):

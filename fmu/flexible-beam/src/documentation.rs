@@ -131,7 +131,14 @@ consistent first-order rotating-beam model its natural frequencies err, for the 
 <tr><td>free hub</td><td>&minus;0.13 %</td><td>&minus;0.8 %</td><td>&minus;3.1 %</td><td>&minus;10.9 %</td><td>&minus;30 %</td></tr></table>
 <p>The envelope, for the configured beam and payload: |&theta;'<sub>r</sub>| &le; &omega;<sub>c1</sub>/4, a quarter of
 the hub-locked first frequency (the first mode of the beam clamped at the hub with its tip mass; {w_c:.4} rad/s for
-the thesis beam, so {rate:.4} rad/s: the frequencies then err by about 1 %), and |u(L)| &le; 0.1 L ({defl} m). The
+the thesis beam, so {rate:.4} rad/s: the frequencies then err by about 1 %), and |u(L)| &le; &psi;<sub>1</sub> L / r(&mu;)
+({defl:.4} m), held to the same 1 %: the model's kinematics take the slope &psi; = u' as small (sin &psi; &asymp; tan &psi;
+&asymp; &psi;, cos &psi; &asymp; 1, the curvature u''), and the largest term they drop, the curvature's factor
+(1 + &psi;&sup2;)<sup>&minus;3/2</sup> &asymp; 1 &minus; 3&psi;&sup2;/2, reaches 1 % at &psi;<sub>1</sub> = 0.0820 rad. The tip's slope is
+the largest along the beam; in the quasi-static shape a hub acceleration bends it into &psi;(L) = r(&mu;) u(L)/L, with
+r = (1/8 + &mu;/2)/(11/120 + &mu;/3), &mu; = tip_mass/(rho L) (1.364 for the bare beam: 0.060 L). The output
+<code>envelope</code> is the larger of |&theta;'<sub>r</sub>| / <code>rate_limit</code> and |u(L)| / <code>deflection_limit</code>
+(with <code>stiffening</code> the second alone): above 1 the run is outside. The
 rate is the beam's, &theta;'<sub>r</sub> = (M q')<sub>&theta;</sub> / m<sub>&theta;&theta;</sub>, its angular momentum over its
 rigid inertia (the rate of <code>rigid_tip_position</code> / L): in a steady spin it is the hub rate, but in a transient
 the hub rate rings at the high modes' frequencies, the more the lighter the hub (with no hub inertia the thesis
@@ -179,10 +186,11 @@ over 15 s) puts out the largest tip deflection</p>
 <p>and a mid-span gauge within 0.13 % of the exact moment (the linear model: 20 % and 82 %). A rest-to-rest slew
 of the thesis beam on a 0.5 kg&middot;m&sup2; hub to 1 rad/s errs by 0.26 % of the tip's deflection (the linear
 model 9 %). Where the linear model holds the two agree (the thesis step on that hub: 8e-4 of the peak).</p>
-<p>Where the first-order model holds: |u(L)| &le; 0.1 L, at any rate; the validity warning then watches the
+<p>Where the first-order model holds: |u(L)| &le; <code>deflection_limit</code> (its neglected terms are of (u/L)&sup2;,
+0.4 % there), at any rate; the validity warning then watches the
 deflection alone. Its torque-driven hub needs an inertia of its own: the hub's share of the inertia (the
 Schur complement of the mass matrix; it tends to <code>hub_inertia</code> as N grows) must be at least 10 times
-what a deflection of 0.1 L takes from it (&minus;q<sup>T</sup>Dq: the foreshortening pulls mass inwards), or
+what a deflection of <code>deflection_limit</code> takes from it (&minus;q<sup>T</sup>Dq: the foreshortening pulls mass inwards), or
 <code>fmi2ExitInitializationMode</code> refuses the configuration, saying how much hub it needs. The thesis's
 massless hub fails this (with it the model's mass matrix loses definiteness from N = 10 in the thesis step);
 the system's 0.5 kg&middot;m&sup2; passes at any N, and the motion drive has no such limit. A step the integrator

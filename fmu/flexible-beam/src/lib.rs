@@ -604,6 +604,14 @@ impl FlexibleBeam {
         if var == Var::DeflectionLimit {
             return Ok(Value::Float64(self.envelope.deflection_limit));
         }
+        if var == Var::Envelope {
+            let output = |v: Var| self.output(v.vr(), values).unwrap_or(f64::NAN);
+            let deflection = output(Var::TipDeflection);
+            return Ok(Value::Float64(match self.nonlinear {
+                Some(_) => self.envelope.measure_rotating(deflection),
+                None => self.envelope.measure(output(Var::BeamRate), deflection),
+            }));
+        }
         let physical = self.physical();
         let value = if var == Var::Omega {
             // A mode the configured model does not have (k > n_modes) reads 0.

@@ -145,8 +145,8 @@ fmi_core::variables! {
             .depends_on(on(&[Var::QDot.vr(), Var::ThetaDot.vr()])),
         RateLimit => Variable::calculated_parameter("rate_limit", "Validity envelope: the largest |beam_rate| of the linear model's range, a quarter of the hub-locked first frequency (the frequencies then err by about 1 %)").unit("rad/s")
             .initially(on(&ENVELOPE)),
-        DeflectionLimit => Variable::calculated_parameter("deflection_limit", "Validity envelope: the largest |tip_deflection| of the linear model's range, 0.1 L").unit("m")
-            .initially(on(&[Var::L.vr()])),
+        DeflectionLimit => Variable::calculated_parameter("deflection_limit", "Validity envelope: the largest |tip_deflection| of the linear model's range, where the quasi-static shape's tip slope reaches 0.082 rad and the small-slope kinematics err by 1 % (0.060 L without a payload)").unit("m")
+            .initially(on(&[Var::L.vr(), Var::Rho.vr(), Var::TipMass.vr()])),
         Omega[N] => Variable::calculated_parameter("omega", "Natural frequency of each flexible mode of the configured assumed-modes model (0 beyond n_modes)").unit("rad/s")
             .array(Var::NModes.vr()).initially(on(&STRUCTURAL)),
         Q[N] => Variable::local("q", "Amplitude of assumed mode k, u(eta, t) = sum_k phi_k(eta) q_k(t) with the clamped-free shapes, phi_k(L) = +-2: a continuous state (0 beyond n_modes)").unit("m")
@@ -164,6 +164,8 @@ fmi_core::variables! {
         Drive => Variable::enumeration("drive", DRIVE_TYPE, Drive::Torque.value(), "How the hub is driven: torque (tau_in is the joint torque) or motion (the hub follows theta_ddot_in, tau puts out the torque that needs; open loop only)"),
         RelTol => Variable::parameter("rel_tol", DEFAULT_REL_TOL, "Co-Simulation with stiffening or drive = motion: the relative accuracy of each internal step of the Radau IIA integrator (1e-12 <= rel_tol <= 1e-3; the global error is 10 to 100 times it)").unit("1").min(REL_TOL_RANGE.0).max(REL_TOL_RANGE.1),
         ThetaDdotIn => Variable::input("theta_ddot_in", 0.0, "drive = motion: the hub's angular acceleration, held over each step (theta_dot and theta integrate it); unused with drive = torque").unit("rad/s2"),
+        Envelope => Variable::output("envelope", "Validity envelope: the larger of |beam_rate| / rate_limit and |tip_deflection| / deflection_limit (with stiffening the deflection's alone); above 1 the run is outside the model's range").unit("1")
+            .depends_on(on(&[Var::Q.vr(), Var::QDot.vr(), Var::ThetaDot.vr()])),
     }
 }
 
