@@ -59,8 +59,21 @@ def test_documentation_lists_every_variable_and_the_reference_values(tmp_path):
     assert len(arrays) == 4, arrays.keys()
     for elements in arrays.values():
         assert f"<code>{elements[0]} … {elements[-1]}</code>" in html, elements
-    for value in ["4.55418", "14.75845", "4.55919", "21.86900", "2.07504", "5.70189"]:
+    for value in ["4.55418", "14.75845", "4.55919", "21.86900"]:
         assert value in html, value
+    # The bases against the exact roots, on the direct drive and on a hub:
+    # the system basis exact at every N, a clamped basis's top mode not.
+    for table in ("hub_inertia = 0 kg&middot;m&sup2;, tip_mass = 0.3 kg",
+                  "hub_inertia = 0.5 kg&middot;m&sup2;, tip_mass = 0.3 kg"):
+        assert table in html, table
+    start = html.index("hub_inertia = 0 kg&middot;m&sup2;, tip_mass = 0.3 kg")
+    rows = re.findall(r"<tr><td>(\d+)</td>((?:<td>[^<]*</td>){9})</tr>", html[start:])[:10]
+    assert [int(n) for n, _ in rows] == list(range(1, 11))
+    for n, cells in rows:
+        values = [float(c) for c in re.findall(r"<td>([^<]*)</td>", cells)]
+        assert all(abs(v) < 1e-11 for v in values[6:]), (n, values)  # system: omega[1], omega[N], residue
+        if int(n) > 1:
+            assert values[4] > 0.4 and values[5] > 1.0, (n, values)  # clamped_payload's top mode and residue
     assert "Limits" in html and "Errors" in html and "Model Exchange" in html
 
 
