@@ -68,10 +68,10 @@ fn main() {
 /// linear step of the same beam, measured in the same run: the thesis
 /// experiment's 3 ms step (0.1 N·m, from its state at 1 s, on the system's
 /// 0.5 kg·m² hub: without one the first-order model needs a hub, see
-/// `beam::rotating`) and the Kane–Ryan–Banerjee spin-up's 10 ms step
+/// `beam::plant::rotating`) and the Kane–Ryan–Banerjee spin-up's 10 ms step
 /// (from 4 rad/s, at rest in the hub's frame, after 15 s).
 fn rotation_cost() {
-    use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+    use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
     use beam::AssumedModesModel;
     println!();
     println!(
@@ -98,7 +98,7 @@ fn rotation_cost() {
             let p = Parameters { n_modes: n, ..base };
             let model = AssumedModesModel::new(&p).unwrap();
             let beam = RotatingBeam::new(&model, RotationModel::Consistent).unwrap();
-            let mut integrator = beam::rotating::integrator(&model, 1e-8);
+            let mut integrator = beam::plant::rotating::integrator(&model, 1e-8);
             let mut x = vec![0.0; 2 * n + 2];
             if case == "spin-up" {
                 // Spun up to 4 rad/s: θ̇ = 4, at rest in the rotating frame.

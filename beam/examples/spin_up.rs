@@ -13,7 +13,7 @@
 //! value. The tests compare it with an independent chain of rigid links
 //! (tests/python/rotating_reference.py).
 
-use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
 use beam::{AssumedModesModel, Parameters};
 
 fn main() {
@@ -52,9 +52,9 @@ fn main() {
     let model = AssumedModesModel::new(&params).unwrap_or_else(|e| panic!("{e}"));
     let beam = RotatingBeam::new(&model, which).unwrap_or_else(|e| panic!("{e}"));
     let tip = model.tip_shape_values();
-    let accel = |t: f64| beam::rotating::spin_up_acceleration(omega_s, t_s, t);
+    let accel = |t: f64| beam::plant::rotating::spin_up_acceleration(omega_s, t_s, t);
     let mut x = vec![0.0; 2 * n + 2];
-    let mut integrator = beam::rotating::integrator(&model, rel_tol);
+    let mut integrator = beam::plant::rotating::integrator(&model, rel_tol);
     println!("t,tip_deflection,tau");
     let steps = (stop / h).round() as usize;
     for k in 0..steps {

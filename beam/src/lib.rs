@@ -4,44 +4,33 @@
 //! Lagrange's equations, with pole-placement state feedback.
 //!
 //! This crate is the physics and control core; it knows nothing of FMI.
-//! Start with [`BeamSystem::new`].
+//! The plant (the beam, its models and their exact stepping) is in
+//! [`plant`], its control (pole placement, the digital controller, its
+//! set-point and the studies of a loop) in [`control`]; the parameters both
+//! share in [`params`]. Start with [`BeamSystem::new`].
 
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
 use std::sync::Arc;
 
-pub mod assumed_modes;
-pub mod closed_loop;
-pub mod collocated;
 pub mod control;
-pub mod exact;
-pub mod implicit;
-pub mod loop_modes;
 pub mod params;
-pub mod placement;
-pub mod reference;
-pub mod robustness;
-mod roots;
-pub mod rotating;
-pub mod sampled;
-pub mod shapes;
-pub mod simulation;
-pub mod state_space;
-pub mod transfer;
-pub mod validity;
+pub mod plant;
 
-pub use assumed_modes::AssumedModesModel;
-pub use control::{place_poles, PolePlacement};
-pub use exact::{exact_frequencies, exact_hub_residues, FidelityReport};
+pub use control::digital::{
+    ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs,
+};
+pub use control::pole_placement::{place_poles, PolePlacement};
+pub use control::robust_placement::robust_place;
+pub use control::setpoint::Shaper;
 pub use params::{Basis, ParameterError, Parameters, MAX_MODES};
-pub use placement::robust_place;
-pub use reference::Shaper;
-pub use sampled::{ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs};
-pub use simulation::{BlockDiscretization, Discretization, Simulator};
-pub use state_space::{Output, StateSpace};
-pub use transfer::{transfer_function, Polynomial, TransferFunction};
-pub use validity::{Envelope, Excursion};
+pub use plant::assumed_modes::AssumedModesModel;
+pub use plant::exact::{exact_frequencies, exact_hub_residues, FidelityReport};
+pub use plant::simulation::{BlockDiscretization, Discretization, Simulator};
+pub use plant::state_space::{Output, StateSpace};
+pub use plant::transfer::{transfer_function, Polynomial, TransferFunction};
+pub use plant::validity::{Envelope, Excursion};
 
 /// Why a model could not be built or stepped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

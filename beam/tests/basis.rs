@@ -6,7 +6,7 @@
 
 mod common;
 
-use beam::shapes::{clamped_root, ClampedShape};
+use beam::plant::shapes::{clamped_root, ClampedShape};
 use beam::{
     exact_frequencies, AssumedModesModel, Basis, BeamSystem, Output, Parameters, Simulator,
 };
@@ -152,7 +152,10 @@ fn without_a_tip_mass_the_payload_basis_is_the_thesis_basis() {
             ) < 1e-9
         );
     }
-    assert_eq!(clamped_root(3, 0.0), beam::shapes::clamped_free_root(3));
+    assert_eq!(
+        clamped_root(3, 0.0),
+        beam::plant::shapes::clamped_free_root(3)
+    );
 }
 
 #[test]

@@ -78,7 +78,7 @@ fn physical_gains_are_the_same_law() {
     };
     let sys = BeamSystem::new(&p).unwrap();
     let model = sys.model();
-    let t = beam::state_space::physical_from_modal(model);
+    let t = beam::plant::state_space::physical_from_modal(model);
     let pl = sys.control().unwrap();
     let x = DVector::from_fn(10, |i, _| (i as f64 * 0.37).sin());
     let modal = pl.modal_gains.dot(&x);

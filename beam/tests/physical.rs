@@ -2,7 +2,7 @@
 //! modal system transformed by T: the same system, with the exact structure
 //! kept exact.
 
-use beam::state_space::in_physical_coordinates;
+use beam::plant::state_space::in_physical_coordinates;
 use beam::{BeamSystem, Parameters, StateSpace};
 
 #[test]

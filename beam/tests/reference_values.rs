@@ -3,7 +3,7 @@
 
 mod common;
 
-use beam::shapes::{clamped_free_root, ClampedShape};
+use beam::plant::shapes::{clamped_free_root, ClampedShape};
 use beam::{exact_frequencies, AssumedModesModel, FidelityReport, Parameters};
 use common::quad;
 

@@ -1,12 +1,12 @@
-//! The rotating beam (`beam::rotating`): the geometric stiffness against
+//! The rotating beam (`beam::plant::rotating`): the geometric stiffness against
 //! quadrature, the rotating cantilever's Southwell coefficient from the
 //! literature, the spinning frequencies of shared/spec/system.md, the
 //! exact Jacobian against finite differences, energy conservation, the
 //! linear case against the exact linear step, the motion drive against the
 //! torque drive, and the conventional model's divergence.
 
-use beam::implicit::Integrator;
-use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+use beam::plant::implicit::Integrator;
+use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
 use beam::{AssumedModesModel, Basis, Parameters};
 use nalgebra::DMatrix;
 
@@ -270,7 +270,7 @@ fn the_linear_model_integrated_is_the_exact_linear_step() {
     ext = phi * ext;
     for tol in [1e-6, 1e-9] {
         let mut x = x0.clone();
-        let scales = beam::state_space::physical_scales(&model);
+        let scales = beam::plant::state_space::physical_scales(&model);
         let mut integrator = Integrator::new(tol, scales.clone());
         integrator
             .advance(
@@ -319,9 +319,9 @@ fn spin_up(
     .unwrap();
     let beam = RotatingBeam::new(&model, which).unwrap();
     let tip = model.tip_shape_values();
-    let accel = |t: f64| beam::rotating::spin_up_acceleration(omega_s, 15.0, t);
+    let accel = |t: f64| beam::plant::rotating::spin_up_acceleration(omega_s, 15.0, t);
     let mut x = vec![0.0; 2 * n + 2];
-    let mut integrator = beam::rotating::integrator(&model, rel_tol);
+    let mut integrator = beam::plant::rotating::integrator(&model, rel_tol);
     let mut out = Vec::new();
     let steps = (stop / h).round() as usize;
     for k in 0..steps {
@@ -403,7 +403,7 @@ fn where_the_linear_model_holds_the_consistent_one_agrees_with_it() {
     };
     let model = AssumedModesModel::new(&params).unwrap();
     let beam = RotatingBeam::new(&model, RotationModel::Consistent).unwrap();
-    let mut integrator = beam::rotating::integrator(&model, 1e-9);
+    let mut integrator = beam::plant::rotating::integrator(&model, 1e-9);
     let system = Driven {
         beam: &beam,
         drive: Drive::Torque,

@@ -4,9 +4,9 @@
 //! step, convergence to the continuous closed loop as T shrinks, the
 //! estimates, and refused parameters.
 
-use beam::closed_loop::{self, LoopSample};
-use beam::reference::Shaper;
-use beam::robustness;
+use beam::control::closed_loop::{self, LoopSample};
+use beam::control::robustness;
+use beam::control::setpoint::Shaper;
 use beam::{
     BeamSystem, ControllerDesign, ControllerParameters, DesignMethod, Inputs, Output, Parameters,
 };
@@ -169,19 +169,19 @@ fn the_collocated_gains_follow_from_the_design_model() {
     let d = *c.collocated().unwrap();
     assert!(d.first_mode.zeta < 0.5 && d.first_mode.zeta > 0.2, "{d:?}");
     for factor in [0.9, 1.1] {
-        let other = beam::collocated::CollocatedGains {
+        let other = beam::control::collocated::CollocatedGains {
             kp: d.gains.kp * factor * factor,
             kd: d.gains.kd * factor,
             rate_filter: None,
         };
-        let plant = beam::collocated::SampledPlant::new(c.system(), 0.003).unwrap();
-        let g = beam::collocated::loop_matrix(&plant, &other, 0.003);
-        let m = beam::loop_modes::carrying_mode(&g, plant.order(), 1, 0.003);
+        let plant = beam::control::collocated::SampledPlant::new(c.system(), 0.003).unwrap();
+        let g = beam::control::collocated::loop_matrix(&plant, &other, 0.003);
+        let m = beam::control::loop_modes::carrying_mode(&g, plant.order(), 1, 0.003);
         assert!(m.zeta < d.first_mode.zeta, "{factor}: {m:?} vs {d:?}");
     }
     // Without a hub (the thesis's direct drive) the plain PD fails the
     // robustness check: the rate goes through a low-pass at omega_1, at a
-    // gain that leaves little damping (the limit: see crate::collocated).
+    // gain that leaves little damping (the limit: see crate::control::collocated).
     let c = design(DesignMethod::Collocated, 2, 0.0, 0.0);
     let d = c.collocated().unwrap();
     let w1 = c.system().model().frequencies()[0];
@@ -198,7 +198,7 @@ fn the_collocated_design_keeps_a_gain_margin_of_two_on_its_own_beam_at_every_n()
         let p = params(DesignMethod::Collocated, 2, 0.0, hub_inertia);
         let c = ControllerDesign::new(&p).unwrap();
         let gains = c.collocated().unwrap().gains;
-        let doubled = beam::collocated::CollocatedGains {
+        let doubled = beam::control::collocated::CollocatedGains {
             kp: 2.0 * gains.kp,
             kd: 2.0 * gains.kd,
             ..gains
@@ -209,9 +209,10 @@ fn the_collocated_design_keeps_a_gain_margin_of_two_on_its_own_beam_at_every_n()
                 ..p.design
             })
             .unwrap();
-            let sampled = beam::collocated::SampledPlant::new(&plant, p.sample_period).unwrap();
-            let g = beam::collocated::loop_matrix(&sampled, &doubled, p.sample_period);
-            let r = beam::loop_modes::spectral_radius(&g);
+            let sampled =
+                beam::control::collocated::SampledPlant::new(&plant, p.sample_period).unwrap();
+            let g = beam::control::collocated::loop_matrix(&sampled, &doubled, p.sample_period);
+            let r = beam::control::loop_modes::spectral_radius(&g);
             assert!(r < 1.0, "J_h = {hub_inertia}, N = {n_modes}: {r}");
         }
     }
@@ -241,7 +242,7 @@ fn the_robustness_study_names_where_the_loop_is_stable() {
     }
 }
 
-/// The loop from rest (see [`beam::closed_loop::run`]).
+/// The loop from rest (see [`beam::control::closed_loop::run`]).
 fn cosimulate(
     plant: &BeamSystem,
     c: &ControllerDesign,

@@ -4,8 +4,8 @@
 //! accelerating beam, quadrature of their weights and the physical
 //! formulas.
 
-use beam::shapes::ClampedShape;
-use beam::state_space::physical_from_modal;
+use beam::plant::shapes::ClampedShape;
+use beam::plant::state_space::physical_from_modal;
 use beam::{Basis, BeamSystem, Output, Parameters};
 use nalgebra::DVector;
 
@@ -39,7 +39,7 @@ fn force_summation_at_the_root_weighs_the_accelerations_with_the_theta_row_of_m(
     // w(0) = (ρ ∫ ξ φ_i + m L φ_i(L), ρ L³/3 + m L²): the θ row of M less
     // the hub inertia, so the root moment by force summation is
     // (M q̈)_θ − J_h θ̈ = τ − J_h θ̈: the model writes it so. The closed
-    // forms of the two (shapes.rs: moment_beyond and first_moment) agree to
+    // forms of the two (plant/shapes.rs: moment_beyond and first_moment) agree to
     // a few ulps.
     for basis in Basis::ALL {
         for (tip_mass, hub_inertia) in [(0.0, 0.0), (0.5, 0.0), (0.3, 0.7)] {

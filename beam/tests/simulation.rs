@@ -1,7 +1,7 @@
 //! Exact stepping: independence of the step size, energy balance, and the
 //! thesis experiment against an independent fine-step integration.
 
-use beam::state_space::physical_from_modal;
+use beam::plant::state_space::physical_from_modal;
 use beam::{BeamSystem, ModelError, Output, Parameters};
 use nalgebra::DVector;
 

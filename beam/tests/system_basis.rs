@@ -6,7 +6,7 @@
 
 mod common;
 
-use beam::shapes::{Shape, SystemShape};
+use beam::plant::shapes::{Shape, SystemShape};
 use beam::{exact_frequencies, AssumedModesModel, Basis, Parameters, MAX_MODES};
 use common::quad;
 
@@ -289,7 +289,7 @@ fn the_roots_are_the_frequency_equations_to_the_last_bits() {
     let p = Parameters::DEFAULT;
     for (hub, tip, expected) in MPMATH_ROOTS {
         let (j, mu) = (hub / (p.rho * p.length.powi(3)), tip / (p.rho * p.length));
-        let roots = beam::shapes::system_roots(20, j, mu).unwrap();
+        let roots = beam::plant::shapes::system_roots(20, j, mu).unwrap();
         for (k, (r, e)) in roots.iter().zip(expected).enumerate() {
             // 4e-16 is reached: the bisection's last bit.
             assert!(

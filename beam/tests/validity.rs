@@ -1,7 +1,7 @@
 //! The validity envelope of the linear model (`shared/spec/system.md`):
 //! the hub-locked first frequency it is built on, and its verdicts.
 
-use beam::validity::{quasi_static_slope_ratio, Quantity};
+use beam::plant::validity::{quasi_static_slope_ratio, Quantity};
 use beam::{exact_frequencies, AssumedModesModel, Basis, Envelope, Parameters};
 
 #[test]
@@ -17,7 +17,7 @@ fn the_envelope_of_the_thesis_beam_is_the_specs() {
 
 #[test]
 fn the_slope_limit_is_where_the_small_slope_kinematics_err_by_one_percent() {
-    let psi = beam::validity::SLOPE_LIMIT;
+    let psi = beam::plant::validity::SLOPE_LIMIT;
     // (1 + ψ²)^(−3/2) = 0.99, to rounding.
     assert!(((1.0 + psi * psi).powf(-1.5) - 0.99).abs() < 1e-15);
 }

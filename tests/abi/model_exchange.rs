@@ -376,7 +376,7 @@ fn modes_beyond_n_modes_are_inert_and_nominals_scale_the_states() {
     let (s, nominal) = inst.nominals(NX);
     assert_eq!(s, OK, "{:?}", log.last());
     let model = AssumedModesModel::new(&parameters(2, 0.0, true)).unwrap();
-    let scales = beam::state_space::physical_scales(&model);
+    let scales = beam::plant::state_space::physical_scales(&model);
     assert_eq!((nominal[1], nominal[2]), (scales[0], scales[1]));
     assert_eq!(nominal[1 + MAX_MODES], scales[3]);
     assert_eq!((nominal[0], nominal[NX - 1]), (1.0, 1.0));

@@ -6,8 +6,8 @@
 
 use std::fmt::Write;
 
-use beam::closed_loop;
-use beam::robustness;
+use beam::control::closed_loop;
+use beam::control::robustness;
 use beam::{BeamSystem, ControllerDesign, ControllerParameters, DesignMethod, Parameters, Shaper};
 use nalgebra::Complex;
 
@@ -85,8 +85,10 @@ fn pole_placement_tables() -> Result<(String, String, String), String> {
     let design = ControllerDesign::new(&defaults).map_err(e)?;
     let o = design.observer().ok_or("pole placement has no observer")?;
     let mut poles = String::new();
-    let continuous =
-        beam::control::design_poles(design.system().model(), defaults.flexible_damping);
+    let continuous = beam::control::pole_placement::design_poles(
+        design.system().model(),
+        defaults.flexible_damping,
+    );
     for ((s, z), w) in continuous
         .iter()
         .zip(o.feedback_poles())
@@ -119,10 +121,13 @@ fn pole_placement_tables() -> Result<(String, String, String), String> {
             &(phi - o.observer_gain() * o.sensor_rows() * phi),
             o.observer_poles(),
         );
-        let highest = beam::control::design_poles(c.system().model(), defaults.flexible_damping)
-            .iter()
-            .map(|s| s.im.abs())
-            .fold(0.0, f64::max);
+        let highest = beam::control::pole_placement::design_poles(
+            c.system().model(),
+            defaults.flexible_damping,
+        )
+        .iter()
+        .map(|s| s.im.abs())
+        .fold(0.0, f64::max);
         let angle = defaults.observer_factor * highest * t;
         let past = angle > std::f64::consts::PI;
         if past && nyquist_first.is_none() {

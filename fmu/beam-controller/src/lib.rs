@@ -19,7 +19,7 @@ pub mod variables;
 
 use std::sync::Arc;
 
-use beam::reference::ReferenceState;
+use beam::control::setpoint::ReferenceState;
 use beam::{
     ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs, Parameters,
     Shaper,

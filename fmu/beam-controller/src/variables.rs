@@ -78,7 +78,7 @@ fmi_core::variables! {
         ObserverFactor => Variable::parameter("observer_factor", C.observer_factor, "pole_placement: observer poles = the design poles' s-plane values times this factor, mapped to z = exp(s T) (> 0)").unit("1"),
         SamplePeriod => Variable::parameter("sample_period", C.sample_period, "T: the controller samples its inputs every T and puts out the command one sample later (> 0)").unit("s"),
         TorqueLimit => Variable::parameter("torque_limit", C.torque_limit, "The command is clipped to +-torque_limit (> 0)").unit("N.m"),
-        SlewTime => Variable::parameter("slew_time", C.slew_time, "Duration of the rest-to-rest cycloid along which a new theta_ref is reached, with the design model's rigid-body feedforward (0: a step; at most 1000)").unit("s").min(0.0).max(beam::reference::MAX_SLEW_TIME),
+        SlewTime => Variable::parameter("slew_time", C.slew_time, "Duration of the rest-to-rest cycloid along which a new theta_ref is reached, with the design model's rigid-body feedforward (0: a step; at most 1000)").unit("s").min(0.0).max(beam::control::setpoint::MAX_SLEW_TIME),
         Shaper => Variable::enumeration("shaper", SHAPER_TYPE, C.shaper.value(), "Input shaper on the set-point, tuned to the design loop's first flexible mode: none, zv or zvd"),
         Theta => Variable::input("theta", 0.0, "Hub angle measured on the plant").unit("rad"),
         ThetaDot => Variable::input("theta_dot", 0.0, "Hub rate measured on the plant").unit("rad/s"),

@@ -12,8 +12,8 @@
 //! derivative and no effect on anything else.
 //!
 //! With `stiffening` or `drive = motion` the equations are those of
-//! [`beam::rotating`] (nonlinear in θ̇ and, for the hub, in q): Co-Simulation
-//! integrates them with [`beam::implicit`]'s Radau IIA to `rel_tol`, Model
+//! [`beam::plant::rotating`] (nonlinear in θ̇ and, for the hub, in q): Co-Simulation
+//! integrates them with [`beam::plant::implicit`]'s Radau IIA to `rel_tol`, Model
 //! Exchange serves their derivative and their exact Jacobian at the state.
 
 #![warn(missing_docs)]
@@ -25,8 +25,8 @@ pub mod variables;
 use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
-use beam::implicit::Integrator;
-use beam::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+use beam::plant::implicit::Integrator;
+use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
 use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
@@ -529,7 +529,7 @@ impl FlexibleBeam {
             None => match &self.nonlinear {
                 Some(nl) => DVector::from_column_slice(&nl.z),
                 None => {
-                    beam::state_space::physical_from_modal(self.system.model())
+                    beam::plant::state_space::physical_from_modal(self.system.model())
                         * self.simulator.state()
                 }
             },
@@ -685,7 +685,7 @@ impl Model for FlexibleBeam {
                 stiffening: rotation.stiffening,
                 z: vec![0.0; 2 * n + 2],
                 time: start_time,
-                integrator: beam::rotating::integrator(system.model(), rotation.rel_tol),
+                integrator: beam::plant::rotating::integrator(system.model(), rotation.rel_tol),
                 linearization: RefCell::new(None),
             })
         } else {
@@ -957,11 +957,11 @@ impl Model for FlexibleBeam {
         }
     }
 
-    /// Those of [`beam::state_space::physical_scales`] for this
+    /// Those of [`beam::plant::state_space::physical_scales`] for this
     /// configuration; the model description's for modes beyond `n_modes`.
     fn nominals(&self, out: &mut [f64]) {
         let physical = self.physical();
-        let scales = beam::state_space::physical_scales(self.system.model());
+        let scales = beam::plant::state_space::physical_scales(self.system.model());
         for (z, &p) in physical.position.iter().enumerate() {
             out[p] = scales[z];
         }

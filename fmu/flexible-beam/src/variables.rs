@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use beam::rotating::Drive;
+use beam::plant::rotating::Drive;
 use beam::{BeamSystem, Output, Parameters};
 use fmi_core::{
     on, Capabilities, DefaultExperiment, Dependency, EnumerationType, ModelInfo, ModelTable,
@@ -97,7 +97,7 @@ pub fn drive_type() -> EnumerationType {
 }
 
 /// The default of `rel_tol`: the accuracy the tests reach (global errors
-/// of 10 to 80 times it, `beam::implicit`).
+/// of 10 to 80 times it, `beam::plant::implicit`).
 pub const DEFAULT_REL_TOL: f64 = 1e-8;
 
 /// The range of `rel_tol`: below 1e-12 the error estimate is rounding; above
@@ -178,7 +178,7 @@ enum Nominal {
 }
 
 /// The nominal values of the amplitudes or rates of the largest model with
-/// the default parameters ([`beam::state_space::physical_scales`]; the
+/// the default parameters ([`beam::plant::state_space::physical_scales`]; the
 /// values of mode k do not depend on the number of modes). An instance
 /// returns those of its own parameters.
 fn nominals(which: Nominal) -> Vec<f64> {
@@ -187,7 +187,7 @@ fn nominals(which: Nominal) -> Vec<f64> {
         ..Parameters::DEFAULT
     };
     let model = beam::AssumedModesModel::new(&params).expect("the default parameters are valid");
-    let scales = beam::state_space::physical_scales(&model);
+    let scales = beam::plant::state_space::physical_scales(&model);
     match which {
         Nominal::Amplitude => scales[..N].to_vec(),
         Nominal::Rate => scales[N + 1..2 * N + 1].to_vec(),

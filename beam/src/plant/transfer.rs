@@ -3,8 +3,8 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use crate::assumed_modes::AssumedModesModel;
-use crate::state_space::{Output, StateSpace};
+use crate::plant::assumed_modes::AssumedModesModel;
+use crate::plant::state_space::{Output, StateSpace};
 use crate::ModelError;
 
 /// A real polynomial, coefficients in descending powers (as the thesis and numpy write them).

@@ -52,9 +52,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::assumed_modes::AssumedModesModel;
 use crate::params::interface_enum;
-use crate::state_space::{acceleration_outputs, Output, StateSpace};
+use crate::plant::assumed_modes::AssumedModesModel;
+use crate::plant::state_space::{acceleration_outputs, Output, StateSpace};
 use crate::ModelError;
 
 /// Which rotation effects the equations keep.
@@ -589,9 +589,9 @@ pub fn spin_up_acceleration(omega_s: f64, t_s: f64, t: f64) -> f64 {
 }
 
 /// The integrator for `model`'s rotating beam at `rel_tol`: the states'
-/// nominals ([`crate::state_space::physical_scales`]), the deflections,
+/// nominals ([`crate::plant::state_space::physical_scales`]), the deflections,
 /// the hub angle, the deflection rates and the hub rate each a group.
-pub fn integrator(model: &AssumedModesModel, rel_tol: f64) -> crate::implicit::Integrator {
+pub fn integrator(model: &AssumedModesModel, rel_tol: f64) -> crate::plant::implicit::Integrator {
     let n = model.n_modes();
     let groups = (0..2 * n + 2)
         .map(|i| match i {
@@ -601,12 +601,15 @@ pub fn integrator(model: &AssumedModesModel, rel_tol: f64) -> crate::implicit::I
             _ => 3,
         })
         .collect();
-    crate::implicit::Integrator::new(rel_tol, crate::state_space::physical_scales(model))
-        .with_groups(groups)
+    crate::plant::implicit::Integrator::new(
+        rel_tol,
+        crate::plant::state_space::physical_scales(model),
+    )
+    .with_groups(groups)
 }
 
 /// The rotating beam under an input held over a step, as the integrator
-/// ([`crate::implicit`]) sees it.
+/// ([`crate::plant::implicit`]) sees it.
 pub struct Driven<'a> {
     /// The equations.
     pub beam: &'a RotatingBeam,
@@ -616,7 +619,7 @@ pub struct Driven<'a> {
     pub input: f64,
 }
 
-impl crate::implicit::System for Driven<'_> {
+impl crate::plant::implicit::System for Driven<'_> {
     fn dimension(&self) -> usize {
         2 * self.beam.n + 2
     }

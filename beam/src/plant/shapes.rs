@@ -339,7 +339,7 @@ impl ClampedShape {
     /// is largest, so that for high modes (e^{βL} ≈ 10²⁶)
     /// nothing overflows or cancels. It is the geometric stiffness of a
     /// rotating beam with the axial force w₀ + w₂ η² (see
-    /// [`crate::rotating`]).
+    /// [`crate::plant::rotating`]).
     pub fn weighted_slope_product(&self, other: &ClampedShape, w0: f64, w2: f64) -> f64 {
         weighted_product(
             &self.slope_terms(),
@@ -410,7 +410,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// ([`SystemShape`]) for a hub of `j` = J_h/(ρ L³) and an end mass of
 /// `mu` = m/(ρ L) times the beam's, in increasing order.
 pub fn system_roots(count: usize, j: f64, mu: f64) -> Result<Vec<f64>, crate::ModelError> {
-    crate::roots::scan_roots(
+    crate::plant::roots::scan_roots(
         |x| {
             let [r1, r2, r3] = system_rows(x, j, mu);
             dot(r1, cross(r2, r3))
@@ -728,7 +728,7 @@ impl Shape {
     }
 
     /// ∫₀ᴸ (w₀ + w₂ η²) φ_a' φ_b' dη in closed form, the geometric
-    /// stiffness of [`crate::rotating`].
+    /// stiffness of [`crate::plant::rotating`].
     pub fn weighted_slope_product(&self, other: &Shape, w0: f64, w2: f64) -> f64 {
         let (a, b) = (self.slope_terms(), other.slope_terms());
         weighted_product(&a, &b, self.length(), w0, w2)

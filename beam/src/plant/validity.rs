@@ -29,7 +29,7 @@
 use std::fmt;
 
 use crate::params::Parameters;
-use crate::shapes::clamped_root;
+use crate::plant::shapes::clamped_root;
 
 /// The tip slope (rad) at which the linear model's small-slope kinematics
 /// err by 1 %: (1 + ψ²)^(−3/2) = 0.99.
@@ -129,11 +129,11 @@ impl Envelope {
 
 impl Envelope {
     /// The limit of the consistent first-order rotating-beam model
-    /// ([`crate::rotating`]) that a tip deflection passes, if it does: the
+    /// ([`crate::plant::rotating`]) that a tip deflection passes, if it does: the
     /// model keeps the rotation effects, so the rate is not limited; the
     /// deflection is, as in the linear model (the model is first order in
     /// it). Its torque drive's hub is checked once, at build
-    /// ([`crate::rotating::RotatingBeam::torque_drive_holds`]), against
+    /// ([`crate::plant::rotating::RotatingBeam::torque_drive_holds`]), against
     /// this same deflection.
     pub fn check_rotating(&self, tip_deflection: f64) -> Option<Excursion> {
         self.check(0.0, tip_deflection)

@@ -38,7 +38,7 @@
 //! below 1 where the delay has turned the feedback positive, which leaves
 //! too little rate gain at ω₁ to damp it (ζ₁ ≈ 0.02 against the structural
 //! 0.01). There the vibration is taken out by the set-point profile and
-//! shaper ([`crate::reference`]).
+//! shaper ([`crate::control::setpoint`]).
 //!
 //! Estimate. The deflection relative to the hub obeys the flexible rows of
 //! M q̈ + C q̇ + K q = e_θ τ, M_ff q̈ + C_ff q̇ + K_ff q = −m_fθ θ̈ (the θ
@@ -51,10 +51,10 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::loop_modes::{carrying_mode, spectral_radius, LoopMode};
+use crate::control::loop_modes::{carrying_mode, spectral_radius, LoopMode};
 use crate::params::Parameters;
-use crate::simulation::Discretization;
-use crate::state_space::Output;
+use crate::plant::simulation::Discretization;
+use crate::plant::state_space::Output;
 use crate::{AssumedModesModel, BeamSystem, ModelError};
 
 /// The gain margin the robustness check asks for.

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::params::{Basis, Parameters};
-use crate::shapes::{ClampedShape, Shape, SystemShape};
+use crate::plant::shapes::{ClampedShape, Shape, SystemShape};
 use crate::ModelError;
 
 /// M q̈ + C q̇ + K q = e_{N+1} τ for one configuration, with its eigen-solution.

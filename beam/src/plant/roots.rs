@@ -1,6 +1,6 @@
 //! The positive roots of a frequency function, in order: the scan and
-//! bisection that both the exact beam ([`crate::exact`]) and the `system`
-//! basis ([`crate::shapes::system_roots`]) solve their equations with.
+//! bisection that both the exact beam ([`crate::plant::exact`]) and the `system`
+//! basis ([`crate::plant::shapes::system_roots`]) solve their equations with.
 
 use crate::ModelError;
 

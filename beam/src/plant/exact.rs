@@ -5,16 +5,16 @@
 //! Y(0) = 0, EI Y''(0) + J ω² Y'(0) = 0, Y''(L) = 0, EI Y'''(L) + m ω² Y(L) = 0.
 //! With λ = βL, j = J/(rho L³), μ = m/(rho L), its positive roots λ give
 //! ω = λ² √(EI/rho) / L²; they are found from a determinant in which no
-//! term grows with λ ([`crate::shapes::system_roots`], the `system`
+//! term grows with λ ([`crate::plant::shapes::system_roots`], the `system`
 //! basis's), so that they hold to the last bit up to the 20th mode with a
 //! hub (the cosh-scaled form of the four coefficients loses every digit
 //! there: with 0.5 kg·m² it put spurious roots near 388 rad/s).
 
 use std::fmt;
 
-use crate::assumed_modes::AssumedModesModel;
 use crate::params::Parameters;
-use crate::shapes::{system_roots, SystemShape};
+use crate::plant::assumed_modes::AssumedModesModel;
+use crate::plant::shapes::{system_roots, SystemShape};
 use crate::ModelError;
 
 /// The first `count` exact flexible natural frequencies (rad/s) of the continuous beam.

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Matrix3};
 
-use crate::state_space::{Output, StateSpace};
+use crate::plant::state_space::{Output, StateSpace};
 use crate::ModelError;
 
 /// How many step sizes a [`Simulator`] keeps transitions for (a fixed-step run

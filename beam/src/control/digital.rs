@@ -11,9 +11,9 @@
 //! at the sample points do not depend on it.
 //!
 //! Laws ([`DesignMethod`]):
-//! - collocated ([`crate::collocated`]): hub-angle and hub-rate feedback,
+//! - collocated ([`crate::control::collocated`]): hub-angle and hub-rate feedback,
 //!   its gains derived from the design model, stable on every plant of the
-//!   robustness study ([`crate::robustness`]);
+//!   robustness study ([`crate::control::robustness`]);
 //! - pole placement: the thesis's poles through a full-order observer.
 //!   With the sampled plant x_{k+1} = Φ x_k + Γ u_k (exact for a held
 //!   input) the law u_{k+1} = r + u_ff + K (x_ref(t_{k+1}) − (Φ x̄_k + Γ u_k))
@@ -37,24 +37,24 @@
 //!   coordinate, so a reduced observer needs an ill-conditioned change of
 //!   coordinates and passes the sensors' noise straight into the command.
 //!   K by partial fractions in the modal blocks of Φ (as the continuous
-//!   design in [`crate::control`]: well conditioned for any number of
-//!   modes); L by robust placement ([`crate::placement`]) on the dual.
+//!   design in [`crate::control::pole_placement`]: well conditioned for any number of
+//!   modes); L by robust placement ([`crate::control::robust_placement`]) on the dual.
 //!
-//! Reference ([`crate::reference`]): every change of `theta_ref` sampled
+//! Reference ([`crate::control::setpoint`]): every change of `theta_ref` sampled
 //! at t_k is reached from t_{k+1} along the cycloid of `slew_time`, through
 //! the shaper; the feedforward is the design model's rigid inertia times
 //! the reference's mean acceleration over the hold of each command.
 
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
-use crate::collocated::{self, CollocatedDesign, HubDrivenBeam, SampledPlant};
-use crate::control::{design_poles, open_loop_poles};
-use crate::loop_modes::{spectral_radius, LoopMode};
+use crate::control::collocated::{self, CollocatedDesign, HubDrivenBeam, SampledPlant};
+use crate::control::loop_modes::{spectral_radius, LoopMode};
+use crate::control::pole_placement::{design_poles, open_loop_poles};
+use crate::control::robust_placement::robust_place;
+use crate::control::setpoint::{Profile, ReferenceState, Shaper, MAX_SLEW_TIME};
 use crate::params::{interface_enum, ParameterError, Parameters};
-use crate::placement::robust_place;
-use crate::reference::{Profile, ReferenceState, Shaper, MAX_SLEW_TIME};
-use crate::simulation::Discretization;
-use crate::state_space::{modal_from_physical, Output, StateSpace};
+use crate::plant::simulation::Discretization;
+use crate::plant::state_space::{modal_from_physical, Output, StateSpace};
 use crate::{BeamSystem, ModelError};
 
 type C64 = Complex<f64>;

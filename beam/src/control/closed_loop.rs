@@ -2,8 +2,8 @@
 //! with a step of one sample period computes (Jacobi: each side sees the
 //! other's outputs at the start of the step), for studies and tests.
 
-use crate::sampled::{ControllerDesign, Inputs};
-use crate::state_space::Output;
+use crate::control::digital::{ControllerDesign, Inputs};
+use crate::plant::state_space::Output;
 use crate::{BeamSystem, ModelError};
 
 /// The loop at a sample point t_k.

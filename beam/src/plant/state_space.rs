@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::assumed_modes::AssumedModesModel;
+use crate::plant::assumed_modes::AssumedModesModel;
 
 /// The outputs of the model, in the order of the interface contract.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -39,7 +39,7 @@ pub enum Output {
     /// The beam's rate θ̇_r (rad/s): its angular momentum over its rigid
     /// inertia, (M q̇)_θ / m_θθ, the rate of the rigid link of the same
     /// momentum ([`Output::RigidTipPosition`] / L); what the validity
-    /// envelope watches ([`crate::validity`]).
+    /// envelope watches ([`crate::plant::validity`]).
     BeamRate,
 }
 

@@ -14,12 +14,12 @@
 //! performance achieved by feedback control") quantitative: the thesis's
 //! pole choice through an observer is destabilised by the modes it does not
 //! model; the collocated law holds everywhere, at a damping the hub's
-//! inertia decides ([`crate::collocated`]).
+//! inertia decides ([`crate::control::collocated`]).
 
 use std::fmt;
 
+use crate::control::digital::{ControllerDesign, ControllerParameters, DesignMethod};
 use crate::params::{Basis, Parameters};
-use crate::sampled::{ControllerDesign, ControllerParameters, DesignMethod};
 use crate::{BeamSystem, ModelError, MAX_MODES};
 
 /// The payloads (kg, beyond the design's) of the robustness set.

@@ -10,9 +10,9 @@
 
 use nalgebra::{Complex, DVector};
 
-use crate::assumed_modes::AssumedModesModel;
-use crate::state_space::{modal_from_physical, StateSpace};
-use crate::transfer::Polynomial;
+use crate::plant::assumed_modes::AssumedModesModel;
+use crate::plant::state_space::{modal_from_physical, StateSpace};
+use crate::plant::transfer::Polynomial;
 use crate::ModelError;
 
 /// A modal input weight below this fraction of the largest counts as uncontrollable.
