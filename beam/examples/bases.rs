@@ -31,18 +31,12 @@ fn main() -> Result<(), beam::ModelError> {
                         ..Parameters::DEFAULT
                     })?;
                     let report = FidelityReport::new(&model)?;
-                    let rows = &report.rows;
-                    let worst_residue = rows
-                        .iter()
-                        .map(|r| r.residue_error())
-                        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                        .unwrap_or(0.0);
                     print!(
                         "  {:>15} {:>9.1e} {:>9.1e} {:>9.1e}",
                         "",
-                        rows[0].relative_error,
-                        rows[n_modes - 1].relative_error,
-                        worst_residue
+                        report.rows[0].relative_error,
+                        report.top_error(),
+                        report.worst_residue_error()
                     );
                 }
                 println!();

@@ -106,6 +106,23 @@ impl FidelityReport {
     }
 }
 
+impl FidelityReport {
+    /// The relative error of the highest retained frequency, omega[N]:
+    /// where a truncated clamped basis keeps its artefact.
+    pub fn top_error(&self) -> f64 {
+        self.rows.last().map_or(0.0, |r| r.relative_error)
+    }
+
+    /// The largest [`FidelityRow::residue_error`] in magnitude, with its sign.
+    pub fn worst_residue_error(&self) -> f64 {
+        self.rows
+            .iter()
+            .map(FidelityRow::residue_error)
+            .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+            .unwrap_or(0.0)
+    }
+}
+
 impl fmt::Display for FidelityReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(

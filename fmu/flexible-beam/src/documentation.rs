@@ -30,13 +30,9 @@ fn fidelity_table(hub_inertia: f64, tip_mass: f64) -> Result<String, beam::Model
                 tip_mass,
                 ..Parameters::DEFAULT
             })?;
-            let rows = FidelityReport::new(&model)?.rows;
-            let residue = rows
-                .iter()
-                .map(|r| r.residue_error())
-                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                .unwrap_or(0.0);
-            let (first, top) = (rows[0].relative_error, rows[n_modes - 1].relative_error);
+            let report = FidelityReport::new(&model)?;
+            let (first, top) = (report.rows[0].relative_error, report.top_error());
+            let residue = report.worst_residue_error();
             let _ = write!(
                 out,
                 "<td>{first:.1e}</td><td>{top:.1e}</td><td>{residue:.1e}</td>"
@@ -259,7 +255,7 @@ Flexible natural frequencies (rad/s):</p>
 and on a 0.5 kg&middot;m&sup2; hub: per N, the relative error of omega[1], of the highest retained frequency
 omega[N], and the largest relative error of a hub residue (the weight V<sub>&theta;k</sub>&sup2; of mode k in
 &theta;/&tau;: how strongly the torque drives the mode and the hub sees it). A clamped basis's top mode is an artefact
-(without a hub 0.6&ndash;0.75 too high, its residue 10&ndash;30 times the physical one); the <code>system</code> basis
+(without a hub 33 to 71 % too high for N = 1 to 10, its residue 3 to 33 times the physical one); the <code>system</code> basis
 is exact at every N to rounding. <code>cargo run --release -p beam --example bases</code> prints the table to N = 20.</p>
 {fidelity}
 
