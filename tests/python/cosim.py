@@ -46,12 +46,13 @@ BEAM_OUT = ["theta", "tip_position", "tip_deflection", "tau"]
 
 
 def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controller=None,
-             disturbance=lambda t: 0.0, warnings=None):
+             disturbance=lambda t: 0.0, warnings=None, gain=1.0):
     """Rows per communication point t_k, k = 0..steps: t, beam theta, tip
     position, tip deflection, applied torque, controller command, estimated
     deflection. The sensors are read before the torque is set (Jacobi). The
     beam's steps that return fmi2Warning are appended to `warnings` (their
-    start times)."""
+    start times). `gain` multiplies the command on its way to the plant
+    (the loop gain, for the margins)."""
     b = Unit(beam_path, "beam", {"control_enabled": False, **(beam or {})})
     c = Unit(controller_path, "controller", controller or {})
     sensors = [b.vr(n) for n in SENSORS]
@@ -65,7 +66,7 @@ def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controlle
             t = k * step
             y = b.fmu.getReal(sensors)
             command, estimate = c.fmu.getReal(ctrl_out)
-            b.fmu.setReal(tau_in, [command + disturbance(t)])
+            b.fmu.setReal(tau_in, [gain * command + disturbance(t)])
             rows.append([t, *b.fmu.getReal(beam_out), command, estimate])
             if k == steps:
                 break

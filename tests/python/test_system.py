@@ -54,9 +54,14 @@ CONTRACT = {
     "tau": ("Real", "output", "discrete", "N.m", None),
     "tip_deflection_est": ("Real", "output", "discrete", "m", None),
     "theta_set": ("Real", "output", "discrete", "rad", None),
+    # The design loop's margins at the plant's input (issue 22).
+    "gain_margin": ("Real", "calculatedParameter", "fixed", "1", None),
+    "gain_reduction_margin": ("Real", "calculatedParameter", "fixed", "1", None),
+    "phase_margin": ("Real", "calculatedParameter", "fixed", "deg", None),
 }
 
 GAINS = ["kp", "kd", "rate_filter", "omega_1", "zeta_1"]
+MARGINS = ["gain_margin", "gain_reduction_margin", "phase_margin"]
 
 
 def gains(controller_path, params: Params, c: ControllerParams = ControllerParams()):
@@ -82,6 +87,9 @@ def test_the_controller_validates_and_declares_the_spec_interface(controller_pat
         assert (v.type, v.causality, v.variability, v.unit) == (type_, causality, variability, unit), name
         if start is not None:
             assert type(start)(v.start) == start, name
+    # The phase margin's degrees: radians times pi/180.
+    deg = next(u for u in md.unitDefinitions if u.name == "deg").baseUnit
+    assert (deg.rad, deg.m, deg.s) == (1, 0, 0) and deg.factor == pytest.approx(np.pi / 180, rel=1e-15)
     items = {t.name: [(i.name, int(i.value)) for i in t.items] for t in md.typeDefinitions}
     assert items["Design"] == [("collocated", 1), ("pole_placement", 2)]
     assert items["Shaper"] == [("none", 1), ("zv", 2), ("zvd", 3)]
@@ -89,7 +97,7 @@ def test_the_controller_validates_and_declares_the_spec_interface(controller_pat
     assert {u.variable.name: u.dependencies for u in md.outputs} == {
         "tau": [], "tip_deflection_est": [], "theta_set": []}
     assert [u.variable.name for u in md.initialUnknowns] == [
-        "tau", "tip_deflection_est", "theta_set", "set_point_gain", *GAINS]
+        "tau", "tip_deflection_est", "theta_set", "set_point_gain", *GAINS, *MARGINS]
 
 
 def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
@@ -117,6 +125,52 @@ def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
         for n in (2, 8, 20):
             plant = SampledPlant(Params(hub_inertia=hub, n_modes=n), STEP)
             assert spectral_radius(doubled.loop_matrix(plant)) < 1.0, (hub, n)
+
+
+def test_the_margins_the_controller_reports_hold_on_the_reference_loop_and_in_co_simulation(
+        fmu_path, controller_path):
+    # BeamController's gain_margin, gain_reduction_margin and phase_margin:
+    # the design loop broken at the plant's input. Checked on the
+    # reference's own loop (sampled_reference.py, physical coordinates, the
+    # input gain on its Gamma): stable just inside each margin, not just
+    # outside; the phase lag as the complex gain exp(-i phi) there. Then
+    # through the FMUs: the tests' master multiplies the command by 0.95
+    # and 1.05 times the gain margin on its way to the plant.
+    for hub in (0.0, 0.5):
+        p = Params(hub_inertia=hub)
+        unit = Unit(controller_path, "margins", design_values(p))
+        margin, reduction, phase = unit.fmu.getReal(
+            [unit.vr(n) for n in ("gain_margin", "gain_reduction_margin", "phase_margin")])
+        unit.free()
+        c = SampledController(p, ControllerParams(), gains(controller_path, p))
+
+        def loop(k):
+            plant = SampledPlant(p, STEP)
+            plant.Gamma = plant.Gamma * k
+            return c.loop_matrix(plant)
+
+        g0 = loop(0.0)
+        d = loop(1.0) - g0
+        rho = lambda m: np.max(np.abs(np.linalg.eigvals(m)))  # noqa: E731
+        # The bisection's 1e-12; 1e-6 of slack for the other coordinates.
+        assert rho(g0 + d * margin * (1 - 1e-6)) < 1 <= rho(g0 + d * margin * (1 + 1e-6)), (hub, margin)
+        assert reduction == 0.0 and rho(g0 + d * 1e-3) < 1
+        lag = lambda deg: rho(g0 + d * np.exp(-1j * np.radians(deg)))  # noqa: E731
+        assert lag(phase - 1e-4) < 1 <= lag(phase + 1e-4), (hub, phase)
+        # Measured: gain margins 49.6 and 47.1, phase margins 32.3 and 49.0
+        # degrees (beam/tests/margins.rs); the robustness set's worst in
+        # `cargo run --release -p beam --example margins`.
+        assert margin > 2 and phase > 30, (hub, margin, phase)
+        late = {}
+        for factor in (0.95, 1.05):
+            rows = run_loop(fmu_path, controller_path, 3000, beam={"hub_inertia": hub},
+                            controller={**design_values(p), "torque_limit": 1e6}, gain=factor * margin,
+                            disturbance=lambda t: 0.01 if t < STEP else 0.0, warnings=[])
+            t, theta = rows[:, COLUMNS["t"]], np.abs(rows[:, COLUMNS["theta"]])
+            late[factor] = np.max(theta[t > 8]) / np.max(theta[t < 1])
+        # Measured: 0.63 against 1.75 on the direct drive, 0.034 against
+        # 1.7e6 on the hub.
+        assert late[0.95] < 0.8 and late[1.05] > 1.5, (hub, late)
 
 
 def test_pole_placements_set_point_gain_matches_the_reference(controller_path):

@@ -482,14 +482,26 @@ impl ControllerDesign {
     /// as plant, pole placement's eigenvalues are the feedback poles, 0
     /// (twice: the delay and the previous command) and the observer poles.
     pub fn sampled_loop(&self, plant: &BeamSystem) -> Result<DMatrix<f64>, ModelError> {
+        self.sampled_loop_with_input_gain(plant, 1.0)
+    }
+
+    /// [`ControllerDesign::sampled_loop`] with a gain `k` between the
+    /// command and the plant: the torque the plant gets, and whose part the
+    /// moment gauge sees, is k u. The matrix is affine in k, G₀ + k D: the
+    /// loop broken at the plant's input ([`crate::control::margins`]).
+    pub fn sampled_loop_with_input_gain(
+        &self,
+        plant: &BeamSystem,
+        k: f64,
+    ) -> Result<DMatrix<f64>, ModelError> {
         let t = self.params.sample_period;
         match &self.law {
-            Law::Collocated(c) => Ok(collocated::loop_matrix(
-                &SampledPlant::new(plant, t)?,
-                &c.design.gains,
-                t,
-            )),
-            Law::PolePlacement(o) => o.sampled_loop(plant, t),
+            Law::Collocated(c) => {
+                let mut sampled = SampledPlant::new(plant, t)?;
+                sampled.gamma *= k;
+                Ok(collocated::loop_matrix(&sampled, &c.design.gains, t))
+            }
+            Law::PolePlacement(o) => o.sampled_loop(plant, t, k),
         }
     }
 
@@ -581,19 +593,21 @@ impl ObserverLaw {
     }
 
     /// The loop w = (x_p, u_{k−1}, u_k, x̂) of `plant` and this law.
-    fn sampled_loop(&self, plant: &BeamSystem, t: f64) -> Result<DMatrix<f64>, ModelError> {
+    /// The loop on `plant` with the gain `k` at the plant's input (the
+    /// plant and the gauge's feedthrough see k u).
+    fn sampled_loop(&self, plant: &BeamSystem, t: f64, k: f64) -> Result<DMatrix<f64>, ModelError> {
         let open = plant.open_loop();
         let d = Discretization::new(open, t)?;
         let (np, nd) = (d.phi.nrows(), self.phi.nrows());
         let (cp, dp) = sensor_rows(open);
         let lcp = &self.l * cp; // nd × np
-        let ld = &self.l * (dp - &self.d); // nd: the feedthrough the design gets wrong
+        let ld = &self.l * (dp * k - &self.d); // nd: the feedthrough the design gets wrong
         let correct = DMatrix::identity(nd, nd) - &self.l * &self.c; // x̄ = correct x̂ + lcp x_p + ld u_{k−1}
         let (prev, cur, est) = (np, np + 1, np + 2);
         let size = np + 2 + nd;
         let mut g = DMatrix::zeros(size, size);
         g.view_mut((0, 0), (np, np)).copy_from(&d.phi);
-        g.view_mut((0, cur), (np, 1)).copy_from(&d.gamma);
+        g.view_mut((0, cur), (np, 1)).copy_from(&(&d.gamma * k));
         g[(prev, cur)] = 1.0;
         // u_{k+1} = −K_x x̄_k − K_u u_k.
         g.view_mut((cur, 0), (1, np))

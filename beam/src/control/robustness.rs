@@ -75,6 +75,23 @@ pub fn robustness_set(design: &Parameters) -> Vec<Case> {
     cases
 }
 
+/// The physical robustness set of `shared/spec/system.md` ("Positioning,
+/// margins and the plant basis"): the `system` basis, whose retained modes
+/// are all exact, at every `n_modes` from the design's to 20, and the
+/// converged clamped-payload plant (20 modes), each with every payload of
+/// [`PAYLOADS`] the design does not know. No plant of it has an artefact
+/// mode.
+pub fn physical_set(design: &Parameters) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for &m in &PAYLOADS {
+        for n in design.n_modes..=MAX_MODES {
+            cases.push(case(design, n, Basis::System, m));
+        }
+        cases.push(case(design, MAX_MODES, Basis::ClampedPayload, m));
+    }
+    cases
+}
+
 /// One controller against the plants.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {

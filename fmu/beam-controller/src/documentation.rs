@@ -258,8 +258,12 @@ names). It is designed on a design model given by its own parameters (<code>L</c
 torque command <code>tau</code>, clipped to &plusmn;<code>torque_limit</code> (a limit the interface declares: never
 refused), an estimate <code>tip_deflection_est</code> of the tip deflection u(L, t), and the set-point it follows,
 <code>theta_set</code>. The gains it derived are calculated parameters: <code>kp</code>, <code>kd</code>,
-<code>rate_filter</code>, <code>set_point_gain</code>, and the design loop's first flexible mode
-<code>omega_1</code>, <code>zeta_1</code> (the shaper's tuning).</p>
+<code>rate_filter</code>, <code>set_point_gain</code>, the design loop's first flexible mode
+<code>omega_1</code>, <code>zeta_1</code> (the shaper's tuning), and the design loop's margins at the plant's input:
+<code>gain_margin</code> and <code>gain_reduction_margin</code>, the factors on the loop gain above and below 1 at which it
+goes unstable (with a gain k between the command and the plant the loop is affine in k), and
+<code>phase_margin</code>, the phase lag (degrees) at which it does (the complex gain e<sup>&minus;i&phi;</sup> at that
+point: the Nyquist locus rotated by &phi;). A spectral radius below 1 is stability, not a margin.</p>
 <p><code>design</code> chooses the law: <code>collocated</code> (the default), hub-angle and hub-rate feedback whose
 gains are derived from the design model and which holds on every plant of the robustness study below; or
 <code>pole_placement</code>, the thesis's pole choice through a sampled observer, which holds on its design model

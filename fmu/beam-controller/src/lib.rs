@@ -17,8 +17,9 @@
 pub mod documentation;
 pub mod variables;
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+use beam::control::margins::Margins;
 use beam::control::setpoint::ReferenceState;
 use beam::{
     ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs, Parameters,
@@ -36,6 +37,9 @@ use variables::*;
 /// clones: an FMU state copies only what evolves).
 pub struct BeamController {
     design: Arc<ControllerDesign>,
+    /// The design loop's margins, computed when first asked for (shared
+    /// between clones, as the design).
+    margins: Arc<OnceLock<Result<Margins, String>>>,
     state: ControllerState,
     /// Time since the start (s): the controller's own clock.
     time: f64,
@@ -45,6 +49,7 @@ impl Clone for BeamController {
     fn clone(&self) -> Self {
         BeamController {
             design: Arc::clone(&self.design),
+            margins: Arc::clone(&self.margins),
             state: self.state.clone(),
             time: self.time,
         }
@@ -54,6 +59,7 @@ impl Clone for BeamController {
     /// (but for a set-point history that grew).
     fn clone_from(&mut self, source: &Self) {
         self.design.clone_from(&source.design);
+        self.margins.clone_from(&source.margins);
         self.state.clone_from(&source.state);
         self.time = source.time;
     }
@@ -104,6 +110,18 @@ impl BeamController {
     }
 }
 
+impl BeamController {
+    /// The design loop's margins ([`Margins`]), on the design model.
+    fn margins(&self) -> Result<&Margins, String> {
+        self.margins
+            .get_or_init(|| {
+                Margins::new(&self.design, self.design.system()).map_err(|e| e.to_string())
+            })
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+}
+
 impl Model for BeamController {
     fn cell() -> &'static TableCell {
         &variables::TABLE
@@ -123,6 +141,7 @@ impl Model for BeamController {
         Ok(BeamController {
             state: design.rest(),
             design: Arc::new(design),
+            margins: Arc::new(OnceLock::new()),
             time: 0.0,
         })
     }
@@ -140,6 +159,9 @@ impl Model for BeamController {
             Some(Var::RateFilter) => gains.and_then(|g| g.rate_filter).unwrap_or(0.0),
             Some(Var::Omega1) => design.first_mode().omega,
             Some(Var::Zeta1) => design.first_mode().zeta,
+            Some(Var::GainMargin) => self.margins()?.gain_up,
+            Some(Var::GainReductionMargin) => self.margins()?.gain_down,
+            Some(Var::PhaseMargin) => self.margins()?.phase,
             _ => return Err(format!("value reference {vr} is not computed by the model")),
         };
         Ok(Value::Float64(value))

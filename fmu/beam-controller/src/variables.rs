@@ -94,6 +94,9 @@ fmi_core::variables! {
         RateFilter => Variable::calculated_parameter("rate_filter", "collocated: the corner of the hub rate's first-order low-pass, 0 when the rate is fed back as sampled").unit("rad/s").initially(on(&PARAMETERS)),
         Omega1 => Variable::calculated_parameter("omega_1", "Natural frequency of the design loop's first flexible mode (the shaper's tuning)").unit("rad/s").initially(on(&PARAMETERS)),
         Zeta1 => Variable::calculated_parameter("zeta_1", "Damping ratio of the design loop's first flexible mode (the shaper's tuning)").unit("1").initially(on(&PARAMETERS)),
+        GainMargin => Variable::calculated_parameter("gain_margin", "The design loop (this controller on its design model, sampled, with its delay) broken at the plant's input: the factor above 1 on the loop gain at which it goes unstable (1000: stable up to there; 0: the design loop is unstable)").unit("1").initially(on(&PARAMETERS)),
+        GainReductionMargin => Variable::calculated_parameter("gain_reduction_margin", "The design loop broken at the plant's input: the factor below 1 on the loop gain under which it goes unstable (0: stable down to 0.001; 1: the design loop is unstable)").unit("1").initially(on(&PARAMETERS)),
+        PhaseMargin => Variable::calculated_parameter("phase_margin", "The design loop broken at the plant's input: the phase lag, at every frequency, at which it goes unstable (180: stable up to there; 0: the design loop is unstable)").unit("deg").initially(on(&PARAMETERS)),
     }
 }
 
@@ -117,6 +120,10 @@ pub fn build_info() -> ModelInfo {
             Unit::si("N.m/rad", [1, 2, -2, 0, 0, 0, 0, -1]),
             Unit::si("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1]),
             Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
+            Unit {
+                factor: std::f64::consts::PI / 180.0,
+                ..Unit::si("deg", [0, 0, 0, 0, 0, 0, 0, 1])
+            },
             Unit::si("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
             Unit::si("1", [0, 0, 0, 0, 0, 0, 0, 0]),
         ],
