@@ -7,6 +7,7 @@
 use std::fmt::Write;
 
 use beam::control::closed_loop;
+use beam::control::margins::Margins;
 use beam::control::robustness;
 use beam::{BeamSystem, ControllerDesign, ControllerParameters, DesignMethod, Parameters, Shaper};
 use nalgebra::Complex;
@@ -151,6 +152,33 @@ shorter <code>sample_period</code> moves the limit."
     Ok((poles, accuracy, nyquist))
 }
 
+/// The design loops' margins at the plant's input, both laws at both hub
+/// inertias: what `gain_margin`, `gain_reduction_margin`, `phase_margin`
+/// and `zeta_1` report.
+fn margins_table() -> Result<String, String> {
+    let mut rows = String::new();
+    for params in robustness::controllers(&ControllerParameters::DEFAULT, &[0.0, 0.5]) {
+        let c = ControllerDesign::new(&params).map_err(|e| e.to_string())?;
+        let m = Margins::new(&c, c.system()).map_err(|e| e.to_string())?;
+        let down = if m.gain_down == 0.0 {
+            "none".to_string()
+        } else {
+            format!("{:.3}", m.gain_down)
+        };
+        let _ = writeln!(
+            rows,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:.4}</td><td>{:.3}</td><td>{down}</td><td>{:.1}&deg;</td><td>{:.3} rad/s</td></tr>",
+            params.method.name(),
+            params.design.hub_inertia,
+            m.first_mode.zeta,
+            m.gain_up,
+            m.phase,
+            m.rigid.omega
+        );
+    }
+    Ok(rows)
+}
+
 /// The robustness study: both laws at both hub inertias.
 fn robustness_table() -> Result<String, String> {
     let controllers = robustness::controllers(&ControllerParameters::DEFAULT, &[0.0, 0.5]);
@@ -245,6 +273,7 @@ pub fn sections() -> Result<String, String> {
     let collocated = collocated_table()?;
     let (poles, accuracy, nyquist) = pole_placement_tables()?;
     let robust = robustness_table()?;
+    let margins = margins_table()?;
     let shapers = shaper_table()?;
     Ok(format!(
         r#"
@@ -388,13 +417,26 @@ it grows until the torque limit.</p>
 does not model, fed by an observer that believes in two, destabilise it. The collocated law holds everywhere; what
 it pays is the damping a hub allows. That is the thesis's conclusion 2, "flexibility limits the system performance
 achieved by feedback control", made quantitative.</p>
+<p>A spectral radius below 1 is stability, not a margin: the collocated loop's radius near 1 is its slow rigid pair.
+The margins of each default design loop at the plant's input (the calculated parameters <code>zeta_1</code>,
+<code>gain_margin</code>, <code>gain_reduction_margin</code>, <code>phase_margin</code>; the loop with a gain k between
+the command and the plant, and the phase lag at which the complex gain e<sup>&minus;i&phi;</sup> there destabilises
+it), with its rigid pair's frequency:</p>
+<table><tr><th>design</th><th>hub_inertia (kg&middot;m&sup2;)</th><th>zeta_1</th><th>gain margin</th><th>gain reduction margin</th><th>phase margin</th><th>rigid pair</th></tr>
+{margins}</table>
+<p>Over the physical robustness set (the <code>system</code> basis from the design's N to 20 and the converged
+clamped-payload plant, payloads 0 to 0.5 kg) <code>cargo run --release -p beam --example margins</code> gives the worst
+of each: the collocated law keeps a gain margin of 2.9 and 37.7&deg; on the direct drive, but its first mode's damping
+(0.022) and its rigid pair (0.017 rad/s) are far from what a positioning loop needs; on the 0.5 kg&middot;m&sup2; hub it
+keeps &zeta;<sub>1</sub> &ge; 0.44, a gain margin of 42.6 and 35.8&deg;.</p>
 
 <h2>Limits</h2>
 <ul>
 <li>Linear design model: the limits of <code>FlexibleBeam.fmu</code> apply to it, and the default slew is sized to
 stay in its range.</li>
-<li>The margins are thin even where the loop is stable (spectral radius 0.9995 to 0.99998): the slow rigid-body
-pair and the lightly damped modes stay close to the unit circle.</li>
+<li>A spectral radius near 1 (0.9995 to 0.99998 where the loop is stable) is its slow rigid pair, not a thin margin:
+the margins are the table's above. What is thin is the damping on the direct drive: &zeta;<sub>1</sub> 0.022 and a rigid
+pair at 0.025 rad/s (a position loop of some 80 s).</li>
 <li>The feedforward is the rigid body's: the flexible beam leaves the hub about 0.02 rad past the target of the
 default slew, which the position loop takes back.</li>
 <li>The clipping is a saturation of the command; the design does not account for it (the controller has no
