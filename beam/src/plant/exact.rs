@@ -107,7 +107,7 @@ impl FidelityReport {
 }
 
 impl FidelityReport {
-    /// The relative error of the highest retained frequency, omega[N]:
+    /// The relative error of the highest retained frequency, `omega[N]`:
     /// where a truncated clamped basis keeps its artefact.
     pub fn top_error(&self) -> f64 {
         self.rows.last().map_or(0.0, |r| r.relative_error)
