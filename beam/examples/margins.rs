@@ -9,7 +9,7 @@
 //!
 //! `cargo run --release -p beam --example margins`
 
-use beam::control::margins::Margins;
+use beam::control::margins::{Margins, WorstMargins};
 use beam::control::robustness::{controllers, physical_set};
 use beam::{BeamSystem, ControllerDesign, ControllerParameters};
 
@@ -30,27 +30,22 @@ fn main() -> Result<(), beam::ModelError> {
         let controller = ControllerDesign::new(&params)?;
         let design = Margins::new(&controller, controller.system())?;
         let cases = physical_set(&params.design);
-        let (mut unstable, mut first, mut other) =
-            (Vec::new(), (f64::INFINITY, String::new()), f64::INFINITY);
-        let (mut up, mut down, mut phase, mut rigid) =
-            (f64::INFINITY, 0.0_f64, f64::INFINITY, f64::INFINITY);
+        let mut worst = WorstMargins::default();
         for case in &cases {
-            let m = Margins::new(&controller, &BeamSystem::new(&case.plant)?)?;
-            if m.radius >= 1.0 {
-                unstable.push(case.label.clone());
-                continue;
-            }
-            if m.first_mode.zeta < first.0 {
-                first = (m.first_mode.zeta, case.label.clone());
-            }
-            if let Some((_, o)) = m.other_modes {
-                other = other.min(o.zeta);
-            }
-            up = up.min(m.gain_up);
-            down = down.max(m.gain_down);
-            phase = phase.min(m.phase);
-            rigid = rigid.min(m.rigid.omega);
+            worst.add(
+                &case.label,
+                &Margins::new(&controller, &BeamSystem::new(&case.plant)?)?,
+            );
         }
+        let WorstMargins {
+            unstable,
+            first_mode: first,
+            other_modes: other,
+            gain_up: up,
+            gain_down: down,
+            phase,
+            rigid,
+        } = worst;
         println!(
             "{:<15} {:>4}  {:>5}  {:>21}  {:>16.4}  {:>17.4}  {:>8.3} / {:>6.3}  {:>11.1}°  {:>8.3} rad/s",
             params.method.name(),

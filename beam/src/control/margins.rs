@@ -57,23 +57,82 @@ impl Margins {
     pub fn new(controller: &ControllerDesign, plant: &BeamSystem) -> Result<Self, ModelError> {
         let g0 = controller.sampled_loop_with_input_gain(plant, 0.0)?;
         let g1 = controller.sampled_loop_with_input_gain(plant, 1.0)?;
-        let d = &g1 - &g0;
         let t = controller.params().sample_period;
+        Ok(Self::of_loop(&g0, &g1, plant, t))
+    }
+
+    /// The margins of the loop G(k) = G₀ + k (G₁ − G₀) sampled every `t`,
+    /// whose first states are the scaled modal coordinates of `plant`.
+    pub fn of_loop(g0: &DMatrix<f64>, g1: &DMatrix<f64>, plant: &BeamSystem, t: f64) -> Self {
+        let d = g1 - g0;
         let order = plant.open_loop().a.nrows();
         let n_modes = plant.model().n_modes();
         let other_modes = (2..=n_modes)
-            .map(|m| (m, carrying_mode(&g1, order, m, t)))
+            .map(|m| (m, carrying_mode(g1, order, m, t)))
             .min_by(|a, b| a.1.zeta.total_cmp(&b.1.zeta));
-        let (gain_up, gain_down, phase) = input_margins(&g0, &d);
-        Ok(Margins {
-            radius: spectral_radius(&g1),
-            rigid: carrying_mode(&g1, order, 0, t),
-            first_mode: carrying_mode(&g1, order, 1, t),
+        let (gain_up, gain_down, phase) = input_margins(g0, &d);
+        Margins {
+            radius: spectral_radius(g1),
+            rigid: carrying_mode(g1, order, 0, t),
+            first_mode: carrying_mode(g1, order, 1, t),
             other_modes,
             gain_up,
             gain_down,
             phase,
-        })
+        }
+    }
+}
+
+/// The worst margins of one law over a set of plants.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorstMargins {
+    /// The plants on which the nominal loop is unstable.
+    pub unstable: Vec<String>,
+    /// The least ζ₁ over the stable loops, and its plant.
+    pub first_mode: (f64, String),
+    /// The least ζ of the other flexible modes.
+    pub other_modes: f64,
+    /// The least gain margin upwards.
+    pub gain_up: f64,
+    /// The largest gain reduction margin.
+    pub gain_down: f64,
+    /// The least phase margin (degrees).
+    pub phase: f64,
+    /// The slowest rigid pair (rad/s).
+    pub rigid: f64,
+}
+
+impl Default for WorstMargins {
+    fn default() -> Self {
+        WorstMargins {
+            unstable: Vec::new(),
+            first_mode: (f64::INFINITY, String::new()),
+            other_modes: f64::INFINITY,
+            gain_up: f64::INFINITY,
+            gain_down: 0.0,
+            phase: f64::INFINITY,
+            rigid: f64::INFINITY,
+        }
+    }
+}
+
+impl WorstMargins {
+    /// Takes in the margins `m` of the loop on the plant `label`.
+    pub fn add(&mut self, label: &str, m: &Margins) {
+        if m.radius >= 1.0 {
+            self.unstable.push(label.to_string());
+            return;
+        }
+        if m.first_mode.zeta < self.first_mode.0 {
+            self.first_mode = (m.first_mode.zeta, label.to_string());
+        }
+        if let Some((_, o)) = m.other_modes {
+            self.other_modes = self.other_modes.min(o.zeta);
+        }
+        self.gain_up = self.gain_up.min(m.gain_up);
+        self.gain_down = self.gain_down.max(m.gain_down);
+        self.phase = self.phase.min(m.phase);
+        self.rigid = self.rigid.min(m.rigid.omega);
     }
 }
 
