@@ -5,7 +5,9 @@
 //! (`collocated`) and its set-point, profile and shapers (`setpoint`); and
 //! the studies of a loop: its modes (`loop_modes`), its margins at the
 //! plant's input (`margins`), the loop on a plant and
-//! the slew's measures (`closed_loop`), robustness (`robustness`).
+//! the slew's measures (`closed_loop`), robustness (`robustness`); and the
+//! direct drive's fixed-structure law with the loop of any linear law on
+//! the sensors (`structured`).
 
 pub mod closed_loop;
 pub mod collocated;
@@ -16,3 +18,4 @@ pub mod pole_placement;
 pub mod robust_placement;
 pub mod robustness;
 pub mod setpoint;
+pub mod structured;
