@@ -11,6 +11,7 @@
 
 use argmin::core::{CostFunction, Error, Executor};
 use argmin::solver::neldermead::NelderMead;
+use beam::control::collocated::SampledPlant;
 use beam::control::loop_modes::spectral_radius;
 use beam::control::margins::{complex_spectral_radius, Margins, WorstMargins};
 use beam::control::robustness::{physical_set, Case};
@@ -26,9 +27,10 @@ const T: f64 = 0.003;
 const TUNING_MODES: [usize; 4] = [4, 9, 14, 20];
 const TUNING_PAYLOADS: [&str; 3] = ["+0 kg", "+0.2 kg", "+0.5 kg"];
 
-/// The plants with their loop's first flexible frequency for the bands.
+/// A plant sampled once, with its first flexible frequency for the bands.
+#[derive(Clone)]
 struct Plant {
-    system: BeamSystem,
+    sampled: SampledPlant,
     omega_1: f64,
 }
 
@@ -43,7 +45,7 @@ struct Worst {
     rigid_zeta: f64,
 }
 
-fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Result<Worst, beam::ModelError> {
+fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Worst {
     let lin = law.linear(d_gauge, T);
     let mut w = Worst {
         radius: 0.0,
@@ -53,8 +55,8 @@ fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Result<Worst, be
         rigid_zeta: 1.0,
     };
     for p in plants {
-        let g0 = loop_matrix(&p.system, &lin, T, 0.0)?;
-        let g1 = loop_matrix(&p.system, &lin, T, 1.0)?;
+        let g0 = loop_matrix(&p.sampled, &lin, 0.0);
+        let g1 = loop_matrix(&p.sampled, &lin, 1.0);
         let d = &g1 - &g0;
         let lag = Complex::from_polar(1.0, -std::f64::consts::PI / 6.0);
         let rotated: DMatrix<Complex<f64>> =
@@ -82,7 +84,7 @@ fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Result<Worst, be
             }
         }
     }
-    Ok(w)
+    w
 }
 
 struct Tuning {
@@ -101,7 +103,7 @@ impl CostFunction for Tuning {
         for (vi, xi) in v.iter_mut().zip(x) {
             *vi = xi.exp();
         }
-        let w = measure(&self.plants, &DampingLaw::from_slice(&v), self.d_gauge)?;
+        let w = measure(&self.plants, &DampingLaw::from_slice(&v), self.d_gauge);
         let penalty = (w.radius - (1.0 - 1e-7)).max(0.0) * 1e4
             + (0.005 - w.other).max(0.0) * 20.0
             + (0.16 - w.rigid_omega).max(0.0) * 2.0
@@ -112,8 +114,10 @@ impl CostFunction for Tuning {
 
 fn plant(case: &Case) -> Result<Plant, beam::ModelError> {
     let system = BeamSystem::new(&case.plant)?;
-    let omega_1 = system.model().frequencies()[0];
-    Ok(Plant { system, omega_1 })
+    Ok(Plant {
+        sampled: SampledPlant::new(&system, T)?,
+        omega_1: system.model().frequencies()[0],
+    })
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -178,10 +182,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let tuned_on = -result.state().best_cost;
         problem = result.problem.problem.expect("the problem is returned");
         let mut added = 0;
-        for (case, p) in cases.iter().zip(&all) {
-            let w = measure(std::slice::from_ref(p), &law, d_gauge)?;
+        for p in &all {
+            let w = measure(std::slice::from_ref(p), &law, d_gauge);
             if w.radius >= 1.0 - 1e-7 {
-                problem.plants.push(plant(case)?);
+                problem.plants.push(p.clone());
                 added += 1;
             }
         }
@@ -239,8 +243,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let system = BeamSystem::new(&case.plant)?;
             let m = match which {
                 None => {
-                    let g0 = loop_matrix(&system, &lin, T, 0.0)?;
-                    let g1 = loop_matrix(&system, &lin, T, 1.0)?;
+                    let sampled = SampledPlant::new(&system, T)?;
+                    let g0 = loop_matrix(&sampled, &lin, 0.0);
+                    let g1 = loop_matrix(&sampled, &lin, 1.0);
                     Margins::of_loop(&g0, &g1, &system, T)
                 }
                 Some(controller) => Margins::new(controller, &system)?,

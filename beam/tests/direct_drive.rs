@@ -4,6 +4,7 @@
 //! ways and 30° of phase margin, ζ₁ 0.084, the rigid pair at 0.16 rad/s;
 //! and the default collocated design does not.
 
+use beam::control::collocated::SampledPlant;
 use beam::control::margins::Margins;
 use beam::control::robustness::physical_set;
 use beam::control::structured::{
@@ -44,8 +45,9 @@ fn the_tuned_law_has_its_margins_on_every_physical_plant() {
     let (mut least_zeta_1, mut least_default) = (f64::INFINITY, f64::INFINITY);
     for case in &cases {
         let plant = BeamSystem::new(&case.plant).unwrap();
-        let g0 = loop_matrix(&plant, &law, T, 0.0).unwrap();
-        let g1 = loop_matrix(&plant, &law, T, 1.0).unwrap();
+        let sampled = SampledPlant::new(&plant, T).unwrap();
+        let g0 = loop_matrix(&sampled, &law, 0.0);
+        let g1 = loop_matrix(&sampled, &law, 1.0);
         let m = Margins::of_loop(&g0, &g1, &plant, T);
         let label = &case.label;
         assert!(m.radius < 1.0, "{label}: {m:?}");

@@ -91,7 +91,8 @@ impl CollocatedGains {
     }
 }
 
-/// A plant sampled with a held input, with its hub-angle and hub-rate rows.
+/// A plant sampled with a held input, with its hub-angle, hub-rate and
+/// gauge-moment rows.
 #[derive(Debug, Clone)]
 pub struct SampledPlant {
     /// Φ.
@@ -102,6 +103,10 @@ pub struct SampledPlant {
     pub theta: DVector<f64>,
     /// The θ̇ row.
     pub theta_dot: DVector<f64>,
+    /// The gauge moment's row.
+    pub gauge: DVector<f64>,
+    /// The gauge moment's feedthrough of the torque.
+    pub gauge_feedthrough: f64,
 }
 
 impl SampledPlant {
@@ -114,6 +119,8 @@ impl SampledPlant {
             gamma: d.gamma,
             theta: open.c.row(Output::Theta.index()).transpose(),
             theta_dot: open.c.row(Output::ThetaDot.index()).transpose(),
+            gauge: open.c.row(Output::GaugeMoment.index()).transpose(),
+            gauge_feedthrough: open.d[Output::GaugeMoment.index()],
         })
     }
 

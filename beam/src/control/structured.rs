@@ -34,7 +34,7 @@ use nalgebra::{DMatrix, RowDVector};
 
 use crate::control::collocated::SampledPlant;
 use crate::plant::state_space::Output;
-use crate::{BeamSystem, ModelError};
+use crate::BeamSystem;
 
 /// The number of samples a law reads: θ, θ̇, the gauge's moment and the
 /// command being put out.
@@ -89,35 +89,27 @@ impl LinearLaw {
 /// command and the plant (the torque the plant gets, and the part of it the
 /// gauge sees, is k u; the law still takes off its own u): w = (x, u, x^c),
 /// the plant's scaled modal states first.
-pub fn loop_matrix(
-    plant: &BeamSystem,
-    law: &LinearLaw,
-    t: f64,
-    k: f64,
-) -> Result<DMatrix<f64>, ModelError> {
-    let sampled = SampledPlant::new(plant, t)?;
-    let open = plant.open_loop();
-    let n = sampled.order();
+pub fn loop_matrix(plant: &SampledPlant, law: &LinearLaw, k: f64) -> DMatrix<f64> {
+    let n = plant.order();
     let m = law.order();
-    let gauge = open.c.row(Output::GaugeMoment.index()).transpose();
-    let d_gauge = open.d[Output::GaugeMoment.index()];
     // The samples in terms of (x, u): rows θ, θ̇, M_g, u.
     let mut y = DMatrix::zeros(SAMPLES, n + 1);
     y.view_mut((0, 0), (1, n))
-        .copy_from(&sampled.theta.transpose());
+        .copy_from(&plant.theta.transpose());
     y.view_mut((1, 0), (1, n))
-        .copy_from(&sampled.theta_dot.transpose());
-    y.view_mut((2, 0), (1, n)).copy_from(&gauge.transpose());
-    y[(2, n)] = k * d_gauge;
+        .copy_from(&plant.theta_dot.transpose());
+    y.view_mut((2, 0), (1, n))
+        .copy_from(&plant.gauge.transpose());
+    y[(2, n)] = k * plant.gauge_feedthrough;
     y[(3, n)] = 1.0;
     let mut g = DMatrix::zeros(n + 1 + m, n + 1 + m);
-    g.view_mut((0, 0), (n, n)).copy_from(&sampled.phi);
-    g.view_mut((0, n), (n, 1)).copy_from(&(&sampled.gamma * k));
+    g.view_mut((0, 0), (n, n)).copy_from(&plant.phi);
+    g.view_mut((0, n), (n, 1)).copy_from(&(&plant.gamma * k));
     g.view_mut((n, 0), (1, n + 1)).copy_from(&(&law.d * &y));
     g.view_mut((n, n + 1), (1, m)).copy_from(&law.c);
     g.view_mut((n + 1, 0), (m, n + 1)).copy_from(&(&law.b * &y));
     g.view_mut((n + 1, n + 1), (m, m)).copy_from(&law.a);
-    Ok(g)
+    g
 }
 
 /// The direct drive's fixed-structure law (see the module's text):
@@ -224,23 +216,20 @@ pub fn gauge_feedthrough(plant: &BeamSystem) -> f64 {
     plant.open_loop().d[Output::GaugeMoment.index()]
 }
 
-/// The law's command for constant samples `y` at its steady state (the
-/// DC gain per sample), for tests.
-pub fn dc_gain(law: &LinearLaw) -> Result<RowDVector<f64>, ModelError> {
-    let m = law.order();
-    let lhs = DMatrix::identity(m, m) - &law.a;
-    let x = lhs
-        .lu()
-        .solve(&law.b)
-        .ok_or_else(|| ModelError::Numerical("the law has a pole at z = 1".into()))?;
-    Ok(&law.c * x + &law.d)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::control::collocated::{self, CollocatedGains};
     use crate::{Basis, Parameters};
+
+    /// The law's command for constant samples at its steady state (the DC
+    /// gain per sample).
+    fn dc_gain(law: &LinearLaw) -> RowDVector<f64> {
+        let m = law.order();
+        let lhs = DMatrix::identity(m, m) - &law.a;
+        let x = lhs.lu().solve(&law.b).expect("no pole at z = 1");
+        &law.c * x + &law.d
+    }
 
     fn law() -> DampingLaw {
         DampingLaw {
@@ -262,7 +251,7 @@ mod tests {
         // rounding of the matrix exponential).
         let l = law();
         let d_g = 0.2;
-        let dc = dc_gain(&l.linear(d_g, 0.003)).unwrap();
+        let dc = dc_gain(&l.linear(d_g, 0.003));
         let expected = [-l.kp, -l.kd, l.ppf_gain, -l.ppf_gain * d_g];
         for (i, e) in expected.iter().enumerate() {
             assert!((dc[i] - e).abs() < 1e-12, "{i}: {} vs {e}", dc[i]);
@@ -310,15 +299,13 @@ mod tests {
             ppf_frequency: 5.0,
             ppf_damping: 0.3,
         };
+        let sampled = SampledPlant::new(&plant, t).unwrap();
         let ours = loop_matrix(
-            &plant,
+            &sampled,
             &structured.linear(gauge_feedthrough(&plant), t),
-            t,
             1.0,
         )
-        .unwrap()
         .complex_eigenvalues();
-        let sampled = SampledPlant::new(&plant, t).unwrap();
         let theirs = collocated::loop_matrix(&sampled, &gains, t).complex_eigenvalues();
         assert_eq!(ours.len(), theirs.len() + 3);
         for z in theirs.iter() {
@@ -342,7 +329,8 @@ mod tests {
         })
         .unwrap();
         let lin = law().linear(gauge_feedthrough(&plant), 0.003);
-        let g = |k| loop_matrix(&plant, &lin, 0.003, k).unwrap();
+        let sampled = SampledPlant::new(&plant, 0.003).unwrap();
+        let g = |k| loop_matrix(&sampled, &lin, k);
         let second = g(2.0) - g(1.0) * 2.0 + g(0.0);
         assert!(second.amax() < 1e-12, "{}", second.amax());
         // The command's own row in the samples (u_k) is not scaled: at k = 0
