@@ -3,7 +3,7 @@
 //! N, the relative error of omega[1] and of the top retained frequency and
 //! the worst hub residue. `cargo run --release -p beam --example bases`.
 
-use beam::{AssumedModesModel, Basis, FidelityReport, Parameters, MAX_MODES};
+use beam::{Basis, FidelityReport, MAX_MODES};
 
 fn main() -> Result<(), beam::ModelError> {
     for hub_inertia in [0.0, 0.5] {
@@ -23,21 +23,10 @@ fn main() -> Result<(), beam::ModelError> {
             for n_modes in 1..=MAX_MODES {
                 print!("{n_modes:>3}");
                 for basis in Basis::ALL {
-                    let model = AssumedModesModel::new(&Parameters {
-                        n_modes,
-                        basis,
-                        hub_inertia,
-                        tip_mass,
-                        ..Parameters::DEFAULT
-                    })?;
-                    let report = FidelityReport::new(&model)?;
-                    print!(
-                        "  {:>15} {:>9.1e} {:>9.1e} {:>9.1e}",
-                        "",
-                        report.rows[0].relative_error,
-                        report.top_error(),
-                        report.worst_residue_error()
-                    );
+                    let [first, top, residue] =
+                        FidelityReport::of_default_beam(n_modes, basis, hub_inertia, tip_mass)?
+                            .errors();
+                    print!("  {:>15} {first:>9.1e} {top:>9.1e} {residue:>9.1e}", "");
                 }
                 println!();
             }

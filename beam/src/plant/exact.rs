@@ -12,7 +12,7 @@
 
 use std::fmt;
 
-use crate::params::Parameters;
+use crate::params::{Basis, Parameters};
 use crate::plant::assumed_modes::AssumedModesModel;
 use crate::plant::shapes::{system_roots, SystemShape};
 use crate::ModelError;
@@ -107,6 +107,35 @@ impl FidelityReport {
 }
 
 impl FidelityReport {
+    /// The report of the default beam ([`Parameters::DEFAULT`]) with
+    /// `n_modes` modes of `basis`, `hub_inertia` and `tip_mass`: a row of
+    /// the bases' tables.
+    pub fn of_default_beam(
+        n_modes: usize,
+        basis: Basis,
+        hub_inertia: f64,
+        tip_mass: f64,
+    ) -> Result<Self, ModelError> {
+        FidelityReport::new(&AssumedModesModel::new(&Parameters {
+            n_modes,
+            basis,
+            hub_inertia,
+            tip_mass,
+            ..Parameters::DEFAULT
+        })?)
+    }
+
+    /// The three relative errors the bases' tables show: of `omega[1]`, of
+    /// the top mode's `omega[N]` ([`FidelityReport::top_error`]) and the
+    /// worst hub residue's ([`FidelityReport::worst_residue_error`]).
+    pub fn errors(&self) -> [f64; 3] {
+        [
+            self.rows[0].relative_error,
+            self.top_error(),
+            self.worst_residue_error(),
+        ]
+    }
+
     /// The relative error of the highest retained frequency, `omega[N]`:
     /// where a truncated clamped basis keeps its artefact.
     pub fn top_error(&self) -> f64 {

@@ -23,16 +23,8 @@ fn fidelity_table(hub_inertia: f64, tip_mass: f64) -> Result<String, beam::Model
     for n_modes in 1..=10 {
         let _ = write!(out, "<tr><td>{n_modes}</td>");
         for basis in Basis::ALL {
-            let model = AssumedModesModel::new(&Parameters {
-                n_modes,
-                basis,
-                hub_inertia,
-                tip_mass,
-                ..Parameters::DEFAULT
-            })?;
-            let report = FidelityReport::new(&model)?;
-            let (first, top) = (report.rows[0].relative_error, report.top_error());
-            let residue = report.worst_residue_error();
+            let [first, top, residue] =
+                FidelityReport::of_default_beam(n_modes, basis, hub_inertia, tip_mass)?.errors();
             let _ = write!(
                 out,
                 "<td>{first:.1e}</td><td>{top:.1e}</td><td>{residue:.1e}</td>"
