@@ -6,6 +6,7 @@
 
 mod common;
 
+use beam::plant::accelerometer::Accelerometer;
 use beam::plant::shapes::{clamped_root, ClampedShape};
 use beam::{
     exact_frequencies, AssumedModesModel, Basis, BeamSystem, Output, Parameters, Simulator,
@@ -242,26 +243,46 @@ fn the_open_loop_steps_block_by_block_as_exactly_as_the_dense_step() {
             })
             .unwrap();
             assert!(system.system().is_block_diagonal());
-            for (h, steps) in [(0.003, 100), (0.3, 10)] {
-                let mut blocks = system.simulator();
-                let mut dense = Simulator::dense(system.system().clone());
-                // From a state that excites every mode, under an input.
-                let x0 =
-                    DVector::from_fn(blocks.state().len(), |i, _| ((i + 1) as f64).sin() * 1e-2);
-                blocks.set(0.0, &x0).unwrap();
-                dense.set(0.0, &x0).unwrap();
-                for k in 0..steps {
-                    let u = 0.1 * (k as f64).cos();
-                    blocks.step(u, h).unwrap();
-                    dense.step(u, h).unwrap();
+            // The plant alone, and with the accelerometer downstream (a
+            // tail of two states driven by every block) at two cut-offs,
+            // each with the bound the dense step meets. The bound is
+            // 1e-12 of the state's scale (the plant: 1.6e-13 is reached; at
+            // 20 Hz 1.4e-12). At 2 kHz, ‖A h‖ = 3800 at h = 0.3 s, it is the
+            // dense exponential that loses bits: against a step 1024 times
+            // finer it errs by 1.1e-11, the block step by 3.6e-12.
+            let instrumented = |bandwidth: f64| {
+                Accelerometer::new(bandwidth)
+                    .unwrap()
+                    .instrument_scaled(system.system())
+            };
+            let plants = [
+                (system.system().clone(), 1e-12),
+                (instrumented(20.0), 2e-12),
+                (instrumented(2000.0), 3e-11),
+            ];
+            for (plant, bound) in plants {
+                for (h, steps) in [(0.003, 100), (0.3, 10)] {
+                    let mut blocks = Simulator::new(plant.clone());
+                    let mut dense = Simulator::dense(plant.clone());
+                    // From a state that excites every mode, under an input.
+                    let x0 = DVector::from_fn(blocks.state().len(), |i, _| {
+                        ((i + 1) as f64).sin() * 1e-2
+                    });
+                    blocks.set(0.0, &x0).unwrap();
+                    dense.set(0.0, &x0).unwrap();
+                    for k in 0..steps {
+                        let u = 0.1 * (k as f64).cos();
+                        blocks.step(u, h).unwrap();
+                        dense.step(u, h).unwrap();
+                    }
+                    let scale = dense.state().amax();
+                    let error = (blocks.state() - dense.state()).amax();
+                    assert!(
+                        error < bound * scale,
+                        "N = {n}, h = {h}, order {}: {error:e} of {scale:e}",
+                        plant.order()
+                    );
                 }
-                let scale = dense.state().amax();
-                let error = (blocks.state() - dense.state()).amax();
-                // The bound: 1e-12 of the state's scale (1.6e-13 is reached).
-                assert!(
-                    error < 1e-12 * scale,
-                    "N = {n}, h = {h}: {error:e} of {scale:e}"
-                );
             }
         }
     }

@@ -2,11 +2,15 @@
 //! quadrature, the rotating cantilever's Southwell coefficient from the
 //! literature, the spinning frequencies of shared/spec/system.md, the
 //! exact Jacobian against finite differences, energy conservation, the
-//! linear case against the exact linear step, the motion drive against the
-//! torque drive, and the conventional model's divergence.
+//! linear case (with and without the accelerometer) against the exact
+//! linear step, the beam with the accelerometer's Jacobian, the motion
+//! drive against the torque drive, and the conventional model's divergence.
 
-use beam::plant::implicit::Integrator;
-use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+use beam::plant::accelerometer::Accelerometer;
+use beam::plant::implicit::{Integrator, System};
+use beam::plant::rotating::{
+    measured_integrator, Drive, Driven, Measured, RotatingBeam, RotationModel,
+};
 use beam::{AssumedModesModel, Basis, Parameters};
 use nalgebra::DMatrix;
 
@@ -163,33 +167,45 @@ fn the_jacobian_is_exact() {
             let input = 0.4;
             let (a, b, dtau, dtau_du) = beam.jacobian(&x, drive, input);
             let s = x.len();
+            // ẋ and then τ, against (A, B) and (∂τ/∂x, ∂τ/∂input).
             let eval = |x: &[f64], u: f64| {
-                let mut dx = vec![0.0; s];
-                let tau = beam.rates(x, drive, u, &mut dx);
-                (dx, tau)
+                let mut dx = vec![0.0; s + 1];
+                dx[s] = beam.rates(x, drive, u, &mut dx[..s]);
+                dx
             };
-            for j in 0..=s {
-                // Central differences of a smooth rational function: the
-                // truncation error is h²·f''' ~ 1e-8 at h = 1e-5 of the
-                // entry's scale, rounding 1e-16/h ~ 1e-11.
-                let h = 1e-5;
-                let [(xp, up), (xm, um)] = perturbed(&x, input, j, h);
-                let ((fp, tp), (fm, tm)) = (eval(&xp, up), eval(&xm, um));
-                for i in 0..s {
-                    let fd = (fp[i] - fm[i]) / (2.0 * h);
-                    let exact = if j < s { a[(i, j)] } else { b[i] };
-                    assert!(
-                        (fd - exact).abs() <= 1e-6 * (1.0 + exact.abs()),
-                        "{drive:?} {which:?} d{i}/d{j}: {exact} vs {fd}"
-                    );
-                }
-                let fd = (tp - tm) / (2.0 * h);
-                let exact = if j < s { dtau[j] } else { dtau_du };
-                assert!(
-                    (fd - exact).abs() <= 1e-6 * (1.0 + exact.abs()),
-                    "{drive:?} {which:?} dtau/d{j}: {exact} vs {fd}"
-                );
-            }
+            let exact = |i: usize, j: usize| match (i < s, j < s) {
+                (true, true) => a[(i, j)],
+                (true, false) => b[i],
+                (false, true) => dtau[j],
+                (false, false) => dtau_du,
+            };
+            assert_central_differences(eval, &x, input, exact, &format!("{drive:?} {which:?}"));
+        }
+    }
+}
+
+/// Central differences of `eval` (at the state `x` and the input) in each
+/// entry of x and in the input (column x.len()) against `exact(i, j)`:
+/// the truncation error of a smooth rational function is h²·f''' ~ 1e-8
+/// at h = 1e-5 of the entry's scale, rounding 1e-16/h ~ 1e-11.
+fn assert_central_differences(
+    eval: impl Fn(&[f64], f64) -> Vec<f64>,
+    x: &[f64],
+    input: f64,
+    exact: impl Fn(usize, usize) -> f64,
+    label: &str,
+) {
+    let h = 1e-5;
+    for j in 0..=x.len() {
+        let [(xp, up), (xm, um)] = perturbed(x, input, j, h);
+        let (fp, fm) = (eval(&xp, up), eval(&xm, um));
+        for (i, (p, m)) in fp.iter().zip(&fm).enumerate() {
+            let fd = (p - m) / (2.0 * h);
+            let e = exact(i, j);
+            assert!(
+                (fd - e).abs() <= 1e-6 * (1.0 + e.abs()),
+                "{label} d{i}/d{j}: {e} vs {fd}"
+            );
         }
     }
 }
@@ -258,31 +274,48 @@ fn the_linear_model_integrated_is_the_exact_linear_step() {
     let model = AssumedModesModel::new(&params).unwrap();
     let beam = RotatingBeam::new(&model, RotationModel::Linear).unwrap();
     let system = beam::BeamSystem::new(&params).unwrap().physical_system();
-    let n = 3;
-    let x0 = state(n);
-    // The exact step of ż = A z + B τ over 0.5 s: exp of the augmented matrix.
+    let driven = Driven {
+        beam: &beam,
+        drive: Drive::Torque,
+        input: 0.1,
+    };
+    let plain = |tol| Integrator::new(tol, beam::plant::state_space::physical_scales(&model));
+    assert_integrates_to_the_exact_step(&driven, &system, &state(3), plain);
+    // With the accelerometer: its two states after the beam's.
+    let accelerometer = Accelerometer::default();
+    let measured = Measured {
+        driven,
+        accelerometer,
+    };
+    assert_integrates_to_the_exact_step(
+        &measured,
+        &accelerometer.instrument(&system),
+        &measured_state(3),
+        |tol| measured_integrator(&model, &accelerometer, tol),
+    );
+}
+
+/// `system` integrated over 0.5 s from `x0` at rel_tol 1e-6 and 1e-9 by the
+/// integrators `integrator(tol)` is the exact step of ż = A z + B u of the
+/// same equations, `linear` (u the system's input, 0.1), to the accuracy
+/// rel_tol stands for.
+fn assert_integrates_to_the_exact_step(
+    system: &impl System,
+    linear: &beam::StateSpace,
+    x0: &[f64],
+    integrator: impl Fn(f64) -> Integrator,
+) {
+    // The exact step over 0.5 s: exp of the augmented matrix.
     let s = x0.len();
     let mut aug = DMatrix::zeros(s + 1, s + 1);
-    aug.view_mut((0, 0), (s, s)).copy_from(&system.a);
-    aug.view_mut((0, s), (s, 1)).copy_from(&system.b);
-    let phi = (aug * 0.5).exp();
-    let mut ext = nalgebra::DVector::from_column_slice(&x0).push(0.1);
-    ext = phi * ext;
+    aug.view_mut((0, 0), (s, s)).copy_from(&linear.a);
+    aug.view_mut((0, s), (s, 1)).copy_from(&linear.b);
+    let ext = (aug * 0.5).exp() * nalgebra::DVector::from_column_slice(x0).push(0.1);
     for tol in [1e-6, 1e-9] {
-        let mut x = x0.clone();
-        let scales = beam::plant::state_space::physical_scales(&model);
-        let mut integrator = Integrator::new(tol, scales.clone());
-        integrator
-            .advance(
-                &Driven {
-                    beam: &beam,
-                    drive: Drive::Torque,
-                    input: 0.1,
-                },
-                &mut x,
-                0.5,
-            )
-            .unwrap();
+        let mut x = x0.to_vec();
+        let mut integrator = integrator(tol);
+        let scales = integrator.scales.clone();
+        integrator.advance(system, &mut x, 0.5).unwrap();
         for i in 0..s {
             // rel_tol bounds each internal step's local error; over the
             // 40 (1e-6) to 130 (1e-9) steps of 0.5 s they add up to 10 to
@@ -558,4 +591,54 @@ fn gauss_legendre_8() -> ([f64; 4], [f64; 4]) {
             0.101_228_536_290_376_3,
         ],
     )
+}
+
+/// The beam with the accelerometer (its filter states last) at `x`.
+fn measured_state(n: usize) -> Vec<f64> {
+    let mut x = state(n);
+    x.extend([0.8, -12.0]);
+    x
+}
+
+#[test]
+fn the_measured_beams_jacobian_is_exact() {
+    let accelerometer = Accelerometer::new(5.0).unwrap();
+    for drive in [Drive::Torque, Drive::Motion] {
+        for which in [RotationModel::Linear, RotationModel::Consistent] {
+            let model = thesis(4, Basis::ClampedPayload, 0.3);
+            let beam = RotatingBeam::new(&model, which).unwrap();
+            let x = measured_state(4);
+            let input = 0.4;
+            let at = |u: f64| Measured {
+                driven: Driven {
+                    beam: &beam,
+                    drive,
+                    input: u,
+                },
+                accelerometer,
+            };
+            let (a, b, c, d) = at(input).linearization(&x);
+            let s = x.len();
+            assert_eq!(at(input).dimension(), s);
+            // ẋ and then the outputs, against (A, B) and (C, D); the
+            // filter's rows are scaled by ω_a² ≈ 1e3.
+            let eval = |x: &[f64], u: f64| {
+                let mut dx = vec![0.0; s];
+                at(u).rates(x, &mut dx);
+                dx.extend(at(u).outputs(x));
+                dx
+            };
+            let exact = |i: usize, j: usize| match (i < s, j < s) {
+                (true, true) => a[(i, j)],
+                (true, false) => b[i],
+                (false, true) => c[(i - s, j)],
+                (false, false) => d[i - s],
+            };
+            assert_central_differences(eval, &x, input, exact, &format!("{drive:?} {which:?}"));
+            // The reading is the filter's state; it sees nothing else.
+            let row = beam::Output::TipAcceleration.index();
+            assert_eq!(at(input).outputs(&x)[row], x[s - 2]);
+            assert_eq!(d[row], 0.0);
+        }
+    }
 }

@@ -183,6 +183,10 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     // The inputs: the torque, and the hub's acceleration of the motion drive.
     let mut everything = states.clone();
     everything.extend([tau_in, theta_ddot_in]);
+    // The accelerometer's states, downstream of the plant: its reading and
+    // the reading's rate.
+    let (reading, reading_rate) = (index("tip_acceleration"), index("der(tip_acceleration)"));
+    let measured = with_more(&everything, &[reading, reading_rate]);
 
     let outputs = md.model_structure.outputs.unwrap().unknowns;
     let names = [
@@ -204,10 +208,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     );
     // What each output is a function of (section 2.2.8: the knowns are the
     // inputs and the continuous states).
-    let with = |mut v: Vec<usize>, more: &[usize]| {
-        v.extend(more);
-        v
-    };
+    let with = |v: Vec<usize>, more: &[usize]| with_more(&v, more);
     let expected = [
         with(q.clone(), &[theta]),
         q.clone(),
@@ -215,9 +216,10 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
         vec![theta_dot],
         everything.clone(),
         with(q.clone(), &[theta]),
-        // The moments are the inertial loads: the accelerations, everything.
+        // The moments are the inertial loads: the accelerations, everything;
+        // the accelerometer's reading is its filter's state.
         everything.clone(),
-        everything.clone(),
+        vec![reading],
         everything.clone(),
         with(q_dot.clone(), &[theta_dot]),
         // The envelope: the tip's deflection and the beam's rate.
@@ -241,6 +243,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     order.extend(&q_dot);
     order.extend(&der_q_dot);
     order.push(index("der(theta_dot)"));
+    order.extend([reading_rate, index("der(tip_acceleration,2)")]);
     assert_eq!(
         derivatives.iter().map(|u| u.index).collect::<Vec<_>>(),
         order
@@ -248,6 +251,11 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     for u in &derivatives {
         let e = if u.index == theta_dot {
             vec![theta_dot]
+        } else if u.index == reading_rate {
+            vec![reading_rate]
+        } else if u.index == index("der(tip_acceleration,2)") {
+            // ä_m = ω² (a − a_m) − 2ζω ȧ_m: the acceleration and the filter.
+            measured.clone()
         } else if let Some(k) = q_dot.iter().position(|&i| i == u.index) {
             // der(q[k]) = q_dot[k].
             vec![q_dot[k]]
@@ -272,6 +280,7 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     expected.extend(&q_dot);
     expected.extend(&der_q_dot);
     expected.push(index("der(theta_dot)"));
+    expected.extend([reading_rate, index("der(tip_acceleration,2)")]);
     expected.sort_unstable();
     assert_eq!(
         initial.iter().map(|u| u.index).collect::<Vec<_>>(),
@@ -286,7 +295,6 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
     let structural = with(inertial.clone(), &[index("EI")]);
     for u in &initial {
         let e = if u.index == index("tau")
-            || u.index == index("tip_acceleration")
             || u.index == index("root_moment")
             || der_q_dot.contains(&u.index)
             || u.index == index("der(theta_dot)")
@@ -294,6 +302,9 @@ fn model_structure_lists_outputs_derivatives_and_initial_unknowns_in_index_order
             driven.clone()
         } else if u.index == index("gauge_moment") {
             with(driven.clone(), &[index("gauge_position")])
+        } else if u.index == index("der(tip_acceleration,2)") {
+            // At rest ω² a: the acceleration's and the cut-off.
+            with(driven.clone(), &[index("accelerometer_bandwidth")])
         } else if elements("omega").contains(&u.index) {
             structural.clone()
         } else if u.index == index("rate_limit") {
@@ -392,4 +403,11 @@ fn a_model_without_units_has_no_unit_definitions() {
     assert!(!v3.contains("UnitDefinitions"), "{v3}");
     // With units, both declare them.
     assert!(generate(info()).unwrap().contains("<UnitDefinitions>"));
+}
+
+/// `v` followed by `more`.
+fn with_more(v: &[usize], more: &[usize]) -> Vec<usize> {
+    let mut v = v.to_vec();
+    v.extend(more);
+    v
 }

@@ -10,14 +10,14 @@
 //! run.
 //!
 //! Then one Model Exchange right-hand side through the C ABI (fmi2SetTime,
-//! fmi2SetContinuousStates of the 42 states, fmi2GetDerivatives) beside a
+//! fmi2SetContinuousStates of the 44 states, fmi2GetDerivatives) beside a
 //! bare dense matrix-vector product of the configured model's size, measured
 //! in the same run.
 //!
 //! Then the same communication step and right-hand side through the FMI 3.0
 //! ABI (fmi3SetFloat64, fmi3DoStep, fmi3GetFloat64; fmi3SetTime,
 //! fmi3SetContinuousStates and fmi3GetContinuousStateDerivatives of the
-//! 2 n_modes + 2 states) beside the FMI 2.0 one, measured in the same run.
+//! 2 n_modes + 4 states) beside the FMI 2.0 one, measured in the same run.
 //! Run with `cargo bench -p fmu-tests`.
 
 #[path = "../../beam/benches/timer.rs"]
@@ -132,7 +132,7 @@ fn fmi3_against_fmi2(lib: &Library) {
     ];
     let outputs3: Vec<u32> = names.iter().map(|n| lib3.vr(n)).collect();
     let tau3 = [lib3.vr("tau_in")];
-    const NX2: usize = 2 * beam::MAX_MODES + 2;
+    const NX2: usize = 2 * beam::MAX_MODES + 4;
     let mut breakdown = Vec::new();
     for n in [2usize, 20] {
         for control in [false, true] {
@@ -198,7 +198,7 @@ fn fmi3_against_fmi2(lib: &Library) {
             assert_eq!(me3.configure_modes(n as u64), OK);
             assert_eq!(me3.set_bool(&[lib3.vr("control_enabled")], &[control]), OK);
             assert_eq!(me3.initialize(), OK);
-            let nx3 = 2 * n + 2;
+            let nx3 = 2 * n + 4;
             unsafe { assert_eq!((me3.api().fmi3EnterContinuousTimeMode)(me3.c), OK) };
             let (x2, x3) = ([1e-3; NX2], vec![1e-3; nx3]);
             let (mut dx2, mut dx3) = ([0.0; NX2], vec![0.0; nx3]);
@@ -238,7 +238,7 @@ fn fmi3_against_fmi2(lib: &Library) {
 
 /// One right-hand side evaluation as an integrator makes it, at n_modes 2 and 20.
 fn model_exchange(lib: &Library) {
-    const NX: usize = 2 * beam::MAX_MODES + 2;
+    const NX: usize = 2 * beam::MAX_MODES + 4;
     println!();
     println!(
         "{:>3} {:>7} {:>16} {:>12} {:>7}",
@@ -252,7 +252,10 @@ fn model_exchange(lib: &Library) {
                 ..Default::default()
             })
             .unwrap();
-            let a = sys.physical_system().a;
+            // The model's: the plant with the accelerometer's two states.
+            let a = beam::plant::accelerometer::Accelerometer::default()
+                .instrument(&sys.physical_system())
+                .a;
             let z = nalgebra::DVector::from_element(a.nrows(), 1e-3);
             let mut dz = nalgebra::DVector::zeros(a.nrows());
             let bare = timer::time_per_call(|| {

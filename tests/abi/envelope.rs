@@ -200,11 +200,11 @@ fn model_exchange_warns_at_the_completed_integrator_step() {
     let lib = Library::load();
     let (inst, log) = lib.instantiate_me("me");
     assert_eq!(inst.initialize_me(), OK);
-    let nx = 2 * beam::MAX_MODES + 2;
+    let nx = 2 * beam::MAX_MODES + 4;
     let (_, mut x) = inst.continuous_states(nx);
     assert_eq!(inst.completed_integrator_step(), (OK, 0, 0));
     // The hub and beam turning together at 0.3 rad/s: θ̇_r = θ̇ = 0.3.
-    x[nx - 1] = 0.3;
+    x[1 + 2 * beam::MAX_MODES] = 0.3;
     assert_eq!(inst.set_continuous_states(&x), OK);
     assert_eq!(inst.completed_integrator_step(), (WARNING, 0, 0));
     let m = log.last().unwrap().message;

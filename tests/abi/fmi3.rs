@@ -326,6 +326,8 @@ fn probe(inst: &Instance3<'_>, name: &str) -> i32 {
         lib.vr("q"),
         lib.vr("q_dot"),
         lib.vr("theta_dot"),
+        lib.vr("tip_acceleration"),
+        lib.vr("der(tip_acceleration)"),
     ];
     let tip = [lib.vr("tip_position")];
     let tau = [lib.vr("tau_in")];
@@ -694,10 +696,10 @@ fn the_structural_parameter_sizes_states_and_arrays() {
     // SAFETY: a live instance.
     unsafe {
         assert_eq!((api.fmi3GetNumberOfContinuousStates)(inst.c, &mut n), OK);
-        assert_eq!(n, 6);
+        assert_eq!(n, 8);
         assert_eq!(inst.configure_modes(20), OK);
         assert_eq!((api.fmi3GetNumberOfContinuousStates)(inst.c, &mut n), OK);
-        assert_eq!(n, 42);
+        assert_eq!(n, 44);
         // 0 and 21 are outside [1, 20].
         assert_eq!((api.fmi3EnterConfigurationMode)(inst.c), OK);
         assert_eq!(inst.set_u64(&[lib.vr("n_modes")], &[0]), ERROR);
@@ -930,8 +932,8 @@ fn fmusims_model_exchange_call_sequence_runs_through() {
         assert_eq!((api.fmi3GetNumberOfEventIndicators)(inst.c, &mut nz), OK);
         assert_eq!(
             (nx, nz),
-            (6, 0),
-            "FlexibleBeam's defaults: 2 modes, no events"
+            (8, 0),
+            "FlexibleBeam's defaults: 2 modes and the accelerometer, no events"
         );
         let mut x = vec![0.0; nx];
         let mut dx = vec![0.0; nx];
@@ -998,6 +1000,8 @@ fn continuous_states_are_settable_by_value_reference_in_event_and_continuous_tim
         lib.vr("q"),
         lib.vr("q_dot"),
         lib.vr("theta_dot"),
+        lib.vr("tip_acceleration"),
+        lib.vr("der(tip_acceleration)"),
     ];
     for continuous_time in [false, true] {
         let (inst, _log) = lib.instantiate(Kind::ModelExchange);
@@ -1010,12 +1014,12 @@ fn continuous_states_are_settable_by_value_reference_in_event_and_continuous_tim
             );
         }
         assert_eq!(inst.set_f64(&[theta, q], &[0.25, 0.01, -0.02]), OK);
-        let (s, got) = inst.get_f64(&states, 6);
+        let (s, got) = inst.get_f64(&states, 8);
         assert_eq!(s, OK);
         assert_eq!(&got[..3], &[0.25, 0.01, -0.02]);
-        let mut x = [0.0; 6];
-        // SAFETY: an array of 6.
-        let s = unsafe { (inst.api().fmi3GetContinuousStates)(inst.c, x.as_mut_ptr(), 6) };
+        let mut x = [0.0; 8];
+        // SAFETY: an array of 8.
+        let s = unsafe { (inst.api().fmi3GetContinuousStates)(inst.c, x.as_mut_ptr(), 8) };
         assert_eq!(s, OK);
         assert_eq!(
             x,

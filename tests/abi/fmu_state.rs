@@ -339,12 +339,13 @@ fn directional_derivatives_are_the_exact_feedthrough() {
         run(&inst, 0, 20);
         let (s, d) = inst.directional_derivative(&OUTPUTS, &[Var::TauIn.vr()], &[1.0]);
         assert_eq!(s, OK);
-        // tau = tau_in − K x: ∂tau/∂tau_in = 1; the tip acceleration and the
-        // moments (force summation: the beam's inertial loads) see the torque
-        // through wᵀ M⁻¹ e_θ (their feedthrough in the model core; the root
-        // moment's is 1 without hub inertia); every position and rate
-        // responds only through the state, so their partials at a
-        // communication point are 0.
+        // tau = tau_in − K x: ∂tau/∂tau_in = 1; the moments (force
+        // summation: the beam's inertial loads) see the torque through
+        // wᵀ M⁻¹ e_θ (their feedthrough in the model core; the root
+        // moment's is 1 without hub inertia); the tip acceleration does
+        // too, but the accelerometer's reading sees it through its filter
+        // only; every position and rate responds only through the state,
+        // so their partials at a communication point are 0.
         let core = beam::BeamSystem::new(&beam::Parameters {
             n_modes: 4,
             tip_mass: 0.2,
@@ -360,7 +361,6 @@ fn directional_derivatives_are_the_exact_feedthrough() {
         for o in [
             beam::Output::Tau,
             beam::Output::RootMoment,
-            beam::Output::TipAcceleration,
             beam::Output::GaugeMoment,
         ] {
             want[o.index()] = feedthrough(o);

@@ -45,7 +45,7 @@ impl Target {
             // The parameters, input and outputs more often than the arrays.
             frequent: Var::Omega.vr(),
             computed: Var::TipPosition.vr()..=Var::DerThetaDot.vr(),
-            nx: 2 * beam::MAX_MODES + 2,
+            nx: 2 * beam::MAX_MODES + 4,
         }
     }
 

@@ -150,9 +150,10 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
         (w8[0] - 4.55418).abs() < 1e-5 && (w8[1] - 14.7585).abs() < 1e-4,
         "{w8:?}"
     );
-    // Outputs at rest: zero, tau = tau_in, and the tip accelerates at once
-    // (its feedthrough cᵀ M⁻¹ e_θ times tau_in), and so do the moments of
-    // the beam's inertial loads (without hub inertia the root's is tau).
+    // Outputs at rest: zero, tau = tau_in, and the moments of the beam's
+    // inertial loads respond at once (their feedthrough wᵀ M⁻¹ e_θ times
+    // tau_in; without hub inertia the root's is tau); the accelerometer's
+    // reading starts at rest, 0.
     assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.25]), OK);
     let (_, y) = inst.get_real(&OUTPUTS);
     let core = BeamSystem::new(&Parameters {
@@ -162,12 +163,7 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     .unwrap();
     let d = |o: Output| 0.25 * core.system().d[o.index()];
     let mut want = vec![0.0; OUTPUTS.len()];
-    for o in [
-        Output::Tau,
-        Output::RootMoment,
-        Output::TipAcceleration,
-        Output::GaugeMoment,
-    ] {
+    for o in [Output::Tau, Output::RootMoment, Output::GaugeMoment] {
         want[o.index()] = d(o);
     }
     assert_eq!(y, want);
@@ -757,14 +753,11 @@ fn a_step_the_model_cannot_compute_is_discarded_and_changes_nothing() {
     unsafe { assert_eq!((a.fmi2Terminate)(inst.c), OK) };
     let (s, y) = inst.get_real(&OUTPUTS);
     assert_eq!(y[..4], before[..4]);
-    // The tip acceleration under that torque overflows: it is not returned
-    // as infinity but discarded, by name.
-    assert_eq!(s, DISCARD);
-    assert!(log
-        .last()
-        .unwrap()
-        .message
-        .contains("tip_acceleration = inf"));
+    // Under that torque every output is finite: the moments see a fraction
+    // of it, the accelerometer's reading only through its filter's state
+    // (an output that overflows is discarded by name: model_exchange.rs).
+    assert_eq!(s, OK, "{:?}", log.last());
+    assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
 }
 
 #[test]

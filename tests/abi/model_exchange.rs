@@ -10,8 +10,12 @@ use flexible_beam::variables::*;
 use fmu_tests::{Instance, Library, LogStore, ERROR, OK};
 use nalgebra::{DMatrix, DVector};
 
-/// The size of the state vector: θ, q[1..20], q_dot[1..20], θ̇.
-const NX: usize = 2 * MAX_MODES + 2;
+/// The size of the state vector: θ, q[1..20], q_dot[1..20], θ̇, the
+/// accelerometer's reading and its rate.
+const NX: usize = 2 * MAX_MODES + 4;
+
+/// Where θ̇ is in the state vector.
+const THETA_DOT: usize = 1 + 2 * MAX_MODES;
 
 /// A Model Exchange instance with these parameters, in continuous-time mode.
 fn running(
@@ -49,7 +53,7 @@ fn some_state(n: usize) -> Vec<f64> {
         x[1 + k] = 1e-3 / (k + 1) as f64;
         x[1 + MAX_MODES + k] = -2e-2 / (k + 1) as f64;
     }
-    x[NX - 1] = -0.7;
+    x[THETA_DOT] = -0.7;
     x
 }
 
@@ -62,7 +66,7 @@ fn generalized(x: &[f64], n: usize) -> (DVector<f64>, DVector<f64>) {
         qd[k] = x[1 + MAX_MODES + k];
     }
     q[n] = x[0];
-    qd[n] = x[NX - 1];
+    qd[n] = x[THETA_DOT];
     (q, qd)
 }
 
@@ -122,7 +126,7 @@ fn the_derivatives_are_the_equations_of_motion() {
         let acc = accelerations(system.model(), &q, &qd, expected_tau);
         let n = n as usize;
         // θ' = θ̇ and q' = q̇ exactly: they are copies.
-        assert_eq!(dx[0], x[NX - 1]);
+        assert_eq!(dx[0], x[THETA_DOT]);
         for k in 0..MAX_MODES {
             assert_eq!(dx[1 + k], x[1 + MAX_MODES + k], "der(q[{}])", k + 1);
         }
@@ -139,7 +143,7 @@ fn the_derivatives_are_the_equations_of_motion() {
             );
         }
         assert!(
-            (dx[NX - 1] - acc[n]).abs() <= 1e-14 * scale,
+            (dx[THETA_DOT] - acc[n]).abs() <= 1e-14 * scale,
             "der(theta_dot)"
         );
         // Modes beyond n_modes: inert.
@@ -148,7 +152,60 @@ fn the_derivatives_are_the_equations_of_motion() {
         }
         // The same values through the derivative variables.
         let (_, v) = inst.get_real(&[Var::DerThetaDot.vr(), Var::DerQDot.vr(), Var::QDot.vr()]);
-        assert_eq!(v, vec![dx[NX - 1], dx[1 + MAX_MODES], dx[1]]);
+        assert_eq!(v, vec![dx[THETA_DOT], dx[1 + MAX_MODES], dx[1]]);
+    }
+}
+
+#[test]
+fn the_accelerometer_reads_the_tip_acceleration_through_its_filter() {
+    let lib = Library::load();
+    let reading = state_offset(Var::TipAcceleration).unwrap();
+    assert_eq!(state_offset(Var::DerTipAcceleration), Some(reading + 1));
+    for (n, tip_mass, bandwidth) in [(4, 0.1, None), (20, 0.0, Some(5.0))] {
+        let (inst, log) = lib.instantiate_me("me");
+        assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[n]), OK);
+        assert_eq!(inst.set_real(&[Var::TipMass.vr()], &[tip_mass]), OK);
+        if let Some(b) = bandwidth {
+            assert_eq!(inst.set_real(&[Var::AccelerometerBandwidth.vr()], &[b]), OK);
+        }
+        assert_eq!(inst.initialize_me(), OK, "{:?}", log.last());
+        let mut x = some_state(n as usize);
+        x[reading] = 0.25;
+        x[reading + 1] = -3.0;
+        assert_eq!(inst.set_continuous_states(&x), OK);
+        assert_eq!(inst.set_real(&[Var::TauIn.vr()], &[0.8]), OK);
+        let (s, dx) = inst.derivatives(NX);
+        assert_eq!(s, OK, "{:?}", log.last());
+        let (_, y) = inst.get_real(&[
+            Var::TipAcceleration.vr(),
+            Var::DerTipAcceleration.vr(),
+            Var::DerDerTipAcceleration.vr(),
+        ]);
+        // The output is the filter's state; its rate a copy.
+        assert_eq!((y[0], y[1]), (0.25, -3.0));
+        assert_eq!(dx[reading], -3.0);
+        assert_eq!(y[2], dx[reading + 1]);
+        // ä_m = ω² (a − a_m) − 2ζω ȧ_m, with a = (φ(L), L) · q̈ from M⁻¹(...).
+        let model = AssumedModesModel::new(&parameters(n, tip_mass, false)).unwrap();
+        let (q, qd) = generalized(&x, n as usize);
+        let (tip, acc) = (
+            model.tip_position_vector(),
+            accelerations(&model, &q, &qd, 0.8),
+        );
+        let a = tip.dot(&acc);
+        let magnitude = tip.abs().dot(&acc.abs());
+        let w = 2.0 * std::f64::consts::PI * bandwidth.unwrap_or(20.0);
+        let zeta = std::f64::consts::FRAC_1_SQRT_2;
+        let expected = w * w * (a - 0.25) + 2.0 * zeta * w * 3.0;
+        // The acceleration through the first-order form agrees with
+        // M⁻¹(...) to rounding (as above) of the sum of the terms'
+        // magnitudes (they cancel: at N = 20, 2e-15 of it is reached, 8e-13
+        // of a itself); ω² scales it.
+        assert!(
+            (dx[reading + 1] - expected).abs() <= 1e-14 * w * w * magnitude,
+            "n = {n}: {} vs {expected}",
+            dx[reading + 1]
+        );
     }
 }
 
@@ -175,7 +232,7 @@ fn the_outputs_are_functions_of_the_state() {
     ]);
     assert!((y[0] - tip).abs() < 1e-15, "{} vs {tip}", y[0]);
     assert!((y[1] - (l * x[0] + tip)).abs() < 1e-14);
-    assert_eq!((y[2], y[3]), (x[0], x[NX - 1]));
+    assert_eq!((y[2], y[3]), (x[0], x[THETA_DOT]));
     // The rigid reference link: its momentum is the beam's, so θ_r = θ +
     // Σ m_kθ q_k / m_θθ (from rest).
     let m = model.mass();
@@ -256,7 +313,7 @@ fn the_jacobian_is_the_linear_map_of_the_derivatives_and_outputs() {
             &[2.0, -1.0],
         );
         assert_eq!(s, OK);
-        let (rows, cols) = ([NX - 1, NX + 7], [0, NX]);
+        let (rows, cols) = ([THETA_DOT, NX + 7], [0, NX]);
         for (r, got) in rows.iter().zip(combined) {
             let e = 2.0 * j[(*r, cols[0])] - j[(*r, cols[1])];
             assert!((got - e).abs() <= 1e-14 * e.abs().max(1.0));
@@ -328,7 +385,7 @@ fn the_open_loop_jacobian_has_the_open_loop_poles() {
         1 + MAX_MODES,
         2 + MAX_MODES,
         3 + MAX_MODES,
-        NX - 1,
+        THETA_DOT,
     ]
     .to_vec();
     let a = DMatrix::from_fn(8, 8, |r, c| j[(keep[r], keep[c])]);
@@ -379,7 +436,13 @@ fn modes_beyond_n_modes_are_inert_and_nominals_scale_the_states() {
     let scales = beam::plant::state_space::physical_scales(&model);
     assert_eq!((nominal[1], nominal[2]), (scales[0], scales[1]));
     assert_eq!(nominal[1 + MAX_MODES], scales[3]);
-    assert_eq!((nominal[0], nominal[NX - 1]), (1.0, 1.0));
+    assert_eq!((nominal[0], nominal[THETA_DOT]), (1.0, 1.0));
+    // The accelerometer's: 1 m/s², and ω_a m/s³ for its rate.
+    let omega_a = 2.0 * std::f64::consts::PI * 20.0;
+    assert_eq!(
+        (nominal[THETA_DOT + 1], nominal[THETA_DOT + 2]),
+        (1.0, omega_a)
+    );
     let table = table();
     let q = &table.info().variables[Var::Q.row()];
     assert_eq!(nominal[1 + 10], q.nominal[10]);
@@ -454,10 +517,10 @@ fn bad_model_exchange_arguments_are_refused_naming_what_was_wrong() {
     };
     refused(
         inst.set_continuous_states(&x[..NX - 1]),
-        &["fmi2SetContinuousStates", "nx = 41", "42"],
+        &["fmi2SetContinuousStates", "nx = 43", "44"],
     );
     refused(inst.derivatives(3).0, &["fmi2GetDerivatives", "nx = 3"]);
-    refused(inst.continuous_states(43).0, &["nx = 43"]);
+    refused(inst.continuous_states(45).0, &["nx = 45"]);
     refused(inst.nominals(0).0, &["nx = 0"]);
     let mut bad = x.clone();
     bad[7] = f64::NAN;

@@ -458,7 +458,7 @@ const OK_ONLY: &[c_int] = &[OK];
 const UNSUPPORTED: &[c_int] = &[ERROR];
 
 /// The size of the state vector.
-const NX: usize = 2 * beam::MAX_MODES + 2;
+const NX: usize = 2 * beam::MAX_MODES + 4;
 
 fn calls() -> Vec<Call> {
     let c = |name, variable, legal, call| Call {

@@ -112,6 +112,42 @@ class BeamFEM:
         self.pdds = np.array(pdds)
         return np.array(qs), np.array(qdds)
 
+    def tip_acceleration(self, tau, times, bandwidth=None):
+        """The tip's tangential acceleration L theta'' + w''(L) at equally
+        spaced `times` from rest under a held torque `tau`, raw (bandwidth
+        None) or as the accelerometer of system.md reads it: through
+        a_m'' + sqrt(2) w a_m' + w^2 a_m = w^2 a, w = 2 pi bandwidth. Mode
+        by mode: the tip's share of mode j, c_j p_j'', drives a filter of
+        its own, each (p_j, p_j', a_m, a_m') stepped by its exact 4x4
+        transition; a_m is their sum (the filter is linear)."""
+        if bandwidth is None:
+            _, qdds = self.simulate(tau, times)
+            return qdds[:, self.tip] + self.p.L * qdds[:, -1]
+        V, omega = self.V, self.modes_omega
+        c = V[self.tip, :] + self.p.L * V[-1, :]
+        force = V[-1, :] * tau
+        damping = np.where(np.arange(len(omega)) == 0, 0.0, 2 * self.p.zeta * omega)
+        dt = times[1] - times[0]
+        wa = 2 * np.pi * bandwidth
+        transitions = np.zeros((len(omega), 5, 5))
+        for j, w in enumerate(omega):
+            a = np.zeros((5, 5))
+            a[0, 1] = 1.0
+            a[1, 0], a[1, 1], a[1, 4] = -w * w, -damping[j], force[j]
+            # The filter's input c_j p_j'' = c_j (f_j - d_j p_j' - w_j^2 p_j).
+            a[2, 3] = 1.0
+            a[3, 0], a[3, 1], a[3, 4] = -wa * wa * c[j] * w * w, -wa * wa * c[j] * damping[j], wa * wa * c[j] * force[j]
+            a[3, 2], a[3, 3] = -wa * wa, -np.sqrt(2.0) * wa
+            transitions[j] = linalg.expm(a * dt)
+        x = np.zeros((len(omega), 5))
+        x[:, 4] = 1.0
+        out = []
+        for k, _ in enumerate(times):
+            if k > 0:
+                x = np.einsum("jab,jb->ja", transitions, x)
+            out.append(np.sum(x[:, 2]))
+        return np.array(out)
+
     def moment_weights(self, eta):
         """The force-summation weights of the generalized accelerations at eta
         (eta at a node): int_eta^L rho (xi - eta) N_i dxi (+ the tip mass's),

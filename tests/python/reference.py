@@ -26,6 +26,7 @@ class Params:
     omega_r: float = 2.0
     basis: str = "clamped_payload"
     gauge_position: float = 0.5
+    accelerometer_bandwidth: float = 20.0
 
     def start_values(self):
         values = {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -162,8 +163,11 @@ class Reference:
         if p.control_enabled:
             K, _ = self.gains(A, B)
         J = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
-        # Extended state (x, theta_r, theta_r'), input u: tau = u - K x.
-        m = 2 * n + 2
+        # Extended state (x, theta_r, theta_r', a_m, a_m'), input u: tau =
+        # u - K x; the accelerometer (system.md) a second-order Butterworth
+        # low-pass of the tip's acceleration a = c^T q'', c = (phi_i(L), L):
+        # a_m'' = w^2 (a - a_m) - sqrt(2) w a_m', w = 2 pi bandwidth.
+        m = 2 * n + 4
         Az = np.zeros((m, m))
         Az[:2 * n, :2 * n] = A - np.outer(B, K)
         Az[2 * n, 2 * n + 1] = 1.0
@@ -171,6 +175,14 @@ class Reference:
         Bz = np.zeros(m)
         Bz[:2 * n] = B
         Bz[2 * n + 1] = 1.0 / J
+        w = 2.0 * np.pi * p.accelerometer_bandwidth
+        c = np.concatenate([self.tip, [p.L]])
+        a, ia = 2 * n + 2, 2 * n + 3
+        Az[a, ia] = 1.0
+        Az[ia, :2 * n] = w * w * (c @ Az[n:2 * n, :2 * n])
+        Az[ia, a] = -w * w
+        Az[ia, ia] = -np.sqrt(2.0) * w
+        Bz[ia] = w * w * (c @ Bz[n:2 * n])
         transitions = {}
 
         def transition(h):
@@ -195,7 +207,7 @@ class Reference:
             rows.append((t, p.L * q[-1] + deflection, deflection, q[-1], qd[-1],
                          tau - K @ z[:2 * n], p.L * z[2 * n],
                          self.root_weights @ qdd,
-                         p.L * qdd[-1] + self.tip @ qdd[:-1],
+                         z[a],
                          self.gauge_weights @ qdd,
                          self.M[-1, :] @ qd / self.M[-1, -1]))
         return np.array(rows)

@@ -79,9 +79,11 @@ def test_the_model_description_is_fmi3s_view_of_the_same_table(fmu3_path, fmu_pa
         assert len(dims) == 1 and dims[0].variable is n_modes, name
         assert v3[name].shape == (2,)
     assert v3["q_dot"].derivative is v3["q"] and v3["der(q_dot)"].derivative is v3["q_dot"]
-    # The states, exactly as many as the configured model has: 2 n_modes + 2.
-    assert md3.numberOfContinuousStates == 6
-    assert [d.variable.name for d in md3.derivatives] == ["theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)"]
+    # The states, exactly as many as the configured model has: 2 n_modes + 2
+    # and the accelerometer's two.
+    assert md3.numberOfContinuousStates == 8
+    assert [d.variable.name for d in md3.derivatives] == ["theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)",
+                                                          "der(tip_acceleration)", "der(tip_acceleration,2)"]
     # The same names, units and defaults as the FMI 2.0 FMU. A Float64's unit
     # is its declared type's (one type per unit, named after it).
     def unit(v):
@@ -201,25 +203,29 @@ def test_model_exchange_has_exactly_2n_plus_2_states(dir3, md3):
     fmu = FMU3Model(guid=md3.guid, unzipDirectory=dir3, modelIdentifier="FlexibleBeam", instanceName="me")
     fmu.instantiate()
     try:
-        assert fmu.getNumberOfContinuousStates() == 6
+        # 2 modes: theta, q, q_dot, theta_dot and the accelerometer's two.
+        assert fmu.getNumberOfContinuousStates() == 8
         fmu.enterConfigurationMode()
         fmu.setUInt64([vr["n_modes"]], [7])
         fmu.exitConfigurationMode()
         # Section 2.3.3: it must be called after a structural parameter changed.
-        assert fmu.getNumberOfContinuousStates() == 16
+        assert fmu.getNumberOfContinuousStates() == 18
         fmu.enterInitializationMode(startTime=0.0)
         fmu.exitInitializationMode()
         fmu.updateDiscreteStates()
         fmu.enterContinuousTimeMode()
-        nx = 16
+        nx = 18
         x = (ctypes.c_double * nx)()
         fmu.getContinuousStates(x, nx)
         assert list(x) == [0.0] * nx
         fmu.setFloat64([vr["tau_in"]], [TAU])
         dx = (ctypes.c_double * nx)()
         fmu.getContinuousStateDerivatives(dx, nx)
-        # At rest only the accelerations (the last 7 modes' and the hub's) move.
-        assert not any(dx[:8]) and all(v != 0.0 for v in dx[8:])
+        # At rest only the accelerations (the last 7 modes' and the hub's)
+        # move, and the accelerometer's reading's second derivative (its
+        # rate is at rest).
+        assert not any(dx[:8]) and all(v != 0.0 for v in dx[8:16])
+        assert dx[16] == 0.0 and dx[17] != 0.0
         nominal = (ctypes.c_double * nx)()
         fmu.getNominalsOfContinuousStates(nominal, nx)
         assert all(v > 0 for v in nominal)
@@ -248,9 +254,11 @@ class Me3:
         self.fmu.updateDiscreteStates()
         self.fmu.enterContinuousTimeMode()
         self.n = p.n_modes
-        self.nx = 2 * p.n_modes + 2
-        self.states = [self.vr[s] for s in ("theta", "q", "q_dot", "theta_dot")]
-        self.derivatives = [self.vr[s] for s in ("theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)")]
+        self.nx = 2 * p.n_modes + 4
+        self.states = [self.vr[s] for s in ("theta", "q", "q_dot", "theta_dot", "tip_acceleration",
+                                            "der(tip_acceleration)")]
+        self.derivatives = [self.vr[s] for s in ("theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)",
+                                                 "der(tip_acceleration)", "der(tip_acceleration,2)")]
 
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
@@ -275,9 +283,10 @@ def test_directional_and_adjoint_derivatives_are_the_models_jacobian(dir3, md3, 
         # The adjoint is seedᵀ J: the same matrix, built by rows.
         assert np.array_equal(np.array(rows), a)
         b = np.array(f.getDirectionalDerivative(inst.derivatives, [inst.vr["tau_in"]], [1.0], nx))
-        # Against the independent reference (states theta, q, q_dot, theta_dot; the
-        # reference orders q_1..q_N, theta, q'_1..q'_N, theta').
-        keep = [1 + k for k in range(n)] + [0] + [1 + n + k for k in range(n)] + [nx - 1]
+        # Against the independent reference (states theta, q, q_dot, theta_dot,
+        # then the accelerometer's; the reference's plant orders q_1..q_N,
+        # theta, q'_1..q'_N, theta').
+        keep = [1 + k for k in range(n)] + [0] + [1 + n + k for k in range(n)] + [2 * n + 1]
         a = a[np.ix_(keep, keep)]
         ref = Reference(p)
         a_ref, b_ref = ref.state_space()
@@ -290,10 +299,13 @@ def test_directional_and_adjoint_derivatives_are_the_models_jacobian(dir3, md3, 
             k, poles = ref.gains(a_ref, b_ref)
             computed = np.linalg.eigvals(a)
             assert max(np.min(np.abs(computed - z)) / max(abs(z), 1.0) for z in poles) < 1e-9
-        # Outputs with respect to the input: the feedthrough of the tip acceleration.
-        d = f.getDirectionalDerivative([inst.vr["tip_acceleration"]], [inst.vr["tau_in"]], [1.0])
+        # Outputs with respect to the input: the feedthrough of the gauge's
+        # moment (the accelerometer's reading has none: it is a state).
+        d = f.getDirectionalDerivative([inst.vr["gauge_moment"], inst.vr["tip_acceleration"]],
+                                       [inst.vr["tau_in"]], [1.0])
         if not closed:
-            assert d[0] == pytest.approx(ref.tip_acceleration_feedthrough(), rel=1e-9)
+            assert d[0] == pytest.approx(ref.feedthrough(ref.gauge_weights), rel=1e-9)
+        assert d[1] == 0.0
         # Wrong sizes are refused (nSensitivity must be the unknowns' element count).
         with pytest.raises(FMICallException):
             f.getDirectionalDerivative(inst.derivatives, inst.states, [1.0] * nx, nx - 1)

@@ -73,5 +73,7 @@ def test_model_exchange_with_forward_euler_converges_at_first_order(fmi_sim, fmu
     # First order: halving h halves the error (ratios 2.02 open, 2.00 closed reached).
     assert 1.9 < errors[0] / errors[1] < 2.1, errors
     # The error of forward Euler at h = 1e-4 over 1 s, relative to each
-    # output's peak: 1.6e-2 open loop (the rigid-body drift), 1.7e-3 closed.
-    assert errors[1] < (2e-2 if not closed else 2.5e-3), errors
+    # output's peak: 1.6e-2 open loop (the rigid-body drift), 6.0e-3 closed
+    # (the accelerometer's reading: its filter, at 126 rad/s, is the
+    # fastest motion of the closed loop; 1.7e-3 for the other outputs).
+    assert errors[1] < (2e-2 if not closed else 7e-3), errors

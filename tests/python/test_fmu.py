@@ -38,6 +38,8 @@ CONTRACT = {
     "drive": ("Enumeration", "parameter", "fixed", None, 1),
     "rel_tol": ("Real", "parameter", "fixed", "1", 1e-8),
     "theta_ddot_in": ("Real", "input", "continuous", "rad/s2", 0.0),
+    # Issue 22's accelerometer (system.md).
+    "accelerometer_bandwidth": ("Real", "parameter", "fixed", "Hz", 20.0),
     "tip_position": ("Real", "output", "continuous", "m", None),
     "tip_deflection": ("Real", "output", "continuous", "m", None),
     "theta": ("Real", "output", "continuous", "rad", None),
@@ -58,7 +60,7 @@ CONTRACT = {
 # SI exponents (kg, m, s, rad) of the units the contract uses.
 UNITS = {"m": (0, 1, 0, 0), "kg": (1, 0, 0, 0), "kg/m": (1, -1, 0, 0), "kg.m2": (1, 2, 0, 0),
          "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "m/s2": (0, 1, -2, 0), "rad": (0, 0, 0, 1),
-         "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1),
+         "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1), "Hz": (0, 0, -1, 0),
          "1": (0, 0, 0, 0)}
 
 STEP = 0.003
@@ -116,12 +118,12 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
     outputs = [u.variable.name for u in md.outputs]
     # The linear outputs (the reference's) and the envelope's measure.
     assert outputs == OUTPUTS + ["envelope"]
-    # tau = tau_in - K x, the tip acceleration and the moments (the inertial
-    # loads) see the input directly (system.md), the torque's or, with
-    # drive = motion, the hub's acceleration; the other knowns an output
-    # depends on are states.
+    # tau = tau_in - K x and the moments (the inertial loads) see the input
+    # directly (system.md), the torque's or, with drive = motion, the hub's
+    # acceleration; the accelerometer's reading is a state of its filter;
+    # the other knowns an output depends on are states.
     direct = {u.variable.name: [d.name for d in u.dependencies if d.causality == "input"] for u in md.outputs}
-    feedthrough = ("tau", "tip_acceleration", "root_moment", "gauge_moment")
+    feedthrough = ("tau", "root_moment", "gauge_moment")
     assert direct == {name: (["tau_in", "theta_ddot_in"] if name in feedthrough else []) for name in outputs}
     states = {d.variable.derivative.name for d in md.derivatives}
     for u in md.outputs:
@@ -408,14 +410,15 @@ def test_directional_derivative_through_fmpy(fmu_path):
     fmu, vr = started(fmu_path)
     outputs = [vr[name] for name in OUTPUTS]
     d = fmu.getDirectionalDerivative(outputs, [vr["tau_in"]], [1.0])
-    # tau = tau_in - K x: 1; the tip acceleration and the moments w^T M^-1 e
-    # (closed forms against the reference's quadrature at 1e-12 per entry:
-    # 3e-12 relative measured, 1e-10 allowed); without hub inertia the root
-    # moment's is 1 exactly; the others respond through the state.
+    # tau = tau_in - K x: 1; the moments w^T M^-1 e (closed forms against
+    # the reference's quadrature at 1e-12 per entry: 3e-12 relative
+    # measured, 1e-10 allowed); without hub inertia the root moment's is 1
+    # exactly; the accelerometer's reading and the others respond through
+    # the state.
     ref = Reference(Params(n_modes=4, control_enabled=True))
     assert d[:6] == [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     assert d[6] == 1.0
-    assert d[7] == pytest.approx(ref.tip_acceleration_feedthrough(), rel=1e-10)
+    assert d[7] == 0.0
     assert d[8] == pytest.approx(ref.feedthrough(ref.gauge_weights), rel=1e-10)
     assert d[9] == 0.0
     with pytest.raises(FMICallException):

@@ -18,7 +18,10 @@ from reference import OUTPUTS, Params, Reference
 TAU = 0.1
 STEP = 0.003
 MAX_MODES = 20
-NX = 2 * MAX_MODES + 2
+NX = 2 * MAX_MODES + 4
+# Where theta_dot and the accelerometer's two states are.
+THETA_DOT = 2 * MAX_MODES + 1
+ACCELEROMETER = [2 * MAX_MODES + 2, 2 * MAX_MODES + 3]
 
 CASES = [Params(n_modes=n, tip_mass=m, control_enabled=c)
          for n in (2, 6, 20) for m in (0.0, 0.1) for c in (False, True)]
@@ -47,10 +50,12 @@ def test_the_model_description_declares_both_interfaces(fmu_path):
     # fmpy reads completedIntegratorStepNotNeeded="true" as this flag.
     assert not me.needsCompletedIntegratorStep
     assert md.numberOfEventIndicators == 0
-    # The states, in the order of the derivatives: theta, q[1..20], q_dot[1..20], theta_dot.
+    # The states, in the order of the derivatives: theta, q[1..20], q_dot[1..20], theta_dot, and the
+    # accelerometer's reading and its rate.
     states = [d.variable.derivative.name for d in md.derivatives]
     assert states == (["theta"] + [f"q[{k}]" for k in range(1, 21)]
-                      + [f"q_dot[{k}]" for k in range(1, 21)] + ["theta_dot"])
+                      + [f"q_dot[{k}]" for k in range(1, 21)] + ["theta_dot", "tip_acceleration",
+                                                                  "der(tip_acceleration)"])
     nominal = {v.name: v.nominal for v in md.modelVariables}
     assert all(float(nominal[s]) > 0 for s in states if nominal[s] is not None)
 
@@ -87,7 +92,9 @@ def test_cvode_agrees_with_the_exact_co_simulation_to_its_tolerance(fmu_path, p)
 @pytest.mark.parametrize("p", CASES, ids=case_id)
 def test_forward_euler_agrees_at_first_order_in_the_step(fmu_path, p):
     reference = Reference(p)
-    w = reference.omega.max()
+    # The fastest motion: the top mode, or the accelerometer's filter
+    # (damping 1/sqrt(2)) when it is faster (at N = 2, 126 rad/s).
+    w = max(reference.omega.max(), 2 * np.pi * p.accelerometer_bandwidth)
     # Forward Euler is stable for |1 + h lambda| < 1: h < 2 zeta / omega for
     # the lightly damped open loop (zeta = 0.01), h < 1 / omega at zeta_c =
     # 0.5; first order shows once h omega is small (1/200 and 1/20 of 1).
@@ -158,7 +165,7 @@ class MeInstance:
 
 def reference_order(n):
     """Where the reference's coordinates (q_1 .. q_N, theta, q'_1 .. q'_N, theta') are in the FMU's state vector."""
-    return ([1 + k for k in range(n)] + [0] + [1 + MAX_MODES + k for k in range(n)] + [NX - 1])
+    return ([1 + k for k in range(n)] + [0] + [1 + MAX_MODES + k for k in range(n)] + [THETA_DOT])
 
 
 def design_poles(p, omega):
@@ -185,7 +192,7 @@ def test_the_jacobian_is_the_models_and_its_eigenvalues_are_its_poles(fmu_path, 
         keep = reference_order(n)
         a = j[np.ix_(keep, keep)]
         # The entries of modes beyond n_modes are inert: zero rows and columns.
-        inert = [i for i in range(NX) if i not in keep]
+        inert = [i for i in range(NX) if i not in keep + ACCELEROMETER]
         assert not np.any(j[inert, :]) and not np.any(j[:, inert]) and not np.any(b[inert])
         reference = Reference(p)
         a_ref, b_ref = reference.state_space()
@@ -210,6 +217,19 @@ def test_the_jacobian_is_the_models_and_its_eigenvalues_are_its_poles(fmu_path, 
             assert match(poles, flexible) < 1e-9
             # The frequencies the FMU reports, the same way (1.5e-10 reached, N = 20).
             assert np.allclose(omega, reference.omega, rtol=1e-9)
+            # The accelerometer (system.md): a_m' is its state's copy, and
+            # a_m'' = w^2 (c^T q'' - a_m) - sqrt(2) w a_m' with c = (phi_i(L), L)
+            # and q'' the reference's acceleration rows, to their accuracy.
+            w = 2 * np.pi * p.accelerometer_bandwidth
+            reading, rate = ACCELEROMETER
+            assert j[reading, rate] == 1.0 and np.count_nonzero(j[reading]) == 1
+            assert j[rate, reading] == pytest.approx(-w * w, rel=1e-15)
+            assert j[rate, rate] == pytest.approx(-np.sqrt(2) * w, rel=1e-15)
+            c = np.concatenate([reference.tip, [p.L]])
+            m = n + 1
+            row = w * w * (c @ a_ref[m:])
+            assert np.max(np.abs(j[rate, keep] - row)) <= 1e-9 * np.max(np.abs(row))
+            assert b[rate] == pytest.approx(w * w * (c @ b_ref[m:]), rel=1e-9)
         else:
             # Closed loop: the placed poles. Their sensitivity to rounding
             # grows with the gains: 5.3e-11 is reached with 6 modes, 2.3e-5

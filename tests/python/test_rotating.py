@@ -560,7 +560,7 @@ def test_fmi3_directional_and_adjoint_derivatives_are_the_stiffened_jacobian(fmu
     from fmpy.fmi3 import FMU3Model
     md = read_model_description(fmu3_path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    n, nx = 4, 10
+    n, nx = 4, 12
     fmu = FMU3Model(guid=md.guid, unzipDirectory=extract(fmu3_path), modelIdentifier="FlexibleBeam",
                     instanceName="rotating3-me")
     fmu.instantiate()
@@ -573,15 +573,18 @@ def test_fmi3_directional_and_adjoint_derivatives_are_the_stiffened_jacobian(fmu
     fmu.exitInitializationMode()
     fmu.updateDiscreteStates()
     fmu.enterContinuousTimeMode()
-    # The FMI 3.0 state layout: theta, q[1..n], q_dot[1..n], theta_dot.
+    # The FMI 3.0 state layout: theta, q[1..n], q_dot[1..n], theta_dot, the
+    # accelerometer's reading and its rate.
     x = np.zeros(nx)
-    x[0], x[-1] = 0.4, 0.8
+    x[0], x[2 * n + 1] = 0.4, 0.8
     x[1:n + 1] = [0.05 / (k + 1) ** 2 for k in range(n)]
     x[n + 1:2 * n + 1] = [0.02 / (k + 1) for k in range(n)]
+    x[2 * n + 2:] = [1.5, -20.0]
     fmu.setContinuousStates((ctypes.c_double * nx)(*x), nx)
     fmu.setFloat64([vr["tau_in"]], [0.3])
-    states = [vr[s] for s in ("theta", "q", "q_dot", "theta_dot")]
-    derivatives = [vr[s] for s in ("theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)")]
+    states = [vr[s] for s in ("theta", "q", "q_dot", "theta_dot", "tip_acceleration", "der(tip_acceleration)")]
+    derivatives = [vr[s] for s in ("theta_dot", "q_dot", "der(q_dot)", "der(theta_dot)", "der(tip_acceleration)",
+                                   "der(tip_acceleration,2)")]
     columns, rows = [], []
     for j in range(nx):
         seed = [0.0] * nx
@@ -591,12 +594,13 @@ def test_fmi3_directional_and_adjoint_derivatives_are_the_stiffened_jacobian(fmu
     fmu.freeInstance()
     a3 = np.array(columns).T
     assert np.array_equal(np.array(rows), a3)
-    # FMI 2.0 at the same state: its 42 states hold the n = 4 model's in
-    # theta, q[1..4], q_dot[1..4], theta_dot.
+    # FMI 2.0 at the same state: its 44 states hold the n = 4 model's in
+    # theta, q[1..4], q_dot[1..4], theta_dot and the accelerometer's.
     me = Me(fmu_path, n_modes=n, tip_mass=0.2, hub_inertia=0.5, stiffening=True)
     try:
         me.fmu.setReal([me.vr["tau_in"]], [0.3])
-        names = ["theta"] + [f"q[{k + 1}]" for k in range(n)] + [f"q_dot[{k + 1}]" for k in range(n)] + ["theta_dot"]
+        names = (["theta"] + [f"q[{k + 1}]" for k in range(n)] + [f"q_dot[{k + 1}]" for k in range(n)]
+                 + ["theta_dot", "tip_acceleration", "der(tip_acceleration)"])
         idx = [me.index[name] for name in names]
         x2 = np.zeros(me.nx)
         x2[idx] = x

@@ -1,4 +1,4 @@
-"""FlexibleBeam's bending moments (shared/spec/system.md): force summation
+"""FlexibleBeam's bending moments and accelerometer (shared/spec/system.md): force summation
 through fmpy against a converged finite-element model (fem_reference.py,
 which shares no code with the model or with reference.py), and against the
 mode-displacement sum it replaces, on the thesis step; the root moment is
@@ -135,3 +135,54 @@ def test_the_system_basis_converges_to_the_fem_at_the_sensors(fmu_path, fem):
         system, clamped = errors[0.5, "system", n], errors[0.5, "clamped_payload", n]
         assert all(system[k] <= 1.001 * clamped[k] for k in ("root", "gauge")), (n, system, clamped)
     assert errors[0.5, "system", 16]["root"] < 2e-6 and errors[0.5, "system", 16]["gauge"] < 1e-6
+
+
+def test_the_accelerometer_converges_to_the_fem_and_the_raw_acceleration_does_not(fmu_path):
+    """tip_acceleration is the tip's acceleration through the accelerometer's
+    second-order Butterworth filter (system.md, default 20 Hz): on the
+    thesis step, against the 200-element FEM's acceleration through the
+    same filter (fem_reference.py, mode by mode, exact), it converges in N
+    at both hubs; the raw acceleration (a 100 kHz filter: its lag, 2 us, is
+    below the 3 ms sampling) does not converge at the direct drive, where
+    every mode's hub residue is alike."""
+    ns = (2, 4, 8, 16)
+    errors, rows = {}, []
+    for hub in (0.0, 0.5):
+        fine = BeamFEM(Params(hub_inertia=hub), 200)
+        truth = fine.tip_acceleration(TAU, TIMES, 20.0)
+        coarse = BeamFEM(Params(hub_inertia=hub), 100).tip_acceleration(TAU, TIMES, 20.0)
+        # The FEM itself: 100 against 200 elements, 1.7e-4 m/s2 RMS at hub
+        # 0 (of a 1.9 m/s2 peak), 5.5e-7 at hub 0.5 (of 0.31).
+        assert rms(coarse, truth) < (3e-4 if hub == 0.0 else 1e-6), (hub, rms(coarse, truth))
+        for basis in ("clamped_payload", "system"):
+            for n in ns:
+                p = Params(n_modes=n, hub_inertia=hub, basis=basis)
+                r = simulate_fmu(fmu_path, start_values={**p.start_values(), "tau_in": TAU},
+                                 stop_time=TIMES[-1], output_interval=STEP, output=["tip_acceleration"])
+                errors[hub, basis, n] = rms(r["tip_acceleration"], truth)
+            rows.append(f"hub {hub} {basis:>15}: " + ", ".join(f"N {n} {errors[hub, basis, n]:.2e}" for n in ns))
+        raw = fine.tip_acceleration(TAU, TIMES)
+        for n in (2, 16):
+            p = Params(n_modes=n, hub_inertia=hub, basis="system", accelerometer_bandwidth=1e5)
+            r = simulate_fmu(fmu_path, start_values={**p.start_values(), "tau_in": TAU},
+                             stop_time=TIMES[-1], output_interval=STEP, output=["tip_acceleration"])
+            # From the first step on: at t = 0 the raw acceleration has
+            # jumped and the filter has not yet moved.
+            errors[hub, "raw", n] = rms(r["tip_acceleration"][1:], raw[1:])
+        rows.append(f"hub {hub}             raw: N 2 {errors[hub, 'raw', 2]:.2e}, N 16 {errors[hub, 'raw', 16]:.2e}"
+                    f" (peak {np.max(np.abs(raw)):.1f}; filtered peak {np.max(np.abs(truth)):.2f})")
+    print("\nRMS error of tip_acceleration against the 200-element FEM, thesis step (m/s2):\n" + "\n".join(rows))
+    for hub in (0.0, 0.5):
+        for basis in ("clamped_payload", "system"):
+            e = [errors[hub, basis, n] for n in ns]
+            assert all(b < a for a, b in zip(e, e[1:])), (hub, basis, e)
+    # Measured at N = 16: 9.1e-3 (clamped_payload) and 7.0e-3 (system) m/s2
+    # at hub 0, of a 1.9 m/s2 peak (from 0.56 and 0.45 at N = 2); 5.1e-6
+    # at hub 0.5, of 0.31 (both bases).
+    assert errors[0.0, "clamped_payload", 16] < 1e-2 and errors[0.0, "system", 16] < 8e-3
+    assert all(errors[0.5, b, 16] < 6e-6 for b in ("clamped_payload", "system"))
+    # The raw acceleration at the direct drive: 1.7 and 1.5 m/s2 at N = 2
+    # and 16, of a 27 m/s2 peak: no convergence. With the hub it converges
+    # (4.1e-2 to 2.5e-4), but slower than through the filter.
+    assert errors[0.0, "raw", 16] > 0.8 * errors[0.0, "raw", 2] > 1.0
+    assert errors[0.5, "raw", 16] < 1e-3 < errors[0.5, "raw", 2]

@@ -136,7 +136,7 @@ def run_cli(fmu_path, tmp_path, *grid):
 
 
 @pytest.mark.parametrize("spec, message", [
-    ("stiffness=1,2", "'stiffness' is not a parameter of FlexibleBeam (parameters: EI, L, basis"),
+    ("stiffness=1,2", "'stiffness' is not a parameter of FlexibleBeam (parameters: EI, L, accelerometer_bandwidth, basis"),
     ("n_modes=2.5", "n_modes = '2.5' is not an Integer"),
     ("control_enabled=maybe", "control_enabled = 'maybe' is not a Boolean"),
     ("basis=triangle", "basis = 'triangle' is not an item of Basis: allowed clamped_free (1), clamped_payload (2), system (3)"),

@@ -73,7 +73,10 @@ def gains(controller_path, params: Params, c: ControllerParams = ControllerParam
 
 
 def design_values(p: Params):
-    return {k: v for k, v in p.start_values().items() if k not in ("control_enabled",)}
+    """The plant's parameters the controller's design model has: not the
+    plant's own feedback, nor its accelerometer (the controller reads no
+    acceleration)."""
+    return {k: v for k, v in p.start_values().items() if k not in ("control_enabled", "accelerometer_bandwidth")}
 
 
 def test_the_controller_validates_and_declares_the_spec_interface(controller_path):

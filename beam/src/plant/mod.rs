@@ -1,11 +1,13 @@
 //! The plant: the flexible beam on its hub. Its shapes and their integrals
 //! (`shapes`, the frequency equations' roots in `roots`), the assumed-modes
 //! model (`assumed_modes`), its state space with the sensors (`state_space`)
-//! and exact stepping (`simulation`), the exact beam it is measured against
+//! and the tip accelerometer's filter (`accelerometer`), exact stepping
+//! (`simulation`), the exact beam it is measured against
 //! (`exact`), transfer functions (`transfer`), where the linear model holds
 //! (`validity`), and the rotation effects (`rotating`) with their
 //! integrator (`implicit`).
 
+pub mod accelerometer;
 pub mod assumed_modes;
 pub mod exact;
 pub mod implicit;

@@ -53,6 +53,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::params::interface_enum;
+use crate::plant::accelerometer::Accelerometer;
 use crate::plant::assumed_modes::AssumedModesModel;
 use crate::plant::state_space::{acceleration_outputs, Output, StateSpace};
 use crate::ModelError;
@@ -329,6 +330,19 @@ impl RotatingBeam {
         drive: Drive,
         input: f64,
     ) -> (DMatrix<f64>, DVector<f64>) {
+        let (_, _, c, d) = self.linearization(x, drive, input);
+        (c, d)
+    }
+
+    /// ẋ and the outputs linearized at `x`: (∂ẋ/∂x, ∂ẋ/∂input, ∂y/∂x,
+    /// ∂y/∂input), [`RotatingBeam::jacobian`] and
+    /// [`RotatingBeam::output_jacobian`] from one evaluation.
+    pub fn linearization(
+        &self,
+        x: &[f64],
+        drive: Drive,
+        input: f64,
+    ) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
         let n = self.n;
         let (a, b, dtau, dtau_du) = self.jacobian(x, drive, input);
         let mut c = self.sensors.kinematic.clone();
@@ -355,7 +369,18 @@ impl RotatingBeam {
         }
         c[(gauge, 2 * n + 1)] +=
             2.0 * rate * h.iter().zip(&x[..n]).map(|(h, q)| h * q).sum::<f64>();
-        (c, d)
+        (a, b, c, d)
+    }
+
+    /// The tip's tangential acceleration with the accelerations `acc`.
+    pub fn tip_acceleration(&self, acc: &Accelerations) -> f64 {
+        let n = self.n;
+        self.sensors
+            .accelerations
+            .iter()
+            .find(|(o, _)| *o == Output::TipAcceleration)
+            .map(|(_, w)| w.rows(0, n).dot(&acc.q) + w[n] * acc.theta)
+            .expect("the tip acceleration is an acceleration output")
     }
 
     /// Number of modes N.
@@ -631,4 +656,100 @@ impl crate::plant::implicit::System for Driven<'_> {
     fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
         self.beam.jacobian(x, self.drive, self.input).0
     }
+}
+
+/// The rotating beam with the tip accelerometer downstream: the state
+/// (q, θ, q̇, θ̇, a_m, ȧ_m), the last two the filter's
+/// ([`crate::plant::accelerometer`]), which puts out a_m as
+/// [`Output::TipAcceleration`].
+pub struct Measured<'a> {
+    /// The beam under its input.
+    pub driven: Driven<'a>,
+    /// The sensor.
+    pub accelerometer: Accelerometer,
+}
+
+impl Measured<'_> {
+    /// The beam's own states: 2N + 2.
+    fn plant(&self) -> usize {
+        2 * self.driven.beam.n + 2
+    }
+
+    /// The outputs at `x` (the reading for the tip acceleration).
+    pub fn outputs(&self, x: &[f64]) -> [f64; Output::ALL.len()] {
+        let (beam, m) = (self.driven.beam, self.plant());
+        let acc = beam.accelerations(&x[..m], self.driven.drive, self.driven.input);
+        let mut y = beam.outputs(&x[..m], &acc);
+        y[Output::TipAcceleration.index()] = x[m];
+        y
+    }
+
+    /// (∂ẋ/∂x, ∂ẋ/∂input, ∂y/∂x, ∂y/∂input) at `x`.
+    pub fn linearization(
+        &self,
+        x: &[f64],
+    ) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
+        let (beam, m) = (self.driven.beam, self.plant());
+        let (a, b, c, d) = beam.linearization(&x[..m], self.driven.drive, self.driven.input);
+        let (f, g) = self.accelerometer.matrices(1.0);
+        let row = Output::TipAcceleration.index();
+        let mut aa = DMatrix::zeros(m + 2, m + 2);
+        aa.view_mut((0, 0), (m, m)).copy_from(&a);
+        for j in 0..m {
+            aa[(m + 1, j)] = g[1] * c[(row, j)];
+        }
+        for (i, fi) in f.iter().enumerate() {
+            for (j, &fij) in fi.iter().enumerate() {
+                aa[(m + i, m + j)] = fij;
+            }
+        }
+        let mut bb = DVector::zeros(m + 2);
+        bb.rows_mut(0, m).copy_from(&b);
+        bb[m + 1] = g[1] * d[row];
+        let mut cc = DMatrix::zeros(c.nrows(), m + 2);
+        cc.view_mut((0, 0), (c.nrows(), m)).copy_from(&c);
+        cc.row_mut(row).fill(0.0);
+        cc[(row, m)] = 1.0;
+        let mut dd = d;
+        dd[row] = 0.0;
+        (aa, bb, cc, dd)
+    }
+}
+
+impl crate::plant::implicit::System for Measured<'_> {
+    fn dimension(&self) -> usize {
+        self.plant() + 2
+    }
+
+    fn rates(&self, x: &[f64], dx: &mut [f64]) {
+        let (beam, m) = (self.driven.beam, self.plant());
+        let n = beam.n;
+        let acc = beam.accelerations(&x[..m], self.driven.drive, self.driven.input);
+        dx[..n + 1].copy_from_slice(&x[n + 1..m]);
+        dx[n + 1..2 * n + 1].copy_from_slice(acc.q.as_slice());
+        dx[2 * n + 1] = acc.theta;
+        let reading = self
+            .accelerometer
+            .rates([x[m], x[m + 1]], beam.tip_acceleration(&acc));
+        dx[m..m + 2].copy_from_slice(&reading);
+    }
+
+    fn jacobian(&self, x: &[f64]) -> DMatrix<f64> {
+        self.linearization(x).0
+    }
+}
+
+/// [`integrator`] for [`Measured`]: the filter's reading and its rate
+/// each a group of their own, of nominal 1 m/s² and ω m/s³.
+pub fn measured_integrator(
+    model: &AssumedModesModel,
+    accelerometer: &Accelerometer,
+    rel_tol: f64,
+) -> crate::plant::implicit::Integrator {
+    let plant = integrator(model, rel_tol);
+    let mut scales = plant.scales.clone();
+    scales.extend([1.0, accelerometer.omega()]);
+    let mut groups = plant.groups.clone();
+    groups.extend([4, 5]);
+    crate::plant::implicit::Integrator::new(rel_tol, scales).with_groups(groups)
 }

@@ -5,11 +5,13 @@
 //! coordinates: the rigid-body pair and N independent damped oscillators)
 //! is stepped block by block, each with its own 2×2 transition and forced
 //! response: O(N) per step instead of the dense O(N²) product, equal to it
-//! to rounding.
+//! to rounding. So is one with a downstream tail of two states (a sensor's
+//! filter, [`crate::plant::accelerometer`]): each block adds its share to
+//! the tail's transition.
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector, Matrix3};
+use nalgebra::{Const, DMatrix, DVector, DimMin, Matrix3, Matrix5, SMatrix};
 
 use crate::plant::state_space::{Output, StateSpace};
 use crate::ModelError;
@@ -77,7 +79,9 @@ impl Discretization {
 }
 
 /// The exact transition of a system whose A is block diagonal in 2×2
-/// blocks: per block k (states 2k, 2k + 1), Φ_k (row-major) and Γ_k.
+/// blocks: per block k (states 2k, 2k + 1), Φ_k (row-major) and Γ_k; and
+/// of a downstream tail of two states ([`StateSpace::downstream_tail`]),
+/// when there is one.
 #[derive(Debug, Clone)]
 pub struct BlockDiscretization {
     /// The step size h (s).
@@ -86,20 +90,40 @@ pub struct BlockDiscretization {
     pub phi: Vec<[f64; 4]>,
     /// Γ_k = ∫₀ʰ e^{A_k s} ds B_k.
     pub gamma: Vec<[f64; 2]>,
+    /// The tail's transition, when the system has one.
+    pub tail: Option<TailDiscretization>,
+}
+
+/// The exact transition of a downstream tail y (two states) driven by the
+/// blocks x_k: y(t + h) = Φ_y y + Σ_k E_k x_k + Γ_y u.
+#[derive(Debug, Clone)]
+pub struct TailDiscretization {
+    /// Φ_y = e^{A_y h}, row-major.
+    pub phi: [f64; 4],
+    /// Per block, E_k (row-major): the tail's part of e^{[[A_k, 0], [T_k, A_y]] h}.
+    pub coupling: Vec<[f64; 4]>,
+    /// Γ_y: the input's effect, directly and through every block.
+    pub gamma: [f64; 2],
 }
 
 impl BlockDiscretization {
-    /// Exponential of each block's 3×3 augmented matrix. The system must be
-    /// block diagonal ([`StateSpace::is_block_diagonal`]).
+    /// Exponential of each block's 3×3 augmented matrix (and for a tail,
+    /// of the 5×5 one of each block with it: the tail is linear in what
+    /// drives it, so its response is the sum of the blocks'). The system
+    /// must be block diagonal, or so with a tail
+    /// ([`StateSpace::downstream_tail`]).
     pub fn new(system: &StateSpace, h: f64) -> Result<Self, ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError::InvalidStep(h));
         }
-        let blocks = system.order() / 2;
+        let tail = system.downstream_tail().ok_or_else(|| {
+            ModelError::Numerical("the system is not block diagonal: step it densely".into())
+        })?;
+        let blocks = (system.order() - tail) / 2;
+        let (a, b) = (&system.a, &system.b);
         let (mut phi, mut gamma) = (Vec::with_capacity(blocks), Vec::with_capacity(blocks));
         for k in 0..blocks {
             let (i, j) = (2 * k, 2 * k + 1);
-            let (a, b) = (&system.a, &system.b);
             let aug = Matrix3::new(
                 a[(i, i)] * h,
                 a[(i, j)] * h,
@@ -111,22 +135,102 @@ impl BlockDiscretization {
                 0.0,
                 0.0,
             );
-            // As for the dense step: refuse what overflows or would need
-            // an unbounded number of squarings.
-            if aug.iter().any(|v| !v.is_finite()) || aug.amax() > MAX_SCALED_NORM {
-                return Err(ModelError::InvalidStep(h));
-            }
-            let e = aug.exp();
-            if e.iter().any(|v| !v.is_finite()) {
-                return Err(ModelError::Numerical(format!(
-                    "state transition over h = {h} s is not finite"
-                )));
-            }
+            let e = exponential(aug, h)?;
             phi.push([e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]]);
             gamma.push([e[(0, 2)], e[(1, 2)]]);
         }
-        Ok(BlockDiscretization { h, phi, gamma })
+        let tail = (tail == 2)
+            .then(|| {
+                let y = 2 * blocks;
+                let own = Matrix3::new(
+                    a[(y, y)] * h,
+                    a[(y, y + 1)] * h,
+                    b[y] * h,
+                    a[(y + 1, y)] * h,
+                    a[(y + 1, y + 1)] * h,
+                    b[y + 1] * h,
+                    0.0,
+                    0.0,
+                    0.0,
+                );
+                let e = exponential(own, h)?;
+                let mut tail = TailDiscretization {
+                    phi: [e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]],
+                    coupling: Vec::with_capacity(blocks),
+                    gamma: [e[(0, 2)], e[(1, 2)]],
+                };
+                for k in 0..blocks {
+                    // States (x_k, y) and the input: the block drives the
+                    // tail; the tail's own input is counted once, above.
+                    let rows = [2 * k, 2 * k + 1, y, y + 1];
+                    let mut m = Matrix5::zeros();
+                    for (r, &i) in rows.iter().enumerate() {
+                        for (c, &j) in rows.iter().enumerate() {
+                            m[(r, c)] = a[(i, j)] * h;
+                        }
+                    }
+                    m[(0, 4)] = b[2 * k] * h;
+                    m[(1, 4)] = b[2 * k + 1] * h;
+                    // A fast mode beside a fast filter couples through
+                    // entries far apart in size: balanced first, as the
+                    // dense step is (unbalanced, 2e-11 of the state is lost
+                    // at N = 20, 2 kHz and h = 0.3 s; balanced 1e-13).
+                    let e = balanced_exponential(m, h)?;
+                    tail.coupling
+                        .push([e[(2, 0)], e[(2, 1)], e[(3, 0)], e[(3, 1)]]);
+                    tail.gamma[0] += e[(2, 4)];
+                    tail.gamma[1] += e[(3, 4)];
+                }
+                Ok::<_, ModelError>(tail)
+            })
+            .transpose()?;
+        Ok(BlockDiscretization {
+            h,
+            phi,
+            gamma,
+            tail,
+        })
     }
+}
+
+/// [`exponential`] of D⁻¹ M D ([`balance`]), transformed back.
+fn balanced_exponential<const D: usize>(
+    m: SMatrix<f64, D, D>,
+    h: f64,
+) -> Result<SMatrix<f64, D, D>, ModelError>
+where
+    Const<D>: DimMin<Const<D>, Output = Const<D>>,
+{
+    let mut dense = DMatrix::from_column_slice(D, D, m.as_slice());
+    let d = balance(&mut dense);
+    let mut e = exponential(SMatrix::<f64, D, D>::from_column_slice(dense.as_slice()), h)?;
+    for j in 0..D {
+        for i in 0..D {
+            e[(i, j)] *= d[i] / d[j];
+        }
+    }
+    Ok(e)
+}
+
+/// e^M of a small scaled block M = A h, refusing what overflows or would
+/// need an unbounded number of squarings (as the dense step does).
+fn exponential<const D: usize>(
+    m: SMatrix<f64, D, D>,
+    h: f64,
+) -> Result<SMatrix<f64, D, D>, ModelError>
+where
+    Const<D>: DimMin<Const<D>, Output = Const<D>>,
+{
+    if m.iter().any(|v| !v.is_finite()) || m.amax() > MAX_SCALED_NORM {
+        return Err(ModelError::InvalidStep(h));
+    }
+    let e = m.exp();
+    if e.iter().any(|v| !v.is_finite()) {
+        return Err(ModelError::Numerical(format!(
+            "state transition over h = {h} s is not finite"
+        )));
+    }
+    Ok(e)
 }
 
 /// A cached transition: dense, or per 2×2 block.
@@ -233,10 +337,11 @@ impl Clone for Simulator {
 
 impl Simulator {
     /// At rest (x = 0) at t = 0; stepped block by block when the system is
-    /// block diagonal ([`StateSpace::is_block_diagonal`]).
+    /// block diagonal, with or without a downstream tail
+    /// ([`StateSpace::downstream_tail`]).
     pub fn new(system: impl Into<Arc<StateSpace>>) -> Self {
         let system = system.into();
-        let blocks = system.is_block_diagonal();
+        let blocks = system.downstream_tail().is_some();
         Self::with_steps(system, blocks)
     }
 
@@ -323,6 +428,18 @@ impl Simulator {
                 {
                     next[0] = phi[0] * x[0] + phi[1] * x[1] + gamma[0] * u;
                     next[1] = phi[2] * x[0] + phi[3] * x[1] + gamma[1] * u;
+                }
+                if let Some(tail) = &d.tail {
+                    let y = 2 * d.phi.len();
+                    let (phi, gamma) = (&tail.phi, &tail.gamma);
+                    let mut y0 = phi[0] * x[y] + phi[1] * x[y + 1] + gamma[0] * u;
+                    let mut y1 = phi[2] * x[y] + phi[3] * x[y + 1] + gamma[1] * u;
+                    for (e, x) in tail.coupling.iter().zip(x.chunks_exact(2)) {
+                        y0 += e[0] * x[0] + e[1] * x[1];
+                        y1 += e[2] * x[0] + e[3] * x[1];
+                    }
+                    next[y] = y0;
+                    next[y + 1] = y1;
                 }
             }
         }

@@ -228,9 +228,28 @@ impl StateSpace {
     /// the open loop in modal coordinates is: every entry outside the
     /// blocks exactly zero.
     pub fn is_block_diagonal(&self) -> bool {
+        self.downstream_tail() == Some(0)
+    }
+
+    /// Whether A is block diagonal in 2×2 blocks but for a tail of its
+    /// last two states that may depend on every state and drives none of
+    /// the others (a sensor's filter downstream of the plant,
+    /// [`crate::plant::accelerometer`]): Some(0) when it is block diagonal,
+    /// Some(2) with such a tail, None otherwise.
+    pub fn downstream_tail(&self) -> Option<usize> {
         let n = self.order();
-        n.is_multiple_of(2)
-            && (0..n).all(|j| (0..n).all(|i| i / 2 == j / 2 || self.a[(i, j)] == 0.0))
+        if !n.is_multiple_of(2) {
+            return None;
+        }
+        let head_is_diagonal =
+            |m: usize| (0..n).all(|j| (0..m).all(|i| i / 2 == j / 2 || self.a[(i, j)] == 0.0));
+        if head_is_diagonal(n) {
+            Some(0)
+        } else if n >= 2 && head_is_diagonal(n - 2) {
+            Some(2)
+        } else {
+            None
+        }
     }
 
     /// The same system in the coordinates z = T x (T invertible):

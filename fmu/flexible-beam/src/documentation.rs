@@ -96,7 +96,15 @@ diag(m<sub>k</sub>) + J s s<sup>T</sup>, s<sub>k</sub> = Y<sub>k</sub>'(0), J th
 (rho L&sup3;/3 + tip_mass L&sup2; + hub_inertia) &theta;<sub>r</sub>'' = &tau;, the tip of a rigid link
 under the same torque, and the sensors a rig has: the bending moments <code>root_moment</code> at the clamped root
 and <code>gauge_moment</code> at <code>gauge_position</code> (m from the root, default 0.1 L), what strain gauges
-read, and <code>tip_acceleration</code> = d&sup2;/dt&sup2; (L &theta; + u(L, t)), what a tip accelerometer reads.</p>
+read, and <code>tip_acceleration</code>, what a tip accelerometer reads: the tip's tangential acceleration
+a = d&sup2;/dt&sup2; (L &theta; + u(L, t)) through a second-order Butterworth low-pass of cut-off
+<code>accelerometer_bandwidth</code> (default 20 Hz), a<sub>m</sub>'' + &radic;2 &omega;<sub>a</sub> a<sub>m</sub>' +
+&omega;<sub>a</sub>&sup2; a<sub>m</sub> = &omega;<sub>a</sub>&sup2; a, &omega;<sub>a</sub> = 2&pi; &times; bandwidth, whose
+two states (<code>tip_acceleration</code> and <code>der(tip_acceleration)</code>, at rest at the start) follow the
+plant's. The acceleration itself does not converge in N at the direct drive (every mode's hub residue is alike:
+against a 200-element FEM under the thesis step it errs by 1.5 m/s&sup2; RMS at N = 16, of a 27 m/s&sup2; peak); through
+the filter mode k weighs (&omega;<sub>a</sub>/&omega;<sub>k</sub>)&sup2; and the reading converges (7.0e-3 m/s&sup2; at
+N = 16 in the <code>system</code> basis, of a 1.9 m/s&sup2; peak).</p>
 <p>The moments are computed by force summation (the mode-acceleration method): the moment about the section of the
 inertial loads of the beam beyond it and of the payload,
 M(&eta;) = &int;<sub>&eta;</sub><sup>L</sup> &rho; (&xi; &minus; &eta;) a(&xi;) d&xi; + tip_mass (L &minus; &eta;) a(L),
@@ -106,8 +114,9 @@ At the root this is exactly &tau; &minus; <code>hub_inertia</code> &theta;'' at 
 with the thesis's hub_inertia = 0 the root moment is the torque), and under a steady angular acceleration it is the
 exact load at every section. The mode-displacement sum EI &Sigma; &phi;<sub>i</sub>''(&eta;) q<sub>i</sub>, the curvature
 of the truncated expansion, converges slowly (a second derivative of the assumed shapes: at the root 4.6e-3 off at
-N = 2, 2.4e-5 at N = 12 under a steady torque) and is not used. The moments and the tip acceleration (like &tau;)
-depend on <code>tau_in</code> directly, as <code>ModelStructure</code> says; every value is exact at communication
+N = 2, 2.4e-5 at N = 12 under a steady torque) and is not used. The moments (like &tau;)
+depend on <code>tau_in</code> directly, as <code>ModelStructure</code> says, the accelerometer's reading through its
+filter only; every value is exact at communication
 points.</p>
 
 <h2>Where the linear model holds</h2>

@@ -7,7 +7,7 @@
 //! Co-Simulation steps the scaled modal state exactly ([`beam::Simulator`]);
 //! Model Exchange serves the physical state (θ, q, q̇, θ̇) of
 //! [`beam::BeamSystem::physical_system`] and its derivative. The
-//! state vector has the size of the largest model (`n_modes` = 20, 42
+//! state vector has the size of the largest model (`n_modes` = 20, 44
 //! values): the entries of modes beyond `n_modes` are inert, with zero
 //! derivative and no effect on anything else.
 //!
@@ -25,8 +25,9 @@ pub mod variables;
 use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
-use beam::plant::implicit::Integrator;
-use beam::plant::rotating::{Drive, Driven, RotatingBeam, RotationModel};
+use beam::plant::accelerometer::Accelerometer;
+use beam::plant::implicit::{Integrator, System};
+use beam::plant::rotating::{Drive, Driven, Measured, RotatingBeam, RotationModel};
 use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
@@ -38,8 +39,9 @@ use nalgebra::{DMatrix, DVector};
 
 use variables::*;
 
-/// The size of the state vector: every mode of the largest model, with θ and θ̇.
-const STATE_COUNT: usize = 2 * beam::MAX_MODES + 2;
+/// The size of the state vector: every mode of the largest model, with θ
+/// and θ̇, and the accelerometer's reading and its rate.
+const STATE_COUNT: usize = 2 * beam::MAX_MODES + 4;
 
 /// Inside a Co-Simulation step longer than this fraction of the first
 /// flexible period, the validity envelope is also checked at points this
@@ -66,6 +68,8 @@ pub struct FlexibleBeam {
     d: [f64; Output::ALL.len()],
     /// Where the linear model holds (`shared/spec/system.md`).
     envelope: Envelope,
+    /// The tip accelerometer, whose two states follow the plant's.
+    accelerometer: Accelerometer,
     /// Whether the run has left the envelope (it is reported once).
     warned: bool,
     /// The rotating beam's equations, with `stiffening` or `drive = motion`.
@@ -78,11 +82,14 @@ pub struct FlexibleBeam {
 struct Nonlinear {
     beam: Arc<RotatingBeam>,
     drive: Drive,
+    /// The tip accelerometer, integrated with the beam.
+    accelerometer: Accelerometer,
     /// Whether the rotation effects are kept (else the linear equations
     /// under the motion drive).
     stiffening: bool,
-    /// Co-Simulation: the physical coordinates z = (q, θ, q̇, θ̇) (Model
-    /// Exchange keeps them in the state vector).
+    /// Co-Simulation: the physical coordinates z = (q, θ, q̇, θ̇) and the
+    /// accelerometer's (a_m, ȧ_m) (Model Exchange keeps them in the state
+    /// vector).
     z: Vec<f64>,
     /// Co-Simulation: the time of `z`.
     time: f64,
@@ -160,16 +167,27 @@ impl Nonlinear {
         }
     }
 
+    /// The beam and its accelerometer under the input `input`.
+    fn measured(&self, input: f64) -> Measured<'_> {
+        Measured {
+            driven: Driven {
+                beam: &self.beam,
+                drive: self.drive,
+                input,
+            },
+            accelerometer: self.accelerometer,
+        }
+    }
+
     /// The outputs at `z` under the input of `values`.
     fn outputs(&self, z: &[f64], values: &Values) -> [f64; Output::ALL.len()] {
-        let acc = self.beam.accelerations(z, self.drive, self.input(values));
-        self.beam.outputs(z, &acc)
+        self.measured(self.input(values)).outputs(z)
     }
 
     /// ż at `z` under the input of `values`.
     fn rates(&self, z: &[f64], values: &Values) -> Vec<f64> {
         let mut dz = vec![0.0; z.len()];
-        self.beam.rates(z, self.drive, self.input(values), &mut dz);
+        self.measured(self.input(values)).rates(z, &mut dz);
         dz
     }
 
@@ -187,8 +205,7 @@ impl Nonlinear {
             .as_ref()
             .is_some_and(|l| l.at[..z.len()] == *z && l.at[z.len()] == input);
         if !fresh {
-            let (a, b, _, _) = self.beam.jacobian(z, self.drive, input);
-            let (c, d) = self.beam.output_jacobian(z, self.drive, input);
+            let (a, b, c, d) = self.measured(input).linearization(z);
             let mut at = z.to_vec();
             at.push(input);
             *cache = Some(Linearization { at, a, b, c, d });
@@ -198,7 +215,9 @@ impl Nonlinear {
 
     /// The envelope's verdict at `z`.
     fn check(&self, envelope: &Envelope, z: &[f64]) -> Option<Excursion> {
-        let y = self.beam.kinematic_outputs(z);
+        let y = self
+            .beam
+            .kinematic_outputs(&z[..2 * self.beam.n_modes() + 2]);
         let rate = y[Output::BeamRate.index()];
         let deflection = y[Output::TipDeflection.index()];
         if self.stiffening {
@@ -217,11 +236,7 @@ impl Nonlinear {
         h: f64,
         envelope: Option<(&Envelope, f64)>,
     ) -> Result<Option<Excursion>, String> {
-        let system = Driven {
-            beam: &self.beam,
-            drive: self.drive,
-            input: self.input(values),
-        };
+        let system = self.measured(self.input(values));
         let mut z = self.z.clone();
         let mut integrator = self.integrator.clone();
         let mut excursion = None;
@@ -265,8 +280,9 @@ impl Nonlinear {
     }
 }
 
-/// The system in physical coordinates z = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇), and
-/// where each of them is in the state vector.
+/// The system in physical coordinates z = (q₁ … q_N, θ, q̇₁ … q̇_N, θ̇, a_m,
+/// ȧ_m), the last two the accelerometer's, and where each of them is in the
+/// state vector.
 struct Physical {
     system: StateSpace,
     /// Per physical coordinate, its position in the state vector.
@@ -277,18 +293,20 @@ struct Physical {
 }
 
 impl Physical {
-    fn new(system: &BeamSystem) -> Self {
+    fn new(system: &BeamSystem, accelerometer: &Accelerometer) -> Self {
         let model = system.model();
         let n = model.n_modes();
-        let physical = system.physical_system();
+        let physical = accelerometer.instrument(&system.physical_system());
         let offset = |v: Var| state_offset(v).expect("a state");
-        let mut position = vec![0; 2 * n + 2];
+        let mut position = vec![0; 2 * n + 4];
         for k in 0..n {
             position[k] = offset(Var::Q) + k;
             position[n + 1 + k] = offset(Var::QDot) + k;
         }
         position[n] = offset(Var::Theta);
         position[2 * n + 1] = offset(Var::ThetaDot);
+        position[2 * n + 2] = offset(Var::TipAcceleration);
+        position[2 * n + 3] = offset(Var::DerTipAcceleration);
         let mut coordinate = [None; STATE_COUNT];
         for (z, &p) in position.iter().enumerate() {
             coordinate[p] = Some(z);
@@ -326,6 +344,7 @@ impl Clone for FlexibleBeam {
             cx: self.cx,
             d: self.d,
             envelope: self.envelope,
+            accelerometer: self.accelerometer,
             warned: self.warned,
             nonlinear: self.nonlinear.clone(),
         }
@@ -340,6 +359,7 @@ impl Clone for FlexibleBeam {
         self.cx = source.cx;
         self.d = source.d;
         self.envelope = source.envelope;
+        self.accelerometer = source.accelerometer;
         self.warned = source.warned;
         self.nonlinear.clone_from(&source.nonlinear);
     }
@@ -491,7 +511,7 @@ impl FlexibleBeam {
         let mut cx = [0.0; Output::ALL.len()];
         match &self.x {
             None => {
-                let c = self.system.system().c.as_slice();
+                let c = self.simulator.system().c.as_slice();
                 for (column, &x) in c
                     .chunks_exact(Output::ALL.len())
                     .zip(self.simulator.state().iter())
@@ -515,7 +535,8 @@ impl FlexibleBeam {
     }
 
     fn physical(&self) -> &Physical {
-        self.physical.get_or_init(|| Physical::new(&self.system))
+        self.physical
+            .get_or_init(|| Physical::new(&self.system, &self.accelerometer))
     }
 
     /// The physical coordinates z at the current state.
@@ -529,8 +550,17 @@ impl FlexibleBeam {
             None => match &self.nonlinear {
                 Some(nl) => DVector::from_column_slice(&nl.z),
                 None => {
-                    beam::plant::state_space::physical_from_modal(self.system.model())
-                        * self.simulator.state()
+                    // The plant's modal state to (q, θ, q̇, θ̇); the
+                    // accelerometer's (a_m, ȧ_m / ω_a) to (a_m, ȧ_m).
+                    let x = self.simulator.state();
+                    let m = x.len() - 2;
+                    let plant = beam::plant::state_space::physical_from_modal(self.system.model())
+                        * x.rows(0, m);
+                    let mut z = DVector::zeros(m + 2);
+                    z.rows_mut(0, m).copy_from(&plant);
+                    z[m] = x[m];
+                    z[m + 1] = x[m + 1] * self.accelerometer.omega();
+                    z
                 }
             },
         }
@@ -658,6 +688,8 @@ impl Model for FlexibleBeam {
         let (start_time, interface) = (context.start_time, context.interface);
         let params = Self::parameters(values)?;
         let rotation = Rotation::from_values(values)?;
+        let accelerometer = Accelerometer::new(values.real(Var::AccelerometerBandwidth.vr()))
+            .map_err(|e| e.to_string())?;
         let system = BeamSystem::new(&params).map_err(|e| e.to_string())?;
         let nonlinear = if rotation.is_nonlinear() {
             let which = if rotation.stiffening {
@@ -682,16 +714,21 @@ impl Model for FlexibleBeam {
                 hub_share: beam.hub_share(&vec![0.0; n]),
                 beam: Arc::new(beam),
                 drive: rotation.drive,
+                accelerometer,
                 stiffening: rotation.stiffening,
-                z: vec![0.0; 2 * n + 2],
+                z: vec![0.0; 2 * n + 4],
                 time: start_time,
-                integrator: beam::plant::rotating::integrator(system.model(), rotation.rel_tol),
+                integrator: beam::plant::rotating::measured_integrator(
+                    system.model(),
+                    &accelerometer,
+                    rotation.rel_tol,
+                ),
                 linearization: RefCell::new(None),
             })
         } else {
             None
         };
-        let mut simulator = system.simulator();
+        let mut simulator = Simulator::new(accelerometer.instrument_scaled(system.system()));
         // On the master's clock, so that the step cache's tolerance follows
         // the resolution of the master's time points.
         let rest = DVector::zeros(simulator.state().len());
@@ -699,7 +736,7 @@ impl Model for FlexibleBeam {
             .set(start_time, &rest)
             .map_err(|e| e.to_string())?;
         let mut d = [0.0; Output::ALL.len()];
-        d.copy_from_slice(system.system().d.as_slice());
+        d.copy_from_slice(simulator.system().d.as_slice());
         let mut model = FlexibleBeam {
             cx: [0.0; Output::ALL.len()],
             d,
@@ -711,6 +748,7 @@ impl Model for FlexibleBeam {
                 Interface::CoSimulation => None,
             },
             envelope: Envelope::new(&params),
+            accelerometer,
             warned: false,
             nonlinear,
         };
@@ -961,7 +999,9 @@ impl Model for FlexibleBeam {
     /// configuration; the model description's for modes beyond `n_modes`.
     fn nominals(&self, out: &mut [f64]) {
         let physical = self.physical();
-        let scales = beam::plant::state_space::physical_scales(self.system.model());
+        let mut scales = beam::plant::state_space::physical_scales(self.system.model());
+        // The reading's: 1 m/s², and its rate at the filter's frequency.
+        scales.extend([1.0, self.accelerometer.omega()]);
         for (z, &p) in physical.position.iter().enumerate() {
             out[p] = scales[z];
         }

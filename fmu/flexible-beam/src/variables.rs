@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use beam::plant::accelerometer::DEFAULT_BANDWIDTH;
 use beam::plant::rotating::Drive;
 use beam::{BeamSystem, Output, Parameters};
 use fmi_core::{
@@ -60,6 +61,19 @@ const EVERYTHING: [ValueReference; 6] = [
     Var::ThetaDot.vr(),
 ];
 
+/// [`EVERYTHING`] and the accelerometer's states: what the reading's
+/// second derivative depends on.
+const MEASURED: [ValueReference; 8] = {
+    let mut vrs = [Var::DerTipAcceleration.vr(); 8];
+    let mut i = 0;
+    while i < EVERYTHING.len() {
+        vrs[i] = EVERYTHING[i];
+        i += 1;
+    }
+    vrs[6] = Var::TipAcceleration.vr();
+    vrs
+};
+
 /// The inputs, the drive and the inertial parameters: the initial
 /// dependencies of an acceleration and of the torque (the FMU starts at
 /// rest: M z̈ = e_θ τ, or z̈_θ = theta_ddot_in).
@@ -75,10 +89,11 @@ const fn inertial_and_input() -> [ValueReference; 9] {
     vrs
 }
 
-/// [`inertial_and_input`] with the gauge's position: the initial
-/// dependencies of the gauge's bending moment.
-const fn inertial_input_and_gauge() -> [ValueReference; 10] {
-    let mut vrs = [Var::GaugePosition.vr(); 10];
+/// [`inertial_and_input`] with one more parameter: the initial dependencies
+/// of the gauge's bending moment (its position) and of the accelerometer's
+/// reading's second derivative (its cut-off: at rest, ω_a² a).
+const fn inertial_input_and(parameter: Var) -> [ValueReference; 10] {
+    let mut vrs = [parameter.vr(); 10];
     let base = inertial_and_input();
     let mut i = 0;
     while i < base.len() {
@@ -137,10 +152,10 @@ fmi_core::variables! {
             .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
         RootMoment => Variable::output("root_moment", "Bending moment at the clamped root by force summation (the moment of the inertial loads of beam and payload), tau - hub_inertia theta_ddot: what a strain gauge at the hub reads").unit("N.m")
             .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
-        TipAcceleration => Variable::output("tip_acceleration", "Absolute tangential acceleration of the tip, d2/dt2 (L theta + u(L, t)): what a tip accelerometer reads").unit("m/s2")
-            .depends_on(on(&EVERYTHING)).initially(on(&inertial_and_input())),
+        TipAcceleration => Variable::output("tip_acceleration", "The tip accelerometer's reading: the absolute tangential acceleration of the tip, d2/dt2 (L theta + u(L, t)), through a second-order Butterworth low-pass of cut-off accelerometer_bandwidth (a continuous state, 0 at the start)").unit("m/s2")
+            .depends_on(on(&[Var::TipAcceleration.vr()])),
         GaugeMoment => Variable::output("gauge_moment", "Bending moment at gauge_position by force summation (the moment about it of the inertial loads of the beam beyond it and of the payload): what a strain gauge on the beam reads").unit("N.m")
-            .depends_on(on(&EVERYTHING)).initially(on(&inertial_input_and_gauge())),
+            .depends_on(on(&EVERYTHING)).initially(on(&inertial_input_and(Var::GaugePosition))),
         BeamRate => Variable::output("beam_rate", "The beam's rate: its angular momentum over its rigid inertia, the rate of rigid_tip_position / L (what the validity envelope watches; the hub rate in a steady spin)").unit("rad/s")
             .depends_on(on(&[Var::QDot.vr(), Var::ThetaDot.vr()])),
         RateLimit => Variable::calculated_parameter("rate_limit", "Validity envelope: the largest |beam_rate| of the linear model's range, a quarter of the hub-locked first frequency (the frequencies then err by about 1 %)").unit("rad/s")
@@ -166,6 +181,13 @@ fmi_core::variables! {
         ThetaDdotIn => Variable::input("theta_ddot_in", 0.0, "drive = motion: the hub's angular acceleration, held over each step (theta_dot and theta integrate it); unused with drive = torque").unit("rad/s2"),
         Envelope => Variable::output("envelope", "Validity envelope: the larger of |beam_rate| / rate_limit and |tip_deflection| / deflection_limit (with stiffening the deflection's alone); above 1 the run is outside the model's range").unit("1")
             .depends_on(on(&[Var::Q.vr(), Var::QDot.vr(), Var::ThetaDot.vr()])),
+        AccelerometerBandwidth => Variable::parameter("accelerometer_bandwidth", DEFAULT_BANDWIDTH, "Cut-off frequency of the tip accelerometer (> 0): tip_acceleration is the tip's acceleration through a second-order Butterworth low-pass, -3 dB there").unit("Hz"),
+        DerTipAcceleration => Variable::local("der(tip_acceleration)", "Rate of the accelerometer's reading: a continuous state, the derivative of tip_acceleration").unit("m/s3")
+            .derivative_of(Var::TipAcceleration.vr())
+            .depends_on(on(&[Var::DerTipAcceleration.vr()])),
+        DerDerTipAcceleration => Variable::local("der(tip_acceleration,2)", "Second derivative of the accelerometer's reading, omega_a^2 (a - tip_acceleration) - 2 zeta_a omega_a der(tip_acceleration), with a the tip's acceleration").unit("m/s4")
+            .derivative_of(Var::DerTipAcceleration.vr())
+            .depends_on(on(&MEASURED)).initially(on(&inertial_input_and(Var::AccelerometerBandwidth))),
     }
 }
 
@@ -236,14 +258,17 @@ pub const fn outputs() -> [ValueReference; Output::ALL.len()] {
 }
 
 /// Where a continuous state's values start in the state vector: the states
-/// in the order of their derivatives in the table (θ, q, q̇, θ̇; a test checks
-/// this against the table).
+/// in the order of their derivatives in the table (θ, q, q̇, θ̇, then the
+/// accelerometer's reading and its rate; a test checks this against the
+/// table).
 pub const fn state_offset(v: Var) -> Option<usize> {
     match v {
         Var::Theta => Some(0),
         Var::Q => Some(1),
         Var::QDot => Some(1 + N),
         Var::ThetaDot => Some(1 + 2 * N),
+        Var::TipAcceleration => Some(2 + 2 * N),
+        Var::DerTipAcceleration => Some(3 + 2 * N),
         _ => None,
     }
 }
@@ -255,6 +280,8 @@ pub const fn derivative_offset(v: Var) -> Option<usize> {
         Var::QDot => state_offset(Var::Q),
         Var::DerQDot => state_offset(Var::QDot),
         Var::DerThetaDot => state_offset(Var::ThetaDot),
+        Var::DerTipAcceleration => state_offset(Var::TipAcceleration),
+        Var::DerDerTipAcceleration => state_offset(Var::DerTipAcceleration),
         _ => None,
     }
 }
@@ -281,6 +308,9 @@ pub fn build_info() -> ModelInfo {
             Unit::si("N.m2", [1, 3, -2, 0, 0, 0, 0, 0]),
             Unit::si("m/s", [0, 1, -1, 0, 0, 0, 0, 0]),
             Unit::si("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]),
+            Unit::si("m/s3", [0, 1, -3, 0, 0, 0, 0, 0]),
+            Unit::si("m/s4", [0, 1, -4, 0, 0, 0, 0, 0]),
+            Unit::si("Hz", [0, 0, -1, 0, 0, 0, 0, 0]),
             Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
             Unit::si("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
             Unit::si("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1]),
