@@ -73,9 +73,12 @@ impl BeamSystem {
     /// Validates the parameters and builds everything needed to step.
     pub fn new(params: &Parameters) -> Result<Self, ModelError> {
         let model = AssumedModesModel::new(params)?;
-        let open_loop = StateSpace::open_loop(&model);
+        // The pole placement is designed on the beam without the hub's
+        // friction, which the plant then has.
+        let design = StateSpace::open_loop(&model);
+        let open_loop = design.with_hub_damping(params.hub_damping);
         let (control, system) = if params.control_enabled {
-            let placement = place_poles(&model, &open_loop)?;
+            let placement = place_poles(&model, &design)?;
             let closed = open_loop.with_feedback(&placement.modal_gains);
             (Some(placement), closed)
         } else {
@@ -94,7 +97,7 @@ impl BeamSystem {
         &self.model
     }
 
-    /// The open-loop state space.
+    /// The open-loop state space, with the hub's friction.
     pub fn open_loop(&self) -> &StateSpace {
         &self.open_loop
     }
@@ -110,10 +113,11 @@ impl BeamSystem {
     }
 
     /// [`BeamSystem::system`] in physical coordinates (q₁ … q_N, θ, q̇₁ …
-    /// q̇_N, θ̇): [`StateSpace::physical_open_loop`], under the same feedback
+    /// q̇_N, θ̇): [`StateSpace::physical_open_loop`] with the hub's friction, under the same feedback
     /// in closed loop.
     pub fn physical_system(&self) -> StateSpace {
-        let open = StateSpace::physical_open_loop(&self.model);
+        let open = StateSpace::physical_open_loop(&self.model)
+            .with_hub_damping(self.model.params().hub_damping);
         match &self.control {
             Some(c) => open.with_feedback(&c.physical_gains),
             None => open,

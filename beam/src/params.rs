@@ -111,6 +111,10 @@ pub struct Parameters {
     pub tip_mass: f64,
     /// Hub and rotor inertia about the axis (kg·m²), ≥ 0.
     pub hub_inertia: f64,
+    /// Viscous friction of the hub's bearing (N·m·s/rad), ≥ 0: a torque
+    /// −hub_damping θ̇ on the hub. A property of the plant: the pole
+    /// placement's design does not know it.
+    pub hub_damping: f64,
     /// Number of assumed modes, 1 ..= [`MAX_MODES`].
     pub n_modes: usize,
     /// Which shapes the assumed modes are.
@@ -136,6 +140,7 @@ impl Parameters {
         rho: 0.27126,
         tip_mass: 0.0,
         hub_inertia: 0.0,
+        hub_damping: 0.0,
         n_modes: 2,
         basis: Basis::ClampedPayload,
         zeta: 0.01,
@@ -229,6 +234,7 @@ impl Parameters {
         check("rho", self.rho, Range::Positive)?;
         check("tip_mass", self.tip_mass, Range::NonNegative)?;
         check("hub_inertia", self.hub_inertia, Range::NonNegative)?;
+        check("hub_damping", self.hub_damping, Range::NonNegative)?;
         if !(1..=MAX_MODES).contains(&self.n_modes) {
             return Err(ParameterError {
                 name: "n_modes",

@@ -24,6 +24,20 @@ fn thesis(n: usize, basis: Basis, tip_mass: f64) -> AssumedModesModel {
     .unwrap()
 }
 
+/// [`thesis`] on a hub of 0.5 kg·m² whose bearing has the viscous
+/// friction `hub_damping`.
+fn on_a_damped_hub(n: usize, hub_damping: f64) -> AssumedModesModel {
+    AssumedModesModel::new(&Parameters {
+        n_modes: n,
+        basis: Basis::ClampedPayload,
+        tip_mass: 0.3,
+        hub_inertia: 0.5,
+        hub_damping,
+        ..Parameters::DEFAULT
+    })
+    .unwrap()
+}
+
 /// ∫₀ᴸ (w₀ + w₂ η²) φ_i' φ_j' by composite 8-point Gauss–Legendre on 400
 /// panels: the 20th mode's slope has some 10 half-waves, so each panel
 /// sees a fraction of one and the rule is exact to rounding.
@@ -161,25 +175,29 @@ fn the_jacobian_is_exact() {
             RotationModel::Conventional,
             RotationModel::Consistent,
         ] {
-            let model = thesis(4, Basis::ClampedPayload, 0.3);
-            let beam = RotatingBeam::new(&model, which).unwrap();
-            let x = state(4);
-            let input = 0.4;
-            let (a, b, dtau, dtau_du) = beam.jacobian(&x, drive, input);
-            let s = x.len();
-            // ẋ and then τ, against (A, B) and (∂τ/∂x, ∂τ/∂input).
-            let eval = |x: &[f64], u: f64| {
-                let mut dx = vec![0.0; s + 1];
-                dx[s] = beam.rates(x, drive, u, &mut dx[..s]);
-                dx
-            };
-            let exact = |i: usize, j: usize| match (i < s, j < s) {
-                (true, true) => a[(i, j)],
-                (true, false) => b[i],
-                (false, true) => dtau[j],
-                (false, false) => dtau_du,
-            };
-            assert_central_differences(eval, &x, input, exact, &format!("{drive:?} {which:?}"));
+            for model in [
+                thesis(4, Basis::ClampedPayload, 0.3),
+                on_a_damped_hub(4, 0.2),
+            ] {
+                let beam = RotatingBeam::new(&model, which).unwrap();
+                let x = state(4);
+                let input = 0.4;
+                let (a, b, dtau, dtau_du) = beam.jacobian(&x, drive, input);
+                let s = x.len();
+                // ẋ and then τ, against (A, B) and (∂τ/∂x, ∂τ/∂input).
+                let eval = |x: &[f64], u: f64| {
+                    let mut dx = vec![0.0; s + 1];
+                    dx[s] = beam.rates(x, drive, u, &mut dx[..s]);
+                    dx
+                };
+                let exact = |i: usize, j: usize| match (i < s, j < s) {
+                    (true, true) => a[(i, j)],
+                    (true, false) => b[i],
+                    (false, true) => dtau[j],
+                    (false, false) => dtau_du,
+                };
+                assert_central_differences(eval, &x, input, exact, &format!("{drive:?} {which:?}"));
+            }
         }
     }
 }
@@ -507,9 +525,13 @@ fn the_linear_models_outputs_are_the_physical_state_spaces() {
     // StateSpace::physical_open_loop, in open and closed loop, to rounding
     // (the two solve M z̈ = r by different factorizations: 1e-12 of the
     // largest entry).
-    for feedback in [false, true] {
-        let model = thesis(6, Basis::ClampedPayload, 0.2);
-        let mut system = beam::StateSpace::physical_open_loop(&model);
+    for (feedback, hub_damping) in [(false, 0.0), (true, 0.0), (false, 0.2), (true, 0.2)] {
+        let model = if hub_damping > 0.0 {
+            on_a_damped_hub(6, hub_damping)
+        } else {
+            thesis(6, Basis::ClampedPayload, 0.2)
+        };
+        let mut system = beam::StateSpace::physical_open_loop(&model).with_hub_damping(hub_damping);
         let mut rotating = RotatingBeam::new(&model, RotationModel::Linear).unwrap();
         if feedback {
             let g = some_gains(6);

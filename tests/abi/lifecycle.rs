@@ -368,7 +368,7 @@ fn bad_arguments_are_refused_with_a_message() {
 fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
     let lib = Library::load();
     // Every range of the interface contract, with NaN and infinities.
-    let cases: [(u32, f64, &str); 16] = [
+    let cases: [(u32, f64, &str); 19] = [
         (Var::L.vr(), -1.0, "parameter L = -1"),
         (Var::L.vr(), 0.0, "parameter L = 0"),
         (Var::L.vr(), f64::NAN, "parameter L = NaN"),
@@ -389,6 +389,17 @@ fn bad_parameters_are_refused_when_they_take_effect_and_reset_recovers() {
         (Var::ZetaC.vr(), 0.0, "parameter zeta_c = 0"),
         (Var::OmegaR.vr(), 0.0, "parameter omega_r = 0"),
         (Var::OmegaR.vr(), f64::INFINITY, "parameter omega_r = inf"),
+        (Var::HubDamping.vr(), -0.5, "parameter hub_damping = -0.5"),
+        (
+            Var::HubDamping.vr(),
+            f64::NAN,
+            "parameter hub_damping = NaN",
+        ),
+        (
+            Var::AccelerometerBandwidth.vr(),
+            0.0,
+            "parameter accelerometer_bandwidth = 0",
+        ),
     ];
     for (vr, value, text) in cases {
         let (inst, log) = lib.instantiate("params");

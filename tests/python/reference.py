@@ -19,6 +19,7 @@ class Params:
     rho: float = 0.27126
     tip_mass: float = 0.0
     hub_inertia: float = 0.0
+    hub_damping: float = 0.0
     n_modes: int = 2
     zeta: float = 0.01
     control_enabled: bool = False
@@ -121,14 +122,20 @@ class Reference:
         damping = 2.0 * p.zeta * omega
         damping[0] = 0.0
         self.C = M @ V @ np.diag(damping) @ V.T @ M
+        # The hub's bearing: a viscous torque -hub_damping theta' on the hub
+        # (system.md), which the pole placement's design does not know.
+        self.C_design = self.C.copy()
+        self.C[-1, -1] += p.hub_damping
         self.M, self.K, self.omega = M, K, omega[1:]
         self.tip = tip
 
-    def state_space(self):
-        """x = (q, q'), inputs tau; outputs in the FMU's order."""
+    def state_space(self, design=False):
+        """x = (q, q'), inputs tau: the plant, or (design) the model the pole
+        placement is designed on, without the hub's friction."""
         n = self.p.n_modes + 1
         Minv = linalg.inv(self.M)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ self.C]])
+        C = self.C_design if design else self.C
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ C]])
         e = np.zeros(n)
         e[-1] = 1.0
         B = np.concatenate([np.zeros(n), Minv @ e])
@@ -161,7 +168,7 @@ class Reference:
         A, B = self.state_space()
         K = np.zeros(2 * n)
         if p.control_enabled:
-            K, _ = self.gains(A, B)
+            K, _ = self.gains(*self.state_space(design=True))
         J = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
         # Extended state (x, theta_r, theta_r', a_m, a_m'), input u: tau =
         # u - K x; the accelerometer (system.md) a second-order Butterworth
@@ -171,7 +178,9 @@ class Reference:
         Az = np.zeros((m, m))
         Az[:2 * n, :2 * n] = A - np.outer(B, K)
         Az[2 * n, 2 * n + 1] = 1.0
+        # The rigid link of the same momentum: J theta_r'' = tau - c theta'.
         Az[2 * n + 1, :2 * n] = -K / J
+        Az[2 * n + 1, 2 * n - 1] -= p.hub_damping / J
         Bz = np.zeros(m)
         Bz[:2 * n] = B
         Bz[2 * n + 1] = 1.0 / J

@@ -38,8 +38,9 @@ CONTRACT = {
     "drive": ("Enumeration", "parameter", "fixed", None, 1),
     "rel_tol": ("Real", "parameter", "fixed", "1", 1e-8),
     "theta_ddot_in": ("Real", "input", "continuous", "rad/s2", 0.0),
-    # Issue 22's accelerometer (system.md).
+    # Issue 22's accelerometer and hub friction (system.md).
     "accelerometer_bandwidth": ("Real", "parameter", "fixed", "Hz", 20.0),
+    "hub_damping": ("Real", "parameter", "fixed", "N.m.s/rad", 0.0),
     "tip_position": ("Real", "output", "continuous", "m", None),
     "tip_deflection": ("Real", "output", "continuous", "m", None),
     "theta": ("Real", "output", "continuous", "rad", None),
@@ -60,7 +61,7 @@ CONTRACT = {
 # SI exponents (kg, m, s, rad) of the units the contract uses.
 UNITS = {"m": (0, 1, 0, 0), "kg": (1, 0, 0, 0), "kg/m": (1, -1, 0, 0), "kg.m2": (1, 2, 0, 0),
          "N.m": (1, 2, -2, 0), "N.m2": (1, 3, -2, 0), "m/s2": (0, 1, -2, 0), "rad": (0, 0, 0, 1),
-         "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1), "Hz": (0, 0, -1, 0),
+         "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1), "Hz": (0, 0, -1, 0), "N.m.s/rad": (1, 2, -1, -1),
          "1": (0, 0, 0, 0)}
 
 STEP = 0.003
@@ -154,10 +155,19 @@ CASES = [
     # The thesis's basis with a payload (the default is the payload-aware one).
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, basis="clamped_free"),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True, basis="clamped_free"),
+    # The hub's bearing's viscous friction, which the pole placement does not know.
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, hub_damping=0.3),
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, hub_damping=0.3, control_enabled=True),
+    Params(n_modes=6, hub_damping=0.05),
 ]
 
 
-@pytest.mark.parametrize("params", CASES, ids=lambda p: f"N{p.n_modes}-tip{p.tip_mass}-hub{p.hub_inertia}-{'closed' if p.control_enabled else 'open'}-{p.basis}")
+def case_name(p):
+    friction = f"-c{p.hub_damping}" if p.hub_damping else ""
+    return f"N{p.n_modes}-tip{p.tip_mass}-hub{p.hub_inertia}{friction}-{'closed' if p.control_enabled else 'open'}-{p.basis}"
+
+
+@pytest.mark.parametrize("params", CASES, ids=case_name)
 def test_thesis_experiment_matches_the_independent_reference(fmu_path, params):
     result = run_fmu(fmu_path, params)
     ref = Reference(params)

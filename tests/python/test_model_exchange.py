@@ -25,10 +25,14 @@ ACCELEROMETER = [2 * MAX_MODES + 2, 2 * MAX_MODES + 3]
 
 CASES = [Params(n_modes=n, tip_mass=m, control_enabled=c)
          for n in (2, 6, 20) for m in (0.0, 0.1) for c in (False, True)]
+# The hub's bearing's viscous friction (open loop: the closed loop's poles
+# are then not the design's, which does not know it).
+CASES.append(Params(n_modes=6, tip_mass=0.1, hub_inertia=0.5, hub_damping=0.3))
 
 
 def case_id(p):
-    return f"N{p.n_modes}-tip{p.tip_mass}-{'closed' if p.control_enabled else 'open'}"
+    friction = f"-c{p.hub_damping}" if p.hub_damping else ""
+    return f"N{p.n_modes}-tip{p.tip_mass}{friction}-{'closed' if p.control_enabled else 'open'}"
 
 
 def start_values(p):
@@ -130,7 +134,8 @@ class MeInstance:
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.setInteger([self.vr["n_modes"]], [p.n_modes])
-        self.fmu.setReal([self.vr["tip_mass"]], [p.tip_mass])
+        self.fmu.setReal([self.vr["tip_mass"], self.vr["hub_inertia"], self.vr["hub_damping"]],
+                         [p.tip_mass, p.hub_inertia, p.hub_damping])
         self.fmu.setBoolean([self.vr["control_enabled"]], [p.control_enabled])
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
@@ -206,15 +211,22 @@ def test_the_jacobian_is_the_models_and_its_eigenvalues_are_its_poles(fmu_path, 
             scale = np.max(np.abs(a_ref))
             assert np.max(np.abs(a - a_ref)) <= 1e-9 * scale
             assert np.max(np.abs(b[keep] - b_ref)) <= 1e-9 * np.max(np.abs(b_ref))
-            # Open loop: 0 twice, and each flexible pair at omega_k with damping zeta.
-            rigid = sorted(poles, key=abs)[:2]
-            assert max(abs(z) for z in rigid) < 1e-7
-            flexible = []
-            for w in reference.omega:
-                flexible += [complex(-p.zeta * w, s * w * np.sqrt(1 - p.zeta**2)) for s in (1, -1)]
-            # Against the reference's own frequencies (quadrature, eigh):
-            # 1.9e-13 is reached with 2 modes, 1.8e-10 with 20.
-            assert match(poles, flexible) < 1e-9
+            if p.hub_damping:
+                # The bearing's friction couples the modes: the poles are the
+                # reference's matrix's (4e-15 reached), one of them 0 (the
+                # hub's angle is free: exactly 0 here), none unstable.
+                assert match(poles, np.linalg.eigvals(a_ref)) < 1e-12
+                assert min(abs(z) for z in poles) < 1e-12 and max(z.real for z in poles) < 1e-12
+            else:
+                # Open loop: 0 twice, and each flexible pair at omega_k with damping zeta.
+                rigid = sorted(poles, key=abs)[:2]
+                assert max(abs(z) for z in rigid) < 1e-7
+                flexible = []
+                for w in reference.omega:
+                    flexible += [complex(-p.zeta * w, s * w * np.sqrt(1 - p.zeta**2)) for s in (1, -1)]
+                # Against the reference's own frequencies (quadrature, eigh):
+                # 1.9e-13 is reached with 2 modes, 1.8e-10 with 20.
+                assert match(poles, flexible) < 1e-9
             # The frequencies the FMU reports, the same way (1.5e-10 reached, N = 20).
             assert np.allclose(omega, reference.omega, rtol=1e-9)
             # The accelerometer (system.md): a_m' is its state's copy, and

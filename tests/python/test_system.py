@@ -75,8 +75,9 @@ def gains(controller_path, params: Params, c: ControllerParams = ControllerParam
 def design_values(p: Params):
     """The plant's parameters the controller's design model has: not the
     plant's own feedback, nor its accelerometer (the controller reads no
-    acceleration)."""
-    return {k: v for k, v in p.start_values().items() if k not in ("control_enabled", "accelerometer_bandwidth")}
+    acceleration), nor its hub's friction (unknown to the design)."""
+    plant_only = ("control_enabled", "accelerometer_bandwidth", "hub_damping")
+    return {k: v for k, v in p.start_values().items() if k not in plant_only}
 
 
 def test_the_controller_validates_and_declares_the_spec_interface(controller_path):

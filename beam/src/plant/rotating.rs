@@ -96,6 +96,8 @@ pub struct RotatingBeam {
     j_rigid: f64,
     k_qq: DMatrix<f64>,
     c_qq: DMatrix<f64>,
+    /// The hub bearing's viscous friction: a torque −c θ̇ on the hub.
+    hub_damping: f64,
     /// The geometric stiffness per unit θ̇², K_G.
     k_g: DMatrix<f64>,
     /// D = M_qq − K_G (consistent), M_qq (conventional), 0 (linear).
@@ -212,6 +214,7 @@ impl RotatingBeam {
             j_rigid: mass[(n, n)],
             k_qq: model.stiffness().view((0, 0), (n, n)).clone_owned(),
             c_qq: model.damping().view((0, 0), (n, n)).clone_owned(),
+            hub_damping: p.hub_damping,
             k_g,
             d,
             m_qq_chol,
@@ -296,8 +299,10 @@ impl RotatingBeam {
             let weighted = w.rows(0, n).dot(&acc.q) + w[n] * acc.theta;
             y[o.index()] = weighted;
         }
-        y[Output::RootMoment.index()] += acc.tau;
         let rate = x[2 * n + 1];
+        // What the hub passes on to the beam: the drive's torque less the
+        // bearing's friction, less what accelerates the hub itself.
+        y[Output::RootMoment.index()] += acc.tau - self.hub_damping * rate;
         let centrifugal: f64 = self
             .sensors
             .gauge_centrifugal
@@ -360,6 +365,7 @@ impl RotatingBeam {
         let root = Output::RootMoment.index();
         let root_row = c.row(root) + dtau.transpose();
         c.row_mut(root).copy_from(&root_row);
+        c[(root, 2 * n + 1)] -= self.hub_damping;
         d[root] += dtau_du;
         let gauge = Output::GaugeMoment.index();
         let rate = x[2 * n + 1];
@@ -415,11 +421,11 @@ impl RotatingBeam {
         let f_q = -(&self.c_qq * &qd) - &self.k_qq * &q + &dq * (w * w);
         match drive {
             Drive::Torque => {
-                // [M_qq m; mᵀ J_r + qᵀDq] z̈ = (f_q, τ − 2θ̇ qᵀ D q̇).
+                // [M_qq m; mᵀ J_r + qᵀDq] z̈ = (f_q, τ − c_h θ̇ − 2θ̇ qᵀ D q̇).
                 let mut r = DVector::zeros(n + 1);
                 r.rows_mut(0, n).copy_from(&f_q);
                 let tau = self.torque(x, input);
-                r[n] = tau - 2.0 * w * dq.dot(&qd);
+                r[n] = tau - self.hub_damping * w - 2.0 * w * dq.dot(&qd);
                 let y = self.m0_lu.solve(&r).expect("factored at build");
                 let delta = q.dot(&dq);
                 let zdd = if delta == 0.0 {
@@ -438,7 +444,8 @@ impl RotatingBeam {
                 let qdd = self.m_qq_chol.solve(&(f_q - &self.m_tq * input));
                 let tau = (self.j_rigid + q.dot(&dq)) * input
                     + self.m_tq.dot(&qdd)
-                    + 2.0 * w * dq.dot(&qd);
+                    + 2.0 * w * dq.dot(&qd)
+                    + self.hub_damping * w;
                 Accelerations {
                     q: qdd,
                     theta: input,
@@ -497,7 +504,7 @@ impl RotatingBeam {
                     dr[(n, k)] = -2.0 * w * dqd[k] - 2.0 * dq[k] * acc.theta;
                     dr[(n, n + 1 + k)] = -2.0 * w * dq[k];
                 }
-                dr[(n, 2 * n + 1)] = -2.0 * q.dot(&dqd);
+                dr[(n, 2 * n + 1)] = -2.0 * q.dot(&dqd) - self.hub_damping;
                 let mm = self.mass_at(&q);
                 let lu = mm.lu();
                 // A singular M(q) (the hub's share of inertia used up, see
@@ -531,14 +538,14 @@ impl RotatingBeam {
                 a.view_mut((n + 1, 2 * n + 1), (n, 1)).copy_from(&dqdd_dw);
                 b.rows_mut(n + 1, n).copy_from(&dqdd_du);
                 b[2 * n + 1] = 1.0;
-                // τ = (J_r + qᵀDq) a + mᵀ q̈ + 2 θ̇ qᵀ D q̇.
+                // τ = (J_r + qᵀDq) a + mᵀ q̈ + 2 θ̇ qᵀ D q̇ + c_h θ̇.
                 let u = input;
                 for k in 0..n {
                     dtau[k] =
                         2.0 * dq[k] * u + self.m_tq.dot(&dqdd_dq.column(k)) + 2.0 * w * dqd[k];
                     dtau[n + 1 + k] = self.m_tq.dot(&dqdd_dqd.column(k)) + 2.0 * w * dq[k];
                 }
-                dtau[2 * n + 1] = self.m_tq.dot(&dqdd_dw) + 2.0 * q.dot(&dqd);
+                dtau[2 * n + 1] = self.m_tq.dot(&dqdd_dw) + 2.0 * q.dot(&dqd) + self.hub_damping;
                 dtau_du = self.j_rigid + q.dot(&dq) + self.m_tq.dot(&dqdd_du);
             }
         }

@@ -219,6 +219,22 @@ impl StateSpace {
         closed
     }
 
+    /// The same plant with a viscous friction torque −c θ̇ on the hub (c ≥ 0,
+    /// N·m·s/rad): it acts as the torque does, on the accelerations and on
+    /// every output that sees the torque (the moments, the tip's
+    /// acceleration), but it is not the drive's torque, so [`Output::Tau`]
+    /// is unchanged. c = 0 is this system, bit for bit.
+    pub fn with_hub_damping(&self, c: f64) -> Self {
+        if c == 0.0 {
+            return self.clone();
+        }
+        let rate = self.c.row(Output::ThetaDot.index()).transpose() * c;
+        let mut damped = self.with_feedback(&rate);
+        let tau = Output::Tau.index();
+        damped.c.row_mut(tau).copy_from(&self.c.row(tau));
+        damped
+    }
+
     /// Number of states.
     pub fn order(&self) -> usize {
         self.a.nrows()

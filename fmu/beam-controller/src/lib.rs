@@ -79,6 +79,9 @@ impl BeamController {
                 rho: real(Var::Rho),
                 tip_mass: real(Var::TipMass),
                 hub_inertia: real(Var::HubInertia),
+                // The design model has no friction: the controller cannot
+                // know the plant's.
+                hub_damping: 0.0,
                 n_modes,
                 basis: beam::Basis::from_value(values.integer(Var::Basis.vr())).map_err(text)?,
                 zeta: real(Var::Zeta),

@@ -72,7 +72,13 @@ m_ij = rho int phi_i phi_j + tip_mass phi_i(L) phi_j(L)     (i, j &lt;= N)
 m_i,N+1 = rho int eta phi_i + tip_mass L phi_i(L)
 m_N+1,N+1 = rho L^3/3 + tip_mass L^2 + hub_inertia
 k_ij = EI int phi_i'' phi_j'',   k_i,N+1 = 0
-C = M V diag(2 zeta omega_k) V^T M   (modal damping, rigid mode undamped)</pre>
+C = M V diag(2 zeta omega_k) V^T M   (modal damping, rigid mode undamped)
+    + hub_damping e_(N+1) e_(N+1)^T   (the hub bearing's viscous friction)</pre>
+<p>The hub's bearing has the viscous friction <code>hub_damping</code> (N&middot;m&middot;s/rad, default 0): a torque
+&minus;hub_damping &theta;' on the hub, which the hub passes on to the beam less (the root moment is
+&tau; &minus; hub_damping &theta;' &minus; hub_inertia &theta;''); <code>tau</code> stays the drive's torque. It couples the
+modes, so the open loop is stepped with the dense exact transition then (with 0 the block-by-block one, bit for bit).
+With <code>control_enabled</code> the pole placement is designed on the beam without it.</p>
 <p>The shapes (parameter <code>basis</code>, an Enumeration) are the modes of the beam clamped at the hub:
 <code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
 L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2</sup>, &int;&phi;<sub>i</sub>''&phi;<sub>j</sub>'' =

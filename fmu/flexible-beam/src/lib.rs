@@ -379,6 +379,7 @@ impl FlexibleBeam {
             rho: real(Var::Rho),
             tip_mass: real(Var::TipMass),
             hub_inertia: real(Var::HubInertia),
+            hub_damping: real(Var::HubDamping),
             n_modes,
             basis,
             zeta: real(Var::Zeta),

@@ -188,6 +188,7 @@ fmi_core::variables! {
         DerDerTipAcceleration => Variable::local("der(tip_acceleration,2)", "Second derivative of the accelerometer's reading, omega_a^2 (a - tip_acceleration) - 2 zeta_a omega_a der(tip_acceleration), with a the tip's acceleration").unit("m/s4")
             .derivative_of(Var::DerTipAcceleration.vr())
             .depends_on(on(&MEASURED)).initially(on(&inertial_input_and(Var::AccelerometerBandwidth))),
+        HubDamping => Variable::parameter("hub_damping", Parameters::DEFAULT.hub_damping, "Viscous friction of the hub's bearing (>= 0): a torque -hub_damping theta_dot on the hub, which the pole placement's design does not know").unit("N.m.s/rad").min(0.0),
     }
 }
 
@@ -306,6 +307,7 @@ pub fn build_info() -> ModelInfo {
             Unit::si("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0]),
             Unit::si("N.m", [1, 2, -2, 0, 0, 0, 0, 0]),
             Unit::si("N.m2", [1, 3, -2, 0, 0, 0, 0, 0]),
+            Unit::si("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1]),
             Unit::si("m/s", [0, 1, -1, 0, 0, 0, 0, 0]),
             Unit::si("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]),
             Unit::si("m/s3", [0, 1, -3, 0, 0, 0, 0, 0]),
