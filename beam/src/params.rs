@@ -115,6 +115,10 @@ pub struct Parameters {
     /// −hub_damping θ̇ on the hub. A property of the plant: the pole
     /// placement's design does not know it.
     pub hub_damping: f64,
+    /// Coulomb friction of the hub's bearing (N·m), ≥ 0: the hub sticks
+    /// while the torque that holds it is within it
+    /// ([`crate::plant::friction`]; the linear systems do not have it).
+    pub hub_friction: f64,
     /// Number of assumed modes, 1 ..= [`MAX_MODES`].
     pub n_modes: usize,
     /// Which shapes the assumed modes are.
@@ -141,6 +145,7 @@ impl Parameters {
         tip_mass: 0.0,
         hub_inertia: 0.0,
         hub_damping: 0.0,
+        hub_friction: 0.0,
         n_modes: 2,
         basis: Basis::ClampedPayload,
         zeta: 0.01,
@@ -235,6 +240,7 @@ impl Parameters {
         check("tip_mass", self.tip_mass, Range::NonNegative)?;
         check("hub_inertia", self.hub_inertia, Range::NonNegative)?;
         check("hub_damping", self.hub_damping, Range::NonNegative)?;
+        check("hub_friction", self.hub_friction, Range::NonNegative)?;
         if !(1..=MAX_MODES).contains(&self.n_modes) {
             return Err(ParameterError {
                 name: "n_modes",

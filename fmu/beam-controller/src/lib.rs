@@ -82,6 +82,7 @@ impl BeamController {
                 // The design model has no friction: the controller cannot
                 // know the plant's.
                 hub_damping: 0.0,
+                hub_friction: 0.0,
                 n_modes,
                 basis: beam::Basis::from_value(values.integer(Var::Basis.vr())).map_err(text)?,
                 zeta: real(Var::Zeta),

@@ -79,6 +79,13 @@ C = M V diag(2 zeta omega_k) V^T M   (modal damping, rigid mode undamped)
 &tau; &minus; hub_damping &theta;' &minus; hub_inertia &theta;''); <code>tau</code> stays the drive's torque. It couples the
 modes, so the open loop is stepped with the dense exact transition then (with 0 the block-by-block one, bit for bit).
 With <code>control_enabled</code> the pole placement is designed on the beam without it.</p>
+<p>The bearing's Coulomb friction <code>hub_friction</code> (N&middot;m, default 0) resists with a torque f,
+|f| &le; hub_friction: while the hub turns (direction s) f = &minus;s hub_friction, and the step is the plant's exact step
+under that constant torque; while it is at rest f holds it there, and the step is the exact step of the plant under the
+feedback that keeps &theta;'' = 0. The hub sticks when &theta;' reaches 0 with the holding torque within the friction, and
+breaks away when the holding torque reaches it; both transitions are located inside the step, on the exact
+transitions, to the resolution of the time (Co-Simulation of the linear model; Model Exchange and the rotating beam
+refuse hub_friction &gt; 0 for now). With 0 the FMU is the frictionless one, bit for bit.</p>
 <p>The shapes (parameter <code>basis</code>, an Enumeration) are the modes of the beam clamped at the hub:
 <code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
 L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2</sup>, &int;&phi;<sub>i</sub>''&phi;<sub>j</sub>'' =

@@ -26,6 +26,7 @@ use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
 use beam::plant::accelerometer::Accelerometer;
+use beam::plant::friction::{FrictionSimulator, Phase};
 use beam::plant::implicit::{Integrator, System};
 use beam::plant::rotating::{Drive, Driven, Measured, RotatingBeam, RotationModel};
 use beam::{
@@ -74,6 +75,9 @@ pub struct FlexibleBeam {
     warned: bool,
     /// The rotating beam's equations, with `stiffening` or `drive = motion`.
     nonlinear: Option<Nonlinear>,
+    /// Co-Simulation with `hub_friction` > 0: the stick–slip steps (the
+    /// simulator then holds a copy of their state, for the outputs).
+    friction: Option<FrictionSimulator>,
 }
 
 /// The rotating beam's equations and, in Co-Simulation, their state and
@@ -347,6 +351,7 @@ impl Clone for FlexibleBeam {
             accelerometer: self.accelerometer,
             warned: self.warned,
             nonlinear: self.nonlinear.clone(),
+            friction: self.friction.clone(),
         }
     }
 
@@ -362,6 +367,7 @@ impl Clone for FlexibleBeam {
         self.accelerometer = source.accelerometer;
         self.warned = source.warned;
         self.nonlinear.clone_from(&source.nonlinear);
+        self.friction.clone_from(&source.friction);
     }
 }
 
@@ -380,6 +386,7 @@ impl FlexibleBeam {
             tip_mass: real(Var::TipMass),
             hub_inertia: real(Var::HubInertia),
             hub_damping: real(Var::HubDamping),
+            hub_friction: real(Var::HubFriction),
             n_modes,
             basis,
             zeta: real(Var::Zeta),
@@ -619,7 +626,13 @@ impl FlexibleBeam {
         let feedthrough = if d == 0.0 {
             0.0
         } else {
-            d * values.real(Var::TauIn.vr())
+            let u = values.real(Var::TauIn.vr());
+            // The bearing's friction acts as a torque does, but it is not
+            // the drive's.
+            match &self.friction {
+                Some(f) if row != Output::Tau.index() => d * (u + f.friction(u)),
+                _ => d * u,
+            }
         };
         Some(self.cx[row] + feedthrough)
     }
@@ -738,6 +751,34 @@ impl Model for FlexibleBeam {
             .map_err(|e| e.to_string())?;
         let mut d = [0.0; Output::ALL.len()];
         d.copy_from_slice(simulator.system().d.as_slice());
+        let friction = if params.hub_friction > 0.0 {
+            if interface == Interface::ModelExchange || nonlinear.is_some() {
+                return Err(format!(
+                    "hub_friction = {} > 0 is served in Co-Simulation with the linear model only (Model Exchange's stick state and event indicators, and the rotating beam's stick-slip, are not implemented yet): use Co-Simulation without stiffening and with drive = torque, or hub_friction = 0",
+                    params.hub_friction
+                ));
+            }
+            // Sub-steps of an eighth of the shortest period bracket the
+            // transitions.
+            let fastest = system
+                .model()
+                .frequencies()
+                .iter()
+                .copied()
+                .fold(accelerometer.omega(), f64::max);
+            let spacing = 2.0 * std::f64::consts::PI / fastest / 8.0;
+            Some(
+                FrictionSimulator::new(
+                    Arc::new(simulator.system().clone()),
+                    params.hub_friction,
+                    spacing,
+                    start_time,
+                )
+                .map_err(|e| e.to_string())?,
+            )
+        } else {
+            None
+        };
         let mut model = FlexibleBeam {
             cx: [0.0; Output::ALL.len()],
             d,
@@ -752,6 +793,7 @@ impl Model for FlexibleBeam {
             accelerometer,
             warned: false,
             nonlinear,
+            friction,
         };
         if model.x.is_some() {
             // Model Exchange: outputs C z + D u of the physical system.
@@ -801,6 +843,13 @@ impl Model for FlexibleBeam {
             v.push(nl.time);
             v.extend(&nl.z);
             v.push(nl.integrator.next_step.unwrap_or(0.0));
+            return v;
+        }
+        if let Some(f) = &self.friction {
+            let plant = f.plant();
+            let mut v = Vec::with_capacity(3 + plant.state().len());
+            v.extend([warned, plant.time(), f.phase().code()]);
+            v.extend(plant.state().iter());
             return v;
         }
         let cached = self.simulator.cached_step_sizes();
@@ -853,6 +902,30 @@ impl Model for FlexibleBeam {
             nl.time = state[0];
             nl.z.copy_from_slice(&state[1..n + 1]);
             nl.integrator.next_step = (next > 0.0).then_some(next);
+            return Ok(());
+        }
+        if let Some(f) = &mut self.friction {
+            let n = f.plant().state().len();
+            if state.len() != 2 + n {
+                return Err(format!(
+                    "model state has {} entries; n_modes = {} with hub_friction needs {}",
+                    state.len() + 1,
+                    self.system.model().n_modes(),
+                    3 + n
+                ));
+            }
+            let phase = Phase::from_code(state[1]).ok_or_else(|| {
+                format!(
+                    "model state's stick-slip phase is {}, none of 0 (stick), 1 and -1 (slip)",
+                    state[1]
+                )
+            })?;
+            let x = DVector::from_column_slice(&state[2..]);
+            f.set(state[0], &x, phase).map_err(|e| e.to_string())?;
+            self.simulator
+                .set(state[0], &x)
+                .map_err(|e| e.to_string())?;
+            self.refresh_outputs();
             return Ok(());
         }
         let n = self.simulator.state().len();
@@ -928,7 +1001,25 @@ impl Model for FlexibleBeam {
             }
             // The feedthrough the outputs use (the modal system's in
             // Co-Simulation; they agree to rounding).
-            None => row.entry(column, &system.a, &system.b, &system.c, &self.d),
+            None => {
+                let entry = row.entry(column, &system.a, &system.b, &system.c, &self.d)?;
+                match (&self.friction, row.output) {
+                    (Some(f), Some(o))
+                        if o != Output::Tau.index() && f.holds(values.real(Var::TauIn.vr())) =>
+                    {
+                        // The hub held: y = C z + D (u + f), f = −(aᵀ z)/b − u
+                        // with θ̈ = aᵀ z + b (u + f): the input does not
+                        // reach the beam, the state through the holding torque.
+                        let hub = physical.position.len() - 3;
+                        let gain = system.b[hub];
+                        Ok(match column {
+                            None => 0.0,
+                            Some(j) => entry - self.d[o] * system.a[(hub, j)] / gain,
+                        })
+                    }
+                    _ => Ok(entry),
+                }
+            }
         }
     }
 
@@ -944,6 +1035,18 @@ impl Model for FlexibleBeam {
             return Ok(self.report(excursion));
         }
         let u = values.real(Var::TauIn.vr());
+        if let Some(friction) = &mut self.friction {
+            friction.step(u, h).map_err(|e| match e {
+                ModelError::InvalidInput(_) => StepError::Refused(e.to_string()),
+                _ => StepError::Discard(e.to_string()),
+            })?;
+            let plant = friction.plant();
+            self.simulator
+                .set(plant.time(), plant.state())
+                .map_err(|e| StepError::Discard(e.to_string()))?;
+            self.refresh_outputs();
+            return Ok(self.check_envelope(None));
+        }
         let interior = self.interior_excursion(u, h);
         self.simulator.step(u, h).map_err(|e| match e {
             // The layer passes only finite inputs and h > 0: what is left

@@ -188,6 +188,7 @@ fmi_core::variables! {
         DerDerTipAcceleration => Variable::local("der(tip_acceleration,2)", "Second derivative of the accelerometer's reading, omega_a^2 (a - tip_acceleration) - 2 zeta_a omega_a der(tip_acceleration), with a the tip's acceleration").unit("m/s4")
             .derivative_of(Var::DerTipAcceleration.vr())
             .depends_on(on(&MEASURED)).initially(on(&inertial_input_and(Var::AccelerometerBandwidth))),
+        HubFriction => Variable::parameter("hub_friction", Parameters::DEFAULT.hub_friction, "Coulomb friction of the hub's bearing (>= 0): the hub sticks while the torque that holds it at rest is within hub_friction, and turns against it otherwise (Co-Simulation; the transitions are located inside the step)").unit("N.m").min(0.0),
         HubDamping => Variable::parameter("hub_damping", Parameters::DEFAULT.hub_damping, "Viscous friction of the hub's bearing (>= 0): a torque -hub_damping theta_dot on the hub, which the pole placement's design does not know").unit("N.m.s/rad").min(0.0),
     }
 }
