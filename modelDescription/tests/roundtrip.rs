@@ -45,7 +45,8 @@ fn every_variable_reads_back_as_in_the_table() {
     assert_eq!(me.model_identifier, "FlexibleBeam");
     assert!(me.provides_directional_derivative && me.can_get_and_set_fmu_state);
     assert!(me.can_serialize_fmu_state && me.completed_integrator_step_not_needed);
-    assert_eq!(md.number_of_event_indicators, Some(0));
+    // stick_slip, the hub friction's.
+    assert_eq!(md.number_of_event_indicators, Some(1));
     let vars = &md.model_variables.variables;
     let scalars = scalars();
     // Arrays of the largest model: 20 frequencies, 20 amplitudes, rates and accelerations.

@@ -932,8 +932,8 @@ fn fmusims_model_exchange_call_sequence_runs_through() {
         assert_eq!((api.fmi3GetNumberOfEventIndicators)(inst.c, &mut nz), OK);
         assert_eq!(
             (nx, nz),
-            (8, 0),
-            "FlexibleBeam's defaults: 2 modes and the accelerometer, no events"
+            (8, 1),
+            "FlexibleBeam's defaults: 2 modes and the accelerometer, the hub friction's indicator"
         );
         let mut x = vec![0.0; nx];
         let mut dx = vec![0.0; nx];
@@ -953,7 +953,10 @@ fn fmusims_model_exchange_call_sequence_runs_through() {
                 (api.fmi3GetContinuousStateDerivatives)(inst.c, dx.as_mut_ptr(), nx),
                 OK
             );
-            assert_eq!((api.fmi3GetEventIndicators)(inst.c, [].as_mut_ptr(), 0), OK);
+            // Without friction the indicator is 1: no event.
+            let mut z = [0.0];
+            assert_eq!((api.fmi3GetEventIndicators)(inst.c, z.as_mut_ptr(), 1), OK);
+            assert_eq!(z, [1.0]);
             for (x, dx) in x.iter_mut().zip(&dx) {
                 *x += h * dx;
             }

@@ -190,8 +190,9 @@ fn bad_bytes_are_refused_with_a_reason() {
     // A value of the wrong type (n_modes stored as a Float64).
     let guid_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     // Header, interface, mode, three times, the stop time, the termination
-    // flag, the next time event, no event indicators, the value count.
-    let mut at = 16 + guid_len + 1 + 1 + 24 + 9 + 1 + 9 + 4 + 4;
+    // flag, the next time event, the event indicator (stick_slip), the
+    // value count.
+    let mut at = 16 + guid_len + 1 + 1 + 24 + 9 + 1 + 9 + (4 + 8) + 4;
     // Each value: a tag (0 none, else 1 + the type's index in ScalarType's
     // order: Float64 is 1, Int32 7) and 8 bytes (no String or Binary here).
     for _ in 0..Var::NModes.vr() {

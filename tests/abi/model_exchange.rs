@@ -526,8 +526,8 @@ fn bad_model_exchange_arguments_are_refused_naming_what_was_wrong() {
     bad[7] = f64::NAN;
     refused(inst.set_continuous_states(&bad), &["x[7]", "NaN"]);
     refused(
-        unsafe { (inst.api().fmi2GetEventIndicators)(inst.c, [0.0].as_mut_ptr(), 1) },
-        &["ni = 1", "0 event indicators"],
+        unsafe { (inst.api().fmi2GetEventIndicators)(inst.c, [0.0; 2].as_mut_ptr(), 2) },
+        &["ni = 2", "1 event indicators"],
     );
     refused(inst.set_time(f64::INFINITY), &["fmi2SetTime", "inf"]);
     refused(

@@ -642,9 +642,9 @@ fn calls() -> Vec<Call> {
             x[0] = 0.1;
             d.inst.set_continuous_states(&x)
         }),
-        // No event indicators: ni = 0.
+        // One event indicator, the hub friction's stick_slip.
         c("fmi2GetEventIndicators", None, OK_ONLY, |d| unsafe {
-            (d.inst.api().fmi2GetEventIndicators)(d.inst.c, std::ptr::null_mut(), 0)
+            (d.inst.api().fmi2GetEventIndicators)(d.inst.c, [0.0].as_mut_ptr(), 1)
         }),
         c("fmi2GetContinuousStates", None, OK_ONLY, |d| {
             d.inst.continuous_states(NX).0
@@ -920,7 +920,7 @@ fn every_function_with_a_null_instance() {
             (a.fmi2CompletedIntegratorStep)(null, 1, &mut 0, &mut 0),
             (a.fmi2SetTime)(null, 0.0),
             (a.fmi2SetContinuousStates)(null, [0.0; NX].as_ptr(), NX),
-            (a.fmi2GetEventIndicators)(null, std::ptr::null_mut(), 0),
+            (a.fmi2GetEventIndicators)(null, [0.0].as_mut_ptr(), 1),
             (a.fmi2GetContinuousStates)(null, [0.0; NX].as_mut_ptr(), NX),
             (a.fmi2GetDerivatives)(null, [0.0; NX].as_mut_ptr(), NX),
             (a.fmi2GetNominalsOfContinuousStates)(null, [0.0; NX].as_mut_ptr(), NX),

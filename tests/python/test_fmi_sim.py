@@ -64,10 +64,13 @@ def test_co_simulation_gives_the_fmi2_numbers_in_fmpy(fmi_sim, fmu3_path, fmu_pa
 def test_model_exchange_with_forward_euler_converges_at_first_order(fmi_sim, fmu3_path, fmu_path, tmp_path, closed):
     ref = exact(fmu_path, closed)
     errors = []
-    for h, every in ((2e-4, 15), (1e-4, 30)):
+    for h in (2e-4, 1e-4):
         got = run(fmi_sim, fmu3_path, tmp_path, "model-exchange", h, closed)
-        # fmi-sim's Euler steps at the output interval: keep the 3 ms points.
-        points = {o: got[o][::every][:len(ref["time"])] for o in ["time"] + OUTPUTS}
+        # fmi-sim's Euler steps at the output interval, and repeats the row
+        # after its first step now that the model has an event indicator
+        # (the hub friction's): keep the 3 ms points, the last row at each.
+        rows = [np.flatnonzero(np.abs(got["time"] - t) < 1e-9)[-1] for t in ref["time"]]
+        points = {o: got[o][rows] for o in ["time"] + OUTPUTS}
         assert np.allclose(points["time"], ref["time"], rtol=0, atol=1e-9)
         errors.append(max(np.max(np.abs(points[o] - ref[o])) / np.max(np.abs(ref[o])) for o in OUTPUTS))
     # First order: halving h halves the error (ratios 2.02 open, 2.00 closed reached).

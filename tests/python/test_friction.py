@@ -2,8 +2,9 @@
 event-located reference (friction_reference.py): the hub slips under a
 torque above the friction, stops, sticks while the torque that holds it is
 within the friction, and breaks away again; zero friction is the
-frictionless FMU bit for bit; what Model Exchange does not serve yet is
-refused by name."""
+frictionless FMU bit for bit; Model Exchange finds the same stops and
+breakaways through its event indicator; what is not served yet is refused
+by name."""
 
 import numpy as np
 import pytest
@@ -99,11 +100,39 @@ def test_what_is_not_served_yet_is_refused_by_name(fmu_path, capfd):
                   {"hub_friction": -0.01}):
         with pytest.raises(Exception):
             simulate_fmu(fmu_path, start_values=start, stop_time=0.1, output_interval=STEP)
-    with pytest.raises(Exception):
-        simulate_fmu(fmu_path, fmi_type="ModelExchange", start_values={"hub_friction": 0.01}, stop_time=0.1)
     out = capfd.readouterr().out
-    assert "hub_friction = 0.01 > 0 is served in Co-Simulation" in out
+    assert "hub_friction = 0.01 > 0 is served with the linear model only" in out
     assert "parameter hub_friction = -0.01 is out of range" in out
+
+
+def test_model_exchange_finds_the_same_stops_and_breakaways_with_cvode(fmu_path):
+    # The direct drive's case: a push, then the beam's ringing alone makes
+    # the hub slip and stick again and again. Model Exchange's event
+    # indicator stick_slip and its discrete phase, with fmpy's CVode at
+    # 1e-10, against the exact Co-Simulation.
+    p, friction, _ = CASES[1]
+    signal = np.array([(0.0, 0.05), (0.5, 0.05), (0.5, 0.0), (2.5, 0.0)],
+                      dtype=[("time", float), ("tau_in", float)])
+    start = {**p.start_values(), "hub_friction": friction}
+    cs = simulate_fmu(fmu_path, start_values=start, input=signal, stop_time=2.5, output_interval=STEP,
+                      output=OUTPUTS)
+    me = simulate_fmu(fmu_path, fmi_type="ModelExchange", start_values=start, input=signal, stop_time=2.5,
+                      output_interval=STEP, output=OUTPUTS + ["stick_slip"], relative_tolerance=1e-10)
+    # fmpy adds a row at each event: the grid's rows, the last at each time.
+    rows = np.array([np.flatnonzero(np.abs(me["time"] - t) < 1e-9)[-1] for t in cs["time"]])
+    assert len(me) > len(cs) + 10, "events were found"
+    # The input's own step at 0.5 s: the two interfaces read it on either side.
+    keep = np.abs(cs["time"] - 0.5) > 1e-9
+    for name in OUTPUTS:
+        peak = np.max(np.abs(cs[name]))
+        err = np.max(np.abs(me[name][rows][keep] - cs[name][keep]))
+        # CVode's tolerance: 1.6e-7 of the peak is reached (the hub's rate).
+        assert err <= 1e-6 * peak, f"{name}: {err:.3e} of {peak:.3e}"
+    # Held, the hub's rate is 0 in both; the indicator stays positive
+    # between events.
+    stuck = np.abs(cs["theta_dot"]) < 1e-15
+    assert np.count_nonzero(stuck) > 50 and np.all(np.abs(me["theta_dot"][rows][stuck]) < 1e-15)
+    assert np.all(me["stick_slip"][rows] >= -1e-6)
 
 
 def test_fmu_states_continue_bit_identically_through_stick_and_slip(fmu_path):

@@ -53,7 +53,8 @@ def test_the_model_description_declares_both_interfaces(fmu_path):
     assert me.providesDirectionalDerivative and me.canGetAndSetFMUstate and me.canSerializeFMUstate
     # fmpy reads completedIntegratorStepNotNeeded="true" as this flag.
     assert not me.needsCompletedIntegratorStep
-    assert md.numberOfEventIndicators == 0
+    # One: stick_slip, the hub friction's (1 without friction, never crossing).
+    assert md.numberOfEventIndicators == 1
     # The states, in the order of the derivatives: theta, q[1..20], q_dot[1..20], theta_dot, and the
     # accelerometer's reading and its rate.
     states = [d.variable.derivative.name for d in md.derivatives]

@@ -56,20 +56,140 @@ impl Phase {
     }
 }
 
-/// A plant with Coulomb friction `coulomb` on its hub, its state, time and
-/// phase, stepped exactly segment by segment.
+/// The bearing's rules on one plant: the hub's rate and acceleration in the
+/// plant's coordinates, the torque that holds the hub, the held plant, and
+/// what each phase must keep positive (for a stepper, or for an
+/// integrator's event indicator).
 #[derive(Debug, Clone)]
-pub struct FrictionSimulator {
-    /// The plant, its state and time (its own steps are not used).
-    plant: Simulator,
-    /// The hub held: A − B aᵀ/b, no input.
+pub struct Bearing {
+    /// The Coulomb friction F (N·m).
+    coulomb: f64,
+    /// The plant with the hub held: A − B aᵀ/b, no input.
     held: Arc<StateSpace>,
     /// θ̇ = rateᵀ x.
     rate: DVector<f64>,
     /// θ̈ = accelᵀ x + gain (u + f).
     accel: DVector<f64>,
     gain: f64,
-    coulomb: f64,
+    /// B: the direction a hub torque moves the state in.
+    input: DVector<f64>,
+}
+
+impl Bearing {
+    /// The bearing with Coulomb friction `coulomb` (N·m, > 0) on `system`
+    /// (any loop, any coordinates; its θ̇ row gives the hub's rate).
+    pub fn new(system: &StateSpace, coulomb: f64) -> Result<Self, ModelError> {
+        if !(coulomb.is_finite() && coulomb > 0.0) {
+            return Err(ModelError::Numerical(format!(
+                "Coulomb friction {coulomb} is not finite and positive"
+            )));
+        }
+        let rate = system
+            .c
+            .row(Output::ThetaDot.index())
+            .transpose()
+            .clone_owned();
+        let accel = system.a.transpose() * &rate;
+        let gain = rate.dot(&system.b);
+        if !(gain.is_finite() && gain > 0.0) {
+            return Err(ModelError::Numerical(format!(
+                "the hub's acceleration per unit torque is {gain}, not positive"
+            )));
+        }
+        let mut held = system.clone();
+        held.a -= &system.b * accel.transpose() / gain;
+        held.b.fill(0.0);
+        Ok(Bearing {
+            coulomb,
+            held: Arc::new(held),
+            rate,
+            accel,
+            gain,
+            input: system.b.clone(),
+        })
+    }
+
+    /// The plant with the hub held (θ̈ ≡ 0): the stick phase's system.
+    pub fn held(&self) -> &StateSpace {
+        &self.held
+    }
+
+    /// The torque the bearing would need to hold the hub at `x` under `u`.
+    pub fn holding(&self, x: &DVector<f64>, u: f64) -> f64 {
+        -self.accel.dot(x) / self.gain - u
+    }
+
+    /// The friction torque in `phase` at `x` under `u`: −s F in slip; in
+    /// stick the holding torque, or ±F where that is more than F (the hub
+    /// then starts to turn).
+    pub fn friction(&self, phase: Phase, x: &DVector<f64>, u: f64) -> f64 {
+        match phase {
+            Phase::Slip(s) => -s * self.coulomb,
+            Phase::Stick => self.holding(x, u).clamp(-self.coulomb, self.coulomb),
+        }
+    }
+
+    /// Whether the bearing holds the hub in `phase` at `x` under `u`:
+    /// stuck, with the holding torque within F.
+    pub fn holds(&self, phase: Phase, x: &DVector<f64>, u: f64) -> bool {
+        phase == Phase::Stick && self.holding(x, u).abs() <= self.coulomb
+    }
+
+    /// The phase of a hub at rest at `x` under `u`: stuck while the holding
+    /// torque is within F, else slipping the way the net torque pushes.
+    pub fn phase_at_rest(&self, x: &DVector<f64>, u: f64) -> Phase {
+        let f = self.holding(x, u);
+        if f.abs() <= self.coulomb {
+            Phase::Stick
+        } else {
+            Phase::Slip(-f.signum())
+        }
+    }
+
+    /// What must stay positive in `phase` at `x` under `u`: s θ̇ in slip,
+    /// F − |holding torque| in stick.
+    pub fn indicator(&self, phase: Phase, x: &DVector<f64>, u: f64) -> f64 {
+        match phase {
+            Phase::Slip(s) => s * self.rate.dot(x),
+            Phase::Stick => self.coulomb - self.holding(x, u).abs(),
+        }
+    }
+
+    /// The input of `phase`'s system: u − s F in slip, none in stick.
+    pub fn input(&self, phase: Phase, u: f64) -> f64 {
+        match phase {
+            Phase::Slip(s) => u - s * self.coulomb,
+            Phase::Stick => 0.0,
+        }
+    }
+
+    /// `x` stopped by the bearing's impulse: less B (θ̇ / (rateᵀ B)).
+    pub fn stop(&self, x: &mut DVector<f64>) {
+        let w = self.rate.dot(x);
+        x.axpy(-w / self.gain, &self.input, 1.0);
+    }
+
+    /// The phase after a transition out of `phase` at `x` under `u` (the
+    /// hub, if it was turning, stopped by [`Bearing::stop`] first): a
+    /// stopped hub sticks or turns back, a held one breaks away.
+    pub fn after(&self, phase: Phase, x: &mut DVector<f64>, u: f64) -> Phase {
+        match phase {
+            Phase::Slip(_) => {
+                self.stop(x);
+                self.phase_at_rest(x, u)
+            }
+            Phase::Stick => Phase::Slip(-self.holding(x, u).signum()),
+        }
+    }
+}
+
+/// A plant with Coulomb friction on its hub, its state, time and phase,
+/// stepped exactly segment by segment.
+#[derive(Debug, Clone)]
+pub struct FrictionSimulator {
+    /// The plant, its state and time (its own steps are not used).
+    plant: Simulator,
+    bearing: Bearing,
     /// Sub-steps no longer than this (s) bracket the transitions.
     spacing: f64,
     phase: Phase,
@@ -90,41 +210,17 @@ impl FrictionSimulator {
         spacing: f64,
         time: f64,
     ) -> Result<Self, ModelError> {
-        if !(coulomb.is_finite() && coulomb > 0.0) {
-            return Err(ModelError::Numerical(format!(
-                "Coulomb friction {coulomb} is not finite and positive"
-            )));
-        }
-        let rate = system
-            .c
-            .row(Output::ThetaDot.index())
-            .transpose()
-            .clone_owned();
-        let accel = system.a.transpose() * &rate;
-        let gain = rate.dot(&system.b);
-        if !(gain.is_finite() && gain > 0.0) {
-            return Err(ModelError::Numerical(format!(
-                "the hub's acceleration per unit torque is {gain}, not positive"
-            )));
-        }
-        let mut held = (*system).clone();
-        held.a -= &system.b * accel.transpose() / gain;
-        held.b.fill(0.0);
+        let bearing = Bearing::new(&system, coulomb)?;
         let mut plant = Simulator::dense(system);
         plant.set(time, &DVector::zeros(plant.state().len()))?;
-        let mut sim = FrictionSimulator {
-            held: Arc::new(held),
-            rate,
-            accel,
-            gain,
-            coulomb,
-            spacing,
-            phase: Phase::Stick,
-            cache: Vec::with_capacity(CACHE_SIZE),
+        let phase = bearing.phase_at_rest(plant.state(), 0.0);
+        Ok(FrictionSimulator {
             plant,
-        };
-        sim.phase = sim.phase_at_rest(sim.plant.state(), 0.0);
-        Ok(sim)
+            bearing,
+            spacing,
+            phase,
+            cache: Vec::with_capacity(CACHE_SIZE),
+        })
     }
 
     /// The plant (without the friction) with its state and time.
@@ -145,58 +241,21 @@ impl FrictionSimulator {
         Ok(())
     }
 
-    /// The torque the bearing would need to hold the hub at `x` under `u`.
-    fn holding(&self, x: &DVector<f64>, u: f64) -> f64 {
-        -self.accel.dot(x) / self.gain - u
-    }
-
-    /// The friction torque at the current state under `u`: −s F in slip;
-    /// in stick the holding torque, or ±F where that is more than F (the
-    /// hub then starts to turn).
+    /// The friction torque at the current state under `u`
+    /// ([`Bearing::friction`]).
     pub fn friction(&self, u: f64) -> f64 {
-        match self.phase {
-            Phase::Slip(s) => -s * self.coulomb,
-            Phase::Stick => self
-                .holding(self.plant.state(), u)
-                .clamp(-self.coulomb, self.coulomb),
-        }
+        self.bearing.friction(self.phase, self.plant.state(), u)
     }
 
-    /// Whether the bearing holds the hub at the current state under `u`:
-    /// stuck, with the holding torque within F.
+    /// Whether the bearing holds the hub at the current state under `u`.
     pub fn holds(&self, u: f64) -> bool {
-        self.phase == Phase::Stick && self.holding(self.plant.state(), u).abs() <= self.coulomb
-    }
-
-    /// The phase of a hub at rest at the current state under `u`: stuck
-    /// while the holding torque is within F, else slipping the way the net
-    /// torque pushes.
-    fn phase_at_rest(&self, x: &DVector<f64>, u: f64) -> Phase {
-        let f = self.holding(x, u);
-        if f.abs() <= self.coulomb {
-            Phase::Stick
-        } else {
-            Phase::Slip(-f.signum())
-        }
-    }
-
-    /// What must stay positive in the current phase at `x` under `u`: s θ̇
-    /// in slip, F − |holding torque| in stick.
-    fn indicator(&self, x: &DVector<f64>, u: f64) -> f64 {
-        match self.phase {
-            Phase::Slip(s) => s * self.rate.dot(x),
-            Phase::Stick => self.coulomb - self.holding(x, u).abs(),
-        }
+        self.bearing.holds(self.phase, self.plant.state(), u)
     }
 
     /// x after `dt` of the current phase from `x` under `u`, with the
     /// transition of the phase's system over dt.
     fn advance(&self, d: &Discretization, x: &DVector<f64>, u: f64) -> DVector<f64> {
-        let input = match self.phase {
-            Phase::Slip(s) => u - s * self.coulomb,
-            Phase::Stick => 0.0,
-        };
-        &d.phi * x + &d.gamma * input
+        &d.phi * x + &d.gamma * self.bearing.input(self.phase, u)
     }
 
     /// The transition of the current phase's system over `dt`, cached.
@@ -215,12 +274,6 @@ impl FrictionSimulator {
         }
         self.cache.insert(0, (held, Arc::clone(&d)));
         Ok(d)
-    }
-
-    /// `x` stopped by the bearing's impulse: less B (θ̇ / (rateᵀ B)).
-    fn stop(&self, x: &mut DVector<f64>) {
-        let w = self.rate.dot(x);
-        x.axpy(-w / self.gain, &self.plant.system().b, 1.0);
     }
 
     /// Advances by `h` with the input held at `u`, through every stick–slip
@@ -251,7 +304,7 @@ impl FrictionSimulator {
         let mut state = self.plant.state().clone();
         for _ in 0..MAX_TRANSITIONS {
             if self.phase == Phase::Stick {
-                self.phase = self.phase_at_rest(&state, u);
+                self.phase = self.bearing.phase_at_rest(&state, u);
             }
             // The segment's sub-steps: the same for every step of this h.
             let parts = (left / self.spacing).ceil().max(1.0);
@@ -266,7 +319,7 @@ impl FrictionSimulator {
                         "the state would overflow in this step (input tau_in = {u}, h = {h} s); the step was not taken"
                     )));
                 }
-                if self.indicator(&next, u) < 0.0 {
+                if self.bearing.indicator(self.phase, &next, u) < 0.0 {
                     crossed = Some((k, x.clone()));
                     break;
                 }
@@ -275,7 +328,7 @@ impl FrictionSimulator {
             let Some((k, before)) = crossed else {
                 if self.phase == Phase::Stick {
                     // The held hub's rate stays 0 but for rounding.
-                    self.stop(&mut x);
+                    self.bearing.stop(&mut x);
                 }
                 return Ok((end, x));
             };
@@ -283,16 +336,7 @@ impl FrictionSimulator {
             let tau = self.locate(&before, u, dt, end - left)?;
             state = self.advance(&Discretization::new(self.phase_system(), tau)?, &before, u);
             left -= (k - 1) as f64 * dt + tau;
-            match self.phase {
-                Phase::Slip(_) => {
-                    self.stop(&mut state);
-                    self.phase = self.phase_at_rest(&state, u);
-                }
-                Phase::Stick => {
-                    let f = self.holding(&state, u);
-                    self.phase = Phase::Slip(-f.signum());
-                }
-            }
+            self.phase = self.bearing.after(self.phase, &mut state, u);
             if left <= 4.0 * f64::EPSILON * end.abs().max(h) {
                 return Ok((end, state));
             }
@@ -304,7 +348,7 @@ impl FrictionSimulator {
 
     fn phase_system(&self) -> &StateSpace {
         match self.phase {
-            Phase::Stick => &self.held,
+            Phase::Stick => self.bearing.held(),
             Phase::Slip(_) => self.plant.system(),
         }
     }
@@ -315,9 +359,11 @@ impl FrictionSimulator {
     fn locate(&self, x: &DVector<f64>, u: f64, dt: f64, from: f64) -> Result<f64, ModelError> {
         let at = |t: f64| -> Result<f64, ModelError> {
             let d = Discretization::new(self.phase_system(), t)?;
-            Ok(self.indicator(&self.advance(&d, x, u), u))
+            Ok(self
+                .bearing
+                .indicator(self.phase, &self.advance(&d, x, u), u))
         };
-        let (mut a, mut fa) = (0.0, self.indicator(x, u).max(0.0));
+        let (mut a, mut fa) = (0.0, self.bearing.indicator(self.phase, x, u).max(0.0));
         let (mut b, mut fb) = (dt, at(dt)?);
         let mut side = 0;
         for _ in 0..200 {

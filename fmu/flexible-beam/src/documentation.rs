@@ -84,8 +84,10 @@ With <code>control_enabled</code> the pole placement is designed on the beam wit
 under that constant torque; while it is at rest f holds it there, and the step is the exact step of the plant under the
 feedback that keeps &theta;'' = 0. The hub sticks when &theta;' reaches 0 with the holding torque within the friction, and
 breaks away when the holding torque reaches it; both transitions are located inside the step, on the exact
-transitions, to the resolution of the time (Co-Simulation of the linear model; Model Exchange and the rotating beam
-refuse hub_friction &gt; 0 for now). With 0 the FMU is the frictionless one, bit for bit.</p>
+transitions, to the resolution of the time; in Model Exchange the phase is a discrete state and <code>stick_slip</code>
+the event indicator (s &theta;'/rate_limit turning, 1 &minus; |holding torque|/hub_friction held), at whose events the
+hub stops or breaks away. The rotating beam refuses hub_friction &gt; 0 for now. With 0 the FMU is the frictionless one,
+bit for bit.</p>
 <p>The shapes (parameter <code>basis</code>, an Enumeration) are the modes of the beam clamped at the hub:
 <code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
 L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2</sup>, &int;&phi;<sub>i</sub>''&phi;<sub>j</sub>'' =

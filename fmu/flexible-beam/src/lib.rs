@@ -26,15 +26,15 @@ use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
 use beam::plant::accelerometer::Accelerometer;
-use beam::plant::friction::{FrictionSimulator, Phase};
+use beam::plant::friction::{Bearing, FrictionSimulator, Phase};
 use beam::plant::implicit::{Integrator, System};
 use beam::plant::rotating::{Drive, Driven, Measured, RotatingBeam, RotationModel};
 use beam::{
     BeamSystem, Envelope, Excursion, ModelError, Output, Parameters, Simulator, StateSpace,
 };
 use fmi_core::{
-    Context, Element, Interface, Model, ModelInfo, ModelTable, StepError, StepOutcome, TableCell,
-    Value, ValueReference, Values,
+    Context, Element, EventUpdate, Interface, Model, ModelInfo, ModelTable, StepError, StepOutcome,
+    TableCell, Value, ValueReference, Values,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -78,6 +78,9 @@ pub struct FlexibleBeam {
     /// Co-Simulation with `hub_friction` > 0: the stick–slip steps (the
     /// simulator then holds a copy of their state, for the outputs).
     friction: Option<FrictionSimulator>,
+    /// Model Exchange with `hub_friction` > 0: the bearing on the physical
+    /// system, and the stick–slip phase, a discrete state changed at events.
+    bearing: Option<(Arc<Bearing>, Phase)>,
 }
 
 /// The rotating beam's equations and, in Co-Simulation, their state and
@@ -352,6 +355,7 @@ impl Clone for FlexibleBeam {
             warned: self.warned,
             nonlinear: self.nonlinear.clone(),
             friction: self.friction.clone(),
+            bearing: self.bearing.clone(),
         }
     }
 
@@ -368,6 +372,7 @@ impl Clone for FlexibleBeam {
         self.warned = source.warned;
         self.nonlinear.clone_from(&source.nonlinear);
         self.friction.clone_from(&source.friction);
+        self.bearing.clone_from(&source.bearing);
     }
 }
 
@@ -585,10 +590,19 @@ impl FlexibleBeam {
             dz[..rates.len()].copy_from_slice(&rates);
             return dz;
         }
-        let u = values.real(Var::TauIn.vr());
+        let mut u = values.real(Var::TauIn.vr());
         let physical = self.physical();
-        let system = &physical.system;
+        let mut system = &physical.system;
         let n = physical.position.len();
+        if let Some((bearing, _)) = &self.bearing {
+            // Held, the plant under the holding feedback; turning, under
+            // the friction's torque.
+            let phase = self.effective_phase(values);
+            u = bearing.input(phase, u);
+            if phase == Phase::Stick {
+                system = bearing.held();
+            }
+        }
         let z = match &self.x {
             Some(x) => {
                 let mut z = [0.0; STATE_COUNT];
@@ -629,12 +643,68 @@ impl FlexibleBeam {
             let u = values.real(Var::TauIn.vr());
             // The bearing's friction acts as a torque does, but it is not
             // the drive's.
-            match &self.friction {
-                Some(f) if row != Output::Tau.index() => d * (u + f.friction(u)),
+            match self.friction_torque(values) {
+                Some(f) if row != Output::Tau.index() => d * (u + f),
                 _ => d * u,
             }
         };
         Some(self.cx[row] + feedthrough)
+    }
+
+    /// The bearing's torque at the current state under the input of
+    /// `values`, when it has Coulomb friction.
+    fn friction_torque(&self, values: &Values) -> Option<f64> {
+        let u = values.real(Var::TauIn.vr());
+        if let Some(f) = &self.friction {
+            return Some(f.friction(u));
+        }
+        let (bearing, phase) = self.bearing.as_ref()?;
+        Some(bearing.friction(*phase, &self.physical_state(), u))
+    }
+
+    /// Whether the bearing holds the hub now (stuck, the holding torque
+    /// within the friction).
+    fn hub_held(&self, values: &Values) -> bool {
+        let u = values.real(Var::TauIn.vr());
+        match (&self.friction, &self.bearing) {
+            (Some(f), _) => f.holds(u),
+            (None, Some((bearing, phase))) => bearing.holds(*phase, &self.physical_state(), u),
+            _ => false,
+        }
+    }
+
+    /// The stick–slip indicator (dimensionless): s θ̇ / rate_limit while the
+    /// hub turns, 1 − |holding torque| / hub_friction while it is held; 1
+    /// without Coulomb friction in Model Exchange.
+    fn stick_slip(&self, values: &Values) -> f64 {
+        let Some((bearing, phase)) = &self.bearing else {
+            return 1.0;
+        };
+        let z = self.physical_state();
+        let value = bearing.indicator(*phase, &z, values.real(Var::TauIn.vr()));
+        match phase {
+            Phase::Slip(_) => value / self.envelope.rate_limit,
+            Phase::Stick => value / values.real(Var::HubFriction.vr()),
+        }
+    }
+
+    /// Model Exchange: the phase the derivatives follow: the discrete one,
+    /// but a hub whose holding torque has passed the friction turns
+    /// already (the event that records it follows).
+    fn effective_phase(&self, values: &Values) -> Phase {
+        match &self.bearing {
+            Some((bearing, Phase::Stick)) => {
+                let z = self.physical_state();
+                let u = values.real(Var::TauIn.vr());
+                if bearing.holds(Phase::Stick, &z, u) {
+                    Phase::Stick
+                } else {
+                    bearing.phase_at_rest(&z, u)
+                }
+            }
+            Some((_, phase)) => *phase,
+            None => Phase::Stick,
+        }
     }
 
     /// The computed variables other than the outputs: the frequencies, the
@@ -647,6 +717,9 @@ impl FlexibleBeam {
         }
         if var == Var::DeflectionLimit {
             return Ok(Value::Float64(self.envelope.deflection_limit));
+        }
+        if var == Var::StickSlip {
+            return Ok(Value::Float64(self.stick_slip(values)));
         }
         if var == Var::Envelope {
             let output = |v: Var| self.output(v.vr(), values).unwrap_or(f64::NAN);
@@ -751,13 +824,13 @@ impl Model for FlexibleBeam {
             .map_err(|e| e.to_string())?;
         let mut d = [0.0; Output::ALL.len()];
         d.copy_from_slice(simulator.system().d.as_slice());
-        let friction = if params.hub_friction > 0.0 {
-            if interface == Interface::ModelExchange || nonlinear.is_some() {
-                return Err(format!(
-                    "hub_friction = {} > 0 is served in Co-Simulation with the linear model only (Model Exchange's stick state and event indicators, and the rotating beam's stick-slip, are not implemented yet): use Co-Simulation without stiffening and with drive = torque, or hub_friction = 0",
-                    params.hub_friction
-                ));
-            }
+        if params.hub_friction > 0.0 && nonlinear.is_some() {
+            return Err(format!(
+                "hub_friction = {} > 0 is served with the linear model only (the rotating beam's stick-slip is not implemented yet): use stiffening = false and drive = torque, or hub_friction = 0",
+                params.hub_friction
+            ));
+        }
+        let friction = if params.hub_friction > 0.0 && interface == Interface::CoSimulation {
             // Sub-steps of an eighth of the shortest period bracket the
             // transitions.
             let fastest = system
@@ -794,7 +867,13 @@ impl Model for FlexibleBeam {
             warned: false,
             nonlinear,
             friction,
+            bearing: None,
         };
+        if params.hub_friction > 0.0 && interface == Interface::ModelExchange {
+            let bearing = Bearing::new(&model.physical().system, params.hub_friction)
+                .map_err(|e| e.to_string())?;
+            model.bearing = Some((Arc::new(bearing), Phase::Stick));
+        }
         if model.x.is_some() {
             // Model Exchange: outputs C z + D u of the physical system.
             let mut d = [0.0; Output::ALL.len()];
@@ -832,9 +911,12 @@ impl Model for FlexibleBeam {
     fn export_state(&self) -> Vec<f64> {
         let warned = f64::from(u8::from(self.warned));
         if let Some(x) = &self.x {
-            let mut v = Vec::with_capacity(1 + STATE_COUNT);
+            let mut v = Vec::with_capacity(2 + STATE_COUNT);
             v.push(warned);
             v.extend(x);
+            if let Some((_, phase)) = &self.bearing {
+                v.push(phase.code());
+            }
             return v;
         }
         if let Some(nl) = &self.nonlinear {
@@ -875,13 +957,27 @@ impl Model for FlexibleBeam {
         }
         self.warned = warned == 1.0;
         if let Some(x) = &mut self.x {
-            if state.len() != STATE_COUNT {
+            let phase = usize::from(self.bearing.is_some());
+            if state.len() != STATE_COUNT + phase {
                 return Err(format!(
-                    "model state has {} entries; Model Exchange has {STATE_COUNT} states",
-                    state.len() + 1
+                    "model state has {} entries; Model Exchange has {STATE_COUNT} states{}",
+                    state.len() + 1,
+                    if phase == 1 {
+                        " and the stick-slip phase"
+                    } else {
+                        ""
+                    }
                 ));
             }
-            x.copy_from_slice(state);
+            if let Some((_, p)) = &mut self.bearing {
+                *p = Phase::from_code(state[STATE_COUNT]).ok_or_else(|| {
+                    format!(
+                        "model state's stick-slip phase is {}, none of 0 (stick), 1 and -1 (slip)",
+                        state[STATE_COUNT]
+                    )
+                })?;
+            }
+            x.copy_from_slice(&state[..STATE_COUNT]);
             self.refresh_outputs();
             return Ok(());
         }
@@ -963,7 +1059,12 @@ impl Model for FlexibleBeam {
         values: &Values,
     ) -> Result<f64, String> {
         let physical = self.physical();
-        let system = &physical.system;
+        // Model Exchange, the hub held: the held plant's derivatives (its
+        // outputs are the plant's, made up for below).
+        let system = match &self.bearing {
+            Some((bearing, _)) if self.effective_phase(values) == Phase::Stick => bearing.held(),
+            _ => &physical.system,
+        };
         let input = match &self.nonlinear {
             Some(nl) => nl.input_variable(),
             None => Var::TauIn,
@@ -1003,10 +1104,8 @@ impl Model for FlexibleBeam {
             // Co-Simulation; they agree to rounding).
             None => {
                 let entry = row.entry(column, &system.a, &system.b, &system.c, &self.d)?;
-                match (&self.friction, row.output) {
-                    (Some(f), Some(o))
-                        if o != Output::Tau.index() && f.holds(values.real(Var::TauIn.vr())) =>
-                    {
+                match row.output {
+                    Some(o) if o != Output::Tau.index() && self.hub_held(values) => {
                         // The hub held: y = C z + D (u + f), f = −(aᵀ z)/b − u
                         // with θ̈ = aᵀ z + b (u + f): the input does not
                         // reach the beam, the state through the holding torque.
@@ -1057,6 +1156,43 @@ impl Model for FlexibleBeam {
         })?;
         self.refresh_outputs();
         Ok(self.check_envelope(interior))
+    }
+
+    /// Model Exchange with hub friction: what the phase keeps positive (s θ̇
+    /// / rate_limit turning, 1 − |holding torque| / friction held), 1
+    /// otherwise.
+    fn event_indicators(&self, values: &Values, z: &mut [f64]) {
+        z[0] = self.stick_slip(values);
+    }
+
+    /// At an event: a turning hub that has stopped is stopped by the
+    /// bearing's impulse and sticks or turns back; a held hub whose holding
+    /// torque has passed the friction breaks away.
+    fn update_discrete_states(&mut self, values: &mut Values) -> Result<EventUpdate, String> {
+        let Some((bearing, phase)) = self.bearing.clone() else {
+            return Ok(EventUpdate::default());
+        };
+        let u = values.real(Var::TauIn.vr());
+        let mut z = self.physical_state();
+        if bearing.indicator(phase, &z, u) > 0.0 {
+            return Ok(EventUpdate::default());
+        }
+        let next = bearing.after(phase, &mut z, u);
+        let stopped = matches!(phase, Phase::Slip(_));
+        if stopped {
+            let physical = self.physical();
+            let positions = physical.position.clone();
+            let x = self.x.as_mut().expect("Model Exchange");
+            for (zi, p) in z.iter().zip(positions) {
+                x[p] = *zi;
+            }
+            self.refresh_outputs();
+        }
+        self.bearing = Some((bearing, next));
+        Ok(EventUpdate {
+            values_of_continuous_states_changed: stopped,
+            ..EventUpdate::default()
+        })
     }
 
     /// Model Exchange: the validity envelope at the integrator's step.

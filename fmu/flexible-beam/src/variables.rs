@@ -188,8 +188,10 @@ fmi_core::variables! {
         DerDerTipAcceleration => Variable::local("der(tip_acceleration,2)", "Second derivative of the accelerometer's reading, omega_a^2 (a - tip_acceleration) - 2 zeta_a omega_a der(tip_acceleration), with a the tip's acceleration").unit("m/s4")
             .derivative_of(Var::DerTipAcceleration.vr())
             .depends_on(on(&MEASURED)).initially(on(&inertial_input_and(Var::AccelerometerBandwidth))),
-        HubFriction => Variable::parameter("hub_friction", Parameters::DEFAULT.hub_friction, "Coulomb friction of the hub's bearing (>= 0): the hub sticks while the torque that holds it at rest is within hub_friction, and turns against it otherwise (Co-Simulation; the transitions are located inside the step)").unit("N.m").min(0.0),
+        HubFriction => Variable::parameter("hub_friction", Parameters::DEFAULT.hub_friction, "Coulomb friction of the hub's bearing (>= 0): the hub sticks while the torque that holds it at rest is within hub_friction, and turns against it otherwise (the transitions located inside the Co-Simulation step, or at the events of stick_slip in Model Exchange)").unit("N.m").min(0.0),
         HubDamping => Variable::parameter("hub_damping", Parameters::DEFAULT.hub_damping, "Viscous friction of the hub's bearing (>= 0): a torque -hub_damping theta_dot on the hub, which the pole placement's design does not know").unit("N.m.s/rad").min(0.0),
+        StickSlip => Variable::local("stick_slip", "Model Exchange's event indicator of the hub's bearing: while the hub turns (direction s) s theta_dot / rate_limit, while it is held 1 - |the torque that holds it| / hub_friction; it reaches 0 where the hub stops or breaks away (1 without hub_friction)").unit("1")
+            .depends_on(on(&EVERYTHING)),
     }
 }
 
@@ -334,7 +336,7 @@ pub fn build_info() -> ModelInfo {
         },
         enumerations: vec![basis_type(), drive_type()],
         variables: Var::rows(),
-        event_indicators: vec![],
+        event_indicators: vec![Var::StickSlip.vr()],
         fixed_internal_step: None,
     }
 }
