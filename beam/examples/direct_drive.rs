@@ -7,15 +7,20 @@
 //! rigid pair at 0.15 rad/s or more and ζ ≥ 0.4), against the collocated
 //! default on the same set.
 //!
-//! `cargo run --release -p beam --example direct_drive`
+//! `cargo run --release -p beam --example direct_drive` (`-- --check`: the
+//! table of [`DampingLaw::DIRECT_DRIVE`] without tuning)
 
 use argmin::core::{CostFunction, Error, Executor};
 use argmin::solver::neldermead::NelderMead;
 use beam::control::collocated::SampledPlant;
-use beam::control::loop_modes::spectral_radius;
+use beam::control::digital::DEFAULT_INTEGRAL_FACTOR;
+use beam::control::loop_modes::{carrying_mode, spectral_radius};
 use beam::control::margins::{complex_spectral_radius, Margins, WorstMargins};
+use beam::control::positioning::with_integral;
 use beam::control::robustness::{physical_set, Case};
-use beam::control::structured::{gauge_feedthrough, loop_matrix, DampingLaw};
+use beam::control::structured::{
+    command_index, gauge_feedthrough, loop_matrix, DampingLaw, LinearLaw,
+};
 use beam::{Basis, BeamSystem, ControllerDesign, ControllerParameters, Parameters};
 use nalgebra::{Complex, DMatrix};
 
@@ -45,8 +50,29 @@ struct Worst {
     rigid_zeta: f64,
 }
 
-fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Worst {
+/// The integral action's k_i T for `law` on the design plant `design`:
+/// k_p times the default fraction of the design loop's rigid pair, as the
+/// controller derives it.
+fn integral(design: &Plant, lin: &LinearLaw, kp: f64) -> f64 {
+    let g = loop_matrix(&design.sampled, lin, 1.0);
+    let rigid = carrying_mode(&g, design.sampled.order(), 0, T);
+    kp * DEFAULT_INTEGRAL_FACTOR * rigid.omega * T
+}
+
+/// The loop of `law` on `p`, with the integral, at input gain `k`.
+fn closed(p: &Plant, lin: &LinearLaw, ki_t: f64, k: f64) -> DMatrix<f64> {
+    let n = p.sampled.order();
+    with_integral(
+        &loop_matrix(&p.sampled, lin, k),
+        &p.sampled.theta,
+        command_index(n),
+        ki_t,
+    )
+}
+
+fn measure(plants: &[Plant], design: &Plant, law: &DampingLaw, d_gauge: f64) -> Worst {
     let lin = law.linear(d_gauge, T);
+    let ki_t = integral(design, &lin, law.kp);
     let mut w = Worst {
         radius: 0.0,
         zeta_1: 1.0,
@@ -55,8 +81,8 @@ fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Worst {
         rigid_zeta: 1.0,
     };
     for p in plants {
-        let g0 = loop_matrix(&p.sampled, &lin, 0.0);
-        let g1 = loop_matrix(&p.sampled, &lin, 1.0);
+        let g0 = closed(p, &lin, ki_t, 0.0);
+        let g1 = closed(p, &lin, ki_t, 1.0);
         let d = &g1 - &g0;
         let lag = Complex::from_polar(1.0, -std::f64::consts::PI / 6.0);
         let rotated: DMatrix<Complex<f64>> =
@@ -74,6 +100,10 @@ fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Worst {
                 continue;
             }
             let zeta = if z.im == 0.0 { 1.0 } else { -s.re / omega };
+            // The integral's slow real pole is not the rigid pair.
+            if z.im == 0.0 && omega < 0.4 * p.omega_1 {
+                continue;
+            }
             if omega < 0.4 * p.omega_1 {
                 w.rigid_omega = w.rigid_omega.min(omega);
                 w.rigid_zeta = w.rigid_zeta.min(zeta);
@@ -89,6 +119,7 @@ fn measure(plants: &[Plant], law: &DampingLaw, d_gauge: f64) -> Worst {
 
 struct Tuning {
     plants: Vec<Plant>,
+    design: Plant,
     d_gauge: f64,
 }
 
@@ -103,7 +134,12 @@ impl CostFunction for Tuning {
         for (vi, xi) in v.iter_mut().zip(x) {
             *vi = xi.exp();
         }
-        let w = measure(&self.plants, &DampingLaw::from_slice(&v), self.d_gauge);
+        let w = measure(
+            &self.plants,
+            &self.design,
+            &DampingLaw::from_slice(&v),
+            self.d_gauge,
+        );
         let penalty = (w.radius - (1.0 - 1e-7)).max(0.0) * 1e4
             + (0.005 - w.other).max(0.0) * 20.0
             + (0.16 - w.rigid_omega).max(0.0) * 2.0
@@ -139,18 +175,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(plant)
         .collect::<Result<_, _>>()?;
     let d_gauge = gauge_feedthrough(&BeamSystem::new(&design)?);
-    // The start: a PPF at the design's ω₁, a lead a decade below it.
-    let w1 = BeamSystem::new(&design)?.model().frequencies()[0];
-    let start = DampingLaw {
-        kp: 0.3,
-        lead_zero: 0.11,
-        lead_pole: 0.92,
-        kd: 0.15,
-        rate_corner: 11.0,
-        ppf_gain: 0.5,
-        ppf_frequency: 1.2 * w1,
-        ppf_damping: 0.25,
-    };
+    // The start: the kept tuning (first found from a PPF at 1.2 ω₁ and a
+    // lead a decade below ω₁; Nelder–Mead is local, so it refines it).
+    let start = DampingLaw::DIRECT_DRIVE;
     let x0: Vec<f64> = start.to_vec().iter().map(|v| v.ln()).collect();
     let mut simplex = vec![x0.clone()];
     for i in 0..x0.len() {
@@ -163,10 +190,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let all: Vec<Plant> = cases.iter().map(plant).collect::<Result<_, _>>()?;
     let mut problem = Tuning {
         plants: tuning,
+        design: plant(&cases[0])?,
         d_gauge,
     };
     let mut law = start;
-    for round in 1..=4 {
+    // `-- --check`: the kept tuning's table only.
+    let rounds = if std::env::args().any(|a| a == "--check") {
+        0
+    } else {
+        4
+    };
+    for round in 1..=rounds {
         let result = Executor::new(
             problem,
             NelderMead::new(simplex.clone()).with_sd_tolerance(1e-8)?,
@@ -183,7 +217,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         problem = result.problem.problem.expect("the problem is returned");
         let mut added = 0;
         for p in &all {
-            let w = measure(std::slice::from_ref(p), &law, d_gauge);
+            let w = measure(std::slice::from_ref(p), &problem.design, &law, d_gauge);
             if w.radius >= 1.0 - 1e-7 {
                 problem.plants.push(p.clone());
                 added += 1;
@@ -216,6 +250,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Every plant of the physical set, with the full margins.
     let lin = law.linear(d_gauge, T);
+    let ki_t = integral(&problem.design, &lin, law.kp);
     // The default collocated design (its design model in the
     // clamped_payload basis) and the same design in the system basis.
     let default = ControllerDesign::new(&ControllerParameters {
@@ -243,9 +278,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let system = BeamSystem::new(&case.plant)?;
             let m = match which {
                 None => {
-                    let sampled = SampledPlant::new(&system, T)?;
-                    let g0 = loop_matrix(&sampled, &lin, 0.0);
-                    let g1 = loop_matrix(&sampled, &lin, 1.0);
+                    let p = Plant {
+                        sampled: SampledPlant::new(&system, T)?,
+                        omega_1: 0.0,
+                    };
+                    let g0 = closed(&p, &lin, ki_t, 0.0);
+                    let g1 = closed(&p, &lin, ki_t, 1.0);
                     Margins::of_loop(&g0, &g1, &system, T)
                 }
                 Some(controller) => Margins::new(controller, &system)?,

@@ -46,10 +46,12 @@ fn the_margins_are_where_the_loop_goes_unstable() {
             assert!(m.gain_up > 1.0 && m.gain_up < 1e3, "{m:?}");
             assert!(spectral_radius(&g(m.gain_up * (1.0 - 1e-9))) < 1.0);
             assert!(spectral_radius(&g(m.gain_up * (1.0 + 1e-9))) >= 1.0);
-            // A PD loop on a hub that nothing holds keeps working as the
-            // gain falls: no lower margin down to 1/1000.
-            assert_eq!(m.gain_down, 0.0);
-            assert!(spectral_radius(&g(1e-3)) < 1.0);
+            // With the integral action the loop is conditionally stable:
+            // below the gain reduction margin the rigid pair and the
+            // integral's pole leave the unit circle.
+            assert!(m.gain_down > 0.0 && m.gain_down < 0.5, "{m:?}");
+            assert!(spectral_radius(&g(m.gain_down * (1.0 + 1e-9))) < 1.0);
+            assert!(spectral_radius(&g(m.gain_down * (1.0 - 1e-9))) >= 1.0);
             // The phase margin: the complex gain e^(−iφ) at the same point.
             let rotated = |deg: f64| {
                 let k = Complex::from_polar(1.0, -deg.to_radians());
@@ -70,16 +72,21 @@ fn the_margins_are_where_the_loop_goes_unstable() {
 
 #[test]
 fn the_default_design_has_the_margins_the_study_reports() {
-    // `cargo run --release -p beam --example margins` on the design models:
-    // hub 0: ζ₁ 0.0224, gain margin 49.6, phase margin 32.3°; hub 0.5:
-    // ζ₁ 0.500, 47.1, 49.0°. Short of the targets on the direct
-    // drive (ζ₁ ≥ 0.10); they are what the next design is measured against.
-    for (hub_inertia, zeta, gain, phase) in [(0.0, 0.0224, 49.6, 32.3), (0.5, 0.500, 47.1, 49.0)] {
+    // `cargo run --release -p beam --example margins` on the design models
+    // (with the default integral action): hub 0: ζ₁ 0.0224, gain margin
+    // 49.6, phase margin 32.3°; hub 0.5: ζ₁ 0.500, 47.1, 46.0°. Short of
+    // the targets on the direct drive (ζ₁ ≥ 0.10).
+    for (hub_inertia, zeta, gain, phase) in [(0.0, 0.0224, 49.6, 32.3), (0.5, 0.500, 47.1, 46.0)] {
         let c = controller(hub_inertia);
         let m = Margins::new(&c, c.system()).unwrap();
         assert!((m.first_mode.zeta - zeta).abs() < 5e-4, "{m:?}");
         assert!((m.gain_up - gain).abs() < 0.1, "{m:?}");
         assert!((m.phase - phase).abs() < 0.1, "{m:?}");
-        assert_eq!(m.first_mode, c.first_mode());
+        // The collocated design's first mode is its loop's without the
+        // integral, which moves it by 5e-4 relative at most (hub 0.5:
+        // ω₁ 4.1620 against 4.1641 rad/s, ζ₁ 0.49986 against 0.5).
+        let (a, b) = (m.first_mode, c.first_mode());
+        assert!((a.omega - b.omega).abs() < 1e-3 * b.omega, "{a:?} {b:?}");
+        assert!((a.zeta - b.zeta).abs() < 1e-3 * b.zeta, "{a:?} {b:?}");
     }
 }

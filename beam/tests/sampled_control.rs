@@ -238,6 +238,14 @@ fn the_robustness_study_names_where_the_loop_is_stable() {
                 let c = ControllerDesign::new(&row.params).unwrap();
                 assert!(c.spectral_radius(c.system()).unwrap() < 1.0);
             }
+            // The direct drive's law holds on the converged plants at both
+            // hubs (and with its margins on the physical set,
+            // beam/tests/direct_drive.rs), not on every truncated
+            // clamped-free model: their artefact modes (issue 22) reach
+            // 1.009 with 8 modes and 0.5 kg.
+            DesignMethod::Structured => {
+                assert!(row.converged.iter().all(|r| *r < 1.0), "{row:?}");
+            }
         }
     }
 }
@@ -251,7 +259,7 @@ fn cosimulate(
     theta_ref: f64,
     pulse: impl Fn(f64) -> f64,
 ) -> Vec<LoopSample> {
-    closed_loop::run(plant, c, steps, r, theta_ref, pulse).unwrap()
+    closed_loop::run(plant, c, steps, r, |_| theta_ref, pulse).unwrap()
 }
 
 #[test]
@@ -638,7 +646,7 @@ fn bad_controller_parameters_are_refused_with_their_name() {
         );
     }
     for (e, name) in [
-        (DesignMethod::from_value(3).unwrap_err(), "design"),
+        (DesignMethod::from_value(4).unwrap_err(), "design"),
         (Shaper::from_value(0).unwrap_err(), "shaper"),
     ] {
         let text = e.to_string();

@@ -96,11 +96,17 @@ fn the_library_runs_the_designed_controller_sample_by_sample() {
             Var::Zeta1.vr(),
         ];
         let gains = design.collocated().map(|c| c.gains);
+        let structured = design.structured().map(|l| *l.tuning());
+        let (kp, kd, rate_filter) = match (gains, structured) {
+            (Some(g), _) => (g.kp, g.kd, g.rate_filter.unwrap_or(0.0)),
+            (None, Some(l)) => (l.kp, l.kd, l.rate_corner),
+            (None, None) => (0.0, 0.0, 0.0),
+        };
         let want = vec![
             design.set_point_gain(),
-            gains.map_or(0.0, |g| g.kp),
-            gains.map_or(0.0, |g| g.kd),
-            gains.and_then(|g| g.rate_filter).unwrap_or(0.0),
+            kp,
+            kd,
+            rate_filter,
             design.first_mode().omega,
             design.first_mode().zeta,
         ];
@@ -194,7 +200,7 @@ fn bad_parameters_are_refused_naming_the_value() {
         assert!(m.contains(text) && m.contains("allowed"), "{m}");
     }
     // An enumeration value that is not an item is refused when it is set.
-    for (vr, value) in [(Var::Design.vr(), 3), (Var::Shaper.vr(), 0)] {
+    for (vr, value) in [(Var::Design.vr(), 4), (Var::Shaper.vr(), 0)] {
         let (inst, log) = lib.instantiate("bad");
         assert_eq!(inst.set_integer(&[vr], &[value]), ERROR);
         let m = log.last().unwrap().message;

@@ -46,19 +46,22 @@ BEAM_OUT = ["theta", "tip_position", "tip_deflection", "tau"]
 
 
 def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controller=None,
-             disturbance=lambda t: 0.0, warnings=None, gain=1.0):
+             disturbance=lambda t: 0.0, warnings=None, gain=1.0, set_point=None, outputs=()):
     """Rows per communication point t_k, k = 0..steps: t, beam theta, tip
     position, tip deflection, applied torque, controller command, estimated
     deflection. The sensors are read before the torque is set (Jacobi). The
     beam's steps that return fmi2Warning are appended to `warnings` (their
     start times). `gain` multiplies the command on its way to the plant
-    (the loop gain, for the margins)."""
+    (the loop gain, for the margins). `set_point(t)`, when given, is set
+    as theta_ref at each t_k; the controller's `outputs` (names) follow the
+    columns."""
     b = Unit(beam_path, "beam", {"control_enabled": False, **(beam or {})})
     c = Unit(controller_path, "controller", controller or {})
     sensors = [b.vr(n) for n in SENSORS]
     beam_out = [b.vr(n) for n in BEAM_OUT]
     ctrl_in = [c.vr(n) for n in SENSORS]
     ctrl_out = [c.vr("tau"), c.vr("tip_deflection_est")]
+    extra = [c.vr(n) for n in outputs]
     tau_in = [b.vr("tau_in")]
     rows = []
     try:
@@ -67,10 +70,13 @@ def run_loop(beam_path, controller_path, steps, step=0.003, beam=None, controlle
             y = b.fmu.getReal(sensors)
             command, estimate = c.fmu.getReal(ctrl_out)
             b.fmu.setReal(tau_in, [gain * command + disturbance(t)])
-            rows.append([t, *b.fmu.getReal(beam_out), command, estimate])
+            rows.append([t, *b.fmu.getReal(beam_out), command, estimate,
+                         *(c.fmu.getReal(extra) if extra else [])])
             if k == steps:
                 break
             c.fmu.setReal(ctrl_in, y)
+            if set_point is not None:
+                c.fmu.setReal([c.vr("theta_ref")], [set_point(t)])
             c.fmu.doStep(t, step)
             # fmpy raises above fmi2Warning; the status itself tells the warning.
             if b.fmu.fmi2DoStep(b.fmu.component, t, step, 1) == 1 and warnings is not None:

@@ -8,14 +8,25 @@ weights by quadrature, its feedthrough of the torque included), the
 set-point profile (cycloid, rigid-body feedforward, ZV/ZVD shapers) from the
 formulas, and the loop stepped sample by sample with the command clipped.
 
-Two laws:
+Three laws:
 - collocated: the gains are the FMU's (its calculated parameters kp, kd,
   rate_filter); the tests check independently what the FMU claims of them.
   The deflection estimate is the design model's flexible rows driven by the
   hub acceleration, held constant between samples (the rate linear);
+- structured: the FMU's numbers (kp, lead_zero, lead_pole, kd, rate_filter,
+  ppf_gain, ppf_frequency, ppf_damping, gauge_feedthrough), the continuous
+  filter sampled by scipy's zero-order hold, on the samples (theta, theta_dot,
+  the gauge, the command before);
 - pole placement: the delay-aware feedback by scipy.signal.place_poles on the
   sampled plant, the observer by place_poles on the dual of the current
   estimator.
+With both, the integral action of the FMU's ki (conditional integration
+at the torque limit) and the set-point's sensors' reference: the rigid
+motion and the quasi-static bending of a clamped Euler-Bernoulli beam under
+its inertial load, derived here by hand (the hub leads the beam's
+inertia-weighted mean angle by c/J^2 per unit torque; the gauge bends by the
+load outboard of it). The payload identification changes the commands from
+the slew after the first only; these runs have one.
 Shares no code with the Rust design (modal coordinates, partial fractions,
 Kautsky-Nichols-Van Dooren with Tits-Yang pairs, Pade exponentials).
 """
@@ -30,7 +41,7 @@ from scipy import linalg, signal
 from reference import Params, Reference
 
 # The Enumeration items of BeamController (system.md).
-DESIGN_ITEMS = {"collocated": 1, "pole_placement": 2}
+DESIGN_ITEMS = {"collocated": 1, "pole_placement": 2, "structured": 3}
 SHAPER_ITEMS = {"none": 1, "zv": 2, "zvd": 3}
 
 
@@ -43,6 +54,8 @@ class ControllerParams:
     zeta_flex: float = 0.5
     slew_time: float = 10.0
     shaper: str = "none"
+    integral_factor: float = 0.1
+    identify: bool = True
 
     def start_values(self):
         values = dataclasses.asdict(self)
@@ -97,13 +110,32 @@ def design_poles(omega_flex, p: Params, zeta_flex: float):
 
 
 def cycloid(t, slew_time):
-    """The unit rest-to-rest profile and its rate (a step for slew_time 0)."""
+    """The unit rest-to-rest profile, its rate, acceleration and jerk (a step
+    for slew_time 0)."""
     if t < 0:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0
     if slew_time == 0 or t >= slew_time:
-        return 1.0, 0.0
+        return 1.0, 0.0, 0.0, 0.0
     s = t / slew_time
-    return s - np.sin(2 * np.pi * s) / (2 * np.pi), (1 - np.cos(2 * np.pi * s)) / slew_time
+    w = 2 * np.pi / slew_time
+    return (s - np.sin(2 * np.pi * s) / (2 * np.pi), (1 - np.cos(2 * np.pi * s)) / slew_time,
+            w * np.sin(w * t) / slew_time, w * w * np.cos(w * t) / slew_time)
+
+
+def quasi_static(p: Params, m):
+    """The hub's lead over the mean angle per unit accelerating torque and the
+    bending moment at the gauge per unit torque, for the beam of `p` with tip
+    mass m, bent quasi-statically as a cantilever under its inertial load.
+    By hand: with alpha = tau / J the moment is M(x) = -alpha (rho (L^3/3 -
+    x L^2/2 + x^3/6) + m L (L - x)); EI w'' = M twice integrated from the
+    clamp; D = int rho x w dx + m L w(L) = -(alpha/EI) (11 rho^2 L^7/420 +
+    11 rho m L^6/60 + m^2 L^5/3); the lead is -D/(J alpha) per torque J alpha."""
+    L, rho, EI = p.L, p.rho, p.EI
+    J = rho * L**3 / 3 + m * L**2 + p.hub_inertia
+    c = (11 * rho**2 * L**7 / 420 + 11 * rho * m * L**6 / 60 + m**2 * L**5 / 3) / EI
+    xg = p.gauge_position
+    moment = (rho * (L**3 / 3 - xg * L**2 / 2 + xg**3 / 6) + m * L * (L - xg)) / J
+    return c / J**2, moment
 
 
 def shaper_impulses(shaper, omega, zeta):
@@ -137,19 +169,23 @@ class SetPoint:
             self.last = theta_ref
 
     def at(self, t):
-        x, v = self.origin, 0.0
+        return self.motion(t)[:2]
+
+    def motion(self, t):
+        """Value, rate, acceleration and jerk at t."""
+        out = np.array([self.origin, 0.0, 0.0, 0.0])
         for t0, delta in self.changes:
             for d, a in self.impulses:
-                c, dc = cycloid(t - t0 - d, self.slew_time)
-                x += delta * a * c
-                v += delta * a * dc
-        return x, v
+                out += delta * a * np.array(cycloid(t - t0 - d, self.slew_time))
+        return tuple(out)
 
 
 class SampledController:
     """The controller of system.md designed on `p` (the design model). For the
-    collocated law, `gains` = (kp, kd, rate_filter, omega_1, zeta_1) as the
-    FMU reports them (rate_filter 0: none)."""
+    collocated and structured laws, `gains` = the FMU's calculated
+    parameters by name (kp, kd, rate_filter (0: none), omega_1, zeta_1, ki,
+    and for structured lead_zero, lead_pole, ppf_gain, ppf_frequency,
+    ppf_damping, gauge_feedthrough)."""
 
     def __init__(self, p: Params, c: ControllerParams = ControllerParams(), gains=None):
         self.p, self.c = p, c
@@ -157,9 +193,16 @@ class SampledController:
         self.plant = SampledPlant(p, T)
         Phi, Gamma = self.plant.Phi, self.plant.Gamma
         self.inertia = p.rho * p.L**3 / 3 + p.tip_mass * p.L**2 + p.hub_inertia
-        if c.design == "collocated":
-            self.kp, self.kd, self.rate_filter, omega_1, zeta_1 = gains
+        self.ki = 0.0
+        if c.design in ("collocated", "structured"):
+            g = gains
+            self.kp, self.kd, self.rate_filter = g["kp"], g["kd"], g["rate_filter"]
+            omega_1, zeta_1, self.ki = g["omega_1"], g["zeta_1"], g["ki"]
+            self.lead, self.bend = quasi_static(p, p.tip_mass)
             self._hub_driven(p, T)
+            if c.design == "structured":
+                self._structured(g, T)
+                self.bend -= g["gauge_feedthrough"]
         else:
             s = design_poles(self.plant.ref.omega, p, c.zeta_flex)
             self.feedback_poles = np.exp(s * T)
@@ -183,6 +226,25 @@ class SampledController:
             self.rate_gain = self.K @ rate
             omega_1, zeta_1 = self.plant.ref.omega[0], c.zeta_flex
         self.impulses = shaper_impulses(c.shaper, omega_1, zeta_1)
+
+    def _structured(self, g, T):
+        """The law u = -kp (1 + s/z)/(1 + s/p) theta - kd w/(s + w) theta_dot
+        + g wg^2/(s^2 + 2 zg wg s + wg^2) (M - D u_prev) as one state space on
+        the samples (theta, theta_dot, M, u_prev), zero-order hold."""
+        z, pl, kp, kd, wf = g["lead_zero"], g["lead_pole"], self.kp, self.kd, self.rate_filter
+        gain, wg, zg, dg = g["ppf_gain"], g["ppf_frequency"], g["ppf_damping"], g["gauge_feedthrough"]
+        A = np.zeros((4, 4))
+        B = np.zeros((4, 4))
+        C = np.zeros(4)
+        D = np.zeros(4)
+        # Lead: (1 + s/z)/(1 + s/p) = p/z + (1 - p/z) p/(s + p).
+        A[0, 0], B[0, 0], C[0], D[0] = -pl, pl, -kp * (1 - pl / z), -kp * pl / z
+        A[1, 1], B[1, 1], C[1] = -wf, wf, -kd
+        A[2, 3], A[3, 2], A[3, 3] = 1.0, -wg * wg, -2 * zg * wg
+        B[3, 2], B[3, 3] = wg * wg, -dg * wg * wg
+        C[2] = gain
+        Ad, Bd, _, _, _ = signal.cont2discrete((A, B, np.eye(4), np.zeros((4, 4))), T, method="zoh")
+        self.law_A, self.law_B, self.law_C, self.law_D = Ad, Bd, C, D
 
     def _hub_driven(self, p, T):
         """The design model's flexible rows M_ff q'' + C_ff q' + K_ff q =
@@ -212,16 +274,18 @@ class SampledController:
         u_prev, u = 0.0, 0.0
         limit = c.torque_limit
         sp = SetPoint(c.slew_time, self.impulses)
-        collocated = c.design == "collocated"
-        if collocated:
+        design = c.design
+        if design in ("collocated", "structured"):
             a = np.exp(-self.rate_filter * T) if self.rate_filter > 0 else 0.0
             w = 0.0
             xh = np.zeros(len(self.hub_tip))
+            xc = np.zeros(4)
             last_rate = None
             est_now, est_next = 0.0, 0.0
         else:
             xhat = np.zeros(Phi.shape[0])
             est_now, est_next = 0.0, 0.0
+        integral = 0.0
         rows = []
         for k in range(steps + 1):
             t = k * T
@@ -234,17 +298,33 @@ class SampledController:
             ff = 0.0
             if c.slew_time > 0:
                 ff = self.inertia * (sp.at(t + 2 * T)[1] - sp.at(t + T)[1]) / T
-            if collocated:
-                angle, rate = sp.at(t)
-                e_rate = rate - theta_dot
-                w = a * w + (1 - a) * e_rate if self.rate_filter > 0 else e_rate
+            if design in ("collocated", "structured"):
+                # The sensors' reference: the rigid motion and the quasi-static
+                # bending under the torque that accelerates it.
+                angle, rate, accel, jerk = sp.motion(t)
+                torque, torque_rate = (self.inertia * accel, self.inertia * jerk) if c.slew_time > 0 else (0.0, 0.0)
+                angle, rate = angle + self.lead * torque, rate + self.lead * torque_rate
                 if last_rate is not None:
                     xh = self.hub_Phi @ xh + self.hub_Gamma * (theta_dot - last_rate) / T
                 held = 0.0 if last_rate is None else (theta_dot - last_rate) / T
                 predicted = self.hub_Phi @ xh + self.hub_Gamma * held
                 last_rate = theta_dot
-                raw = r + ff + self.kp * (angle - theta) + self.kd * w
                 estimate = self.hub_tip @ predicted
+                if design == "collocated":
+                    e_rate = rate - theta_dot
+                    w = a * w + (1 - a) * e_rate if self.rate_filter > 0 else e_rate
+                    feedback = self.kp * (angle - theta) + self.kd * w
+                else:
+                    samples = np.array([theta - angle, theta_dot - rate, y[2] - self.bend * torque, u_prev])
+                    feedback = self.law_C @ (self.law_A @ xc + self.law_B @ samples) + self.law_D @ samples
+                    xc = self.law_A @ xc + self.law_B @ samples
+                raw = r + ff + feedback
+                # The integral, not taken where it would clip the command
+                # further.
+                step = self.ki * T * (angle - theta)
+                if not (abs(raw + integral + step) > limit and np.sign(raw + integral + step) == np.sign(step)):
+                    integral += step
+                raw += integral
             else:
                 xbar = xhat + self.L @ (y - self.plant.C @ xhat - self.plant.D * u_prev)
                 angle, rate = sp.at(t + T)
@@ -258,26 +338,60 @@ class SampledController:
             est_now, est_next = estimate, None
         return np.array(rows)
 
-    def loop_matrix(self, plant: SampledPlant):
-        """The sampled loop of `plant` and this controller, no reference:
-        collocated w = (x, u[, filter]); pole placement w = (x, u_prev, u,
-        x_hat)."""
+    def _with_integral(self, G, theta, command):
+        """G with the integral of -theta: I' = I - ki T theta, the command
+        row plus I'."""
+        if self.ki == 0.0:
+            return G
+        n = G.shape[0]
+        kt = self.ki * self.c.sample_period
+        H = np.zeros((n + 1, n + 1))
+        H[:n, :n] = G
+        m = len(theta)
+        H[n, :m] = -kt * theta
+        H[n, n] = 1.0
+        H[command, :m] -= kt * theta
+        H[command, n] = 1.0
+        return H
+
+    def loop_matrix(self, plant: SampledPlant, k=1.0):
+        """The sampled loop of `plant` and this controller, no reference,
+        with the gain k between the command and the plant (structured: the
+        plant and the gauge see k u): collocated w = (x, u[, filter][, I]);
+        structured w = (x, u_prev, u, law[, I]); pole placement w = (x,
+        u_prev, u, x_hat)."""
         n = plant.Phi.shape[0]
+        T = self.c.sample_period
+        th, td = plant.rows["theta"], plant.rows["theta_dot"]
         if self.c.design == "collocated":
-            T = self.c.sample_period
-            th, td = plant.rows["theta"], plant.rows["theta_dot"]
             if self.rate_filter > 0:
                 a = np.exp(-self.rate_filter * T)
                 G = np.zeros((n + 2, n + 2))
-                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma
+                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma * k
                 G[n + 1, :n], G[n + 1, n + 1] = -(1 - a) * td, a
                 G[n, :n] = -self.kp * th - self.kd * (1 - a) * td
                 G[n, n + 1] = self.kd * a
             else:
                 G = np.zeros((n + 1, n + 1))
-                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma
+                G[:n, :n], G[:n, n] = plant.Phi, plant.Gamma * k
                 G[n, :n] = -self.kp * th - self.kd * td
-            return G
+            return self._with_integral(G, th, n)
+        if self.c.design == "structured":
+            # w = (x, u_prev, u, xc); the samples (theta, theta_dot, gauge with
+            # the command before, u_prev).
+            gauge = plant.C[2]
+            Y = np.zeros((4, n + 2))
+            Y[0, :n], Y[1, :n], Y[2, :n] = th, td, gauge
+            Y[2, n] = plant.D[2] * k
+            Y[3, n] = 1.0
+            G = np.zeros((n + 6, n + 6))
+            G[:n, :n], G[:n, n + 1] = plant.Phi, plant.Gamma * k
+            G[n, n + 1] = 1.0
+            G[n + 1, :n + 2] = self.law_C @ self.law_B @ Y + self.law_D @ Y
+            G[n + 1, n + 2:] = self.law_C @ self.law_A
+            G[n + 2:, :n + 2] = self.law_B @ Y
+            G[n + 2:, n + 2:] = self.law_A
+            return self._with_integral(G, th, n + 1)
         d = self.plant.Phi.shape[0]
         Phi, Gamma, C, D, L, K = self.plant.Phi, self.plant.Gamma, self.plant.C, self.plant.D, self.L, self.K
         correct = np.eye(d) - L @ C

@@ -71,7 +71,9 @@ def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_
     # shaper (measured 0.29 and 0.15 mm): the loop on the 0.5 kg.m2 hub
     # damps the first mode, and a shaper has nothing left to take out.
     # What remains is the slow motion, the tip's positioning error, which
-    # the figure puts beside it (measured 23 mm from 5 s after the rest).
+    # the figure puts beside it: within the 2 mm target from 5 s after the
+    # rest (measured 0.22 mm; 23 mm before the sensors' reference had the
+    # beam's quasi-static bending in it).
     rests = []
     for shaper in ("none", "zvd"):
         moving = np.nonzero(np.diff(t[f"{shaper}controllertheta_set"]) != 0)[0]
@@ -94,7 +96,7 @@ def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_
         assert value == pytest.approx(ring, rel=0.05), (shaper, value, ring)
         assert ring < 1e-3, shaper
     tip_errors = [float(x) for x in re.findall(r"\(worst after ([0-9.e+-]+) m\)", r.stdout)]
-    assert len(tip_errors) == 2 and all(1e-3 < x < 0.05 for x in tip_errors), tip_errors
+    assert len(tip_errors) == 2 and all(0.0 < x < 2e-3 for x in tip_errors), tip_errors
 
 
 def test_the_rotation_example_shows_the_stiffened_beam_bending_less(fmu_path, tmp_path):

@@ -54,20 +54,30 @@ CONTRACT = {
     "tau": ("Real", "output", "discrete", "N.m", None),
     "tip_deflection_est": ("Real", "output", "discrete", "m", None),
     "theta_set": ("Real", "output", "discrete", "rad", None),
+    # Positioning (issue 22): integral action, the identified payload and
+    # friction.
+    "integral_factor": ("Real", "parameter", "fixed", "1", 0.1),
+    "identify": ("Boolean", "parameter", "fixed", None, True),
+    "payload_est": ("Real", "output", "discrete", "kg", None),
+    "friction_est": ("Real", "output", "discrete", "N.m", None),
+    "ki": ("Real", "calculatedParameter", "fixed", "N.m/(rad.s)", None),
     # The design loop's margins at the plant's input (issue 22).
     "gain_margin": ("Real", "calculatedParameter", "fixed", "1", None),
     "gain_reduction_margin": ("Real", "calculatedParameter", "fixed", "1", None),
     "phase_margin": ("Real", "calculatedParameter", "fixed", "deg", None),
 }
 
-GAINS = ["kp", "kd", "rate_filter", "omega_1", "zeta_1"]
+GAINS = ["kp", "kd", "rate_filter", "omega_1", "zeta_1", "ki"]
+# The structured law's numbers (0 for the other laws).
+STRUCTURED = ["lead_zero", "lead_pole", "ppf_gain", "ppf_frequency", "ppf_damping", "gauge_feedthrough"]
 MARGINS = ["gain_margin", "gain_reduction_margin", "phase_margin"]
 
 
 def gains(controller_path, params: Params, c: ControllerParams = ControllerParams()):
-    """The collocated design's calculated parameters, as the FMU reports them."""
+    """The design's calculated parameters by name, as the FMU reports them."""
     unit = Unit(controller_path, "gains", {**design_values(params), **c.start_values()})
-    values = unit.fmu.getReal([unit.vr(name) for name in GAINS])
+    names = GAINS + STRUCTURED
+    values = dict(zip(names, unit.fmu.getReal([unit.vr(name) for name in names])))
     unit.free()
     return values
 
@@ -95,13 +105,13 @@ def test_the_controller_validates_and_declares_the_spec_interface(controller_pat
     deg = next(u for u in md.unitDefinitions if u.name == "deg").baseUnit
     assert (deg.rad, deg.m, deg.s) == (1, 0, 0) and deg.factor == pytest.approx(np.pi / 180, rel=1e-15)
     items = {t.name: [(i.name, int(i.value)) for i in t.items] for t in md.typeDefinitions}
-    assert items["Design"] == [("collocated", 1), ("pole_placement", 2)]
+    assert items["Design"] == [("collocated", 1), ("pole_placement", 2), ("structured", 3)]
     assert items["Shaper"] == [("none", 1), ("zv", 2), ("zvd", 3)]
     # No output depends on an input at the same communication point.
-    assert {u.variable.name: u.dependencies for u in md.outputs} == {
-        "tau": [], "tip_deflection_est": [], "theta_set": []}
+    outputs = ["tau", "tip_deflection_est", "theta_set", "payload_est", "friction_est"]
+    assert {u.variable.name: u.dependencies for u in md.outputs} == {name: [] for name in outputs}
     assert [u.variable.name for u in md.initialUnknowns] == [
-        "tau", "tip_deflection_est", "theta_set", "set_point_gain", *GAINS, *MARGINS]
+        *outputs, "set_point_gain", *GAINS[:3], "ki", *STRUCTURED, *GAINS[3:5], *MARGINS]
 
 
 def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
@@ -112,11 +122,14 @@ def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
     # the design beam stays stable at every resolution tried.
     for hub, filtered in ((0.0, True), (0.1, False), (0.5, False)):
         p = Params(hub_inertia=hub)
-        kp, kd, rate_filter, omega_1, zeta_1 = gains(controller_path, p)
+        g = gains(controller_path, p)
+        kp, kd, rate_filter, omega_1, zeta_1 = (g[n] for n in GAINS[:5])
         J = p.rho * p.L**3 / 3 + p.hub_inertia
         assert kp == pytest.approx(kd**2 / (4 * 0.25 * J), rel=1e-12), hub
         assert (rate_filter > 0) == filtered, hub
-        c = SampledController(p, ControllerParams(), (kp, kd, rate_filter, omega_1, zeta_1))
+        # The collocated loop's own first mode, without the integral action
+        # (the gains' design does not see it).
+        c = SampledController(p, ControllerParams(), {**g, "ki": 0.0})
         z = np.linalg.eigvals(c.loop_matrix(c.plant)).astype(complex)
         s = np.log(z) / STEP
         # The loop's pole nearest the reported one: the same to 1e-8
@@ -125,7 +138,7 @@ def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
         assert np.min(np.abs(s - want)) < 1e-8 * omega_1, (hub, s, want)
         if hub == 0.5:
             assert zeta_1 == pytest.approx(0.5, abs=1e-9)
-        doubled = SampledController(p, ControllerParams(), (2 * kp, 2 * kd, rate_filter, omega_1, zeta_1))
+        doubled = SampledController(p, ControllerParams(), {**g, "kp": 2 * kp, "kd": 2 * kd, "ki": 0.0})
         for n in (2, 8, 20):
             plant = SampledPlant(Params(hub_inertia=hub, n_modes=n), STEP)
             assert spectral_radius(doubled.loop_matrix(plant)) < 1.0, (hub, n)
@@ -158,13 +171,17 @@ def test_the_margins_the_controller_reports_hold_on_the_reference_loop_and_in_co
         rho = lambda m: np.max(np.abs(np.linalg.eigvals(m)))  # noqa: E731
         # The bisection's 1e-12; 1e-6 of slack for the other coordinates.
         assert rho(g0 + d * margin * (1 - 1e-6)) < 1 <= rho(g0 + d * margin * (1 + 1e-6)), (hub, margin)
-        assert reduction == 0.0 and rho(g0 + d * 1e-3) < 1
+        # The integral action makes the loop conditionally stable: below
+        # the gain reduction margin the rigid pair and the integral's pole
+        # leave the unit circle.
+        assert rho(g0 + d * reduction * (1 + 1e-6)) < 1 <= rho(g0 + d * reduction * (1 - 1e-6)), (hub, reduction)
         lag = lambda deg: rho(g0 + d * np.exp(-1j * np.radians(deg)))  # noqa: E731
         assert lag(phase - 1e-4) < 1 <= lag(phase + 1e-4), (hub, phase)
-        # Measured: gain margins 49.6 and 47.1, phase margins 32.3 and 49.0
-        # degrees (beam/tests/margins.rs); the robustness set's worst in
+        # Measured: gain margins 49.6 and 47.1, gain reduction margins 0.07
+        # and 0.07, phase margins 32.0 and 47.5 degrees (beam/tests/margins.rs);
+        # the robustness set's worst in
         # `cargo run --release -p beam --example margins`.
-        assert margin > 2 and phase > 30, (hub, margin, phase)
+        assert margin > 2 and reduction < 0.5 and phase > 30, (hub, margin, reduction, phase)
         late = {}
         for factor in (0.95, 1.05):
             rows = run_loop(fmu_path, controller_path, 3000, beam={"hub_inertia": hub},
@@ -507,12 +524,13 @@ def test_the_shapers_on_a_lightly_damped_loop(fmu_path, controller_path):
 def test_refused_input(controller_path, capfd):
     # Bad parameters, named with their value when the controller is designed.
     for name, value in (("sample_period", 0.0), ("observer_factor", -1.0), ("torque_limit", float("inf")),
-                        ("zeta_flex", 1.0), ("n_modes", 0), ("slew_time", -1.0), ("gauge_position", 6.0)):
+                        ("zeta_flex", 1.0), ("n_modes", 0), ("slew_time", -1.0), ("gauge_position", 6.0),
+                        ("integral_factor", -0.1)):
         with pytest.raises(FMICallException):
             Unit(controller_path, "bad", {name: value})
         assert f"parameter {name} = " in capfd.readouterr().out, name
     # An Enumeration value that is not an item: refused when set, naming the items.
-    for name, value in (("design", 3), ("shaper", 0)):
+    for name, value in (("design", 4), ("shaper", 0)):
         with pytest.raises(FMICallException):
             Unit(controller_path, "bad", {name: value})
         out = capfd.readouterr().out
@@ -530,3 +548,56 @@ def test_a_command_beyond_the_torque_limit_is_clipped(fmu_path, controller_path)
     assert np.max(np.abs(command)) == 0.25
     ref = SampledController(p, c, gains(controller_path, p, c)).run(SampledPlant(p, STEP), 600, theta_ref=0.5)
     assert np.max(np.abs(command - ref[:, 4])) <= 1e-12
+
+
+def test_the_structured_law_in_co_simulation_matches_the_reference(fmu_path, controller_path):
+    # BeamController's structured design (the direct drive's law, its
+    # design model N = 4 in the system basis) slewing a plant it was not
+    # designed on (the converged clamped-payload plant, 20 modes, of the
+    # robustness set, 0.2 kg it does not know; on truncated clamped bases
+    # the law meets their artefact modes and chatters) against
+    # the independent sampled loop of sampled_reference.py with the law's
+    # numbers as the FMU reports them, and its margins there: the
+    # structured loop's own spectral radius below 1.
+    design = Params(hub_inertia=0.0)
+    c = ControllerParams(design="structured")
+    controller = {**design_values(design), **c.start_values(), "n_modes": 4, "basis": 3, "theta_ref": 0.5}
+    unit = Unit(controller_path, "gains", controller)
+    names = GAINS + STRUCTURED
+    g = dict(zip(names, unit.fmu.getReal([unit.vr(n) for n in names])))
+    unit.free()
+    assert g["lead_zero"] > 0 and g["ppf_gain"] > 0 and g["ki"] > 0
+    plant = Params(hub_inertia=0.0, n_modes=20, tip_mass=0.2)
+    steps = 5000
+    rows = run_loop(fmu_path, controller_path, steps, beam={"n_modes": 20, "tip_mass": 0.2}, controller=controller)
+    ref = SampledController(design, c, g)
+    want = ref.run(SampledPlant(plant, STEP), steps, theta_ref=0.5)
+    command = rows[:, COLUMNS["command"]]
+    err = np.max(np.abs(command - want[:, 4])) / np.max(np.abs(command))
+    # Modal against physical coordinates at 20 modes (the physical mass
+    # and stiffness matrices' conditioning), the law sampled by the matrix
+    # exponential against cont2discrete: measured 6.4e-10 of the peak.
+    assert err < 2e-9, err
+    theta = rows[:, COLUMNS["theta"]]
+    assert np.max(np.abs(theta - want[:, 1])) < 2e-9 * np.max(np.abs(theta))
+    assert spectral_radius(ref.loop_matrix(SampledPlant(plant, STEP))) < 1.0
+
+
+def test_the_controller_identifies_the_payload_and_friction_in_co_simulation(fmu_path, controller_path):
+    # The default slew on 12 modes with 0.3 kg and 0.01 N.m of hub friction
+    # the controller does not know: payload_est and friction_est are 0
+    # during the slew and, once it is over, the plant's own (the oracle is
+    # the plant's parameters; measured 0.294 kg and 0.0117 N.m on the direct
+    # drive in beam/tests/positioning.rs; here the FMU's clamped-payload
+    # plant); the slew back uses them.
+    controller = {"n_modes": 4, "basis": 3, "design": 3}
+    steps = 6667  # 20 s
+    rows = run_loop(fmu_path, controller_path, steps,
+                    beam={"n_modes": 12, "tip_mass": 0.3, "hub_friction": 0.01},
+                    controller=controller, set_point=lambda t: 0.5,
+                    outputs=("payload_est", "friction_est"))
+    t = rows[:, COLUMNS["t"]]
+    payload, friction = rows[:, 7], rows[:, 8]
+    assert np.all(payload[t < 10.0] == 0.0) and np.all(friction[t < 10.0] == 0.0)
+    assert payload[-1] == pytest.approx(0.3, rel=0.03), payload[-1]
+    assert friction[-1] == pytest.approx(0.01, rel=0.2), friction[-1]

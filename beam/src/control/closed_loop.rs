@@ -2,7 +2,11 @@
 //! with a step of one sample period computes (Jacobi: each side sees the
 //! other's outputs at the start of the step), for studies and tests.
 
+use std::sync::Arc;
+
 use crate::control::digital::{ControllerDesign, Inputs};
+use crate::plant::friction::FrictionSimulator;
+use crate::plant::simulation::Simulator;
 use crate::plant::state_space::Output;
 use crate::{BeamSystem, ModelError};
 
@@ -23,27 +27,34 @@ pub struct LoopSample {
     pub command: f64,
     /// The controller's estimate of u(L) (m).
     pub estimate: f64,
+    /// The payload the controller has identified (kg).
+    pub payload: f64,
+    /// The hub friction the controller has identified (N·m).
+    pub friction: f64,
     /// The set-point the loop follows (rad).
     pub set_point: f64,
 }
 
 /// `plant` (open loop) under `controller` from rest for `samples` samples,
-/// with the reference input `r` and the set-point `theta_ref` held from the
-/// start; `disturbance(t)` is a torque added to the command on its way to
+/// with the reference input `r` and the set-point `theta_ref(t)` (held over
+/// each sample); `disturbance(t)` is a torque added to the command on its way to
 /// the plant over [t_k, t_{k+1}). The sensors are the plant's outputs at
 /// t_k under the torque of the sample before (the moment gauge sees it
 /// directly), as a master that reads every output before it sets the
-/// inputs hands them over.
+/// inputs hands them over. With `hub_friction` > 0 the plant sticks and
+/// slips ([`FrictionSimulator`], transitions bracketed on an eighth of its
+/// shortest period) and its outputs feel the bearing's torque as they feel
+/// the drive's.
 pub fn run(
     plant: &BeamSystem,
     controller: &ControllerDesign,
     samples: usize,
     r: f64,
-    theta_ref: f64,
+    theta_ref: impl Fn(f64) -> f64,
     disturbance: impl Fn(f64) -> f64,
 ) -> Result<Vec<LoopSample>, ModelError> {
     let t_s = controller.params().sample_period;
-    let mut sim = plant.simulator();
+    let mut sim = Stepper::new(plant)?;
     let mut state = controller.rest();
     let mut out = Vec::with_capacity(samples);
     let mut applied = 0.0;
@@ -54,7 +65,7 @@ pub fn run(
             theta_dot: sim.output(Output::ThetaDot, applied),
             gauge_moment: sim.output(Output::GaugeMoment, applied),
             r,
-            theta_ref,
+            theta_ref: theta_ref(t),
         };
         let command = controller.command_at(&state, t);
         out.push(LoopSample {
@@ -66,12 +77,54 @@ pub fn run(
             command,
             estimate: controller.estimate_at(&state, t),
             set_point: controller.set_point_at(&state, t),
+            payload: controller.payload_estimate(&state),
+            friction: controller.estimate(&state).friction,
         });
         controller.advance(&mut state, &inputs, t + t_s);
         applied = command + disturbance(t);
         sim.step(applied, t_s)?;
     }
     Ok(out)
+}
+
+/// The plant's stepper: exact, or exact segment by segment with friction.
+enum Stepper {
+    Exact(Simulator),
+    Friction(FrictionSimulator),
+}
+
+impl Stepper {
+    fn new(plant: &BeamSystem) -> Result<Self, ModelError> {
+        let coulomb = plant.model().params().hub_friction;
+        if coulomb == 0.0 {
+            return Ok(Stepper::Exact(plant.simulator()));
+        }
+        let fastest = plant
+            .model()
+            .frequencies()
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        let spacing = 2.0 * std::f64::consts::PI / fastest / 8.0;
+        let system = Arc::new(plant.open_loop().clone());
+        Ok(Stepper::Friction(FrictionSimulator::new(
+            system, coulomb, spacing, 0.0,
+        )?))
+    }
+
+    fn output(&self, which: Output, u: f64) -> f64 {
+        match self {
+            Stepper::Exact(s) => s.output(which, u),
+            Stepper::Friction(f) => f.plant().output(which, u + f.friction(u)),
+        }
+    }
+
+    fn step(&mut self, u: f64, h: f64) -> Result<(), ModelError> {
+        match self {
+            Stepper::Exact(s) => s.step(u, h),
+            Stepper::Friction(f) => f.step(u, h),
+        }
+    }
 }
 
 /// When the set-point has come to rest after a change at the first sample:
@@ -170,6 +223,8 @@ mod tests {
                     tip_position: 5.0 * theta(t) + u(t),
                     command: 0.0,
                     estimate: 0.0,
+                    payload: 0.0,
+                    friction: 0.0,
                     set_point: 0.0,
                 }
             })

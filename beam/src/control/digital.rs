@@ -48,10 +48,14 @@
 use nalgebra::{Complex, DMatrix, DVector, RowDVector};
 
 use crate::control::collocated::{self, CollocatedDesign, HubDrivenBeam, SampledPlant};
-use crate::control::loop_modes::{spectral_radius, LoopMode};
+use crate::control::loop_modes::{carrying_mode, spectral_radius, LoopMode};
 use crate::control::pole_placement::{design_poles, open_loop_poles};
+use crate::control::positioning::{integrate, with_integral, Beam, Estimate, Identification};
 use crate::control::robust_placement::robust_place;
 use crate::control::setpoint::{Profile, ReferenceState, Shaper, MAX_SLEW_TIME};
+use crate::control::structured::{
+    self, direct_drive_design, gauge_feedthrough, DampingLaw, LinearLaw,
+};
 use crate::params::{interface_enum, ParameterError, Parameters};
 use crate::plant::simulation::Discretization;
 use crate::plant::state_space::{modal_from_physical, Output, StateSpace};
@@ -69,11 +73,13 @@ interface_enum! {
     pub enum DesignMethod {
         parameter: "design",
         about: "The feedback law of the digital controller",
-        allowed: "collocated (1), pole_placement (2)",
+        allowed: "collocated (1), pole_placement (2), structured (3)",
         /// Hub-angle and hub-rate feedback, gains from the design model.
         Collocated = 1, "collocated", "Hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study";
         /// The thesis's pole choice through a sampled observer.
         PolePlacement = 2, "pole_placement", "The thesis's pole choice through a full-order observer on theta, theta_dot and gauge_moment";
+        /// The direct drive's fixed-structure law on hub and gauge.
+        Structured = 3, "structured", "A lead on the hub angle, a low-passed hub rate and a positive-position filter on gauge_moment, tuned on the direct drive's physical plants and carried to the design model by similarity";
     }
 }
 
@@ -103,6 +109,13 @@ pub struct ControllerParameters {
     pub slew_time: f64,
     /// The input shaper on the set-point.
     pub shaper: Shaper,
+    /// Collocated and structured: the integral's zero ω_i as a fraction
+    /// of the design loop's rigid pair (k_i = k_p ω_i); 0 for none, ≥ 0.
+    pub integral_factor: f64,
+    /// Whether the feedforward uses the rigid inertia and friction
+    /// identified from the slews ([`crate::control::positioning`]) in place
+    /// of the design model's.
+    pub identify: bool,
 }
 
 impl ControllerParameters {
@@ -116,6 +129,8 @@ impl ControllerParameters {
         flexible_damping: Parameters::DEFAULT.zeta_c,
         slew_time: 10.0,
         shaper: Shaper::None,
+        integral_factor: DEFAULT_INTEGRAL_FACTOR,
+        identify: true,
     };
 
     /// Checks every parameter; the first violation is returned.
@@ -141,6 +156,14 @@ impl ControllerParameters {
                 name: "zeta_flex",
                 value: format!("{z}"),
                 allowed: "0 < value < 1",
+            });
+        }
+        let i = self.integral_factor;
+        if !(i.is_finite() && i >= 0.0) {
+            return Err(ParameterError {
+                name: "integral_factor",
+                value: format!("{i}"),
+                allowed: "finite and >= 0",
             });
         }
         let s = self.slew_time;
@@ -210,12 +233,42 @@ pub struct CollocatedLaw {
     estimate: HubDrivenBeam,
 }
 
+/// The structured law with its estimate.
+#[derive(Debug, Clone)]
+pub struct StructuredLaw {
+    /// Its numbers, carried to the design model.
+    tuning: DampingLaw,
+    /// The design model's gauge feedthrough, which the law takes off.
+    gauge_feedthrough: f64,
+    /// The law sampled.
+    sampled: LinearLaw,
+    /// The deflection driven by the measured hub motion.
+    estimate: HubDrivenBeam,
+}
+
+impl StructuredLaw {
+    /// Its numbers on the design model.
+    pub fn tuning(&self) -> &DampingLaw {
+        &self.tuning
+    }
+
+    /// The design model's gauge feedthrough D_g, which it takes off the
+    /// gauge's samples.
+    pub fn gauge_feedthrough(&self) -> f64 {
+        self.gauge_feedthrough
+    }
+}
+
 /// The law of a design.
 #[derive(Debug, Clone)]
 enum Law {
     Collocated(CollocatedLaw),
     PolePlacement(ObserverLaw),
+    Structured(StructuredLaw),
 }
+
+/// The integral's zero as a fraction of the design loop's rigid pair.
+pub const DEFAULT_INTEGRAL_FACTOR: f64 = 0.1;
 
 /// The controller designed from its parameters.
 #[derive(Debug, Clone)]
@@ -224,9 +277,16 @@ pub struct ControllerDesign {
     system: BeamSystem,
     law: Law,
     profile: Profile,
-    /// The design model's rigid inertia: the feedforward's.
+    /// The design model's rigid inertia: the feedforward's prior.
     inertia: f64,
     first_mode: LoopMode,
+    /// k_i (N·m/(rad·s)): 0 without integral action.
+    integral_gain: f64,
+    /// The beam whose tip mass the identification finds.
+    beam: Beam,
+    /// The design model's gauge feedthrough D_g (the structured law takes
+    /// D_g u off the gauge's samples).
+    gauge_feedthrough: f64,
 }
 
 /// What evolves in a digital controller.
@@ -244,6 +304,13 @@ pub struct ControllerState {
     pub law: DVector<f64>,
     /// The set-point's history.
     pub reference: ReferenceState,
+    /// The integral action's I_k (N·m).
+    pub integral: f64,
+    /// The identification's sums.
+    pub identification: Identification,
+    /// The inertia and friction the feedforward uses: the design model's
+    /// until a slew has been identified, then that of the slews so far.
+    pub estimate: Estimate,
 }
 
 impl ControllerDesign {
@@ -271,21 +338,73 @@ impl ControllerDesign {
                 let z = params.flexible_damping;
                 (Law::PolePlacement(law), LoopMode { omega: w, zeta: z })
             }
+            DesignMethod::Structured => {
+                let tuned = BeamSystem::new(&direct_drive_design())?;
+                let of = |s: &BeamSystem| {
+                    (
+                        s.model().frequencies()[0],
+                        s.model().params().rigid_inertia(),
+                    )
+                };
+                let tuning = DampingLaw::DIRECT_DRIVE.scaled(of(&tuned), of(&system));
+                let d_g = gauge_feedthrough(&system);
+                let law = StructuredLaw {
+                    sampled: tuning.linear(d_g, t),
+                    tuning,
+                    gauge_feedthrough: d_g,
+                    estimate: HubDrivenBeam::new(system.model(), t)?,
+                };
+                // Set below, with the integral in the loop.
+                let unset = LoopMode {
+                    omega: 0.0,
+                    zeta: 0.0,
+                };
+                (Law::Structured(law), unset)
+            }
         };
-        let profile = Profile {
-            slew_time: params.slew_time,
-            impulses: params.shaper.impulses(first_mode.omega, first_mode.zeta),
-        };
-        Ok(ControllerDesign {
+        let mut controller = ControllerDesign {
             params: *params,
             inertia: design.rigid_inertia(),
             system,
             law,
-            profile,
+            profile: Profile {
+                slew_time: params.slew_time,
+                impulses: Vec::new(),
+            },
             first_mode,
-        })
+            integral_gain: 0.0,
+            gauge_feedthrough: 0.0,
+            beam: Beam {
+                bare_inertia: design.rigid_inertia() - design.tip_mass * design.length.powi(2),
+                length: design.length,
+                ei: design.ei,
+                rho: design.rho,
+                tip_mass: design.tip_mass,
+            },
+        };
+        controller.gauge_feedthrough = gauge_feedthrough(&controller.system);
+        // The integral's zero at a fraction of the rigid pair of the loop
+        // without it.
+        let kp = match &controller.law {
+            Law::Collocated(c) => Some(c.design.gains.kp),
+            Law::Structured(l) => Some(l.tuning.kp),
+            Law::PolePlacement(_) => None,
+        };
+        if let (Some(kp), true) = (kp, params.integral_factor > 0.0) {
+            let g = controller.sampled_loop(controller.system())?;
+            let order = controller.system.open_loop().a.nrows();
+            let rigid = carrying_mode(&g, order, 0, t);
+            controller.integral_gain = kp * params.integral_factor * rigid.omega;
+        }
+        if let Law::Structured(_) = controller.law {
+            let g = controller.sampled_loop(controller.system())?;
+            let order = controller.system.open_loop().a.nrows();
+            controller.first_mode = carrying_mode(&g, order, 1, t);
+        }
+        let first_mode = controller.first_mode;
+        controller.profile.impulses = params.shaper.impulses(first_mode.omega, first_mode.zeta);
+        Ok(controller)
     }
-
     /// The parameters it was designed from.
     pub fn params(&self) -> &ControllerParameters {
         &self.params
@@ -311,24 +430,62 @@ impl ControllerDesign {
     pub fn collocated(&self) -> Option<&CollocatedDesign> {
         match &self.law {
             Law::Collocated(c) => Some(&c.design),
-            Law::PolePlacement(_) => None,
+            Law::PolePlacement(_) | Law::Structured(_) => None,
         }
+    }
+
+    /// The structured law, when that is the law.
+    pub fn structured(&self) -> Option<&StructuredLaw> {
+        match &self.law {
+            Law::Structured(l) => Some(l),
+            Law::PolePlacement(_) | Law::Collocated(_) => None,
+        }
+    }
+
+    /// k_i (N·m/(rad·s)), 0 without integral action.
+    pub fn integral_gain(&self) -> f64 {
+        self.integral_gain
+    }
+
+    /// The rigid inertia and friction the feedforward uses in `state`: the
+    /// identified ones, or the design model's and none.
+    pub fn estimate(&self, state: &ControllerState) -> Estimate {
+        state.estimate
+    }
+
+    /// The design model's gauge feedthrough D_g.
+    pub fn gauge_feedthrough(&self) -> f64 {
+        self.gauge_feedthrough
+    }
+
+    /// The rigid inertia with the tip mass `m` in place of the design
+    /// model's (kg·m²).
+    pub fn inertia_with(&self, m: f64) -> f64 {
+        self.beam.inertia(m)
+    }
+
+    /// The payload the feedforward's estimate holds beyond the design
+    /// model's tip mass (kg).
+    pub fn payload_estimate(&self, state: &ControllerState) -> f64 {
+        state.estimate.tip_mass - self.beam.tip_mass
     }
 
     /// The pole-placement law, when that is the law.
     pub fn observer(&self) -> Option<&ObserverLaw> {
         match &self.law {
             Law::PolePlacement(o) => Some(o),
-            Law::Collocated(_) => None,
+            Law::Collocated(_) | Law::Structured(_) => None,
         }
     }
 
     /// The static gain from the reference angle to the command: kp
-    /// (collocated) or K x_ref (pole placement).
+    /// (collocated, structured) or K x_ref (pole placement), before the
+    /// integral.
     pub fn set_point_gain(&self) -> f64 {
         match &self.law {
             Law::Collocated(c) => c.design.gains.kp,
             Law::PolePlacement(o) => o.angle_gain,
+            Law::Structured(l) => l.tuning.kp,
         }
     }
 
@@ -341,6 +498,12 @@ impl ControllerDesign {
                 DVector::from_vec(x)
             }
             Law::PolePlacement(o) => DVector::zeros(o.phi.nrows()),
+            Law::Structured(l) => {
+                let mut x = l.estimate.rest().as_slice().to_vec();
+                x.push(0.0);
+                x.extend(std::iter::repeat_n(0.0, l.sampled.order()));
+                DVector::from_vec(x)
+            }
         };
         ControllerState {
             sample: 0,
@@ -348,6 +511,14 @@ impl ControllerDesign {
             estimates: [0.0; 2],
             law,
             reference: ReferenceState::default(),
+            integral: 0.0,
+            identification: Identification::default(),
+            estimate: Estimate {
+                tip_mass: self.beam.tip_mass,
+                inertia: self.inertia,
+                friction: 0.0,
+                identified: false,
+            },
         }
     }
 
@@ -404,26 +575,42 @@ impl ControllerDesign {
         let t = self.params.sample_period;
         let k = state.sample;
         let (now, next) = (k as f64 * t, (k + 1) as f64 * t);
+        // The set-point's direction over the sample before, for the
+        // identification (read before the new sample changes the history).
+        let direction = if k == 0 {
+            0.0
+        } else {
+            let (_, v) = state.reference.at(now - 0.5 * t, &self.profile);
+            v.signum() * f64::from(u8::from(v != 0.0))
+        };
         // From now on the reference is asked for at t_k (the collocated
         // error) and later.
         state
             .reference
             .sample(inputs.theta_ref, inputs.theta, now, next, &self.profile);
         let (previous, current) = (state.commands[0], state.commands[1]);
-        // The feedforward: the rigid inertia times the mean acceleration
-        // over [t_{k+1}, t_{k+2}), when u_{k+1} is held (none for a step).
-        let feedforward = if self.profile.slew_time > 0.0 {
-            let (_, v1) = state.reference.at(next, &self.profile);
-            let (_, v2) = state.reference.at(next + t, &self.profile);
-            self.inertia * (v2 - v1) / t
+        // The sensors' reference: the set-point's rigid motion and the
+        // design model's quasi-static response to the torque that
+        // accelerates it (the hub leads the beam, the gauge bends).
+        let torque = if self.profile.slew_time > 0.0 {
+            let (a, jerk) = state.reference.acceleration_at(now, &self.profile);
+            let j = self.estimate(state).inertia;
+            (j * a, j * jerk)
         } else {
-            0.0
+            (0.0, 0.0)
         };
+        let m = self.estimate(state).tip_mass;
+        let lead = self.beam.lead(m);
+        let bend = self.beam.moment(m, self.params.design.gauge_position) - self.gauge_feedthrough;
+        let reference =
+            |(angle, rate): (f64, f64)| (angle + lead * torque.0, rate + lead * torque.1);
+        let gauge_reference = bend * torque.0;
+        let (angle_now, _) = reference(state.reference.at(now, &self.profile));
         let (raw, estimate) = match &self.law {
             Law::Collocated(c) => {
                 let g = &c.design.gains;
                 let n = state.law.len() - 2;
-                let (angle, rate) = state.reference.at(now, &self.profile);
+                let (angle, rate) = reference(state.reference.at(now, &self.profile));
                 let error_rate = rate - inputs.theta_dot;
                 let last_rate = if k == 0 {
                     inputs.theta_dot
@@ -434,24 +621,36 @@ impl ControllerDesign {
                     None => error_rate,
                     Some(a) => a * state.law[n + 1] + (1.0 - a) * error_rate,
                 };
-                // The estimate: advance to t_k with θ̇ linear over the last
-                // sample, then predict t_{k+1} with θ̇ extrapolated.
-                // From the first sample the beam is taken undeflected and
-                // still relative to the hub (as the plant starts).
-                let x = if k == 0 {
-                    c.estimate.undeflected(inputs.theta_dot)
-                } else {
-                    let x = state.law.rows(0, n).clone_owned();
-                    c.estimate.advance(&x, last_rate, inputs.theta_dot)
-                };
-                let predicted =
-                    c.estimate
-                        .advance(&x, inputs.theta_dot, 2.0 * inputs.theta_dot - last_rate);
-                state.law.rows_mut(0, n).copy_from(&x);
-                state.law[n] = inputs.theta_dot;
+                let predicted = Self::hub_driven(&c.estimate, state, n, k, inputs, last_rate);
                 state.law[n + 1] = filtered;
-                let u = inputs.r + feedforward + g.kp * (angle - inputs.theta) + g.kd * filtered;
+                let u = g.kp * (angle - inputs.theta) + g.kd * filtered;
                 (u, c.estimate.tip_deflection(&predicted))
+            }
+            Law::Structured(l) => {
+                let n = state.law.len() - 1 - l.sampled.order();
+                let (angle, rate) = reference(state.reference.at(now, &self.profile));
+                let last_rate = if k == 0 {
+                    inputs.theta_dot
+                } else {
+                    state.law[n]
+                };
+                let predicted = Self::hub_driven(&l.estimate, state, n, k, inputs, last_rate);
+                // The law's samples: the errors' negatives (the law is
+                // written on θ and θ̇), the gauge and the command it carries.
+                let y = nalgebra::Vector4::new(
+                    inputs.theta - angle,
+                    inputs.theta_dot - rate,
+                    inputs.gauge_moment - gauge_reference,
+                    previous,
+                );
+                let xc = state.law.rows(n + 1, l.sampled.order()).clone_owned();
+                let u_fb = (&l.sampled.c * &xc)[0] + (&l.sampled.d * y)[0];
+                let updated = &l.sampled.a * &xc + &l.sampled.b * y;
+                state
+                    .law
+                    .rows_mut(n + 1, l.sampled.order())
+                    .copy_from(&updated);
+                (u_fb, l.estimate.tip_deflection(&predicted))
             }
             Law::PolePlacement(o) => {
                 let y = DVector::from_column_slice(&[
@@ -462,7 +661,7 @@ impl ControllerDesign {
                 let innovation = y - &o.c * &state.law - &o.d * previous;
                 let corrected = &state.law + &o.l * innovation;
                 let (angle, rate) = state.reference.at(next, &self.profile);
-                let u = inputs.r + feedforward + o.angle_gain * angle + o.rate_gain * rate
+                let u = o.angle_gain * angle + o.rate_gain * rate
                     - o.k_x.dot(&corrected.transpose())
                     - o.k_u * current;
                 let predicted = &o.phi * corrected + &o.gamma * current;
@@ -471,10 +670,74 @@ impl ControllerDesign {
                 (u, estimate)
             }
         };
+        if self.params.identify {
+            let slewing = !state.reference.changes.is_empty();
+            let ended = state
+                .identification
+                .sample(inputs.theta, previous, direction, t, slewing);
+            if ended {
+                let e = state.identification.estimate(&self.beam);
+                if e.identified {
+                    state.estimate = e;
+                }
+            }
+        }
+        // The feedforward: the rigid inertia times the mean acceleration
+        // over [t_{k+1}, t_{k+2}), when u_{k+1} is held, and the friction in
+        // the direction of the set-point's motion (none for a step).
+        let feedforward = if self.profile.slew_time > 0.0 {
+            let (_, v1) = state.reference.at(next, &self.profile);
+            let (_, v2) = state.reference.at(next + t, &self.profile);
+            let e = self.estimate(state);
+            let moving = v1 + v2;
+            let friction = if moving == 0.0 {
+                0.0
+            } else {
+                e.friction * moving.signum()
+            };
+            e.inertia * (v2 - v1) / t + friction
+        } else {
+            0.0
+        };
+        let raw = inputs.r + feedforward + raw;
         let limit = self.params.torque_limit;
+        state.integral = integrate(
+            state.integral,
+            self.integral_gain * t,
+            angle_now - inputs.theta,
+            raw,
+            limit,
+        );
+        let raw = raw + state.integral;
         state.commands = [current, raw.clamp(-limit, limit)];
         state.estimates = [state.estimates[1], estimate];
         state.sample = k + 1;
+    }
+
+    /// The hub-driven estimate's step at the sample k: advances the
+    /// deflection's state (the law's first `n` entries) to t_k with θ̇
+    /// linear over the last sample, stores it and the sampled θ̇ (entry
+    /// `n`), and returns the prediction for t_{k+1} with θ̇ extrapolated.
+    /// From the first sample the beam is taken undeflected and still
+    /// relative to the hub (as the plant starts).
+    fn hub_driven(
+        beam: &HubDrivenBeam,
+        state: &mut ControllerState,
+        n: usize,
+        k: u64,
+        inputs: &Inputs,
+        last_rate: f64,
+    ) -> DVector<f64> {
+        let x = if k == 0 {
+            beam.undeflected(inputs.theta_dot)
+        } else {
+            let x = state.law.rows(0, n).clone_owned();
+            beam.advance(&x, last_rate, inputs.theta_dot)
+        };
+        let predicted = beam.advance(&x, inputs.theta_dot, 2.0 * inputs.theta_dot - last_rate);
+        state.law.rows_mut(0, n).copy_from(&x);
+        state.law[n] = inputs.theta_dot;
+        predicted
     }
 
     /// The sampled loop of `plant` (open loop), this controller's feedback
@@ -495,14 +758,25 @@ impl ControllerDesign {
         k: f64,
     ) -> Result<DMatrix<f64>, ModelError> {
         let t = self.params.sample_period;
-        match &self.law {
+        let (g, command) = match &self.law {
             Law::Collocated(c) => {
                 let mut sampled = SampledPlant::new(plant, t)?;
                 sampled.gamma *= k;
-                Ok(collocated::loop_matrix(&sampled, &c.design.gains, t))
+                let g = collocated::loop_matrix(&sampled, &c.design.gains, t);
+                (g, sampled.order())
             }
-            Law::PolePlacement(o) => o.sampled_loop(plant, t, k),
+            Law::Structured(l) => {
+                let sampled = SampledPlant::new(plant, t)?;
+                let g = structured::loop_matrix(&sampled, &l.sampled, k);
+                (g, structured::command_index(sampled.order()))
+            }
+            Law::PolePlacement(o) => return o.sampled_loop(plant, t, k),
+        };
+        if self.integral_gain == 0.0 {
+            return Ok(g);
         }
+        let theta = plant.open_loop().c.row(Output::Theta.index()).transpose();
+        Ok(with_integral(&g, &theta, command, self.integral_gain * t))
     }
 
     /// The largest |z| of [`ControllerDesign::sampled_loop`]: below 1 the

@@ -32,7 +32,8 @@ impl LoopMode {
     }
 }
 
-/// The loop's mode that carries the plant's flexible mode `mode` (from 1):
+/// The loop's mode that carries the plant's flexible mode `mode` (from 1;
+/// 0: the rigid pair, a complex pair):
 /// of the eigenvalues of `g` (a sampled loop whose first `plant` states are
 /// the plant's scaled modal coordinates, [`crate::StateSpace`]), the one
 /// whose eigenvector lies most in that mode's two coordinates, relative to
@@ -41,9 +42,13 @@ impl LoopMode {
 pub fn carrying_mode(g: &DMatrix<f64>, plant: usize, mode: usize, t: f64) -> LoopMode {
     let n = g.nrows();
     let (i, j) = (2 * mode, 2 * mode + 1);
+    let eigenvalues = g.complex_eigenvalues();
+    // Each pair once; the rigid pair is a pair when there is one (an
+    // integral action's slow real pole carries the rigid coordinates too).
+    let pairs = eigenvalues.iter().any(|z| z.im > 0.0);
     let mut best = (f64::NEG_INFINITY, C64::new(0.0, 0.0));
-    for &z in g.complex_eigenvalues().iter() {
-        if z.im < 0.0 {
+    for &z in eigenvalues.iter() {
+        if z.im < 0.0 || (mode == 0 && pairs && z.im == 0.0) {
             continue;
         }
         let v = eigenvector(g, z);

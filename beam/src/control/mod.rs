@@ -15,6 +15,7 @@ pub mod digital;
 pub mod loop_modes;
 pub mod margins;
 pub mod pole_placement;
+pub mod positioning;
 pub mod robust_placement;
 pub mod robustness;
 pub mod setpoint;

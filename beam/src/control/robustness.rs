@@ -19,6 +19,7 @@
 use std::fmt;
 
 use crate::control::digital::{ControllerDesign, ControllerParameters, DesignMethod};
+use crate::control::structured::direct_drive_design;
 use crate::params::{Basis, Parameters};
 use crate::{BeamSystem, ModelError, MAX_MODES};
 
@@ -110,18 +111,25 @@ pub struct Table {
     pub rows: Vec<Row>,
 }
 
-/// The controllers of the study: both laws at their defaults, on the design
-/// model of `base` at each of `hub_inertias`.
+/// The controllers of the study: every law at its defaults, on the design
+/// model of `base` at each of `hub_inertias` (the structured law on its
+/// tuning's kind of model, N = 4 in the system basis).
 pub fn controllers(base: &ControllerParameters, hub_inertias: &[f64]) -> Vec<ControllerParameters> {
     let mut out = Vec::new();
     for &hub_inertia in hub_inertias {
         for method in DesignMethod::ALL {
+            let mut design = Parameters {
+                hub_inertia,
+                ..base.design
+            };
+            if method == DesignMethod::Structured {
+                let tuned = direct_drive_design();
+                design.n_modes = tuned.n_modes;
+                design.basis = tuned.basis;
+            }
             out.push(ControllerParameters {
                 method,
-                design: Parameters {
-                    hub_inertia,
-                    ..base.design
-                },
+                design,
                 ..*base
             });
         }

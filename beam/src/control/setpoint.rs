@@ -84,7 +84,26 @@ fn cycloid(t: f64, slew_time: f64) -> (f64, f64) {
     (s - sin / (2.0 * PI), (1.0 - cos) / slew_time)
 }
 
+/// The unit cycloid's acceleration and jerk at t (0 outside the profile and
+/// for a step).
+fn cycloid_acceleration(t: f64, slew_time: f64) -> (f64, f64) {
+    if t < 0.0 || slew_time == 0.0 || t >= slew_time {
+        return (0.0, 0.0);
+    }
+    let w = 2.0 * PI / slew_time;
+    let (sin, cos) = (w * t).sin_cos();
+    (w * sin / slew_time, w * w * cos / slew_time)
+}
+
 impl Profile {
+    /// The acceleration and jerk at `t` after a unit change.
+    pub fn unit_acceleration(&self, t: f64) -> (f64, f64) {
+        self.impulses.iter().fold((0.0, 0.0), |(a, j), &(d, amp)| {
+            let (c, dc) = cycloid_acceleration(t - d, self.slew_time);
+            (a + amp * c, j + amp * dc)
+        })
+    }
+
     /// How long after a change the reference is at rest again.
     pub fn duration(&self) -> f64 {
         self.slew_time + self.impulses.iter().map(|i| i.0).fold(0.0, f64::max)
@@ -149,6 +168,16 @@ impl ReferenceState {
         }
     }
 
+    /// The reference's (acceleration, jerk) at `t`.
+    pub fn acceleration_at(&self, t: f64, profile: &Profile) -> (f64, f64) {
+        self.changes
+            .iter()
+            .fold((0.0, 0.0), |(a, j), &(t0, delta)| {
+                let (c, dc) = profile.unit_acceleration(t - t0);
+                (a + delta * c, j + delta * dc)
+            })
+    }
+
     /// The reference (value, rate) at `t`.
     pub fn at(&self, t: f64, profile: &Profile) -> (f64, f64) {
         self.changes
@@ -157,5 +186,45 @@ impl ReferenceState {
                 let (c, dc) = profile.unit(t - t0);
                 (x + delta * c, v + delta * dc)
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_acceleration_and_jerk_are_the_rates_derivatives() {
+        // A shaped profile: central differences of (rate, acceleration)
+        // against (acceleration, jerk), to the differences' O(h²) (h = 1e-5
+        // s: about 1e-9 of the values here).
+        let profile = Profile {
+            slew_time: 10.0,
+            impulses: Shaper::Zv.impulses(4.6, 0.1),
+        };
+        let reference = ReferenceState {
+            started: true,
+            origin: 0.1,
+            last: 0.6,
+            changes: vec![(0.5, 0.5)],
+        };
+        let h = 1e-5;
+        for k in 1..120 {
+            let t = 0.1 * k as f64;
+            let (a, j) = reference.acceleration_at(t, &profile);
+            let rate = |t| reference.at(t, &profile).1;
+            let accel = |t| reference.acceleration_at(t, &profile).0;
+            let da = (rate(t + h) - rate(t - h)) / (2.0 * h);
+            let dj = (accel(t + h) - accel(t - h)) / (2.0 * h);
+            // Away from each impulse's start and end, where the jerk jumps.
+            let near_edge = profile
+                .impulses
+                .iter()
+                .any(|&(d, _)| [0.5 + d, 10.5 + d].iter().any(|e| (t - e).abs() < 2.0 * h));
+            if !near_edge {
+                assert!((a - da).abs() < 1e-8, "{t}: {a} {da}");
+                assert!((j - dj).abs() < 1e-7, "{t}: {j} {dj}");
+            }
+        }
     }
 }

@@ -24,9 +24,10 @@
 //! margin of 2, 30° of phase margin and the rigid pair at 0.16 rad/s,
 //! against the default's 0.022 and 0.017 rad/s.
 //!
-//! The loop ([`loop_matrix`]): the samples y_k = (θ_k, θ̇_k, M_g,k, u_k) —
-//! the controller knows the command it is putting out, u_k, and takes the
-//! gauge's feedthrough D_g u_k off the gauge — drive the law's state,
+//! The loop ([`loop_matrix`]): the samples y_k = (θ_k, θ̇_k, M_g,k, u_{k−1})
+//! — read before the command changes at t_k, so the gauge carries the
+//! torque of u_{k−1}, which the controller knows and whose feedthrough
+//! D_g u_{k−1} it takes off the gauge — drive the law's state,
 //! x^c_{k+1} = A_c x^c_k + B_c y_k, and the command computed at t_k,
 //! u_{k+1} = C_c x^c_k + D_c y_k, is put out from t_{k+1}.
 
@@ -34,7 +35,7 @@ use nalgebra::{DMatrix, RowDVector};
 
 use crate::control::collocated::SampledPlant;
 use crate::plant::state_space::Output;
-use crate::BeamSystem;
+use crate::{Basis, BeamSystem, Parameters};
 
 /// The number of samples a law reads: θ, θ̇, the gauge's moment and the
 /// command being put out.
@@ -87,29 +88,40 @@ impl LinearLaw {
 
 /// The sampled loop of `plant` under `law` with a gain `k` between the
 /// command and the plant (the torque the plant gets, and the part of it the
-/// gauge sees, is k u; the law still takes off its own u): w = (x, u, x^c),
-/// the plant's scaled modal states first.
+/// gauge sees, is k u; the law still takes off its own u): w = (x, u_{k−1},
+/// u_k, x^c), the plant's scaled modal states first. The samples at t_k are
+/// read before the command changes there, as a master hands them over: the
+/// gauge's carries the torque of the command before, k u_{k−1}, and so
+/// does the law's fourth sample, u_{k−1}.
 pub fn loop_matrix(plant: &SampledPlant, law: &LinearLaw, k: f64) -> DMatrix<f64> {
     let n = plant.order();
     let m = law.order();
-    // The samples in terms of (x, u): rows θ, θ̇, M_g, u.
-    let mut y = DMatrix::zeros(SAMPLES, n + 1);
+    let (prev, cur, own) = (n, n + 1, n + 2);
+    // The samples in terms of (x, u_{k−1}, u_k): rows θ, θ̇, M_g, u_{k−1}.
+    let mut y = DMatrix::zeros(SAMPLES, n + 2);
     y.view_mut((0, 0), (1, n))
         .copy_from(&plant.theta.transpose());
     y.view_mut((1, 0), (1, n))
         .copy_from(&plant.theta_dot.transpose());
     y.view_mut((2, 0), (1, n))
         .copy_from(&plant.gauge.transpose());
-    y[(2, n)] = k * plant.gauge_feedthrough;
-    y[(3, n)] = 1.0;
-    let mut g = DMatrix::zeros(n + 1 + m, n + 1 + m);
+    y[(2, prev)] = k * plant.gauge_feedthrough;
+    y[(3, prev)] = 1.0;
+    let mut g = DMatrix::zeros(n + 2 + m, n + 2 + m);
     g.view_mut((0, 0), (n, n)).copy_from(&plant.phi);
-    g.view_mut((0, n), (n, 1)).copy_from(&(&plant.gamma * k));
-    g.view_mut((n, 0), (1, n + 1)).copy_from(&(&law.d * &y));
-    g.view_mut((n, n + 1), (1, m)).copy_from(&law.c);
-    g.view_mut((n + 1, 0), (m, n + 1)).copy_from(&(&law.b * &y));
-    g.view_mut((n + 1, n + 1), (m, m)).copy_from(&law.a);
+    g.view_mut((0, cur), (n, 1)).copy_from(&(&plant.gamma * k));
+    g[(prev, cur)] = 1.0;
+    g.view_mut((cur, 0), (1, n + 2)).copy_from(&(&law.d * &y));
+    g.view_mut((cur, own), (1, m)).copy_from(&law.c);
+    g.view_mut((own, 0), (m, n + 2)).copy_from(&(&law.b * &y));
+    g.view_mut((own, own), (m, m)).copy_from(&law.a);
     g
+}
+
+/// The index of u_k, the command put out at t_k, in the states of
+/// [`loop_matrix`] on a plant of `order` states.
+pub fn command_index(order: usize) -> usize {
+    order + 1
 }
 
 /// The direct drive's fixed-structure law (see the module's text):
@@ -139,17 +151,42 @@ impl DampingLaw {
     /// The tuning of `examples/direct_drive.rs` for the default beam on the
     /// direct drive (`hub_inertia` 0, no payload known; T = 3 ms; design
     /// model N = 4 in the system basis, whose gauge feedthrough
-    /// [`DIRECT_DRIVE_GAUGE_FEEDTHROUGH`] it takes off).
+    /// [`DIRECT_DRIVE_GAUGE_FEEDTHROUGH`] it takes off), with the default
+    /// integral action in the loop.
     pub const DIRECT_DRIVE: DampingLaw = DampingLaw {
-        kp: 0.2942297945743787,
-        lead_zero: 0.10968029434838851,
-        lead_pole: 0.8761710716877184,
-        kd: 0.11624572240290286,
-        rate_corner: 12.324646184764097,
-        ppf_gain: 0.4975750259337049,
-        ppf_frequency: 5.312619988402129,
-        ppf_damping: 0.25378810857152184,
+        kp: 0.29089324927114907,
+        lead_zero: 0.09439047587649169,
+        lead_pole: 1.0170286331585467,
+        kd: 0.09445578217878063,
+        rate_corner: 15.619223947108809,
+        ppf_gain: 0.47034400334609483,
+        ppf_frequency: 5.30394073869991,
+        ppf_damping: 0.2800539277228171,
     };
+
+    /// The law carried by similarity from the design model it was tuned on,
+    /// of first flexible frequency and rigid inertia `from` = (ω₀, J₀), to
+    /// one of `to` = (ω₁, J): its frequencies times ω₁/ω₀, kd times
+    /// J ω₁/(J₀ ω₀), kp times J ω₁²/(J₀ ω₀²), the PPF's gain (a ratio of
+    /// moments) and damping unchanged. The loop is the same for a beam
+    /// similar to the tuning's (the same shares of hub and payload in the
+    /// inertia, the gauge at the same fraction of L) sampled at the same
+    /// ω₁ T; for others it is a starting point, and the design's margins
+    /// say how it holds.
+    pub fn scaled(&self, from: (f64, f64), to: (f64, f64)) -> Self {
+        let w = to.0 / from.0;
+        let j = to.1 / from.1;
+        DampingLaw {
+            kp: self.kp * j * w * w,
+            lead_zero: self.lead_zero * w,
+            lead_pole: self.lead_pole * w,
+            kd: self.kd * j * w,
+            rate_corner: self.rate_corner * w,
+            ppf_gain: self.ppf_gain,
+            ppf_frequency: self.ppf_frequency * w,
+            ppf_damping: self.ppf_damping,
+        }
+    }
 
     /// Its sampled form for a plant whose gauge sees `d_gauge` of the
     /// torque, sampled every `t`.
@@ -208,6 +245,19 @@ impl DampingLaw {
     }
 }
 
+/// The design model [`DampingLaw::DIRECT_DRIVE`] was tuned on: the default
+/// beam on the direct drive (`hub_inertia` 0, no payload), N = 4 in the
+/// system basis.
+pub fn direct_drive_design() -> Parameters {
+    Parameters {
+        hub_inertia: 0.0,
+        tip_mass: 0.0,
+        n_modes: 4,
+        basis: Basis::System,
+        ..Parameters::DEFAULT
+    }
+}
+
 /// D_g of the design model of [`DampingLaw::DIRECT_DRIVE`].
 pub const DIRECT_DRIVE_GAUGE_FEEDTHROUGH: f64 = 0.1589299563164102;
 
@@ -220,7 +270,6 @@ pub fn gauge_feedthrough(plant: &BeamSystem) -> f64 {
 mod tests {
     use super::*;
     use crate::control::collocated::{self, CollocatedGains};
-    use crate::{Basis, Parameters};
 
     /// The law's command for constant samples at its steady state (the DC
     /// gain per sample).
@@ -275,8 +324,7 @@ mod tests {
         // The lead with its zero at its pole is 1 and a PPF of gain 0 feeds
         // nothing back: the law is the collocated one with its rate filter,
         // whose loop (collocated::loop_matrix, written independently) has
-        // the same eigenvalues; the three extra states add theirs (the lead's
-        // and the PPF's poles, which nothing feeds back).
+        // the same eigenvalues.
         let plant = BeamSystem::new(&Parameters {
             n_modes: 5,
             basis: Basis::System,
@@ -307,7 +355,9 @@ mod tests {
         )
         .complex_eigenvalues();
         let theirs = collocated::loop_matrix(&sampled, &gains, t).complex_eigenvalues();
-        assert_eq!(ours.len(), theirs.len() + 3);
+        // Four more: the lead's and the PPF's poles, which nothing feeds
+        // back, and u_{k−1}, which only the PPF reads (at 0).
+        assert_eq!(ours.len(), theirs.len() + 4);
         for z in theirs.iter() {
             // Both from the same exact Φ, Γ: the eigenvalues agree to the
             // eigensolver's rounding.

@@ -240,7 +240,8 @@ fn shaper_table() -> Result<String, String> {
                 })
                 .map_err(e)?;
                 let samples = (30.0 / p.sample_period) as usize;
-                let rows = closed_loop::run(&plant, &c, samples, 0.0, 0.5, |_| 0.0).map_err(e)?;
+                let rows =
+                    closed_loop::run(&plant, &c, samples, 0.0, |_| 0.5, |_| 0.0).map_err(e)?;
                 runs.push((c, rows));
             }
             let from = runs
@@ -279,24 +280,28 @@ pub fn sections() -> Result<String, String> {
         r#"
 <h2>What it does</h2>
 <p>A digital controller for the flexible slewing beam (<code>FlexibleBeam.fmu</code>) that sees only what a rig
-measures: the hub angle <code>theta</code> and rate <code>theta_dot</code> and, for <code>pole_placement</code>, the
-bending moment <code>gauge_moment</code> of a strain gauge at <code>gauge_position</code> (inputs of the plant's output
+measures: the hub angle <code>theta</code> and rate <code>theta_dot</code> and, for <code>pole_placement</code> and
+<code>structured</code>, the bending moment <code>gauge_moment</code> of a strain gauge at <code>gauge_position</code> (inputs of the plant's output
 names). It is designed on a design model given by its own parameters (<code>L</code>, <code>EI</code>,
 <code>rho</code>, <code>tip_mass</code>, <code>hub_inertia</code>, <code>n_modes</code>, <code>basis</code>,
 <code>zeta</code>, <code>gauge_position</code>: the plant's by default, but they need not match), and puts out the
 torque command <code>tau</code>, clipped to &plusmn;<code>torque_limit</code> (a limit the interface declares: never
-refused), an estimate <code>tip_deflection_est</code> of the tip deflection u(L, t), and the set-point it follows,
-<code>theta_set</code>. The gains it derived are calculated parameters: <code>kp</code>, <code>kd</code>,
-<code>rate_filter</code>, <code>set_point_gain</code>, the design loop's first flexible mode
+refused), an estimate <code>tip_deflection_est</code> of the tip deflection u(L, t), the set-point it follows,
+<code>theta_set</code>, and the payload and hub friction it has identified, <code>payload_est</code> (kg beyond the
+design model's <code>tip_mass</code>) and <code>friction_est</code> (N&middot;m). The gains it derived are calculated
+parameters: <code>kp</code>, <code>kd</code>, <code>rate_filter</code>, <code>ki</code>, the structured law's
+<code>lead_zero</code>, <code>lead_pole</code>, <code>ppf_gain</code>, <code>ppf_frequency</code>,
+<code>ppf_damping</code>, the design model's <code>gauge_feedthrough</code>, <code>set_point_gain</code>, the design loop's first flexible mode
 <code>omega_1</code>, <code>zeta_1</code> (the shaper's tuning), and the design loop's margins at the plant's input:
 <code>gain_margin</code> and <code>gain_reduction_margin</code>, the factors on the loop gain above and below 1 at which it
 goes unstable (with a gain k between the command and the plant the loop is affine in k), and
 <code>phase_margin</code>, the phase lag (degrees) at which it does (the complex gain e<sup>&minus;i&phi;</sup> at that
 point: the Nyquist locus rotated by &phi;). A spectral radius below 1 is stability, not a margin.</p>
 <p><code>design</code> chooses the law: <code>collocated</code> (the default), hub-angle and hub-rate feedback whose
-gains are derived from the design model and which holds on every plant of the robustness study below; or
+gains are derived from the design model and which holds on every plant of the robustness study below;
 <code>pole_placement</code>, the thesis's pole choice through a sampled observer, which holds on its design model
-only.</p>
+only; or <code>structured</code>, the direct drive's law (below), for a design model in the <code>system</code>
+basis.</p>
 
 <h2>Timing</h2>
 <p>The controller samples its inputs at t<sub>k</sub> = t<sub>0</sub> + k T (T = <code>sample_period</code>, default
@@ -314,9 +319,18 @@ the inputs (libcosim, Ecos, fmpy's <code>simulate_ssp</code>) hands over.</p>
 <p>A change of <code>theta_ref</code> sampled at t<sub>k</sub> is reached from t<sub>k+1</sub> along a rest-to-rest
 cycloid of duration <code>slew_time</code> (default {slew} s), c(s) = s &minus; sin(2&pi;s)/(2&pi;): at rest, with
 zero acceleration, at both ends; its peak rate is 2&Delta;/T<sub>s</sub> and its peak acceleration
-2&pi;&Delta;/T<sub>s</sub>&sup2;. The feedforward is the design model's rigid-body torque, its rigid inertia times the
-set-point's mean acceleration over the hold of each command; <code>slew_time</code> = 0 makes the set-point a
-step, without feedforward. <code>shaper</code> convolves the set-point with an input shaper tuned to the design
+2&pi;&Delta;/T<sub>s</sub>&sup2;. The feedforward is the rigid-body torque, the rigid inertia times the
+set-point's mean acceleration over the hold of each command, plus the hub friction in the direction of the motion:
+with the design model's inertia and no friction until a slew has been identified, then with the identified ones
+(below); <code>slew_time</code> = 0 makes the set-point a step, without feedforward. The collocated and structured
+laws compare the sensors with what the slew makes of them: the hub angle and rate with the set-point's plus the
+hub's quasi-static lead over the beam, and the gauge with its quasi-static moment, both of the beam bent as a
+clamped Euler&ndash;Bernoulli cantilever by the inertial load of the feedforward's acceleration (closed forms: the
+lead c(m)/J&sup2; per unit torque, c(m) = (11&rho;<sup>2</sup>L<sup>7</sup>/420 + 11&rho;mL<sup>6</sup>/60 +
+m<sup>2</sup>L<sup>5</sup>/3)/EI; the moment at x<sub>g</sub> (&rho;(L&sup3;/3 &minus; x<sub>g</sub>L&sup2;/2 +
+x<sub>g</sub>&sup3;/6) + mL(L &minus; x<sub>g</sub>))/J per unit torque). Without it the loop fights the bending the
+feedforward must cause: on the direct drive the hub leads the set-point by 40 to 60 mrad during the default slew, and
+the hub was still 32 mrad off 10 s after rest; with it, 0.04 mrad. <code>shaper</code> convolves the set-point with an input shaper tuned to the design
 loop's first flexible mode (<code>omega_1</code>, <code>zeta_1</code>): <code>zv</code> two impulses half a damped
 period apart, <code>zvd</code> three over a period, robust to an error of the mode's frequency (Singer and Seering,
 1990). On the thesis beam a 0.5 rad slew over 10 s has a peak acceleration of 0.031 rad/s&sup2;: it bends the
@@ -335,6 +349,40 @@ what the profile excites, ZVD tolerating the payload's frequency error better th
 mode 1 (on the hub, to <code>zeta_c</code>) there is nothing left for it to take out: what remains after the rest is
 the slow motion, the quasi-static deflection decaying and, with an unknown payload, the hub's slow return past the
 target, which the positioning error shows and no shaper changes.</p>
+
+<h2>Structured design (the direct drive)</h2>
+<p>On the direct drive every mode of the pinned-free beam has the same hub-rate admittance peak, up to and past the
+Nyquist frequency, and hub-rate feedback alone trades the first mode's damping against the margins. The
+<code>structured</code> law takes the first mode's damping from the strain gauge instead: u = &minus;k<sub>p</sub>
+(1 + s/z)/(1 + s/p) e<sub>&theta;</sub> &minus; k<sub>d</sub> &omega;<sub>f</sub>/(s + &omega;<sub>f</sub>)
+e<sub>&theta;&#775;</sub> + g &omega;<sub>g</sub>&sup2;/(s&sup2; + 2&zeta;<sub>g</sub>&omega;<sub>g</sub>s +
+&omega;<sub>g</sub>&sup2;) (M<sub>g</sub> &minus; M<sub>ref</sub> &minus; D<sub>g</sub> u<sub>k&minus;1</sub>): a lead on the
+hub angle's error, a low-passed hub rate, and a positive-position filter on the gauge without the command's
+feedthrough (the command the gauge's sample carries, u<sub>k&minus;1</sub>), sampled exactly with its inputs held.
+Its eight numbers were tuned by Nelder&ndash;Mead over the physical robustness set at <code>hub_inertia</code> 0 (the
+<code>system</code> basis from N = 4 to 20 and the converged <code>clamped_payload</code> plant, payloads 0 to
+0.5 kg), with the integral action in the loop (<code>cargo run --release -p beam --example direct_drive</code>):
+on all of it stable with the loop gain doubled and halved and with 30&deg; of extra lag, the least first-mode
+damping 0.073 against the collocated default's 0.022 (the issue's target, 0.10, is not reached), no other flexible
+mode below &zeta; = 0.005, the rigid pair at 0.078 rad/s or faster. For another design model the numbers are carried
+by similarity: frequencies with &omega;<sub>1</sub>, k<sub>d</sub> with J&omega;<sub>1</sub>, k<sub>p</sub> with
+J&omega;<sub>1</sub>&sup2;; the calculated margins say how that holds.</p>
+
+<h2>Positioning: integral action and identification</h2>
+<p>The collocated and structured laws add k<sub>i</sub> &int;e<sub>&theta;</sub>: the integral's zero at
+<code>integral_factor</code> (default 0.1) of the design loop's rigid pair, k<sub>i</sub> = k<sub>p</sub> times it
+(<code>ki</code>); a sample whose command is clipped at <code>torque_limit</code> does not integrate an error that
+would clip it further (anti-windup). With <code>identify</code> (default true) each slew identifies the tip mass and
+the hub's Coulomb friction from the angular momentum balance of the whole beam about the hub, exact in the linear
+model: J(m) &Delta;&theta; &minus; c(m)/J(m) u + F &#8748;s = &#8748;u over the slew's samples (J(m) = J<sub>0</sub> + mL&sup2;,
+the second term the quasi-static bending's share, s the set-point's direction), least squares in (m, F) over every
+slew so far (m searched where c(m)/J(m) grows with m), with the design model's tip mass and no friction as a prior
+of the weight of one second of samples. The estimate is taken when the slew ends and used from then on:
+<code>payload_est</code> and <code>friction_est</code> are 0 during the first slew. Early in a slew the hub's
+motion is mostly the beam's bending, which depends little on the payload, so the estimate is not ready before about
+a third of the default slew, too late to correct it; the slew that identifies a payload is positioned by the
+feedback alone, the slews after it with the identified feedforward
+(<code>cargo run --release -p beam --example positioning</code> prints both).</p>
 
 <h2>Collocated design</h2>
 <p>At the sample t<sub>k</sub>, with e = &theta;<sub>set</sub> &minus; &theta; and &edot; = &theta;&#775;<sub>set</sub>

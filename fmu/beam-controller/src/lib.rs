@@ -20,6 +20,7 @@ pub mod variables;
 use std::sync::{Arc, OnceLock};
 
 use beam::control::margins::Margins;
+use beam::control::positioning::{Estimate, Identification};
 use beam::control::setpoint::ReferenceState;
 use beam::{
     ControllerDesign, ControllerParameters, ControllerState, DesignMethod, Inputs, Parameters,
@@ -98,6 +99,8 @@ impl BeamController {
             flexible_damping: real(Var::ZetaFlex),
             slew_time: real(Var::SlewTime),
             shaper: Shaper::from_value(values.integer(Var::Shaper.vr())).map_err(text)?,
+            integral_factor: real(Var::IntegralFactor),
+            identify: values.boolean(Var::Identify.vr()),
         })
     }
 
@@ -153,14 +156,29 @@ impl Model for BeamController {
     fn compute(&self, (vr, _): Element, _values: &Values) -> Result<Value, String> {
         let design = &self.design;
         let gains = design.collocated().map(|c| c.gains);
+        let structured = design.structured().map(|l| *l.tuning());
+        let of_structured = |f: fn(&beam::control::structured::DampingLaw) -> f64| {
+            structured.as_ref().map_or(0.0, f)
+        };
         let value = match Var::from_vr(vr) {
             Some(Var::Tau) => design.command_at(&self.state, self.time),
             Some(Var::TipDeflectionEst) => design.estimate_at(&self.state, self.time),
             Some(Var::ThetaSet) => design.set_point_at(&self.state, self.time),
             Some(Var::SetPointGain) => design.set_point_gain(),
-            Some(Var::Kp) => gains.map_or(0.0, |g| g.kp),
-            Some(Var::Kd) => gains.map_or(0.0, |g| g.kd),
-            Some(Var::RateFilter) => gains.and_then(|g| g.rate_filter).unwrap_or(0.0),
+            Some(Var::PayloadEst) => design.payload_estimate(&self.state),
+            Some(Var::FrictionEst) => design.estimate(&self.state).friction,
+            Some(Var::Kp) => gains.map_or(of_structured(|l| l.kp), |g| g.kp),
+            Some(Var::Kd) => gains.map_or(of_structured(|l| l.kd), |g| g.kd),
+            Some(Var::RateFilter) => gains.map_or(of_structured(|l| l.rate_corner), |g| {
+                g.rate_filter.unwrap_or(0.0)
+            }),
+            Some(Var::Ki) => design.integral_gain(),
+            Some(Var::LeadZero) => of_structured(|l| l.lead_zero),
+            Some(Var::LeadPole) => of_structured(|l| l.lead_pole),
+            Some(Var::PpfGain) => of_structured(|l| l.ppf_gain),
+            Some(Var::PpfFrequency) => of_structured(|l| l.ppf_frequency),
+            Some(Var::PpfDamping) => of_structured(|l| l.ppf_damping),
+            Some(Var::GaugeFeedthrough) => design.gauge_feedthrough(),
             Some(Var::Omega1) => design.first_mode().omega,
             Some(Var::Zeta1) => design.first_mode().zeta,
             Some(Var::GainMargin) => self.margins()?.gain_up,
@@ -195,8 +213,10 @@ impl Model for BeamController {
     }
 
     /// The clock, the next sample, the commands and estimates, the law's
-    /// state, then the set-point's history (started, origin, last value,
-    /// then each change's start and size).
+    /// state, the integral, the identification's sums and the estimate in
+    /// use (tip mass, friction, whether identified), then the set-point's
+    /// history (started, origin, last value, then each change's start and
+    /// size).
     fn export_state(&self) -> Vec<f64> {
         let s = &self.state;
         let r = &s.reference;
@@ -204,6 +224,13 @@ impl Model for BeamController {
         v.extend(s.commands);
         v.extend(s.estimates);
         v.extend(s.law.iter());
+        v.push(s.integral);
+        v.extend(s.identification.to_vec());
+        v.extend([
+            s.estimate.tip_mass,
+            s.estimate.friction,
+            f64::from(u8::from(s.estimate.identified)),
+        ]);
         v.extend([f64::from(u8::from(r.started)), r.origin, r.last]);
         for &(t0, delta) in &r.changes {
             v.extend([t0, delta]);
@@ -216,7 +243,10 @@ impl Model for BeamController {
             return Err(format!("controller state holds a non-finite value {bad}"));
         }
         let n = self.design.law_state_len();
-        let fixed = 6 + n + 3;
+        let id = 6 + n + 1;
+        let used = id + Identification::LEN;
+        let history = used + 3;
+        let fixed = history + 3;
         if state.len() < fixed || !(state.len() - fixed).is_multiple_of(2) {
             return Err(format!(
                 "controller state has {} entries; its design needs {fixed} and two per set-point change",
@@ -229,22 +259,41 @@ impl Model for BeamController {
                 "controller state's sample index {sample} is not a count"
             ));
         }
-        let started = state[6 + n];
-        if started != 0.0 && started != 1.0 {
-            return Err(format!(
-                "controller state's started flag is {started}, neither 0 nor 1"
-            ));
-        }
+        let flag = |x: f64, what: &str| {
+            if x == 0.0 {
+                Ok(false)
+            } else if x == 1.0 {
+                Ok(true)
+            } else {
+                Err(format!(
+                    "controller state's {what} flag is {x}, neither 0 nor 1"
+                ))
+            }
+        };
+        let started = flag(state[history], "started")?;
+        let identified = flag(state[used + 2], "identified")?;
+        let identification = Identification::from_slice(&state[id..used]).ok_or_else(|| {
+            "controller state's identification flag is neither 0 nor 1".to_string()
+        })?;
+        let tip_mass = state[used];
         self.time = state[0];
         self.state = ControllerState {
             sample: sample as u64,
             commands: [state[2], state[3]],
             estimates: [state[4], state[5]],
             law: DVector::from_column_slice(&state[6..6 + n]),
+            integral: state[6 + n],
+            identification,
+            estimate: Estimate {
+                tip_mass,
+                inertia: self.design.inertia_with(tip_mass),
+                friction: state[used + 1],
+                identified,
+            },
             reference: ReferenceState {
-                started: started == 1.0,
-                origin: state[7 + n],
-                last: state[8 + n],
+                started,
+                origin: state[history + 1],
+                last: state[history + 2],
                 changes: state[fixed..]
                     .chunks_exact(2)
                     .map(|c| (c[0], c[1]))
@@ -263,7 +312,16 @@ impl Model for BeamController {
         match (Var::from_vr(unknown), Var::from_vr(known)) {
             // The outputs are computed from earlier samples: no input reaches
             // them at the same communication point.
-            (Some(Var::Tau | Var::TipDeflectionEst | Var::ThetaSet), Some(_)) => Ok(0.0),
+            (
+                Some(
+                    Var::Tau
+                    | Var::TipDeflectionEst
+                    | Var::ThetaSet
+                    | Var::PayloadEst
+                    | Var::FrictionEst,
+                ),
+                Some(_),
+            ) => Ok(0.0),
             _ => Err(format!(
                 "the pair ({unknown}, {known}) is not an output and an input"
             )),

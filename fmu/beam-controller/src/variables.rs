@@ -41,7 +41,7 @@ const C: ControllerParameters = ControllerParameters::DEFAULT;
 
 /// Every parameter but the references' shaping: the design, and with it
 /// every calculated parameter, depends on them all.
-const PARAMETERS: [ValueReference; 15] = [
+const PARAMETERS: [ValueReference; 16] = [
     Var::L.vr(),
     Var::Ei.vr(),
     Var::Rho.vr(),
@@ -57,6 +57,7 @@ const PARAMETERS: [ValueReference; 15] = [
     Var::ZetaFlex.vr(),
     Var::ObserverFactor.vr(),
     Var::SamplePeriod.vr(),
+    Var::IntegralFactor.vr(),
 ];
 
 fmi_core::variables! {
@@ -71,7 +72,7 @@ fmi_core::variables! {
         Basis => Variable::enumeration("basis", BASIS_TYPE, D.basis.value(), "Design model: the assumed shapes, clamped_free, clamped_payload (the clamped beam's modes with the tip mass) or system (the modes of hub, beam and tip mass together)"),
         Zeta => Variable::parameter("zeta", D.zeta, "Design model: structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         GaugePosition => Variable::parameter("gauge_position", D.gauge_position, "Design model: where the plant's strain gauge (gauge_moment) sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
-        Design => Variable::enumeration("design", DESIGN_TYPE, C.method.value(), "The feedback law: collocated (hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study) or pole_placement (the thesis's poles through a full-order observer on theta, theta_dot and gauge_moment)"),
+        Design => Variable::enumeration("design", DESIGN_TYPE, C.method.value(), "The feedback law: collocated (hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study), pole_placement (the thesis's poles through a full-order observer on theta, theta_dot and gauge_moment) or structured (a lead on theta, a low-passed theta_dot and a positive-position filter on gauge_moment, tuned on the direct drive's physical plants and carried to the design model by similarity)"),
         ZetaC => Variable::parameter("zeta_c", D.zeta_c, "Closed-loop damping: collocated, of the rigid-body pair and (as far as the beam allows) the first flexible mode; pole_placement, of the rigid-body pair (0 < zeta_c < 1)").unit("1"),
         OmegaR => Variable::parameter("omega_r", D.omega_r, "pole_placement: closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
         ZetaFlex => Variable::parameter("zeta_flex", C.flexible_damping, "pole_placement: closed-loop damping of every flexible mode (0 < zeta_flex < 1; the thesis's choice: zeta_c)").unit("1"),
@@ -80,6 +81,8 @@ fmi_core::variables! {
         TorqueLimit => Variable::parameter("torque_limit", C.torque_limit, "The command is clipped to +-torque_limit (> 0)").unit("N.m"),
         SlewTime => Variable::parameter("slew_time", C.slew_time, "Duration of the rest-to-rest cycloid along which a new theta_ref is reached, with the design model's rigid-body feedforward (0: a step; at most 1000)").unit("s").min(0.0).max(beam::control::setpoint::MAX_SLEW_TIME),
         Shaper => Variable::enumeration("shaper", SHAPER_TYPE, C.shaper.value(), "Input shaper on the set-point, tuned to the design loop's first flexible mode: none, zv or zvd"),
+        IntegralFactor => Variable::parameter("integral_factor", C.integral_factor, "collocated and structured: integral action on the hub angle's error, its zero at this fraction of the design loop's rigid pair (ki = kp times that frequency; 0: none; >= 0); the integral stops where the command is clipped").unit("1").min(0.0),
+        Identify => Variable::parameter("identify", C.identify, "Identify the payload and the hub friction from each slew (the angular momentum balance with the beam bent quasi-statically) and use them in the feedforward of the slews after it (false: the design model's inertia, no friction)"),
         Theta => Variable::input("theta", 0.0, "Hub angle measured on the plant").unit("rad"),
         ThetaDot => Variable::input("theta_dot", 0.0, "Hub rate measured on the plant").unit("rad/s"),
         GaugeMoment => Variable::input("gauge_moment", 0.0, "Bending moment at gauge_position measured on the plant (strain gauge; read by pole_placement)").unit("N.m"),
@@ -88,10 +91,19 @@ fmi_core::variables! {
         Tau => Variable::output("tau", "Torque command, computed from the samples one period before, clipped to +-torque_limit").unit("N.m").discrete(),
         TipDeflectionEst => Variable::output("tip_deflection_est", "Estimate of the tip deflection u(L, t): collocated, the design model driven by the measured hub motion; pole_placement, the observer's").unit("m").discrete(),
         ThetaSet => Variable::output("theta_set", "The set-point the loop follows, at the last sample: theta_ref's changes along the slew profile, through the shaper").unit("rad").discrete(),
+        PayloadEst => Variable::output("payload_est", "The payload beyond the design model's tip mass that the feedforward uses: 0 until a slew has been identified, then the estimate from the slews so far").unit("kg").discrete(),
+        FrictionEst => Variable::output("friction_est", "The hub's Coulomb friction that the feedforward uses: 0 until a slew has been identified, then the estimate from the slews so far").unit("N.m").discrete(),
         SetPointGain => Variable::calculated_parameter("set_point_gain", "The static gain from the set-point to the command: kp (collocated) or K x_ref (pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
-        Kp => Variable::calculated_parameter("kp", "collocated: the hub-angle gain (0 for pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
-        Kd => Variable::calculated_parameter("kd", "collocated: the hub-rate gain (0 for pole_placement)").unit("N.m.s/rad").initially(on(&PARAMETERS)),
-        RateFilter => Variable::calculated_parameter("rate_filter", "collocated: the corner of the hub rate's first-order low-pass, 0 when the rate is fed back as sampled").unit("rad/s").initially(on(&PARAMETERS)),
+        Kp => Variable::calculated_parameter("kp", "collocated and structured: the hub-angle gain (0 for pole_placement)").unit("N.m/rad").initially(on(&PARAMETERS)),
+        Kd => Variable::calculated_parameter("kd", "collocated and structured: the hub-rate gain (0 for pole_placement)").unit("N.m.s/rad").initially(on(&PARAMETERS)),
+        RateFilter => Variable::calculated_parameter("rate_filter", "collocated and structured: the corner of the hub rate's first-order low-pass, 0 when the rate is fed back as sampled").unit("rad/s").initially(on(&PARAMETERS)),
+        Ki => Variable::calculated_parameter("ki", "The integral action's gain on the hub angle's error (0: none)").unit("N.m/(rad.s)").initially(on(&PARAMETERS)),
+        LeadZero => Variable::calculated_parameter("lead_zero", "structured: the zero of the hub angle's lead (1 + s/z)/(1 + s/p) (0 for the other laws)").unit("rad/s").initially(on(&PARAMETERS)),
+        LeadPole => Variable::calculated_parameter("lead_pole", "structured: the pole of the hub angle's lead (0 for the other laws)").unit("rad/s").initially(on(&PARAMETERS)),
+        PpfGain => Variable::calculated_parameter("ppf_gain", "structured: the positive-position filter's gain from gauge_moment to the torque (0 for the other laws)").unit("1").initially(on(&PARAMETERS)),
+        PpfFrequency => Variable::calculated_parameter("ppf_frequency", "structured: the positive-position filter's natural frequency (0 for the other laws)").unit("rad/s").initially(on(&PARAMETERS)),
+        PpfDamping => Variable::calculated_parameter("ppf_damping", "structured: the positive-position filter's damping ratio (0 for the other laws)").unit("1").initially(on(&PARAMETERS)),
+        GaugeFeedthrough => Variable::calculated_parameter("gauge_feedthrough", "The design model's gauge_moment per unit torque at once, which structured takes off the gauge's samples").unit("1").initially(on(&PARAMETERS)),
         Omega1 => Variable::calculated_parameter("omega_1", "Natural frequency of the design loop's first flexible mode (the shaper's tuning)").unit("rad/s").initially(on(&PARAMETERS)),
         Zeta1 => Variable::calculated_parameter("zeta_1", "Damping ratio of the design loop's first flexible mode (the shaper's tuning)").unit("1").initially(on(&PARAMETERS)),
         GainMargin => Variable::calculated_parameter("gain_margin", "The design loop (this controller on its design model, sampled, with its delay) broken at the plant's input: the factor above 1 on the loop gain at which it goes unstable (1000: stable up to there; 0: the design loop is unstable)").unit("1").initially(on(&PARAMETERS)),
@@ -119,6 +131,7 @@ pub fn build_info() -> ModelInfo {
             Unit::si("N.m2", [1, 3, -2, 0, 0, 0, 0, 0]),
             Unit::si("N.m/rad", [1, 2, -2, 0, 0, 0, 0, -1]),
             Unit::si("N.m.s/rad", [1, 2, -1, 0, 0, 0, 0, -1]),
+            Unit::si("N.m/(rad.s)", [1, 2, -3, 0, 0, 0, 0, -1]),
             Unit::si("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
             Unit {
                 factor: std::f64::consts::PI / 180.0,
