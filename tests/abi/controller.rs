@@ -262,3 +262,43 @@ fn two_fmus_of_the_layer_refuse_each_others_instances() {
     assert_eq!(b.initialize(), OK, "the beam instance is intact");
     assert_eq!(c.initialize(), OK);
 }
+
+#[test]
+fn a_state_whose_flags_are_not_flags_is_refused_naming_them() {
+    // The controller's state ends (no set-point change under way) with the
+    // identification's 23 numbers (its active flag first), the estimate in
+    // use (tip mass, friction, identified flag) and the set-point's history
+    // (started flag, origin, last value); the serialized bytes end with it
+    // and the CRC-32 (fmi-core's snapshot format). Each flag set to 0.5,
+    // the bytes resealed: refused, naming the flag.
+    let lib = Library::load_model(&BEAM_CONTROLLER);
+    let (inst, log) = lib.instantiate("controller");
+    assert_eq!(inst.initialize(), OK, "{:?}", inst.last_log());
+    run(&inst, 0, 10);
+    let (_, state) = inst.get_state();
+    let bytes = inst.serialize(state.ptr).unwrap();
+    let body = bytes.len() - 4;
+    // The model state's length: the u32 count just before its entries.
+    let n = (1..400)
+        .find(|&n| {
+            let at = body - 8 * n - 4;
+            u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize == n
+        })
+        .expect("the model state's count");
+    let entry = |i: usize| body - 8 * (n - i);
+    for (index, what) in [
+        (n - 29, "identification flag"),
+        (n - 4, "identified flag"),
+        (n - 3, "started flag"),
+    ] {
+        let mut b = bytes.clone();
+        b[entry(index)..entry(index) + 8].copy_from_slice(&0.5f64.to_le_bytes());
+        let crc = crc32fast::hash(&b[..body]);
+        b[body..].copy_from_slice(&crc.to_le_bytes());
+        let (s, st) = inst.deserialize(&b);
+        assert_eq!(s, ERROR, "{what}");
+        assert!(st.ptr.is_null());
+        let m = log.last().unwrap().message;
+        assert!(m.contains(what), "{what}: {m}");
+    }
+}

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use crate::control::digital::{ControllerDesign, Inputs};
-use crate::plant::friction::FrictionSimulator;
+use crate::plant::friction::{bracket_spacing, FrictionSimulator};
 use crate::plant::simulation::Simulator;
 use crate::plant::state_space::Output;
 use crate::{BeamSystem, ModelError};
@@ -105,7 +105,7 @@ impl Stepper {
             .iter()
             .copied()
             .fold(0.0, f64::max);
-        let spacing = 2.0 * std::f64::consts::PI / fastest / 8.0;
+        let spacing = bracket_spacing(fastest);
         let system = Arc::new(plant.open_loop().clone());
         Ok(Stepper::Friction(FrictionSimulator::new(
             system, coulomb, spacing, 0.0,

@@ -267,6 +267,17 @@ enum Law {
     Structured(StructuredLaw),
 }
 
+/// −1, 0 or 1 as `x` is negative, 0 or positive.
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 /// The integral's zero as a fraction of the design loop's rigid pair.
 pub const DEFAULT_INTEGRAL_FACTOR: f64 = 0.1;
 
@@ -580,8 +591,7 @@ impl ControllerDesign {
         let direction = if k == 0 {
             0.0
         } else {
-            let (_, v) = state.reference.at(now - 0.5 * t, &self.profile);
-            v.signum() * f64::from(u8::from(v != 0.0))
+            sign(state.reference.at(now - 0.5 * t, &self.profile).1)
         };
         // From now on the reference is asked for at t_k (the collocated
         // error) and later.
@@ -589,9 +599,10 @@ impl ControllerDesign {
             .reference
             .sample(inputs.theta_ref, inputs.theta, now, next, &self.profile);
         let (previous, current) = (state.commands[0], state.commands[1]);
-        // The sensors' reference: the set-point's rigid motion and the
-        // design model's quasi-static response to the torque that
-        // accelerates it (the hub leads the beam, the gauge bends).
+        // The sensors' reference at t_k: the set-point's rigid motion and the
+        // beam's quasi-static bending under the torque that accelerates it
+        // (the hub leads the beam, the gauge bends), with the tip mass the
+        // feedforward uses.
         let torque = if self.profile.slew_time > 0.0 {
             let (a, jerk) = state.reference.acceleration_at(now, &self.profile);
             let j = self.estimate(state).inertia;
@@ -602,15 +613,13 @@ impl ControllerDesign {
         let m = self.estimate(state).tip_mass;
         let lead = self.beam.lead(m);
         let bend = self.beam.moment(m, self.params.design.gauge_position) - self.gauge_feedthrough;
-        let reference =
-            |(angle, rate): (f64, f64)| (angle + lead * torque.0, rate + lead * torque.1);
+        let (set_angle, set_rate) = state.reference.at(now, &self.profile);
+        let (angle, rate) = (set_angle + lead * torque.0, set_rate + lead * torque.1);
         let gauge_reference = bend * torque.0;
-        let (angle_now, _) = reference(state.reference.at(now, &self.profile));
         let (raw, estimate) = match &self.law {
             Law::Collocated(c) => {
                 let g = &c.design.gains;
                 let n = state.law.len() - 2;
-                let (angle, rate) = reference(state.reference.at(now, &self.profile));
                 let error_rate = rate - inputs.theta_dot;
                 let last_rate = if k == 0 {
                     inputs.theta_dot
@@ -628,7 +637,6 @@ impl ControllerDesign {
             }
             Law::Structured(l) => {
                 let n = state.law.len() - 1 - l.sampled.order();
-                let (angle, rate) = reference(state.reference.at(now, &self.profile));
                 let last_rate = if k == 0 {
                     inputs.theta_dot
                 } else {
@@ -689,13 +697,7 @@ impl ControllerDesign {
             let (_, v1) = state.reference.at(next, &self.profile);
             let (_, v2) = state.reference.at(next + t, &self.profile);
             let e = self.estimate(state);
-            let moving = v1 + v2;
-            let friction = if moving == 0.0 {
-                0.0
-            } else {
-                e.friction * moving.signum()
-            };
-            e.inertia * (v2 - v1) / t + friction
+            e.inertia * (v2 - v1) / t + e.friction * sign(v1 + v2)
         } else {
             0.0
         };
@@ -704,7 +706,7 @@ impl ControllerDesign {
         state.integral = integrate(
             state.integral,
             self.integral_gain * t,
-            angle_now - inputs.theta,
+            angle - inputs.theta,
             raw,
             limit,
         );

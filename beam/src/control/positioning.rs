@@ -1,8 +1,9 @@
 //! What makes the digital controller put the hub where it was asked when
 //! the plant is not its design model: integral action on the hub angle's
-//! error with anti-windup at the torque limit, and the rigid inertia and
-//! Coulomb friction identified on line from each slew, which the
-//! feedforward uses in place of the design model's.
+//! error with anti-windup at the torque limit; the sensors' reference
+//! during a slew, the beam's quasi-static bending ([`Beam`]); and the tip
+//! mass and Coulomb friction identified from each slew, which the
+//! feedforward of the slews after it uses in place of the design model's.
 //!
 //! Integral action. I_{k+1} = I_k + k_i T e_k (e = θ_ref − θ at t_k) is
 //! added to the command u_{k+1}. It takes out what a proportional loop
@@ -15,24 +16,30 @@
 //! of the design loop's rigid pair, so that it shifts that pair little;
 //! [`with_integral`] puts it into a sampled loop for the margins.
 //!
+//! Bending. A slew is slow against the beam's first mode, so the beam is
+//! bent quasi-statically by its rigid acceleration α = τ/J: the cantilever
+//! under the inertial load −ρ α x and −m α L at the tip, w(x) = −(α/EI)
+//! (ρ (L³x²/6 − L²x³/12 + x⁵/120) + m L (L x²/2 − x³/6)), whose first moment
+//! ∫ρ x w dx + m L w(L) is D = −α c(m), c(m) = (11ρ²L⁷/420 + 11ρ m L⁶/60 +
+//! m² L⁵/3)/EI; the hub, the beam's root, leads the inertia-weighted mean
+//! angle by −D/J = c(m)/J² per unit torque ([`Beam::lead`]) and the moment
+//! at x is the inertial load outboard of it ([`Beam::moment`]).
+//!
 //! Identification. The whole beam's angular momentum balance about the
 //! hub's axis is exact in the linear model: Θ̈ = u − f, with Θ = J θ + D
-//! the inertia-weighted angle (J the rigid inertia, D = ∫ρ x w dx + m L w(L)
-//! the deflection's first moment). Over a slew from rest, integrated twice
-//! from its start, J Δθ + ΔD + F ∬s = ∬u, s the direction of motion. A
-//! slew is slow against the beam's first mode, so the beam is bent
-//! quasi-statically by its rigid acceleration α: the cantilever under the
-//! inertial load −ρ α x and −m α L at the tip, w(x) = −(α/EI)(ρ (L³x²/6 −
-//! L²x³/12 + x⁵/120) + m L (L x²/2 − x³/6)), whose first moment is
-//! D = −(α/EI)(11ρ²L⁷/420 + 11ρ m L⁶/60 + m² L⁵/3). With J = J₀ + m L² the
-//! balance has two unknowns, the tip mass m and the friction F: each sample
-//! of a slew is an equation in them, with α the set-point's acceleration
-//! (noise-free; the loop follows it) and s its direction; least squares
-//! over every sample of every slew so far (their Gram matrix kept), with
-//! the design model's tip mass and no friction as a prior of the weight of
-//! [`PRIOR_SAMPLES`] samples, by a search over m and, for each m, F
-//! exactly. Between slews the estimate is held. The feedforward is
-//! Ĵ θ̈_ref + F̂ sign(θ̇_ref).
+//! the inertia-weighted angle (J = J₀ + m L² the rigid inertia). Over a
+//! slew from rest, integrated twice from its start, J Δθ + ΔD + F ∬s = ∬u,
+//! s the direction of motion; with the bending quasi-static under the
+//! torque of the sample before, D = −c(m) u/J (the friction's share of the
+//! bending neglected). Each sample of a slew is an equation in the tip
+//! mass m and the friction F, with s the set-point's direction; least
+//! squares over every sample of every slew so far (their Gram matrix
+//! kept), with the design model's tip mass and no friction as a prior of
+//! the weight of [`PRIOR_SAMPLES`] samples, by a search over m and, for
+//! each m, F exactly. Early in a slew the hub's motion is mostly the
+//! bending, whose share c(m)/J(m) of it varies little with m: the
+//! estimate is taken when the slew ends, and held until the next one
+//! ends. The feedforward is Ĵ θ̈_ref + F̂ sign(θ̇_ref).
 
 use nalgebra::{DMatrix, Matrix4, Vector4};
 

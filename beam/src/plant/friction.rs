@@ -197,6 +197,13 @@ pub struct FrictionSimulator {
     cache: Vec<(bool, Arc<Discretization>)>,
 }
 
+/// The sub-step spacing (s) that brackets every stick–slip transition of
+/// a system whose fastest oscillation is `fastest` (rad/s): an eighth of
+/// its period.
+pub fn bracket_spacing(fastest: f64) -> f64 {
+    2.0 * std::f64::consts::PI / fastest / 8.0
+}
+
 /// How many sub-step transitions are kept (two per step size in use).
 const CACHE_SIZE: usize = 8;
 

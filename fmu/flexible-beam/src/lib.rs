@@ -26,7 +26,7 @@ use std::cell::RefCell;
 use std::sync::{Arc, OnceLock};
 
 use beam::plant::accelerometer::Accelerometer;
-use beam::plant::friction::{Bearing, FrictionSimulator, Phase};
+use beam::plant::friction::{bracket_spacing, Bearing, FrictionSimulator, Phase};
 use beam::plant::implicit::{Integrator, System};
 use beam::plant::rotating::{Drive, Driven, Measured, RotatingBeam, RotationModel};
 use beam::{
@@ -831,15 +831,14 @@ impl Model for FlexibleBeam {
             ));
         }
         let friction = if params.hub_friction > 0.0 && interface == Interface::CoSimulation {
-            // Sub-steps of an eighth of the shortest period bracket the
-            // transitions.
+            // Sub-steps bracket the transitions.
             let fastest = system
                 .model()
                 .frequencies()
                 .iter()
                 .copied()
                 .fold(accelerometer.omega(), f64::max);
-            let spacing = 2.0 * std::f64::consts::PI / fastest / 8.0;
+            let spacing = bracket_spacing(fastest);
             Some(
                 FrictionSimulator::new(
                     Arc::new(simulator.system().clone()),
