@@ -36,11 +36,13 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "python"))
 from rotating_reference import response, spin_up_motion  # noqa: E402
 STEP = 0.01
-KRB = {"L": 10.0, "EI": 1.4e4, "rho": 1.2, "zeta": 0.0, "n_modes": 4, "drive": 2}
+# In the clamped shapes (basis 2), as issue 18 verified them: the motion drive
+# turns the beam clamped to a hub whose angle is given.
+KRB = {"L": 10.0, "EI": 1.4e4, "rho": 1.2, "zeta": 0.0, "n_modes": 4, "drive": 2, "basis": 2}
 T_S = 15.0
 # The slew: torque T (1 - cos(2 pi t / T_A)) for T_A, then its mirror, with
 # T T_A / J = 1 rad/s at the middle.
-THESIS = {"hub_inertia": 0.5, "n_modes": 4, "zeta": 0.0}
+THESIS = {"hub_inertia": 0.5, "n_modes": 4, "zeta": 0.0, "basis": 2}
 T_A = 25.0
 J_RIGID = 0.27126 * 5.0**3 / 3 + 0.5
 

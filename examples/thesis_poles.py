@@ -22,6 +22,10 @@ import numpy as np  # noqa: E402
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Model  # noqa: E402
 
+# The thesis's assumed shapes (FlexibleBeam's basis item 1; its default is
+# the free system's modes).
+CLAMPED_FREE = 1
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -35,7 +39,7 @@ def jacobian_poles(fmu, n_modes, control):
     model.instantiate()
     try:
         model.setupExperiment(startTime=0.0)
-        model.setInteger([vr["n_modes"]], [n_modes])
+        model.setInteger([vr["n_modes"], vr["basis"]], [n_modes, CLAMPED_FREE])
         model.setBoolean([vr["control_enabled"]], [control])
         model.enterInitializationMode()
         model.exitInitializationMode()

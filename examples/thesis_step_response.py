@@ -20,6 +20,10 @@ from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
 from thesis_figures import tip_against_rigid_link, write_csv  # noqa: E402
 
+# The thesis's assumed shapes (FlexibleBeam's basis item 1; its default is
+# the free system's modes).
+CLAMPED_FREE = 1
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 OUTPUTS = ["tip_position", "tip_deflection", "theta", "tau", "rigid_tip_position"]
 
@@ -34,7 +38,8 @@ def main():
     runs = {}
     for label, control in (("open", False), ("closed", True)):
         runs[label] = simulate_fmu(str(fmu), stop_time=stop, output_interval=step, output=OUTPUTS,
-                                   start_values={"tau_in": 0.1, "control_enabled": control})
+                                   start_values={"tau_in": 0.1, "control_enabled": control,
+                                                 "basis": CLAMPED_FREE})
     t = runs["open"]["time"]
     assert np.array_equal(t, runs["closed"]["time"])
 

@@ -17,6 +17,10 @@ from fmpy import read_model_description, simulate_fmu
 
 from thesis_figures import tip_against_rigid_link, write_csv
 
+# The thesis's assumed shapes (FlexibleBeam's basis item 1; its default is
+# the free system's modes).
+CLAMPED_FREE = 1
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 OUTPUTS = ["tip_position", "rigid_tip_position", "tip_deflection"]
 FIGURES = ((3, 14.7917, "Response of a flexible beam"), (4, 100.0, "Response of a beam with high stiffness"))
@@ -30,7 +34,7 @@ def main():
     stop, step = float(exp.stopTime), float(exp.stepSize)
 
     runs = {ei: simulate_fmu(str(fmu), stop_time=stop, output_interval=step, output=OUTPUTS,
-                             start_values={"tau_in": 0.1, "EI": ei})
+                             start_values={"tau_in": 0.1, "EI": ei, "basis": CLAMPED_FREE})
             for _, ei, _ in FIGURES}
     t = runs[FIGURES[0][1]]["time"]
     # Columns figure3_... (EI = 14.7917) and figure4_... (EI = 100).

@@ -251,8 +251,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Every plant of the physical set, with the full margins.
     let lin = law.linear(d_gauge, T);
     let ki_t = integral(&problem.design, &lin, law.kp);
-    // The default collocated design (its design model in the
-    // clamped_payload basis) and the same design in the system basis.
+    // The default collocated design (its design model N = 2 in the system
+    // basis) and the same design on the structured law's model, N = 4.
     let default = ControllerDesign::new(&ControllerParameters {
         design: Parameters {
             hub_inertia: 0.0,
@@ -271,7 +271,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, which) in [
         ("structured", None),
         ("collocated default", Some(&default)),
-        ("collocated system", Some(&system_design)),
+        ("collocated N = 4", Some(&system_design)),
     ] {
         let mut worst = WorstMargins::default();
         for case in &cases {

@@ -156,6 +156,17 @@ impl Parameters {
     };
 }
 
+impl Parameters {
+    /// The thesis beam in the `system` basis, whose every retained frequency
+    /// is the free system's exact one: what FlexibleBeam and BeamController
+    /// start from. [`Parameters::DEFAULT`] keeps the thesis's clamped shapes
+    /// for its figures.
+    pub const RECOMMENDED: Parameters = Parameters {
+        basis: Basis::System,
+        ..Parameters::DEFAULT
+    };
+}
+
 impl Default for Parameters {
     fn default() -> Self {
         Parameters::DEFAULT

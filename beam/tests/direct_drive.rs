@@ -2,8 +2,9 @@
 //! holds what its documentation claims on every plant of the physical
 //! robustness set at `hub_inertia` 0, with BeamController's integral
 //! action: stable with a gain margin of 2 both ways and 30° of phase
-//! margin, ζ₁ 0.073, the rigid pair at 0.078 rad/s; and the default
-//! collocated design does not.
+//! margin, ζ₁ 0.073, the rigid pair at 0.136 rad/s; and damps the first
+//! mode well beyond the default collocated design (ζ₁ 0.027 at the same
+//! margins).
 
 use beam::control::margins::Margins;
 use beam::control::robustness::physical_set;
@@ -64,11 +65,11 @@ fn the_tuned_law_has_its_margins_on_every_physical_plant() {
         assert!(m.gain_down < 0.5, "{label}: {m:?}");
         assert!(m.phase > 30.0 - 1e-3, "{label}: {m:?}");
         // With the integral action the rigid pair is slower than the
-        // tuning's 0.16 rad/s constraint asked (0.078 rad/s at least,
+        // tuning's 0.16 rad/s constraint asked (0.136 rad/s at least,
         // the example prints), still well damped; no other flexible mode
         // below ζ = 0.005.
         assert!(
-            m.rigid.omega > 0.077 && m.rigid.zeta > 0.4,
+            m.rigid.omega > 0.135 && m.rigid.zeta > 0.4,
             "{label}: {m:?}"
         );
         if let Some((mode, other)) = m.other_modes {
@@ -79,10 +80,10 @@ fn the_tuned_law_has_its_margins_on_every_physical_plant() {
         least_default = least_default.min(d.first_mode.zeta);
     }
     // The example prints 0.0728 (its eigenvalue bands) and the tuning's
-    // optimum sits there; the default collocated design reaches 0.0222.
+    // optimum sits there; the default collocated design reaches 0.0269.
     assert!(least_zeta_1 > 0.072, "{least_zeta_1}");
     assert!(
-        least_default < 0.023 && least_zeta_1 > 3.0 * least_default,
+        least_default < 0.0275 && least_zeta_1 > 2.5 * least_default,
         "{least_default}"
     );
 }

@@ -73,10 +73,12 @@ fn the_margins_are_where_the_loop_goes_unstable() {
 #[test]
 fn the_default_design_has_the_margins_the_study_reports() {
     // `cargo run --release -p beam --example margins` on the design models
-    // (with the default integral action): hub 0: ζ₁ 0.0224, gain margin
-    // 49.6, phase margin 32.3°; hub 0.5: ζ₁ 0.500, 47.1, 46.0°. Short of
-    // the targets on the direct drive (ζ₁ ≥ 0.10).
-    for (hub_inertia, zeta, gain, phase) in [(0.0, 0.0224, 49.6, 32.3), (0.5, 0.500, 47.1, 46.0)] {
+    // (N = 2, system basis, with the default integral action): hub 0: ζ₁
+    // 0.0282, gain margin 193.7, phase margin 50.2°; hub 0.5: ζ₁ 0.4999,
+    // 48.05, 47.6°. The design holds the spec's margins on the physical
+    // plants; short of the target on the direct drive (ζ₁ ≥ 0.10).
+    for (hub_inertia, zeta, gain, phase) in [(0.0, 0.0282, 193.7, 50.2), (0.5, 0.4999, 48.05, 47.6)]
+    {
         let c = controller(hub_inertia);
         let m = Margins::new(&c, c.system()).unwrap();
         assert!((m.first_mode.zeta - zeta).abs() < 5e-4, "{m:?}");

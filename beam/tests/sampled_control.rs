@@ -142,11 +142,27 @@ fn the_pole_placement_loop_has_the_poles_the_spec_names() {
     }
 }
 
+/// Whether `c`'s loop, its integral included, meets the spec's margins
+/// (gain ×2 and ×0.5 and 30° of lag stable) on every plant of the physical
+/// robustness set of its design model, broken at the plant's input.
+fn meets_physical_margins(c: &ControllerDesign) -> Result<(), String> {
+    for case in robustness::physical_set(&c.params().design) {
+        let plant = BeamSystem::new(&case.plant).unwrap();
+        let g0 = c.sampled_loop_with_input_gain(&plant, 0.0).unwrap();
+        let g1 = c.sampled_loop_with_input_gain(&plant, 1.0).unwrap();
+        if !beam::control::margins::meets_margins(&g0, &(&g1 - &g0)) {
+            return Err(case.label);
+        }
+    }
+    Ok(())
+}
+
 #[test]
 fn the_collocated_gains_follow_from_the_design_model() {
-    for hub_inertia in [0.5, 1.0, 2.0] {
+    let t = 0.003;
+    for hub_inertia in [0.0, 0.1, 0.5, 2.0] {
         let c = design(DesignMethod::Collocated, 2, 0.0, hub_inertia);
-        let d = c.collocated().unwrap();
+        let d = *c.collocated().unwrap();
         let j = c.system().model().params().rigid_inertia();
         // The rigid pair's damping zeta_c through kp = kd² / (4 zeta_c² J) ...
         let zeta_c = 0.5;
@@ -154,34 +170,73 @@ fn the_collocated_gains_follow_from_the_design_model() {
             (d.gains.kp - d.gains.kd.powi(2) / (4.0 * zeta_c * zeta_c * j)).abs()
                 <= 1e-14 * d.gains.kp
         );
-        // ... and the first flexible mode's: reached with a hub (bisection
-        // to 40 halvings of a grid step: 1e-12).
-        assert_eq!(d.gains.rate_filter, None, "J_h = {hub_inertia}");
-        assert!(
-            (d.first_mode.zeta - zeta_c).abs() < 1e-9,
-            "J_h = {hub_inertia}: {:?}",
-            d.first_mode
-        );
-    }
-    // With a small hub no rate gain reaches zeta_c: the gain of the largest
-    // damping, a maximum (either side is less damped).
-    let c = design(DesignMethod::Collocated, 2, 0.0, 0.1);
-    let d = *c.collocated().unwrap();
-    assert!(d.first_mode.zeta < 0.5 && d.first_mode.zeta > 0.2, "{d:?}");
-    for factor in [0.9, 1.1] {
-        let other = beam::control::collocated::CollocatedGains {
-            kp: d.gains.kp * factor * factor,
-            kd: d.gains.kd * factor,
-            rate_filter: None,
+        // ... with the spec's margins on every physical plant ...
+        meets_physical_margins(&c).unwrap_or_else(|p| panic!("J_h = {hub_inertia}: {p}"));
+        // ... and the first flexible mode's zeta_c on the design loop where
+        // the margins allow it (a heavy hub: bisection to 40 halvings of a
+        // grid step, 1e-12), else the largest rate gain that keeps them: 1 %
+        // more breaks them on some plant (the bisection stops at 0.3 %), or
+        // the gain of the first mode's largest damping where that is below
+        // zeta_c and within the margins.
+        if (d.first_mode.zeta - zeta_c).abs() < 1e-9 {
+            assert_eq!(d.gains.rate_filter, None, "J_h = {hub_inertia}");
+            continue;
+        }
+        let more = beam::control::collocated::CollocatedGains {
+            kp: d.gains.kp * 1.01 * 1.01,
+            kd: d.gains.kd * 1.01,
+            rate_filter: d.gains.rate_filter,
         };
-        let plant = beam::control::collocated::SampledPlant::new(c.system(), 0.003).unwrap();
-        let g = beam::control::collocated::loop_matrix(&plant, &other, 0.003);
-        let m = beam::control::loop_modes::carrying_mode(&g, plant.order(), 1, 0.003);
-        assert!(m.zeta < d.first_mode.zeta, "{factor}: {m:?} vs {d:?}");
+        let nominal = beam::control::collocated::SampledPlant::new(c.system(), t).unwrap();
+        let loop_of = |plant: &beam::control::collocated::SampledPlant| {
+            beam::control::collocated::loop_matrix(plant, &more, t)
+        };
+        let rigid =
+            beam::control::loop_modes::carrying_mode(&loop_of(&nominal), nominal.order(), 0, t);
+        let ki_t = more.kp * c.params().integral_factor * rigid.omega * t;
+        let breaks = robustness::physical_set(&c.params().design)
+            .iter()
+            .any(|case| {
+                let plant = BeamSystem::new(&case.plant).unwrap();
+                let sampled = beam::control::collocated::SampledPlant::new(&plant, t).unwrap();
+                let n = sampled.order();
+                let theta = plant
+                    .open_loop()
+                    .c
+                    .row(beam::Output::Theta.index())
+                    .transpose();
+                let g1 =
+                    beam::control::positioning::with_integral(&loop_of(&sampled), &theta, n, ki_t);
+                let mut g0 = g1.clone();
+                g0.view_mut((0, n), (n, 1)).fill(0.0);
+                !beam::control::margins::meets_margins(&g0, &(&g1 - &g0))
+            });
+        if breaks {
+            continue;
+        }
+        // Or no rate gain reaches zeta_c and the margins allow the one of
+        // the largest damping: a maximum (either side is less damped).
+        for factor in [0.99, 1.01] {
+            let other = beam::control::collocated::CollocatedGains {
+                kp: d.gains.kp * factor * factor,
+                kd: d.gains.kd * factor,
+                rate_filter: d.gains.rate_filter,
+            };
+            let g = beam::control::collocated::loop_matrix(&nominal, &other, t);
+            let m = beam::control::loop_modes::carrying_mode(&g, nominal.order(), 1, t);
+            assert!(
+                m.zeta < d.first_mode.zeta,
+                "J_h = {hub_inertia}, {factor}: {m:?} vs {d:?}"
+            );
+        }
     }
-    // Without a hub (the thesis's direct drive) the plain PD fails the
-    // robustness check: the rate goes through a low-pass at omega_1, at a
-    // gain that leaves little damping (the limit: see crate::control::collocated).
+    // With a hub of 0.5 kg.m² the margins allow zeta_c; without one (the
+    // thesis's direct drive) the rate goes through a low-pass at omega_1,
+    // at a gain that leaves little damping (the limit: see
+    // crate::control::collocated).
+    let c = design(DesignMethod::Collocated, 2, 0.0, 0.5);
+    let d = c.collocated().unwrap();
+    assert!((d.first_mode.zeta - 0.5).abs() < 1e-9, "{d:?}");
     let c = design(DesignMethod::Collocated, 2, 0.0, 0.0);
     let d = c.collocated().unwrap();
     let w1 = c.system().model().frequencies()[0];
@@ -190,32 +245,6 @@ fn the_collocated_gains_follow_from_the_design_model() {
         d.first_mode.zeta > 0.01 && d.first_mode.zeta < 0.05,
         "{d:?}"
     );
-}
-
-#[test]
-fn the_collocated_design_keeps_a_gain_margin_of_two_on_its_own_beam_at_every_n() {
-    for hub_inertia in [0.0, 0.1, 0.5] {
-        let p = params(DesignMethod::Collocated, 2, 0.0, hub_inertia);
-        let c = ControllerDesign::new(&p).unwrap();
-        let gains = c.collocated().unwrap().gains;
-        let doubled = beam::control::collocated::CollocatedGains {
-            kp: 2.0 * gains.kp,
-            kd: 2.0 * gains.kd,
-            ..gains
-        };
-        for n_modes in 2..=20 {
-            let plant = BeamSystem::new(&Parameters {
-                n_modes,
-                ..p.design
-            })
-            .unwrap();
-            let sampled =
-                beam::control::collocated::SampledPlant::new(&plant, p.sample_period).unwrap();
-            let g = beam::control::collocated::loop_matrix(&sampled, &doubled, p.sample_period);
-            let r = beam::control::loop_modes::spectral_radius(&g);
-            assert!(r < 1.0, "J_h = {hub_inertia}, N = {n_modes}: {r}");
-        }
-    }
 }
 
 #[test]

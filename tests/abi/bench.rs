@@ -51,7 +51,7 @@ fn main() {
             let p = Parameters {
                 n_modes: n,
                 control_enabled: control,
-                ..Default::default()
+                ..beam::Parameters::RECOMMENDED
             };
             let sys = BeamSystem::new(&p).unwrap();
             let mut sim = sys.simulator();
@@ -249,7 +249,7 @@ fn model_exchange(lib: &Library) {
             let sys = BeamSystem::new(&Parameters {
                 n_modes: n,
                 control_enabled: control,
-                ..Default::default()
+                ..beam::Parameters::RECOMMENDED
             })
             .unwrap();
             // The model's: the plant with the accelerometer's two states.

@@ -66,7 +66,7 @@ fn the_step_that_crosses_the_rate_limit_warns_once_naming_the_rate_and_the_limit
     let tau = 0.25;
     let lib = Library::load();
     let (inst, log) = configured(&lib, &[(Var::TauIn.vr(), tau)], 2, false);
-    let p = Parameters::DEFAULT;
+    let p = Parameters::RECOMMENDED;
     let envelope = Envelope::new(&p);
     let crossing = envelope.rate_limit * p.rigid_inertia() / tau;
     let mut warned = Vec::new();
@@ -124,7 +124,7 @@ fn a_long_step_is_watched_inside() {
     let p = Parameters {
         control_enabled: true,
         omega_r: 0.1,
-        ..Parameters::DEFAULT
+        ..Parameters::RECOMMENDED
     };
     let core = BeamSystem::new(&p).unwrap();
     let envelope = Envelope::new(&p);
@@ -167,7 +167,7 @@ fn the_tip_deflection_limit_warns_too() {
     let lib = Library::load();
     let p = Parameters {
         hub_inertia: 1000.0,
-        ..Parameters::DEFAULT
+        ..Parameters::RECOMMENDED
     };
     let envelope = Envelope::new(&p);
     let (inst, log) = configured(&lib, &[(Var::HubInertia.vr(), 1000.0)], 2, false);

@@ -351,7 +351,7 @@ fn directional_derivatives_are_the_exact_feedthrough() {
             n_modes: 4,
             tip_mass: 0.2,
             control_enabled: control,
-            ..Default::default()
+            ..beam::Parameters::RECOMMENDED
         })
         .unwrap();
         let feedthrough = |o: beam::Output| core.system().d[o.index()];

@@ -65,7 +65,7 @@ fn full_lifecycle_reproduces_the_model_core() {
             hub_inertia: 0.1,
             n_modes: 4,
             control_enabled: control,
-            ..Default::default()
+            ..beam::Parameters::RECOMMENDED
         };
         let sys = BeamSystem::new(&params).unwrap();
         let mut sim = sys.simulator();
@@ -135,19 +135,29 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     assert_eq!(inst.get_integer(&[Var::NModes.vr()]), (OK, vec![2]));
     assert_eq!(inst.get_boolean(&[Var::ControlEnabled.vr()]), (OK, vec![0]));
 
-    // Calculated parameters are InitialUnknowns: available in initialization mode.
+    // Calculated parameters are InitialUnknowns: available in initialization
+    // mode. In the default system basis they are the pinned-free beam's
+    // exact roots (the spec's 4.55418 and 14.7585 rad/s) already at N = 2,
+    // where the thesis's clamped shapes give 4.55919 and an artefact at
+    // 21.869.
     let (s, w) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1)]);
     assert_eq!(s, OK);
     assert!(
-        (w[0] - 4.55919).abs() < 1e-5 && (w[1] - 21.869).abs() < 1e-3,
+        (w[0] - 4.55418).abs() < 1e-5 && (w[1] - 14.7585).abs() < 1e-4,
         "{w:?}"
     );
 
-    // A parameter set in initialization mode is taken into account (rebuild).
+    // A parameter set in initialization mode is taken into account
+    // (rebuild): the third mode appears, and the first two stay where they
+    // are (the system basis keeps every retained frequency).
+    let third = Var::Omega.vr() + 2;
+    assert_eq!(inst.get_real(&[third]), (OK, vec![0.0]));
     assert_eq!(inst.set_integer(&[Var::NModes.vr()], &[8]), OK);
-    let (_, w8) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1)]);
+    let (_, w8) = inst.get_real(&[Var::Omega.vr(), (Var::Omega.vr() + 1), third]);
     assert!(
-        (w8[0] - 4.55418).abs() < 1e-5 && (w8[1] - 14.7585).abs() < 1e-4,
+        (w8[0] - 4.55418).abs() < 1e-5
+            && (w8[1] - 14.7585).abs() < 1e-4
+            && (w8[2] - 30.79).abs() < 0.01,
         "{w8:?}"
     );
     // Outputs at rest: zero, tau = tau_in, and the moments of the beam's
@@ -158,7 +168,7 @@ fn values_by_reference_and_calculated_parameters_in_initialization_mode() {
     let (_, y) = inst.get_real(&OUTPUTS);
     let core = BeamSystem::new(&Parameters {
         n_modes: 8,
-        ..Default::default()
+        ..beam::Parameters::RECOMMENDED
     })
     .unwrap();
     let d = |o: Output| 0.25 * core.system().d[o.index()];
@@ -838,7 +848,7 @@ fn the_basis_is_an_enumeration_whose_items_alone_are_accepted() {
             "{m}"
         );
     }
-    // Refused with nothing changed: the default, the payload-aware basis (item 2).
+    // Refused with nothing changed: the default, the free system's modes (item 3).
     unsafe {
         assert_eq!(
             (inst.api().fmi2SetupExperiment)(inst.c, 0, 0.0, 0.0, 0, 0.0),
@@ -846,7 +856,7 @@ fn the_basis_is_an_enumeration_whose_items_alone_are_accepted() {
         );
         assert_eq!((inst.api().fmi2EnterInitializationMode)(inst.c), OK);
     }
-    assert_eq!(inst.get_integer(&[Var::Basis.vr()]), (OK, vec![2]));
+    assert_eq!(inst.get_integer(&[Var::Basis.vr()]), (OK, vec![3]));
     // Each item gives its own model.
     let omega = |basis: i32| {
         let (i, _l) = lib.instantiate("omega");
@@ -865,7 +875,7 @@ fn the_basis_is_an_enumeration_whose_items_alone_are_accepted() {
         &Parameters {
             tip_mass: 0.5,
             hub_inertia: 2.0,
-            ..Default::default()
+            ..beam::Parameters::RECOMMENDED
         },
         1,
     )

@@ -40,7 +40,7 @@ fn parameters(n_modes: i32, tip_mass: f64, control: bool) -> Parameters {
         n_modes: n_modes as usize,
         tip_mass,
         control_enabled: control,
-        ..Parameters::DEFAULT
+        ..Parameters::RECOMMENDED
     }
 }
 
@@ -222,7 +222,7 @@ fn the_outputs_are_functions_of_the_state() {
         .enumerate()
         .map(|(k, phi)| phi * x[1 + k])
         .sum();
-    let l = Parameters::DEFAULT.length;
+    let l = Parameters::RECOMMENDED.length;
     let (_, y) = inst.get_real(&[
         Var::TipDeflection.vr(),
         Var::TipPosition.vr(),
@@ -392,7 +392,7 @@ fn the_open_loop_jacobian_has_the_open_loop_poles() {
     let mut eig: Vec<_> = a.complex_eigenvalues().iter().copied().collect();
     eig.sort_by(|x, y| x.im.abs().partial_cmp(&y.im.abs()).unwrap());
     let (_, omega) = inst.get_real(&[Var::Omega.vr(), Var::Omega.vr() + 1, Var::Omega.vr() + 2]);
-    let zeta = Parameters::DEFAULT.zeta;
+    let zeta = Parameters::RECOMMENDED.zeta;
     // The rigid pair at 0, a double eigenvalue of a Jordan block (its
     // computed values may split by the square root of the rounding; 2.3e-13
     // is reached); the flexible pairs to 1e-13 ω.

@@ -1,7 +1,10 @@
-"""Independent reference for the FlexibleBeam FMU, from shared/spec/beam-model.md.
+"""Independent reference for the FlexibleBeam FMU, from shared/spec/beam-model.md
+and shared/spec/system.md.
 
 Written from the specification only: physical coordinates (q, q'), mass and
-stiffness by numerical quadrature of the shape functions, scipy.linalg.eigh
+stiffness by numerical quadrature of the shape functions (the clamped beam's
+modes, or, for the `system` basis, the free system's modes from the null
+vector of its own boundary determinant, seen from the hub), scipy.linalg.eigh
 for the modes, scipy.signal.place_poles for the feedback, scipy.linalg.expm
 for the held-input transition. Shares no code with the Rust implementation.
 """
@@ -25,7 +28,9 @@ class Params:
     control_enabled: bool = False
     zeta_c: float = 0.5
     omega_r: float = 2.0
-    basis: str = "clamped_payload"
+    # The FMUs' default (system.md): the free system's modes; the thesis's
+    # figures and checks ask for clamped_free.
+    basis: str = "system"
     gauge_position: float = 0.5
     accelerometer_bandwidth: float = 20.0
 
@@ -88,10 +93,18 @@ class Reference:
     def __post_init__(self):
         p, n = self.p, self.p.n_modes
         # The assumed shapes: the clamped-free beam's modes, or those of the
-        # clamped beam carrying the tip mass (the same form, other roots).
-        mu = p.tip_mass / (p.rho * p.L) if p.basis == "clamped_payload" else 0.0
-        betas = clamped_mass_roots(n, mu) / p.L
-        shapes = [shape(b, p.L) for b in betas]
+        # clamped beam carrying the tip mass (the same form, other roots), or
+        # (system) the free system's flexible modes seen from the hub: with the
+        # hub's rotation they span the system's rigid mode and N flexible
+        # modes, so Rayleigh-Ritz on them returns those modes exactly.
+        if p.basis == "system":
+            roots = system_roots(p, n)
+            betas = roots / p.L
+            shapes = [system_shape(p, x) for x in roots]
+        else:
+            mu = p.tip_mass / (p.rho * p.L) if p.basis == "clamped_payload" else 0.0
+            betas = clamped_mass_roots(n, mu) / p.L
+            shapes = [shape(b, p.L) for b in betas]
         tip = np.array([phi(p.L) for phi, _ in shapes])
         M = np.zeros((n + 1, n + 1))
         K = np.zeros((n + 1, n + 1))
@@ -249,31 +262,55 @@ OUTPUTS = ["tip_position", "tip_deflection", "theta", "theta_dot", "tau", "rigid
            "root_moment", "tip_acceleration", "gauge_moment", "beam_rate"]
 
 
-def exact_frequencies(p: Params, count: int):
-    """The continuous beam's flexible natural frequencies (shared/spec/beam-model.md):
-    the roots x = beta L of the 4x4 boundary determinant of Y = A cos + B sin +
-    G exp(beta (eta - L)) + F exp(-beta eta) with Y(0) = 0,
-    EI Y''(0) + hub_inertia w^2 Y'(0) = 0, Y''(L) = 0,
-    EI Y'''(L) + tip_mass w^2 Y(L) = 0 (no entry grows with x, so high modes
-    keep their digits; with cosh and sinh columns, which become parallel
-    there, mode 8 with a hub was 3e-8 off), found by a scan and brentq."""
-    j = p.hub_inertia / (p.rho * p.L**3)
-    mu = p.tip_mass / (p.rho * p.L)
+def boundary_matrix(p: Params, x: float):
+    """The 4x4 boundary conditions at x = beta L on the coefficients (A, B, G, F)
+    of Y = A cos(beta eta) + B sin(beta eta) + G exp(beta (eta - L)) +
+    F exp(-beta eta): Y(0) = 0, EI Y''(0) + hub_inertia w^2 Y'(0) = 0,
+    Y''(L) = 0, EI Y'''(L) + tip_mass w^2 Y(L) = 0, rows scaled to O(1) (no
+    entry grows with x, so high modes keep their digits; with cosh and sinh
+    columns, which become parallel there, mode 8 with a hub was 3e-8 off)."""
+    jx = p.hub_inertia / (p.rho * p.L**3) * x**3
+    mx = p.tip_mass / (p.rho * p.L) * x
+    c, s, e = np.cos(x), np.sin(x), np.exp(-x)
+    return np.array([
+        [1.0, 0.0, e, 1.0],
+        [-1.0 / (1 + jx), jx / (1 + jx), e, (1.0 - jx) / (1 + jx)],
+        [-c, -s, 1.0, e],
+        [(s + mx * c) / (1 + mx), (-c + mx * s) / (1 + mx), 1.0, (mx - 1.0) * e / (1 + mx)],
+    ])
 
-    def det(x):
-        c, s, e = np.cos(x), np.sin(x), np.exp(-x)
-        jx, mx = j * x**3, mu * x
-        m = np.array([
-            [1.0, 0.0, e, 1.0],
-            [-1.0 / (1 + jx), jx / (1 + jx), e, (1.0 - jx) / (1 + jx)],
-            [-c, -s, 1.0, e],
-            [(s + mx * c) / (1 + mx), (-c + mx * s) / (1 + mx), 1.0, (mx - 1.0) * e / (1 + mx)],
-        ])
-        return np.linalg.det(m)
 
-    roots, x, step = [], 1e-3, 1e-3
+def system_roots(p: Params, count: int):
+    """The first `count` roots x = beta L of the boundary determinant (the free
+    system's flexible modes), found by a scan and brentq."""
+    # Consecutive roots are about pi apart: a step of 0.01 brackets each.
+    det = lambda x: np.linalg.det(boundary_matrix(p, x))
+    roots, x, step = [], 1e-3, 1e-2
     while len(roots) < count:
         if det(x) * det(x + step) < 0:
             roots.append(optimize.brentq(det, x, x + step, xtol=1e-15, rtol=1e-15))
         x += step
-    return np.array([(r / p.L) ** 2 * np.sqrt(p.EI / p.rho) for r in roots])
+    return np.array(roots)
+
+
+def exact_frequencies(p: Params, count: int):
+    """The continuous beam's flexible natural frequencies (shared/spec/beam-model.md
+    and system.md): omega = (x / L)^2 sqrt(EI / rho) at the roots x of
+    `boundary_matrix`'s determinant."""
+    return (system_roots(p, count) / p.L) ** 2 * np.sqrt(p.EI / p.rho)
+
+
+def system_shape(p: Params, x: float):
+    """psi(eta) and psi''(eta) of the free system's flexible mode at the root x:
+    its shape Y (the null vector of `boundary_matrix`, by SVD) seen from the
+    hub, psi = Y - eta Y'(0), so that psi(0) = psi'(0) = 0 and the hub angle is
+    its own coordinate; scaled to a largest |psi| of about 1 on the beam."""
+    beta = x / p.L
+    A, B, G, F = np.linalg.svd(boundary_matrix(p, x))[2][-1]
+    slope = beta * (B + G * np.exp(-x) - F)
+    Y = lambda eta: (A * np.cos(beta * eta) + B * np.sin(beta * eta)
+                     + G * np.exp(beta * (eta - p.L)) + F * np.exp(-beta * eta))
+    ddY = lambda eta: beta**2 * (-A * np.cos(beta * eta) - B * np.sin(beta * eta)
+                                 + G * np.exp(beta * (eta - p.L)) + F * np.exp(-beta * eta))
+    size = np.max(np.abs([Y(e) - e * slope for e in np.linspace(0.0, p.L, 401)]))
+    return (lambda eta: (Y(eta) - eta * slope) / size), (lambda eta: ddY(eta) / size)

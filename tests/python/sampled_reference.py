@@ -54,7 +54,7 @@ class ControllerParams:
     zeta_flex: float = 0.5
     slew_time: float = 10.0
     shaper: str = "none"
-    integral_factor: float = 0.1
+    integral_factor: float = 0.05
     identify: bool = True
 
     def start_values(self):

@@ -82,7 +82,9 @@ def test_the_main_jobs_slew_stays_in_the_linear_range_and_settles(ssp_path, fmu_
     # The ZVD shaper lasts one damped period of the design loop's first mode.
     period = rests[1] - rests[0]
     windows = [float(x) for x in re.findall(r"residual vibration [0-9.e+-]+ m from ([0-9.]+) s", r.stdout)]
-    assert windows == [pytest.approx(start, abs=0.006)] * 2, windows
+    # Printed to 0.01 s (0.005 of rounding), the rest taken there a sample
+    # (3 ms) from where it is read here: 11.76 against 11.754 measured.
+    assert windows == [pytest.approx(start, abs=0.008)] * 2, windows
     printed = [float(x) for x in re.findall(r"residual vibration ([0-9.e+-]+) m from", r.stdout)]
     for shaper, value in zip(("none", "zvd"), printed):
         # The ring about a one-period moving average, computed here.

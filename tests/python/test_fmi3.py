@@ -21,7 +21,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
-from reference import OUTPUTS, Params, Reference
+from reference import BASIS_ITEMS, OUTPUTS, Params, Reference
 
 TAU = 0.1
 STEP = 0.003
@@ -124,7 +124,7 @@ def test_co_simulation_gives_the_fmi2_numbers_bit_for_bit(fmu3_path, fmu_path, c
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_model_exchange_with_cvode_agrees_to_its_tolerance(fmu3_path, fmu_path, closed):
-    kw = dict(stop_time=2.0, output_interval=STEP, input=thesis_input(), start_values={"control_enabled": closed})
+    kw = dict(stop_time=2.0, output_interval=STEP, input=thesis_input(), start_values={"control_enabled": closed, "basis": BASIS_ITEMS["clamped_free"]})
     exact = simulate_fmu(fmu_path, fmi_type="CoSimulation", **kw)
     me3 = simulate_fmu(fmu3_path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10, **kw)
     me2 = simulate_fmu(fmu_path, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10, **kw)
@@ -155,6 +155,7 @@ class Cs3:
             self.fmu.setUInt64([self.vr["n_modes"]], [p.n_modes])
             self.fmu.exitConfigurationMode()
         self.fmu.setFloat64([self.vr[k] for k in ("tip_mass", "hub_inertia")], [p.tip_mass, p.hub_inertia])
+        self.fmu.setInt64([self.vr["basis"]], [BASIS_ITEMS[p.basis]])
         self.fmu.setBoolean([self.vr["control_enabled"]], [p.control_enabled])
         self.fmu.enterInitializationMode(startTime=0.0)
         self.fmu.exitInitializationMode()
@@ -248,6 +249,7 @@ class Me3:
             self.fmu.setUInt64([self.vr["n_modes"]], [p.n_modes])
             self.fmu.exitConfigurationMode()
         self.fmu.setFloat64([self.vr["tip_mass"]], [p.tip_mass])
+        self.fmu.setInt64([self.vr["basis"]], [BASIS_ITEMS[p.basis]])
         self.fmu.setBoolean([self.vr["control_enabled"]], [p.control_enabled])
         self.fmu.enterInitializationMode(startTime=0.0)
         self.fmu.exitInitializationMode()
@@ -263,7 +265,8 @@ class Me3:
 
 @pytest.mark.parametrize("closed", [False, True], ids=["open", "closed"])
 def test_directional_and_adjoint_derivatives_are_the_models_jacobian(dir3, md3, closed):
-    p = Params(n_modes=6, tip_mass=0.1, control_enabled=closed)
+    # In a clamped basis the FMU's states are the reference's physical coordinates.
+    p = Params(n_modes=6, tip_mass=0.1, control_enabled=closed, basis="clamped_payload")
     inst = Me3(dir3, md3, p)
     try:
         nx, n = inst.nx, inst.n

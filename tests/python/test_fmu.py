@@ -26,7 +26,7 @@ CONTRACT = {
     "tip_mass": ("Real", "parameter", "fixed", "kg", 0.0),
     "hub_inertia": ("Real", "parameter", "fixed", "kg.m2", 0.0),
     "n_modes": ("Integer", "parameter", "fixed", None, 2),
-    "basis": ("Enumeration", "parameter", "fixed", None, 2),
+    "basis": ("Enumeration", "parameter", "fixed", None, 3),
     "zeta": ("Real", "parameter", "fixed", "1", 0.01),
     "control_enabled": ("Boolean", "parameter", "fixed", None, False),
     "zeta_c": ("Real", "parameter", "fixed", "1", 0.5),
@@ -132,8 +132,9 @@ def test_every_contract_variable_is_declared_as_specified(fmu_path):
     initial = [u.variable.name for u in md.initialUnknowns]
     # Every output among them, in index order (the envelope's comes last).
     assert [n for n in initial if n in outputs] == outputs and {"omega[1]", "omega[2]"} <= set(initial)
-    w1 = Reference(Params()).omega[0]
-    # The thesis run: two periods of the first flexible mode, sampled every 3 ms.
+    w1 = Reference(Params(basis="clamped_free")).omega[0]
+    # The thesis run: two periods of the thesis model's first flexible mode,
+    # sampled every 3 ms.
     assert float(md.defaultExperiment.stopTime) == pytest.approx(4 * np.pi / w1, rel=1e-12)
     assert float(md.defaultExperiment.stepSize) == STEP
 
@@ -146,15 +147,22 @@ def run_fmu(fmu_path, params, step=STEP, stop=None):
 
 
 CASES = [
-    Params(n_modes=2),
-    Params(n_modes=2, control_enabled=True),
-    Params(n_modes=6),
-    Params(n_modes=6, control_enabled=True),
-    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0),
-    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True),
-    # The thesis's basis with a payload (the default is the payload-aware one).
+    # The thesis's shapes.
+    Params(n_modes=2, basis="clamped_free"),
+    Params(n_modes=2, control_enabled=True, basis="clamped_free"),
+    Params(n_modes=6, basis="clamped_free"),
+    Params(n_modes=6, control_enabled=True, basis="clamped_free"),
+    # The clamped beam's shapes with the payload at its end.
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, basis="clamped_payload"),
+    Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True, basis="clamped_payload"),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, basis="clamped_free"),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, control_enabled=True, basis="clamped_free"),
+    # The free system's modes (the default): the reference's Rayleigh-Ritz on
+    # their shapes seen from the hub, against the FMU's closed forms.
+    Params(n_modes=2),
+    Params(n_modes=2, control_enabled=True),
+    Params(n_modes=8, tip_mass=0.5),
+    Params(n_modes=4, tip_mass=0.3, hub_inertia=0.5, control_enabled=True),
     # The hub's bearing's viscous friction, which the pole placement does not know.
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, hub_damping=0.3),
     Params(n_modes=4, tip_mass=0.5, hub_inertia=2.0, hub_damping=0.3, control_enabled=True),
@@ -184,8 +192,8 @@ def test_thesis_experiment_matches_the_independent_reference(fmu_path, params):
 
 
 def test_open_loop_tip_oscillates_about_the_rigid_trajectory_and_closed_loop_damps_it(fmu_path):
-    open_ = run_fmu(fmu_path, Params())
-    closed = run_fmu(fmu_path, Params(control_enabled=True))
+    open_ = run_fmu(fmu_path, Params(basis="clamped_free"))
+    closed = run_fmu(fmu_path, Params(control_enabled=True, basis="clamped_free"))
     lag_open = open_["tip_position"] - open_["rigid_tip_position"]
     lag_closed = closed["tip_position"] - closed["rigid_tip_position"]
     assert np.mean(lag_open) < 0, "Fig. 8: the tip lags the rigid-link trajectory"
@@ -270,7 +278,7 @@ def test_the_payload_basis_converges_to_the_exact_beam(fmu_path):
     assert np.all(error(4, "clamped_payload") < 1e-5) and np.all(error(6, "clamped_payload") < 1e-6)
     assert error(4, "clamped_free")[0] > 2e-4 and error(6, "clamped_free")[0] > 8e-5
     # Without a tip mass the two bases are one.
-    thesis = Params(n_modes=6)
+    thesis = Params(n_modes=6, basis="clamped_payload")
     assert np.array_equal(frequencies(fmu_path, thesis), frequencies(fmu_path, replace(thesis, basis="clamped_free")))
 
 

@@ -13,7 +13,7 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model
 
-from reference import OUTPUTS, Params, Reference
+from reference import BASIS_ITEMS, OUTPUTS, Params, Reference
 
 TAU = 0.1
 STEP = 0.003
@@ -23,11 +23,13 @@ NX = 2 * MAX_MODES + 4
 THETA_DOT = 2 * MAX_MODES + 1
 ACCELEROMETER = [2 * MAX_MODES + 2, 2 * MAX_MODES + 3]
 
-CASES = [Params(n_modes=n, tip_mass=m, control_enabled=c)
+# In a clamped basis the FMU's states are the reference's physical
+# coordinates, so the Jacobians compare entry by entry.
+CASES = [Params(n_modes=n, tip_mass=m, control_enabled=c, basis="clamped_payload")
          for n in (2, 6, 20) for m in (0.0, 0.1) for c in (False, True)]
 # The hub's bearing's viscous friction (open loop: the closed loop's poles
 # are then not the design's, which does not know it).
-CASES.append(Params(n_modes=6, tip_mass=0.1, hub_inertia=0.5, hub_damping=0.3))
+CASES.append(Params(n_modes=6, tip_mass=0.1, hub_inertia=0.5, hub_damping=0.3, basis="clamped_payload"))
 
 
 def case_id(p):
@@ -134,7 +136,7 @@ class MeInstance:
                              instanceName="jacobian")
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.setInteger([self.vr["n_modes"]], [p.n_modes])
+        self.fmu.setInteger([self.vr["n_modes"], self.vr["basis"]], [p.n_modes, BASIS_ITEMS[p.basis]])
         self.fmu.setReal([self.vr["tip_mass"], self.vr["hub_inertia"], self.vr["hub_damping"]],
                          [p.tip_mass, p.hub_inertia, p.hub_damping])
         self.fmu.setBoolean([self.vr["control_enabled"]], [p.control_enabled])
@@ -295,7 +297,8 @@ def test_the_poles_example_writes_the_placed_poles(fmu_path, tmp_path):
     rows = np.genfromtxt(tmp_path / "poles.csv", delimiter=",", names=True, dtype=None, encoding=None)
     poles = {label: np.array([complex(x["real"], x["imag"]) for x in rows if x["loop"] == label])
              for label in ("open", "closed")}
-    p = Params()
+    # The thesis's shapes, which the example asks for.
+    p = Params(basis="clamped_free")
     reference = Reference(p)
     flexible = [complex(-p.zeta * w, s * w * np.sqrt(1 - p.zeta**2)) for w in reference.omega for s in (1, -1)]
     assert len(poles["open"]) == len(poles["closed"]) == 6

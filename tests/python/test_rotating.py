@@ -26,7 +26,8 @@ from conftest import ROOT
 from rotating_reference import Chain, response, spin_up_motion
 
 # Kane, Ryan and Banerjee's beam: no tip mass, no hub, undamped.
-KRB = {"L": 10.0, "EI": 1.4e4, "rho": 1.2, "zeta": 0.0, "gauge_position": 5.0}
+# In the clamped shapes (basis 2), as issue 18 verified the spin-up.
+KRB = {"L": 10.0, "EI": 1.4e4, "rho": 1.2, "zeta": 0.0, "gauge_position": 5.0, "basis": 2}
 T_S = 15.0
 STEP = 0.01
 TIMES = np.round(np.arange(1, 3001) * STEP, 10)
@@ -370,7 +371,7 @@ def test_the_spinning_beams_frequencies_from_the_jacobian_err_as_the_spec_tabula
     # thesis's massless one, which the torque drive refuses with
     # stiffening; beam/tests/rotating.rs checks that row on the core.)
     table = {0.1: -0.09, 0.25: -0.55, 0.5: -2.1, 1.0: -7.5, 2.0: -20.0}
-    start = {"n_modes": 10, "zeta": 0.0, "drive": 2}
+    start = {"n_modes": 10, "zeta": 0.0, "drive": 2, "basis": 2}
     linear = Me(fmu_path, **start)
     stiffened = Me(fmu_path, **start, stiffening=True)
     try:
@@ -470,8 +471,9 @@ def test_fmi3_co_simulation_gives_the_fmi2_numbers_with_stiffening(fmu_path, fmu
     fmu.enterConfigurationMode()
     fmu.setUInt64([vr["n_modes"]], [4])
     fmu.exitConfigurationMode()
-    fmu.setFloat64([vr[k] for k in KRB], list(KRB.values()))
-    fmu.setInt64([vr["drive"]], [2])
+    reals = {k: v for k, v in KRB.items() if k != "basis"}
+    fmu.setFloat64([vr[k] for k in reals], list(reals.values()))
+    fmu.setInt64([vr["drive"], vr["basis"]], [2, KRB["basis"]])
     fmu.setBoolean([vr["stiffening"]], [True])
     fmu.enterInitializationMode(startTime=0.0)
     fmu.exitInitializationMode()
@@ -498,7 +500,7 @@ def test_fmi3_co_simulation_gives_the_fmi2_numbers_with_stiffening(fmu_path, fmu
     # The thesis's massless hub: its own share of the inertia (0.052
     # kg.m2 at N = 2) is less than 10 times what the envelope's deflection
     # (0.30 m) takes from it (0.0059 kg.m2).
-    ({"stiffening": True}, "stiffening with drive = torque needs a hub: the hub's own share of the inertia"),
+    ({"stiffening": True, "basis": 2}, "stiffening with drive = torque needs a hub: the hub's own share of the inertia"),
     ({"stiffening": True, "hub_inertia": 0.05, "n_modes": 8}, "must be at least 10 times"),
 ])
 def test_bad_rotation_settings_are_refused_naming_them(fmu_path, capfd, start, message):

@@ -59,7 +59,8 @@ def test_force_summation_converges_to_the_fem_and_the_mode_displacement_sum_does
     for hub in (0.0, 0.5):
         truth = fem[hub, 200]
         for n in (2, 4, 8, 16):
-            p = Params(n_modes=n, hub_inertia=hub)
+            # The spec's study's clamped shapes (the system basis: the next test).
+            p = Params(n_modes=n, hub_inertia=hub, basis="clamped_payload")
             r = simulate_fmu(fmu_path, start_values={**p.start_values(), "tau_in": TAU},
                              stop_time=TIMES[-1], output_interval=STEP, output=["tau", "root_moment", "gauge_moment"])
             assert len(r) == STEPS

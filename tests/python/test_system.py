@@ -35,7 +35,7 @@ CONTRACT = {
     "tip_mass": ("Real", "parameter", "fixed", "kg", 0.0),
     "hub_inertia": ("Real", "parameter", "fixed", "kg.m2", 0.0),
     "n_modes": ("Integer", "parameter", "fixed", None, 2),
-    "basis": ("Enumeration", "parameter", "fixed", None, 2),
+    "basis": ("Enumeration", "parameter", "fixed", None, 3),
     "zeta": ("Real", "parameter", "fixed", "1", 0.01),
     "gauge_position": ("Real", "parameter", "fixed", "m", 0.5),
     "design": ("Enumeration", "parameter", "fixed", None, 1),
@@ -56,7 +56,7 @@ CONTRACT = {
     "theta_set": ("Real", "output", "discrete", "rad", None),
     # Positioning (issue 22): integral action, the identified payload and
     # friction.
-    "integral_factor": ("Real", "parameter", "fixed", "1", 0.1),
+    "integral_factor": ("Real", "parameter", "fixed", "1", 0.05),
     "identify": ("Boolean", "parameter", "fixed", None, True),
     "payload_est": ("Real", "output", "discrete", "kg", None),
     "friction_est": ("Real", "output", "discrete", "N.m", None),
@@ -118,8 +118,10 @@ def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
     # Checked here in physical coordinates, independently of the design's
     # modal search: kp = kd² / (4 zeta_c² J) (the rigid pair's damping); the
     # design loop has the first flexible mode the FMU reports (a pole at
-    # omega_1 with zeta_1, zeta_c itself with a hub); with the gains doubled
-    # the design beam stays stable at every resolution tried.
+    # omega_1 with zeta_1); the loop with its integral action meets the
+    # spec's margins (gain x2 and x0.5, 30 degrees of lag) on physical
+    # plants it does not know (system.md's robustness set: N up to 20,
+    # payloads to 0.5 kg, both kinds of converged plant).
     for hub, filtered in ((0.0, True), (0.1, False), (0.5, False)):
         p = Params(hub_inertia=hub)
         g = gains(controller_path, p)
@@ -137,11 +139,16 @@ def test_the_collocated_gains_do_what_the_fmu_says(controller_path):
         want = complex(-zeta_1 * omega_1, omega_1 * np.sqrt(max(1 - zeta_1**2, 0)))
         assert np.min(np.abs(s - want)) < 1e-8 * omega_1, (hub, s, want)
         if hub == 0.5:
+            # The margins allow zeta_c there.
             assert zeta_1 == pytest.approx(0.5, abs=1e-9)
-        doubled = SampledController(p, ControllerParams(), {**g, "kp": 2 * kp, "kd": 2 * kd, "ki": 0.0})
-        for n in (2, 8, 20):
-            plant = SampledPlant(Params(hub_inertia=hub, n_modes=n), STEP)
-            assert spectral_radius(doubled.loop_matrix(plant)) < 1.0, (hub, n)
+        c = SampledController(p, ControllerParams(), g)
+        for n, basis in ((2, "system"), (8, "system"), (20, "system"), (20, "clamped_payload")):
+            for payload in (0.0, 0.2, 0.5):
+                plant = SampledPlant(Params(hub_inertia=hub, n_modes=n, basis=basis, tip_mass=payload), STEP)
+                g0 = c.loop_matrix(plant, 0.0)
+                d = c.loop_matrix(plant, 1.0) - g0
+                for k in (1.0, 2.0, 0.5, np.exp(-1j * np.radians(30.0))):
+                    assert spectral_radius(g0 + d * k) < 1.0, (hub, n, basis, payload, k)
 
 
 def test_the_margins_the_controller_reports_hold_on_the_reference_loop_and_in_co_simulation(
@@ -438,8 +445,9 @@ def test_the_observer_loses_an_unknown_torque_pulse_and_recovers_at_its_rate(fmu
     # The thesis step (r = 0.1 N.m) under pole placement, with a 0.05 N.m
     # pulse the controller does not know on its way to the plant.
     pulse = lambda t: 0.05 if 1.0 <= t < 1.1 else 0.0  # noqa: E731
-    controller = {"r": 0.1, "design": 2, "slew_time": 0.0, "torque_limit": 10.0}
-    rows = run_loop(fmu_path, controller_path, 1500, controller=controller, disturbance=pulse)
+    # The thesis's model on both sides (its clamped-free shapes).
+    controller = {"r": 0.1, "design": 2, "slew_time": 0.0, "torque_limit": 10.0, "basis": 1}
+    rows = run_loop(fmu_path, controller_path, 1500, beam={"basis": 1}, controller=controller, disturbance=pulse)
     t = rows[:, COLUMNS["t"]]
     error = np.abs(rows[:, COLUMNS["estimate"]] - rows[:, COLUMNS["tip_deflection"]])
     before, during = error[t < 1.0], error[(t >= 1.0) & (t < 1.2)]
@@ -451,7 +459,7 @@ def test_the_observer_loses_an_unknown_torque_pulse_and_recovers_at_its_rate(fmu
     # = exp(-4 t) and oscillates at 6.9 rad/s. Its envelope over windows of
     # half that period (0.45 s) falls at that rate: measured 4.26, 3.97,
     # 3.95, 3.96, 3.96, 3.96 per second.
-    c = SampledController(Params(), ControllerParams(design="pole_placement"))
+    c = SampledController(Params(basis="clamped_free"), ControllerParams(design="pole_placement"))
     slowest = np.min(-np.log(np.abs(c.observer_poles)) / STEP)  # 1/s
     windows = [np.max(error[(t >= a) & (t < a + 0.45)]) for a in np.arange(1.2, 4.05, 0.45)]
     slopes = -np.diff(np.log(windows)) / 0.45

@@ -20,25 +20,30 @@
 //!    has damping ζ_c; where no gain reaches it, the gain of its largest
 //!    damping (searched on a logarithmic grid from 1e-4 to 10 J ω₁, then by
 //!    bisection or golden section).
-//! 3. Robustness: the design beam with every number of modes from the
-//!    design's to [`crate::MAX_MODES`] (the converged beam, and the
-//!    truncated ones whose highest mode is an artefact with a far larger
-//!    hub residue) must stay stable with the gains doubled (a gain margin
-//!    of 2). When it does not, the rate goes through a low-pass at the
-//!    design model's first flexible frequency ω₁ and kd (with kp by 1.) is
-//!    the largest, by bisection, that keeps that margin.
+//! 3. Margins: on every plant of the physical robustness set of the design
+//!    model ([`crate::control::robustness::physical_set`]: the `system`
+//!    basis from the design's N to 20 and the converged clamped-payload
+//!    plant, payloads 0 to 0.5 kg it does not know), with the integral
+//!    action the controller adds, the loop broken at the plant's input
+//!    must stay stable with its gain ×2 and ×0.5 and with 30° of extra lag
+//!    ([`crate::control::margins::meets_margins`]). When the gains of 2. do
+//!    not, kd (with kp by 1.) is the largest that does, the rate as sampled
+//!    or through a low-pass at the design model's first flexible frequency
+//!    ω₁, whichever damps the design loop's first mode more (from kd down
+//!    by halves, then by bisection to 0.3 %).
 //!
-//! What limits it: with a hub (J_h ≳ 0.1 kg·m² on the thesis beam) the
-//! high modes have small hub residues and step 3 does not bind: ζ₁ reaches
-//! ζ_c (0.5 by default) at J_h = 0.5. Without one (J_h = 0, the thesis's
-//! direct drive) every mode of the pinned-free beam has the same admittance
-//! peak r_k/(2ζω_k) ≈ 0.2/(2ζ) ≈ 10 rad/(N·m·s) (r_k ≈ 2ω_k/(L√(ρ EI))),
-//! up to and past the Nyquist frequency, and the highest mode of a
-//! truncated model has up to 25 times that: the loop gain there must stay
-//! below 1 where the delay has turned the feedback positive, which leaves
-//! too little rate gain at ω₁ to damp it (ζ₁ ≈ 0.02 against the structural
-//! 0.01). There the vibration is taken out by the set-point profile and
-//! shaper ([`crate::control::setpoint`]).
+//! What limits it: with a hub of 0.2 kg·m² or more ζ_c is reached within
+//! the margins (the default integral takes about 3° of phase there; at
+//! twice its gain the phase margin held ζ₁ to 0.39 at J_h = 0.5); at 0.1
+//! kg·m² the margins bind at ζ₁ 0.34. Without one (J_h = 0, the
+//! thesis's direct drive) every mode of the pinned-free beam has the same
+//! hub-rate admittance peak r_k/(2ζω_k) ≈ 0.2/(2ζ) ≈ 10 rad/(N·m·s)
+//! (r_k ≈ 2ω_k/(L√(ρ EI))), up to and past the Nyquist frequency: the loop
+//! gain there must stay below 1/2 where the delay has turned the feedback
+//! positive, which leaves too little rate gain at ω₁ to damp it (ζ₁ ≈ 0.03
+//! against the structural 0.01; the `structured` design does better,
+//! [`crate::control::structured`]). There the vibration is taken out by
+//! the set-point profile and shaper ([`crate::control::setpoint`]).
 //!
 //! Estimate. The deflection relative to the hub obeys the flexible rows of
 //! M q̈ + C q̇ + K q = e_θ τ, M_ff q̈ + C_ff q̇ + K_ff q = −m_fθ θ̈ (the θ
@@ -51,14 +56,22 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::control::loop_modes::{carrying_mode, spectral_radius, LoopMode};
+use crate::control::loop_modes::{carrying_mode, LoopMode};
+use crate::control::margins::{meets_margins, GAIN_MARGIN, PHASE_MARGIN};
+use crate::control::positioning::with_integral;
+use crate::control::robustness::{physical_set, CONVERGED_PAYLOADS};
 use crate::params::Parameters;
 use crate::plant::simulation::Discretization;
 use crate::plant::state_space::Output;
 use crate::{AssumedModesModel, BeamSystem, ModelError};
 
-/// The gain margin the robustness check asks for.
-const GAIN_MARGIN: f64 = 2.0;
+/// Halvings of the rate gain tried before the design gives up (a factor
+/// of about 1e-6).
+const HALVINGS: usize = 20;
+
+/// Bisection steps of the rate gain that meets the margins, between a
+/// gain and its double (in the log: to 0.3 %).
+const BISECTIONS: usize = 8;
 
 /// Points of the logarithmic grid on which kd is searched.
 const GRID: usize = 60;
@@ -79,15 +92,6 @@ impl CollocatedGains {
     /// a = exp(−ω_f T), the low-pass's pole (None without one).
     pub fn filter_pole(&self, t: f64) -> Option<f64> {
         self.rate_filter.map(|w| (-w * t).exp())
-    }
-
-    /// The same law with kp and kd times `factor` (the filter unchanged).
-    fn scaled(&self, factor: f64) -> Self {
-        CollocatedGains {
-            kp: self.kp * factor,
-            kd: self.kd * factor,
-            rate_filter: self.rate_filter,
-        }
     }
 }
 
@@ -169,7 +173,12 @@ pub struct CollocatedDesign {
 
 /// Derives the gains from the design model `design` (see the module's
 /// documentation) for the sample period `t` and the damping `zeta_c`.
-pub fn design(design: &BeamSystem, t: f64, zeta_c: f64) -> Result<CollocatedDesign, ModelError> {
+pub fn design(
+    design: &BeamSystem,
+    t: f64,
+    zeta_c: f64,
+    integral_factor: f64,
+) -> Result<CollocatedDesign, ModelError> {
     let model = design.model();
     let j = model.params().rigid_inertia();
     let w1 = model.frequencies()[0];
@@ -219,64 +228,140 @@ pub fn design(design: &BeamSystem, t: f64, zeta_c: f64) -> Result<CollocatedDesi
         }
     };
 
-    // 3. Robust on the design beam at every number of modes up to the largest.
-    let checks = check_plants(model.params(), t)?;
-    let mut order: Vec<usize> = (0..checks.len()).collect();
-    let mut robust = |gains: &CollocatedGains| {
-        let doubled = gains.scaled(GAIN_MARGIN);
-        for idx in 0..order.len() {
-            let p = order[idx];
-            if spectral_radius(&loop_matrix(&checks[p], &doubled, t)) >= 1.0 {
-                // The plant that failed is tried first next time.
-                order.remove(idx);
-                order.insert(0, p);
-                return false;
-            }
-        }
-        true
+    // 3. The spec's margins on the physical plants, with the integral action
+    // the controller adds (its zero at `integral_factor` of the rigid pair).
+    // The search runs on a few of them (the converged ones to start with);
+    // its gains are then checked on all, and a plant they fail on joins the
+    // few for the next search.
+    let checks = margin_plants(model.params(), t)?;
+    let ki_t = |gains: &CollocatedGains| {
+        let rigid = carrying_mode(&loop_matrix(&nominal, gains, t), nominal.order(), 0, t);
+        gains.kp * integral_factor * rigid.omega * t
     };
-    let mut gains = tied(kd, None);
-    if !robust(&gains) {
-        let filter = Some(w1);
-        let (mut a, mut b) = ((1e-6 * kd).ln(), kd.ln());
-        if !robust(&tied(a.exp(), filter)) {
-            return Err(ModelError::Numerical(format!(
-                "no collocated rate gain down to {:e} N.m.s/rad keeps the design beam stable with a gain margin of {GAIN_MARGIN} at T = {t} s",
-                a.exp()
-            )));
-        }
-        if robust(&tied(kd, filter)) {
-            a = b;
-        }
-        for _ in 0..40 {
-            let mid = 0.5 * (a + b);
-            if robust(&tied(mid.exp(), filter)) {
-                a = mid;
-            } else {
-                b = mid;
+    let mut active: Vec<usize> = (0..checks.len())
+        .filter(|&p| checks[p].n_modes == crate::MAX_MODES && checks[p].seed)
+        .collect();
+    // Each branch's largest gain so far: more plants only lower it.
+    let mut from = [kd, kd];
+    loop {
+        let robust = |gains: &CollocatedGains| {
+            let k = ki_t(gains);
+            active.iter().all(|&p| meets(&checks[p], gains, k, t))
+        };
+        let gains = largest_meeting(kd, &mut from, w1, &tied, &first, &robust).ok_or_else(|| {
+            ModelError::Numerical(format!(
+                "no collocated rate gain down to {:e} N.m.s/rad keeps the physical plants stable with the loop gain x{GAIN_MARGIN} and /{GAIN_MARGIN} and {PHASE_MARGIN} degrees of lag at T = {t} s",
+                kd * 0.5f64.powi(HALVINGS as i32 - 1)
+            ))
+        })?;
+        let k = ki_t(&gains);
+        match (0..checks.len()).find(|p| !active.contains(p) && !meets(&checks[*p], &gains, k, t)) {
+            Some(p) => active.push(p),
+            None => {
+                return Ok(CollocatedDesign {
+                    gains,
+                    first_mode: first(&gains),
+                })
             }
         }
-        gains = tied(a.exp(), filter);
     }
-    Ok(CollocatedDesign {
-        gains,
-        first_mode: first(&gains),
-    })
 }
 
-/// The design beam at every number of modes from the design's to the
-/// largest, sampled.
-fn check_plants(params: &Parameters, t: f64) -> Result<Vec<SampledPlant>, ModelError> {
-    (params.n_modes..=crate::MAX_MODES)
-        .map(|n_modes| {
-            let p = Parameters {
-                n_modes,
-                control_enabled: false,
-                ..*params
-            };
-            SampledPlant::new(&BeamSystem::new(&p)?, t)
+/// The gains of step 3 on the plants `robust` checks: the largest rate
+/// gain up to `from` that meets the margins, the rate as sampled
+/// (`from[0]`) and through a low-pass at `w1` (`from[1]`; each found from
+/// there down by halves, then by bisection, and kept there), the one whose
+/// design loop's first mode (`first`) is the better damped, or step 2's
+/// `kd` itself, as sampled, when that meets them; None when no gain down
+/// to 2⁻²⁰ of them does.
+fn largest_meeting(
+    kd: f64,
+    from: &mut [f64; 2],
+    w1: f64,
+    tied: &dyn Fn(f64, Option<f64>) -> CollocatedGains,
+    first: &dyn Fn(&CollocatedGains) -> LoopMode,
+    robust: &dyn Fn(&CollocatedGains) -> bool,
+) -> Option<CollocatedGains> {
+    if from[0] == kd && robust(&tied(kd, None)) {
+        return Some(tied(kd, None));
+    }
+    let largest = |filter: Option<f64>, top: f64| {
+        if robust(&tied(top, filter)) {
+            return Some(tied(top, filter));
+        }
+        let mut a = 0.5 * top;
+        for _ in 1..HALVINGS {
+            if robust(&tied(a, filter)) {
+                let (mut lo, mut hi) = (a.ln(), (2.0 * a).ln());
+                for _ in 0..BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    if robust(&tied(mid.exp(), filter)) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(tied(lo.exp(), filter));
+            }
+            a *= 0.5;
+        }
+        None
+    };
+    let found = [largest(None, from[0]), largest(Some(w1), from[1])];
+    for (f, top) in found.iter().zip(from.iter_mut()) {
+        if let Some(g) = f {
+            *top = g.kd;
+        }
+    }
+    found
+        .into_iter()
+        .flatten()
+        .max_by(|a, b| first(a).zeta.total_cmp(&first(b).zeta))
+}
+
+/// A plant of the margins' check, sampled, with its hub-angle row.
+struct CheckPlant {
+    sampled: SampledPlant,
+    theta: DVector<f64>,
+    n_modes: usize,
+    /// Whether its payload is one of [`CONVERGED_PAYLOADS`] beyond the
+    /// design's (the search's first plants are these at N = 20).
+    seed: bool,
+}
+
+/// The physical robustness set of the design model
+/// ([`crate::control::robustness::physical_set`]), sampled.
+fn margin_plants(params: &Parameters, t: f64) -> Result<Vec<CheckPlant>, ModelError> {
+    physical_set(params)
+        .iter()
+        .map(|case| {
+            let plant = BeamSystem::new(&case.plant)?;
+            let payload = case.plant.tip_mass - params.tip_mass;
+            Ok(CheckPlant {
+                n_modes: case.plant.n_modes,
+                seed: CONVERGED_PAYLOADS
+                    .iter()
+                    .any(|&m| (payload - m).abs() < 1e-12),
+                theta: plant.open_loop().c.row(Output::Theta.index()).transpose(),
+                sampled: SampledPlant::new(&plant, t)?,
+            })
         })
         .collect()
+}
+
+/// Whether the loop of `gains` (and the integral of k_i T = `ki_t`) on `p`
+/// meets the spec's margins ([`meets_margins`]), broken at the plant's input
+/// (the loop without the plant's input column, and that column).
+fn meets(p: &CheckPlant, gains: &CollocatedGains, ki_t: f64, t: f64) -> bool {
+    let n = p.sampled.order();
+    let mut g1 = loop_matrix(&p.sampled, gains, t);
+    if ki_t != 0.0 {
+        g1 = with_integral(&g1, &p.theta, n, ki_t);
+    }
+    let mut g0 = g1.clone();
+    g0.view_mut((0, n), (n, 1)).fill(0.0);
+    let d = &g1 - &g0;
+    meets_margins(&g0, &d)
 }
 
 /// The maximiser of `f` on [a, b] by golden section (f unimodal there).

@@ -12,8 +12,8 @@
 //!
 //! Laws ([`DesignMethod`]):
 //! - collocated ([`crate::control::collocated`]): hub-angle and hub-rate feedback,
-//!   its gains derived from the design model, stable on every plant of the
-//!   robustness study ([`crate::control::robustness`]);
+//!   its gains derived from the design model to meet the margins on every
+//!   physical plant of the robustness set ([`crate::control::robustness`]);
 //! - pole placement: the thesis's poles through a full-order observer.
 //!   With the sampled plant x_{k+1} = Φ x_k + Γ u_k (exact for a held
 //!   input) the law u_{k+1} = r + u_ff + K (x_ref(t_{k+1}) − (Φ x̄_k + Γ u_k))
@@ -75,7 +75,7 @@ interface_enum! {
         about: "The feedback law of the digital controller",
         allowed: "collocated (1), pole_placement (2), structured (3)",
         /// Hub-angle and hub-rate feedback, gains from the design model.
-        Collocated = 1, "collocated", "Hub angle and rate feedback, gains derived from the design model, stable on every plant of the robustness study";
+        Collocated = 1, "collocated", "Hub angle and rate feedback, gains derived from the design model to meet the margins (gain x2 and x0.5, 30 degrees of lag) on every physical plant of the robustness set";
         /// The thesis's pole choice through a sampled observer.
         PolePlacement = 2, "pole_placement", "The thesis's pole choice through a full-order observer on theta, theta_dot and gauge_moment";
         /// The direct drive's fixed-structure law on hub and gauge.
@@ -121,7 +121,7 @@ pub struct ControllerParameters {
 impl ControllerParameters {
     /// The defaults of `shared/spec/system.md`.
     pub const DEFAULT: ControllerParameters = ControllerParameters {
-        design: Parameters::DEFAULT,
+        design: Parameters::RECOMMENDED,
         method: DesignMethod::Collocated,
         sample_period: 0.003,
         observer_factor: 4.0,
@@ -278,8 +278,11 @@ fn sign(x: f64) -> f64 {
     }
 }
 
-/// The integral's zero as a fraction of the design loop's rigid pair.
-pub const DEFAULT_INTEGRAL_FACTOR: f64 = 0.1;
+/// The integral's zero as a fraction of the design loop's rigid pair: at
+/// 0.05 it takes about 3° of phase margin on the hub (0.1 took 6°, which
+/// held the collocated design's first mode to ζ 0.35 there) and leaves the
+/// structured law's rigid pair at 0.136 rad/s (0.078 at 0.1).
+pub const DEFAULT_INTEGRAL_FACTOR: f64 = 0.05;
 
 /// The controller designed from its parameters.
 #[derive(Debug, Clone)]
@@ -336,7 +339,7 @@ impl ControllerDesign {
         let t = params.sample_period;
         let (law, first_mode) = match params.method {
             DesignMethod::Collocated => {
-                let d = collocated::design(&system, t, design.zeta_c)?;
+                let d = collocated::design(&system, t, design.zeta_c, params.integral_factor)?;
                 let law = CollocatedLaw {
                     estimate: HubDrivenBeam::new(system.model(), t)?,
                     design: d,

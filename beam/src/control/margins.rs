@@ -136,6 +136,26 @@ impl WorstMargins {
     }
 }
 
+/// The gain margin of `shared/spec/system.md`: stable with the loop gain
+/// times this and divided by it.
+pub const GAIN_MARGIN: f64 = 2.0;
+
+/// The phase margin of `shared/spec/system.md` (degrees): stable with this
+/// much extra lag.
+pub const PHASE_MARGIN: f64 = 30.0;
+
+/// Whether the loop G₀ + k D is stable at k = 1, at k = [`GAIN_MARGIN`]
+/// and 1/[`GAIN_MARGIN`], and at k = e^(−i [`PHASE_MARGIN`]): the spec's
+/// margins, without searching for the loop's own.
+pub fn meets_margins(g0: &DMatrix<f64>, d: &DMatrix<f64>) -> bool {
+    let stable = |k: f64| spectral_radius(&(g0 + d * k)) < 1.0;
+    stable(1.0) && stable(GAIN_MARGIN) && stable(1.0 / GAIN_MARGIN) && {
+        let k = C64::from_polar(1.0, -PHASE_MARGIN.to_radians());
+        let m: DMatrix<C64> = g0.map(|x| C64::new(x, 0.0)) + d.map(|x| C64::new(x, 0.0) * k);
+        complex_spectral_radius(m) < 1.0
+    }
+}
+
 /// The gain margins (up, down) and the phase margin (degrees) of the loop
 /// G₀ + k D at k = 1 (see the module's text).
 pub fn input_margins(g0: &DMatrix<f64>, d: &DMatrix<f64>) -> (f64, f64, f64) {

@@ -22,8 +22,8 @@
 //! numbers, tuned by Nelder–Mead over the physical robustness set
 //! (`examples/direct_drive.rs`) with BeamController's integral action in
 //! the loop, give ζ₁ 0.073 on all of it with a gain margin of 2, 30° of
-//! phase margin and the rigid pair at 0.078 rad/s, against the default's
-//! 0.022 and 0.017 rad/s. BeamController's `structured` design is this law
+//! phase margin and the rigid pair at 0.136 rad/s, against the collocated
+//! default's 0.027 and 0.024 rad/s. BeamController's `structured` design is this law
 //! carried to its design model ([`DampingLaw::scaled`]).
 //!
 //! The loop ([`loop_matrix`]): the samples y_k = (θ_k, θ̇_k, M_g,k, u_{k−1})

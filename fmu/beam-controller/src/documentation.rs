@@ -363,14 +363,14 @@ Its eight numbers were tuned by Nelder&ndash;Mead over the physical robustness s
 <code>system</code> basis from N = 4 to 20 and the converged <code>clamped_payload</code> plant, payloads 0 to
 0.5 kg), with the integral action in the loop (<code>cargo run --release -p beam --example direct_drive</code>):
 on all of it stable with the loop gain doubled and halved and with 30&deg; of extra lag, the least first-mode
-damping 0.073 against the collocated default's 0.022 (the issue's target, 0.10, is not reached), no other flexible
-mode below &zeta; = 0.005, the rigid pair at 0.078 rad/s or faster. For another design model the numbers are carried
+damping 0.073 against the collocated default's 0.027 (the issue's target, 0.10, is not reached), no other flexible
+mode below &zeta; = 0.005, the rigid pair at 0.136 rad/s or faster. For another design model the numbers are carried
 by similarity: frequencies with &omega;<sub>1</sub>, k<sub>d</sub> with J&omega;<sub>1</sub>, k<sub>p</sub> with
 J&omega;<sub>1</sub>&sup2;; the calculated margins say how that holds.</p>
 
 <h2>Positioning: integral action and identification</h2>
 <p>The collocated and structured laws add k<sub>i</sub> &int;e<sub>&theta;</sub>: the integral's zero at
-<code>integral_factor</code> (default 0.1) of the design loop's rigid pair, k<sub>i</sub> = k<sub>p</sub> times it
+<code>integral_factor</code> (default 0.05) of the design loop's rigid pair, k<sub>i</sub> = k<sub>p</sub> times it
 (<code>ki</code>); a sample whose command is clipped at <code>torque_limit</code> does not integrate an error that
 would clip it further (anti-windup). With <code>identify</code> (default true) each slew identifies the tip mass and
 the hub's Coulomb friction from the angular momentum balance of the whole beam about the hub, exact in the linear
@@ -395,11 +395,12 @@ damping <code>zeta_c</code>.</li>
 <li>kd: the smallest rate gain that gives the design loop's first flexible mode (the closed-loop pole whose
 eigenvector lies most in that mode) the damping <code>zeta_c</code>; where none does, the gain of its largest
 damping.</li>
-<li>Robustness: the design beam with every number of modes from the design's to 20 (the converged beam, and the
-truncated ones whose highest mode is an artefact with a far larger hub residue, as the plant FMU run at that
-<code>n_modes</code> has too) must stay stable with the gains doubled. Where it does not, the rate goes through a
-low-pass at the design model's first flexible frequency and kd is the largest (by bisection) that keeps the
-margin.</li>
+<li>Margins: on every plant of the physical robustness set of the design model (the <code>system</code> basis from
+the design's N to 20 and the converged <code>clamped_payload</code> plant, payloads 0 to 0.5 kg it does not know),
+the loop with its integral action, broken at the plant's input, must stay stable with its gain doubled and halved
+and with 30&deg; of extra lag. Where it does not, kd is the largest that does (from kd down by halves, then by
+bisection to 0.3 %), the rate as sampled or through a low-pass at the design model's first flexible frequency,
+whichever damps the design loop's first mode more.</li>
 </ol>
 <p>The design for the thesis beam (T = {t} s, <code>zeta_c</code> = 0.5) against the hub inertia:</p>
 <table><tr><th>hub_inertia (kg&middot;m&sup2;)</th><th>kp (N&middot;m/rad)</th><th>kd (N&middot;m&middot;s/rad)</th><th>rate_filter (rad/s)</th><th>omega_1 (rad/s)</th><th>zeta_1</th></tr>
@@ -474,17 +475,17 @@ it), with its rigid pair's frequency:</p>
 {margins}</table>
 <p>Over the physical robustness set (the <code>system</code> basis from the design's N to 20 and the converged
 clamped-payload plant, payloads 0 to 0.5 kg) <code>cargo run --release -p beam --example margins</code> gives the worst
-of each: the collocated law keeps a gain margin of 2.9 and 37.7&deg; on the direct drive, but its first mode's damping
-(0.022) and its rigid pair (0.017 rad/s) are far from what a positioning loop needs; on the 0.5 kg&middot;m&sup2; hub it
-keeps &zeta;<sub>1</sub> &ge; 0.44, a gain margin of 42.6 and 35.8&deg;.</p>
+of each: the collocated law, which meets the margins by construction, keeps a gain margin of 2.0 and 34.7&deg; on the
+direct drive, but its first mode's damping (0.027) and its rigid pair (0.024 rad/s) are far from what a positioning
+loop needs; on the 0.5 kg&middot;m&sup2; hub it keeps &zeta;<sub>1</sub> &ge; 0.44, a gain margin of 42.4 and 32.6&deg;.</p>
 
 <h2>Limits</h2>
 <ul>
 <li>Linear design model: the limits of <code>FlexibleBeam.fmu</code> apply to it, and the default slew is sized to
 stay in its range.</li>
 <li>A spectral radius near 1 (0.9995 to 0.99998 where the loop is stable) is its slow rigid pair, not a thin margin:
-the margins are the table's above. What is thin is the damping on the direct drive: &zeta;<sub>1</sub> 0.022 and a rigid
-pair at 0.025 rad/s (a position loop of some 80 s).</li>
+the margins are the table's above. What is thin is the damping on the direct drive: &zeta;<sub>1</sub> 0.028 and a rigid
+pair at 0.035 rad/s (a position loop of some 30 s) on the design loop.</li>
 <li>The feedforward is the rigid body's: the flexible beam leaves the hub about 0.02 rad past the target of the
 default slew, which the position loop takes back.</li>
 <li>The clipping is a saturation of the command; the design does not account for it (the controller has no

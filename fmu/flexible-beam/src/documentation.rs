@@ -88,15 +88,16 @@ transitions, to the resolution of the time; in Model Exchange the phase is a dis
 the event indicator (s &theta;'/rate_limit turning, 1 &minus; |holding torque|/hub_friction held), at whose events the
 hub stops or breaks away. The rotating beam refuses hub_friction &gt; 0 for now. With 0 the FMU is the frictionless one,
 bit for bit.</p>
-<p>The shapes (parameter <code>basis</code>, an Enumeration) are the modes of the beam clamped at the hub:
-<code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
+<p>The shapes (parameter <code>basis</code>, an Enumeration): by default (<code>system</code>) the natural modes of
+hub, beam and tip mass together (below), whose every retained frequency is exact; or the modes of the beam clamped
+at the hub: <code>clamped_free</code>, the thesis's, with &phi;<sub>i</sub>(L) = &plusmn;2, &int;&phi;<sub>i</sub>&phi;<sub>j</sub> =
 L &delta;<sub>ij</sub>, &int;&eta;&phi;<sub>i</sub> = 2/&beta;<sub>i</sub><sup>2</sup>, &int;&phi;<sub>i</sub>''&phi;<sub>j</sub>'' =
-&beta;<sub>i</sub><sup>4</sup>L &delta;<sub>ij</sub> with cos &beta;L cosh &beta;L = &minus;1; or <code>clamped_payload</code>
-(the default), those of the clamped beam carrying the tip mass, &beta;<sub>i</sub>L the roots of
+&beta;<sub>i</sub><sup>4</sup>L &delta;<sub>ij</sub> with cos &beta;L cosh &beta;L = &minus;1; or <code>clamped_payload</code>,
+those of the clamped beam carrying the tip mass, &beta;<sub>i</sub>L the roots of
 1 + cos &lambda; cosh &lambda; + &mu; &lambda; (cos &lambda; sinh &lambda; &minus; sin &lambda; cosh &lambda;) = 0,
 &mu; = tip_mass/(rho L), orthogonal with the mass of beam and tip together (M's flexible block and K are
-diagonal), their integrals in closed form. Without a tip mass both are the same shapes, bit for bit, so every
-thesis figure is unchanged; with one, the payload basis converges far faster (see below). Or <code>system</code>:
+diagonal), their integrals in closed form. Without a tip mass both are the same shapes, bit for bit (the thesis's
+figures ask for <code>clamped_free</code>); with one, the payload basis converges far faster (see below). Or <code>system</code>:
 the natural modes Y<sub>k</sub> of the whole free system &mdash; the hub's inertia at the beam's pinned end, the beam,
 the tip mass: Y(0) = 0, EI Y''(0) + hub_inertia &omega;&sup2; Y'(0) = 0, Y''(L) = 0,
 EI Y'''(L) + tip_mass &omega;&sup2; Y(L) = 0 &mdash; seen from the hub, &phi;<sub>k</sub>(&eta;) = Y<sub>k</sub>(&eta;) &minus;
@@ -281,7 +282,7 @@ is exact at every N to rounding. <code>cargo run --release -p beam --example bas
 linear without <code>stiffening</code>; a step that leaves the envelope above is reported with a warning.</li>
 <li><code>n_modes</code> from 1 to 20. Assumed-modes frequencies are upper bounds of the exact ones; without a tip
 mass they converge fast (about N<sup>&minus;7</sup>). With a tip mass the clamped-free shapes converge only about
-as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis, the default, converges as fast as without one
+as N<sup>&minus;3</sup> (they carry no tip shear); the payload basis converges as fast as without one
 (four modes give omega[1] to 1.3e-6). The hub inertia is in neither clamped basis (it acts through &theta;), and their
 highest modes of any N are far off; the <code>system</code> basis carries hub and payload and is exact at every N.</li>
 <li>Open loop, a step costs O(N): the system is block diagonal in its modal coordinates and each rigid or flexible

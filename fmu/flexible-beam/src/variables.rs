@@ -125,18 +125,18 @@ const N: usize = beam::MAX_MODES;
 fmi_core::variables! {
     /// The FlexibleBeam variables, in `ModelVariables` order.
     pub enum Var {
-        L => Variable::parameter("L", Parameters::DEFAULT.length, "Beam length (> 0)").unit("m"),
-        Ei => Variable::parameter("EI", Parameters::DEFAULT.ei, "Bending stiffness (> 0)").unit("N.m2"),
-        Rho => Variable::parameter("rho", Parameters::DEFAULT.rho, "Mass per unit length (> 0)").unit("kg/m"),
-        TipMass => Variable::parameter("tip_mass", Parameters::DEFAULT.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
-        HubInertia => Variable::parameter("hub_inertia", Parameters::DEFAULT.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
-        NModes => Variable::parameter("n_modes", Parameters::DEFAULT.n_modes as i32, "Number of assumed modes (1 to 20)").min(1.0).max(N as f64),
-        Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::DEFAULT.basis.value(), "The assumed shapes: clamped_free (the thesis's), clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one) or system (the natural modes of hub, beam and tip mass together: every retained frequency exact)"),
-        Zeta => Variable::parameter("zeta", Parameters::DEFAULT.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
-        ControlEnabled => Variable::parameter("control_enabled", Parameters::DEFAULT.control_enabled, "Pole-placement state feedback on (true) or off"),
-        ZetaC => Variable::parameter("zeta_c", Parameters::DEFAULT.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
-        OmegaR => Variable::parameter("omega_r", Parameters::DEFAULT.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
-        GaugePosition => Variable::parameter("gauge_position", Parameters::DEFAULT.gauge_position, "Where the strain gauge of gauge_moment sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
+        L => Variable::parameter("L", Parameters::RECOMMENDED.length, "Beam length (> 0)").unit("m"),
+        Ei => Variable::parameter("EI", Parameters::RECOMMENDED.ei, "Bending stiffness (> 0)").unit("N.m2"),
+        Rho => Variable::parameter("rho", Parameters::RECOMMENDED.rho, "Mass per unit length (> 0)").unit("kg/m"),
+        TipMass => Variable::parameter("tip_mass", Parameters::RECOMMENDED.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
+        HubInertia => Variable::parameter("hub_inertia", Parameters::RECOMMENDED.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
+        NModes => Variable::parameter("n_modes", Parameters::RECOMMENDED.n_modes as i32, "Number of assumed modes (1 to 20)").min(1.0).max(N as f64),
+        Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::RECOMMENDED.basis.value(), "The assumed shapes: clamped_free (the thesis's), clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one) or system (the default: the natural modes of hub, beam and tip mass together, every retained frequency exact)"),
+        Zeta => Variable::parameter("zeta", Parameters::RECOMMENDED.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
+        ControlEnabled => Variable::parameter("control_enabled", Parameters::RECOMMENDED.control_enabled, "Pole-placement state feedback on (true) or off"),
+        ZetaC => Variable::parameter("zeta_c", Parameters::RECOMMENDED.zeta_c, "Closed-loop damping ratio of every pole pair (0 < zeta_c < 1)").unit("1"),
+        OmegaR => Variable::parameter("omega_r", Parameters::RECOMMENDED.omega_r, "Closed-loop natural frequency of the rigid-body pair (> 0)").unit("rad/s"),
+        GaugePosition => Variable::parameter("gauge_position", Parameters::RECOMMENDED.gauge_position, "Where the strain gauge of gauge_moment sits, m from the root (0 <= gauge_position <= L)").unit("m").min(0.0),
         TauIn => Variable::input("tau_in", 0.0, "Open loop: the joint torque. Closed loop: the reference input r, tau = r - K x").unit("N.m"),
         TipPosition => Variable::output("tip_position", "Tip position along the arc, L theta + u(L, t)").unit("m")
             .depends_on(on(&[Var::Theta.vr(), Var::Q.vr()])),
@@ -188,8 +188,8 @@ fmi_core::variables! {
         DerDerTipAcceleration => Variable::local("der(tip_acceleration,2)", "Second derivative of the accelerometer's reading, omega_a^2 (a - tip_acceleration) - 2 zeta_a omega_a der(tip_acceleration), with a the tip's acceleration").unit("m/s4")
             .derivative_of(Var::DerTipAcceleration.vr())
             .depends_on(on(&MEASURED)).initially(on(&inertial_input_and(Var::AccelerometerBandwidth))),
-        HubFriction => Variable::parameter("hub_friction", Parameters::DEFAULT.hub_friction, "Coulomb friction of the hub's bearing (>= 0): the hub sticks while the torque that holds it at rest is within hub_friction, and turns against it otherwise (the transitions located inside the Co-Simulation step, or at the events of stick_slip in Model Exchange)").unit("N.m").min(0.0),
-        HubDamping => Variable::parameter("hub_damping", Parameters::DEFAULT.hub_damping, "Viscous friction of the hub's bearing (>= 0): a torque -hub_damping theta_dot on the hub, which the pole placement's design does not know").unit("N.m.s/rad").min(0.0),
+        HubFriction => Variable::parameter("hub_friction", Parameters::RECOMMENDED.hub_friction, "Coulomb friction of the hub's bearing (>= 0): the hub sticks while the torque that holds it at rest is within hub_friction, and turns against it otherwise (the transitions located inside the Co-Simulation step, or at the events of stick_slip in Model Exchange)").unit("N.m").min(0.0),
+        HubDamping => Variable::parameter("hub_damping", Parameters::RECOMMENDED.hub_damping, "Viscous friction of the hub's bearing (>= 0): a torque -hub_damping theta_dot on the hub, which the pole placement's design does not know").unit("N.m.s/rad").min(0.0),
         StickSlip => Variable::local("stick_slip", "Model Exchange's event indicator of the hub's bearing: while the hub turns (direction s) s theta_dot / rate_limit, while it is held 1 - |the torque that holds it| / hub_friction; it reaches 0 where the hub stops or breaks away (1 without hub_friction)").unit("1")
             .depends_on(on(&EVERYTHING)),
     }
@@ -210,7 +210,7 @@ enum Nominal {
 fn nominals(which: Nominal) -> Vec<f64> {
     let params = Parameters {
         n_modes: N,
-        ..Parameters::DEFAULT
+        ..Parameters::RECOMMENDED
     };
     let model = beam::AssumedModesModel::new(&params).expect("the default parameters are valid");
     let scales = beam::plant::state_space::physical_scales(&model);
@@ -292,6 +292,8 @@ pub const fn derivative_offset(v: Var) -> Option<usize> {
 
 /// Builds the FlexibleBeam model description (see [`table`]).
 pub fn build_info() -> ModelInfo {
+    // The default experiment is the thesis run: two periods of the thesis
+    // model's first flexible mode (its clamped-free shapes).
     let w1 = BeamSystem::new(&Parameters::DEFAULT)
         .expect("the default parameters are valid")
         .model()
@@ -323,7 +325,6 @@ pub fn build_info() -> ModelInfo {
         ],
         default_experiment: Some(DefaultExperiment {
             start_time: 0.0,
-            // The thesis run: two periods of the first flexible mode.
             stop_time: 2.0 * 2.0 * std::f64::consts::PI / w1,
             step_size: Some(0.003),
         }),
