@@ -19,7 +19,11 @@ for line in sys.stdin:
     if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] in ("fuzz", "cycles", "fmu_state", "generic_model", "controller", "fmi3", "events", "types"):
         print(m["executable"])')
 [ -n "$executables" ] || { echo "valgrind.sh: no test executables built" >&2; exit 1; }
-export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-10000}"
+# Memcheck reports a block lost or misused in any one cycle, so the cycles
+# need not be many: 1000 lifecycles (100 state round trips, 100 instances
+# left holding states) run every path of a cycle many times over, in about
+# two minutes (natively the tests run 10,000).
+export FUZZ_SEEDS="${FUZZ_SEEDS:-20}" FUZZ_ITERATIONS="${FUZZ_ITERATIONS:-4000}" CYCLES="${CYCLES:-1000}"
 # The FMI 3.0 fuzzer's slice.
 export FMI3_FUZZ_SEEDS="${FMI3_FUZZ_SEEDS:-10}" FMI3_FUZZ_CALLS="${FMI3_FUZZ_CALLS:-1500}"
 for exe in $executables; do
