@@ -138,16 +138,29 @@ fn build(args: &BuildArgs) -> Result<(), String> {
         None => host.clone(),
     };
     let cross = platform.fmi3 != host.fmi3;
-    let libraries = cargo::build_libraries(
-        &manifest,
-        &selected,
-        args.target.as_deref(),
-        platform.suffix,
-    )?;
+    // For this machine every model's library is built, whichever are
+    // packaged: cargo unifies the dependencies' features (syn's, through the
+    // exporter's proc-macro) over the packages of one invocation, so building
+    // one model alone and then all of them would relink that model each time.
+    // A cross build (its own target folder) builds what it packages.
+    let every: Vec<&ModelCrate> = workspace.models.iter().collect();
+    let host_libraries = |models: &[&ModelCrate]| -> Result<Vec<PathBuf>, String> {
+        let libraries = cargo::build_libraries(&manifest, &every, None, host.suffix)?;
+        Ok(every
+            .iter()
+            .zip(libraries)
+            .filter(|(m, _)| models.iter().any(|s| std::ptr::eq(**m, *s)))
+            .map(|(_, l)| l)
+            .collect())
+    };
+    let libraries = match &args.target {
+        None => host_libraries(&selected)?,
+        Some(t) => cargo::build_libraries(&manifest, &selected, Some(t), platform.suffix)?,
+    };
     // The description is the same on every platform: read from a library
     // this machine can load.
     let describable = if cross {
-        cargo::build_libraries(&manifest, &selected, None, host.suffix)?
+        host_libraries(&selected)?
     } else {
         libraries.clone()
     };
