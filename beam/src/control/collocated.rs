@@ -59,7 +59,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::control::loop_modes::{carrying_mode, LoopMode};
 use crate::control::margins::{meets_margins, GAIN_MARGIN, PHASE_MARGIN};
 use crate::control::positioning::with_integral;
-use crate::control::robustness::{physical_set, CONVERGED_PAYLOADS};
+use crate::control::robustness::physical_set;
 use crate::params::Parameters;
 use crate::plant::simulation::Discretization;
 use crate::plant::state_space::Output;
@@ -230,23 +230,24 @@ pub fn design(
 
     // 3. The spec's margins on the physical plants, with the integral action
     // the controller adds (its zero at `integral_factor` of the rigid pair).
-    // The search runs on a few of them (the converged ones to start with);
-    // its gains are then checked on all, and a plant they fail on joins the
-    // few for the next search.
+    // The search runs on a few of them (the converged ones, N = 20, to start
+    // with); its gains are then checked on all, and the plants they fail on
+    // join the few for the next search. A candidate is checked on the plants
+    // that joined last first: those are the likeliest to refuse it.
     let checks = margin_plants(model.params(), t)?;
     let ki_t = |gains: &CollocatedGains| {
         let rigid = carrying_mode(&loop_matrix(&nominal, gains, t), nominal.order(), 0, t);
         gains.kp * integral_factor * rigid.omega * t
     };
     let mut active: Vec<usize> = (0..checks.len())
-        .filter(|&p| checks[p].n_modes == crate::MAX_MODES && checks[p].seed)
+        .filter(|&p| checks[p].n_modes == crate::MAX_MODES)
         .collect();
     // Each branch's largest gain so far: more plants only lower it.
     let mut from = [kd, kd];
     loop {
         let robust = |gains: &CollocatedGains| {
             let k = ki_t(gains);
-            active.iter().all(|&p| meets(&checks[p], gains, k, t))
+            active.iter().rev().all(|&p| meets(&checks[p], gains, k, t))
         };
         let gains = largest_meeting(kd, &mut from, w1, &tied, &first, &robust).ok_or_else(|| {
             ModelError::Numerical(format!(
@@ -255,15 +256,16 @@ pub fn design(
             ))
         })?;
         let k = ki_t(&gains);
-        match (0..checks.len()).find(|p| !active.contains(p) && !meets(&checks[*p], &gains, k, t)) {
-            Some(p) => active.push(p),
-            None => {
-                return Ok(CollocatedDesign {
-                    gains,
-                    first_mode: first(&gains),
-                })
-            }
+        let failing: Vec<usize> = (0..checks.len())
+            .filter(|p| !active.contains(p) && !meets(&checks[*p], &gains, k, t))
+            .collect();
+        if failing.is_empty() {
+            return Ok(CollocatedDesign {
+                gains,
+                first_mode: first(&gains),
+            });
         }
+        active.extend(failing);
     }
 }
 
@@ -324,9 +326,6 @@ struct CheckPlant {
     sampled: SampledPlant,
     theta: DVector<f64>,
     n_modes: usize,
-    /// Whether its payload is one of [`CONVERGED_PAYLOADS`] beyond the
-    /// design's (the search's first plants are these at N = 20).
-    seed: bool,
 }
 
 /// The physical robustness set of the design model
@@ -336,12 +335,8 @@ fn margin_plants(params: &Parameters, t: f64) -> Result<Vec<CheckPlant>, ModelEr
         .iter()
         .map(|case| {
             let plant = BeamSystem::new(&case.plant)?;
-            let payload = case.plant.tip_mass - params.tip_mass;
             Ok(CheckPlant {
                 n_modes: case.plant.n_modes,
-                seed: CONVERGED_PAYLOADS
-                    .iter()
-                    .any(|&m| (payload - m).abs() < 1e-12),
                 theta: plant.open_loop().c.row(Output::Theta.index()).transpose(),
                 sampled: SampledPlant::new(&plant, t)?,
             })
