@@ -111,6 +111,18 @@ def rate_limit(values):
     return lam**2 / length**2 * math.sqrt(ei / rho) / 4
 
 
+def deflection_limit(values):
+    """The plant's validity limit of |u(L)| (m), from its parameters: the tip
+    deflection of the quasi-static shape whose tip slope psi makes the
+    small-slope kinematics err by 1 % ((1 + psi^2)^(-3/2) = 0.99), psi L
+    (11/120 + mu/3) / (1/8 + mu/2) (0.060 L without a payload)."""
+    length = values.get("beam.L", L)
+    rho = values.get("beam.rho", 0.27126)
+    mu = values.get("beam.tip_mass", 0.0) / (rho * length)
+    psi = math.sqrt(0.99 ** (-2 / 3) - 1)
+    return psi * length * (11 / 120 + mu / 3) / (1 / 8 + mu / 2)
+
+
 def design_mode(ssp, values):
     """The design loop's first flexible mode (omega_1 rad/s, zeta_1) of the
     system's controller under `values` ({"component.variable": value}: the
@@ -199,8 +211,8 @@ def metrics(run, values, window, period):
     oscillation of u(L) about its slow motion on the window); the tip's and
     the hub's positioning error settle_allowance after the window's start,
     and the worst from then to the end; the overshoot (how far the tip went
-    past its target, of the slew); peak |u(L)| / L, peak |beam rate| over
-    the validity limit, peak |tau| over the torque limit; the peak of the
+    past its target, of the slew); peak |u(L)| / L and the validity limit's
+    deflection_limit / L, peak |beam rate| over the validity limit, peak |tau| over the torque limit; the peak of the
     plant's `envelope` (above 1 the run left the linear model's range)."""
     t = run["time"]
     length = values.get("beam.L", L)
@@ -230,6 +242,7 @@ def metrics(run, values, window, period):
         "worst_hub_error": float(np.max(hub_error[later])) if at is not None else math.nan,
         "overshoot": float(max(np.max(past), 0.0) / abs(target)) if target != 0 else math.nan,
         "peak_deflection_ratio": float(np.max(np.abs(deflection)) / length),
+        "deflection_limit_ratio": deflection_limit(values) / length,
         "peak_rate_ratio": float(np.max(np.abs(run["beam::beam_rate"])) / rate_limit(values)),
         "peak_tau_ratio": float(np.max(np.abs(run["controller::tau"])) / values.get("controller.torque_limit", 1.0)),
         "peak_envelope": float(np.max(run["beam::envelope"])),

@@ -69,8 +69,8 @@ DEFAULT_GRID = {
 # latest set-point rest (15.8 s with a 14 s slew and ZVD).
 SYSTEM_STOP_TIME = 40.0
 SYSTEM_METRICS = ["settling_time", "residual_vibration", "tip_error", "worst_tip_error", "hub_error",
-                  "worst_hub_error", "overshoot", "peak_deflection_ratio", "peak_rate_ratio", "peak_tau_ratio",
-                  "peak_envelope", "window", "first_mode_period"]
+                  "worst_hub_error", "overshoot", "peak_deflection_ratio", "deflection_limit_ratio",
+                  "peak_rate_ratio", "peak_tau_ratio", "peak_envelope", "window", "first_mode_period"]
 # What sweep.png shows of them.
 SYSTEM_PLOTTED = ["settling_time", "residual_vibration", "worst_tip_error", "peak_deflection_ratio",
                   "peak_rate_ratio", "peak_tau_ratio"]
@@ -372,7 +372,7 @@ def grid_units(grid, descriptions):
 def plot_system(path, grid, rows, units=None):
     """Each plotted metric against the first parameter, a line per value of
     the second, a column per value of the third (further ones: their first
-    value); the limits dashed; runs outside the linear model's envelope
+    value); the limits dashed (u/L's the plant's deflection_limit / L); runs outside the linear model's envelope
     (the plant's `envelope` output past 1 at some time) ringed in red; a metric a run
     has not (it failed, or never settled) left out and counted in the
     footnote."""
@@ -408,6 +408,10 @@ def plot_system(path, grid, rows, units=None):
                 ax.plot([r[x] for r in out], [r[m] for r in out], "o", ms=8, mfc="none", mec="red")
             if m in limits:
                 ax.axhline(limits[m], color="grey", ls="--", lw=0.8)
+            if m == "peak_deflection_ratio":
+                # The validity limit's deflection_limit / L (one line per tip mass).
+                for limit in sorted({r["deflection_limit_ratio"] for r in keep if not r["error"]}):
+                    ax.axhline(limit, color="grey", ls="--", lw=0.8)
             if m in ("residual_vibration", "worst_tip_error"):
                 ax.set_yscale("log")
             ax.grid(True, alpha=0.3)

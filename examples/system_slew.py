@@ -64,6 +64,7 @@ def main():
     length = values["beam.L"]
     limit = values["controller.torque_limit"]
     rate_limit = beam_system.rate_limit(values)
+    deflection_limit = beam_system.deflection_limit(values)
     fig, axes = plt.subplots(4, 2, figsize=(13, 12), sharex=True, sharey="row")
     for col, (label, run) in enumerate(runs.items()):
         t = run["time"]
@@ -83,9 +84,10 @@ def main():
         ax.plot(t, run["beam::tip_deflection"], "C0", label="tip deflection u(L)")
         ax.plot(t, run["controller::tip_deflection_est"], "C3:", label="controller's estimate")
         for sign in (1, -1):
-            ax.axhline(sign * 0.05 * length, color="grey", ls="--", lw=0.8)
+            ax.axhline(sign * deflection_limit, color="grey", ls="--", lw=0.8)
         ax.set_ylabel("m")
-        ax.set_title(f"peak |u(L)| = {100 * m['peak_deflection_ratio']:.2f} % of L (dashed: 5 %)", fontsize=10)
+        ax.set_title(f"peak |u(L)| = {100 * m['peak_deflection_ratio']:.2f} % of L (dashed: the validity "
+                     f"limit, {100 * deflection_limit / length:.1f} %)", fontsize=10)
         ax = axes[2, col]
         ax.plot(t, run["beam::beam_rate"], "C1", label="beam's rate")
         ax.plot(t, run["beam::theta_dot"], "C2", lw=0.7, alpha=0.7, label="hub rate")

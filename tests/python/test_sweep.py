@@ -200,7 +200,22 @@ def test_a_system_sweep_on_a_local_cluster_gives_the_numbers_of_serial_runs(ssp_
     # shaper takes out most of the ring (measured: 15 mm against 0.19 mm);
     # the slew stays in the linear range.
     assert rows[1]["residual_vibration"] < 0.1 * rows[0]["residual_vibration"], rows
-    assert all(r["peak_envelope"] < 1 and r["peak_deflection_ratio"] < 0.06 and r["peak_rate_ratio"] < 1 for r in rows)
+    assert all(r["peak_envelope"] < 1 and r["peak_deflection_ratio"] < r["deflection_limit_ratio"]
+               and r["peak_rate_ratio"] < 1 for r in rows)
+
+
+@pytest.mark.parametrize("tip_mass", [0.0, 0.3])
+def test_the_plotted_validity_limits_are_the_plants(fmu_path, tip_mass):
+    # The dashed limits of slew.png and the system sweep, computed by the
+    # examples from the parameters, against FlexibleBeam's calculated
+    # parameters (the same closed forms: to rounding).
+    from fmpy import simulate_fmu
+
+    r = simulate_fmu(fmu_path, start_values={"tip_mass": tip_mass}, stop_time=0.003, output_interval=0.003,
+                     output=["rate_limit", "deflection_limit"])
+    values = {"beam.tip_mass": tip_mass}
+    assert beam_system.deflection_limit(values) == pytest.approx(r["deflection_limit"][0], rel=1e-13)
+    assert beam_system.rate_limit(values) == pytest.approx(r["rate_limit"][0], rel=1e-12)
 
 
 def run_system_cli(ssp_path, tmp_path, *grid):
