@@ -150,7 +150,8 @@ def main():
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for stiffening, style in ((False, "C3--"), (True, "C0")):
         r = run(fmu, {**THESIS, "stiffening": stiffening}, "tau_in", slew_torque, stop,
-                ["tip_deflection", "beam_rate"])
+                ["tip_deflection", "beam_rate", "rate_limit", "deflection_limit"])
+        rate_limit, deflection_limit = r[0, 2], r[0, 3]
         label = "stiffening" if stiffening else "linear"
         columns[f"{label}_tip_deflection"] = r[:, 0]
         columns[f"{label}_beam_rate"] = r[:, 1]
@@ -158,8 +159,13 @@ def main():
         bottom.plot(t, r[:, 1], style, label=label)
         print(f"slew, {label}: largest |u(L)| {np.max(np.abs(r[:, 0])):.4f} m, rate {np.max(r[:, 1]):.4f} rad/s")
     top.set_ylabel("tip deflection (m)")
-    top.set_title("Thesis beam on a 0.5 kg.m2 hub, slewed rest to rest to 1 rad/s", fontsize=10)
+    top.set_title("Thesis beam on a 0.5 kg.m2 hub, slewed rest to rest to 1 rad/s: past the linear model's rate\n"
+                  f"limit ({rate_limit:.3f} rad/s) and both models' deflection limit ({deflection_limit:.3f} m), dashed",
+                  fontsize=10)
+    for sign in (1, -1):
+        top.axhline(sign * deflection_limit, color="grey", ls="--", lw=0.8)
     top.legend(loc="upper right")
+    bottom.axhline(rate_limit, color="grey", ls="--", lw=0.8)
     bottom.set_ylabel("beam rate (rad/s)")
     bottom.set_xlabel("time (s)")
     for ax in (top, bottom):
