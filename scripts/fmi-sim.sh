@@ -2,7 +2,9 @@
 # Builds fmi-sim (rust-fmi's FMI 2.0/3.0 importer, from crates.io) into
 # target/fmi-sim when it is not there yet, and prints the binary's path.
 # Its build needs libclang (bindgen): Debian's libclang-dev is installed
-# when missing. About 5 minutes on 2 cores the first time.
+# when missing. It is built without optimisation (--debug): the tests run
+# a few short simulations with it, its numbers are the same, and the build
+# takes a fraction of the optimised one's (about 6 minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 version=0.7.0
@@ -11,6 +13,6 @@ binary="$root/bin/fmi-sim"
 if [ ! -x "$binary" ] || ! { "$binary" --version 2>&1 || true; } | grep -q "fmi-sim $version"; then
     bash scripts/debian-package.sh libclang-dev 'libclang-14.so (' >&2
     echo "building fmi-sim $version into $root" >&2
-    cargo install --quiet --locked --version "$version" --root "$root" fmi-sim >&2
+    cargo install --quiet --locked --debug --version "$version" --root "$root" fmi-sim >&2
 fi
 echo "$(cd "$(dirname "$binary")" && pwd)/$(basename "$binary")"
