@@ -212,8 +212,9 @@ def metrics(run, values, window, period):
     the hub's positioning error settle_allowance after the window's start,
     and the worst from then to the end; the overshoot (how far the tip went
     past its target, of the slew); peak |u(L)| / L and the validity limit's
-    deflection_limit / L, peak |beam rate| over the validity limit, peak |tau| over the torque limit; the peak of the
-    plant's `envelope` (above 1 the run left the linear model's range)."""
+    deflection_limit / L, peak |beam rate| over the validity limit, peak
+    |tau| over the torque limit; the peak of the plant's `envelope` (above 1
+    the run left the linear model's range)."""
     t = run["time"]
     length = values.get("beam.L", L)
     theta_ref = values.get("controller.theta_ref", 0.0)

@@ -372,8 +372,9 @@ def grid_units(grid, descriptions):
 def plot_system(path, grid, rows, units=None):
     """Each plotted metric against the first parameter, a line per value of
     the second, a column per value of the third (further ones: their first
-    value); the limits dashed (u/L's the plant's deflection_limit / L); runs outside the linear model's envelope
-    (the plant's `envelope` output past 1 at some time) ringed in red; a metric a run
+    value); the limits dashed (u/L's the plant's deflection_limit / L);
+    runs outside the linear model's envelope (the plant's `envelope` output
+    past 1 at some time) ringed in red; a metric a run
     has not (it failed, or never settled) left out and counted in the
     footnote."""
     import matplotlib

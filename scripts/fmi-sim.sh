@@ -3,8 +3,8 @@
 # target/fmi-sim when it is not there yet, and prints the binary's path.
 # Its build needs libclang (bindgen): Debian's libclang-dev is installed
 # when missing. It is built without optimisation (--debug): the tests run
-# a few short simulations with it, its numbers are the same, and the build
-# takes a fraction of the optimised one's (about 6 minutes on 2 cores).
+# a few short simulations with it, its numbers are the same, and it builds
+# in about 2 minutes on 2 cores (optimised: about 6).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 version=0.7.0
