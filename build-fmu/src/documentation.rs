@@ -6,7 +6,7 @@
 
 use std::fmt::Write;
 
-use fmi2::{escape_html as escape, EnumerationType, ModelTable, Value, Variable};
+use fmi_core::{escape_html as escape, EnumerationType, ModelTable, Value, Variable};
 
 fn start_text(v: &Variable, enumeration: Option<&EnumerationType>) -> String {
     match &v.start {
@@ -51,7 +51,7 @@ pub fn page(table: &ModelTable, sections: &str) -> Result<String, String> {
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&name),
             vr,
-            fmi3::view::value_reference(position),
+            fmi_core::fmi3_view::value_reference(position),
             v.causality,
             v.variability,
             escape(&type_text),
@@ -76,7 +76,7 @@ pub fn page(table: &ModelTable, sections: &str) -> Result<String, String> {
         "FMI 2.0 and FMI 3.0 Co-Simulation"
     };
     let structural: Vec<String> = (0..info.variables.len())
-        .filter(|&p| fmi3::view::is_structural(table, p))
+        .filter(|&p| fmi_core::fmi3_view::is_structural(table, p))
         .map(|p| format!("<code>{}</code>", escape(&info.variables[p].name)))
         .collect();
     let structural = if structural.is_empty() {
@@ -113,7 +113,7 @@ then has exactly as many continuous states as the configured model (<code>fmi3Ge
     let tunable: Vec<String> = info
         .variables
         .iter()
-        .filter(|v| v.variability == fmi2::Variability::Tunable)
+        .filter(|v| v.variability == fmi_core::Variability::Tunable)
         .map(|v| format!("<code>{}</code>", escape(&v.name)))
         .collect();
     let tunable = if tunable.is_empty() {

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use fmi2::ModelTable;
+use fmi_core::ModelTable;
 
 use crate::archive;
 use crate::documentation;

@@ -223,7 +223,7 @@ fn build(args: &BuildArgs) -> Result<(), String> {
         }
     }
     if args.model.is_none() && !cross {
-        let infos: Vec<&fmi2::ModelInfo> = built.iter().map(|b| &b.description.info).collect();
+        let infos: Vec<&fmi_core::ModelInfo> = built.iter().map(|b| &b.description.info).collect();
         for file in system::read_all(&workspace.root.join("systems"))? {
             write_system(&file, &infos, &fmi2_fmus, &out_dir)?;
         }
@@ -245,7 +245,7 @@ fn write_description(
 /// Writes `NAME.ssp`: the system description and the FMI 2.0 FMUs it uses.
 fn write_system(
     file: &system::SystemFile,
-    infos: &[&fmi2::ModelInfo],
+    infos: &[&fmi_core::ModelInfo],
     fmus: &[(String, PathBuf)],
     out_dir: &Path,
 ) -> Result<(), String> {

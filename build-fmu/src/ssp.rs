@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use fmi2::{Causality, ModelInfo, ScalarType, Value};
+use fmi_core::{Causality, ModelInfo, ScalarType, Value};
 
 /// The name of every component's parameter set.
 pub const PARAMETER_SET: &str = "default";
@@ -60,7 +60,7 @@ pub struct System<'a> {
     pub step_size: f64,
 }
 
-fn variable<'a>(c: &'a Component<'_>, name: &str) -> Result<&'a fmi2::Variable, String> {
+fn variable<'a>(c: &'a Component<'_>, name: &str) -> Result<&'a fmi_core::Variable, String> {
     c.info
         .variables
         .iter()
@@ -109,8 +109,8 @@ pub fn check(system: &System) -> Result<(), String> {
         if from.scalar_type != to.scalar_type {
             return Err(format!(
                 "{what}: {fc}.{fv} is {} but {tc}.{tv} is {}",
-                fmi2::type_name(from.scalar_type),
-                fmi2::type_name(to.scalar_type)
+                fmi_core::type_name(from.scalar_type),
+                fmi_core::type_name(to.scalar_type)
             ));
         }
         if system
@@ -136,9 +136,9 @@ pub fn check(system: &System) -> Result<(), String> {
                 return Err(format!(
                     "{}.{name} is {}, the value {} ({}) is not",
                     c.name,
-                    fmi2::type_name(v.scalar_type),
+                    fmi_core::type_name(v.scalar_type),
                     value.to_text(),
-                    fmi2::type_name(value.scalar_type())
+                    fmi_core::type_name(value.scalar_type())
                 ));
             }
         }

@@ -28,7 +28,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use fmi2::{ModelInfo, ScalarType, Value};
+use fmi_core::{ModelInfo, ScalarType, Value};
 use serde::Deserialize;
 
 use crate::ssp::{Component, Connection, System};
@@ -134,7 +134,7 @@ fn typed(info: &ModelInfo, name: &str, raw: &toml::Value) -> Result<Value, Strin
     let wrong = || {
         format!(
             "{name} is {}, the value {raw} is not",
-            fmi2::type_name(v.scalar_type)
+            fmi_core::type_name(v.scalar_type)
         )
     };
     Ok(match (v.scalar_type, raw) {

@@ -8,11 +8,15 @@
 //! here: the table as a running library holds it ([`ModelTable`]), the value
 //! store ([`Values`]), the FMU-state snapshot and its byte format
 //! ([`Snapshot`], generic over the version's [`Mode`]), the log categories
-//! and the status codes. Nothing here knows an FMI version or a model.
+//! and the status codes; and what FMI 3.0 sees of a table ([`fmi3_view`]:
+//! one value reference per variable, arrays sized by their structural
+//! parameter), which its C layer and the model-description writer share.
+//! Nothing here knows a model or a C ABI.
 
 #![warn(missing_docs)]
 
 pub mod experiment;
+pub mod fmi3_view;
 pub mod integrate;
 pub mod interface;
 pub mod logging;

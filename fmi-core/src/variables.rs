@@ -348,6 +348,12 @@ pub struct Variable {
     /// The nominal value of a continuous state (floats only): one for every
     /// element, or one per element of an array.
     pub nominal: Vec<f64>,
+    /// A structural parameter (declared with [`Variable::structural`]): an
+    /// Integer parameter that an array's length may name; FMI 3.0 declares
+    /// it `causality="structuralParameter"` of type UInt64, FMI 2.0 a
+    /// parameter.
+    #[serde(default)]
+    pub structural: bool,
     /// An array: its largest size and the structural parameter that gives
     /// its length. FMI 2.0 serves the largest size, `name[1]` … `name[max]`,
     /// with consecutive value references from [`Variable::value_reference`].
@@ -491,6 +497,7 @@ impl Variable {
             min: None,
             max: None,
             nominal: vec![],
+            structural: false,
             dimension: None,
             derivative: None,
             dependencies: vec![],
@@ -712,8 +719,16 @@ impl Variable {
         self
     }
 
-    /// An array whose length is the value of the Integer parameter `length`
-    /// (its largest size is given to [`variables!`](macro@crate::variables)).
+    /// A structural parameter: an Integer parameter whose value an array's
+    /// length may be ([`Variable::array`]).
+    pub fn structural(mut self) -> Self {
+        self.structural = true;
+        self
+    }
+
+    /// An array whose length is the value of the structural parameter
+    /// `length` ([`Variable::structural`]; its largest size is given to
+    /// [`variables!`](macro@crate::variables)).
     pub fn array(mut self, length: ValueReference) -> Self {
         self.dimension = Some(Dimension { max: 0, length });
         self
@@ -771,7 +786,7 @@ impl Variable {
 /// fmi_core::variables! {
 ///     /// The variables of a toy model.
 ///     pub enum Var {
-///         N => Variable::parameter("n", 3, "Length"),
+///         N => Variable::parameter("n", 3, "Length").structural(),
 ///         U => Variable::input("u", 0.0, "Input"),
 ///         X[4] => Variable::local("x", "States").array(Var::N.vr()),
 ///         Y => Variable::output("y", "Output").depends_on(on(&[Var::U.vr()])),
@@ -1300,17 +1315,27 @@ impl ModelInfo {
                     return Err(ctx("array parameters and inputs are not served"));
                 }
                 match self.variable(d.length) {
-                    Some(p)
-                        if p.causality == C::Parameter
-                            && p.scalar_type == ScalarType::Int32
-                            && p.dimension.is_none() => {}
-                    _ => {
+                    Some(p) if p.structural => {}
+                    Some(p) => {
                         return Err(ctx(&format!(
-                            "its length {} is not an Integer parameter",
+                            "its length {} is not an Integer parameter declared structural (Variable::structural)",
+                            p.name
+                        )))
+                    }
+                    None => {
+                        return Err(ctx(&format!(
+                            "its length {} is not an Integer parameter: no variable has that value reference",
                             d.length
                         )))
                     }
                 }
+            }
+            if v.structural
+                && !(v.causality == C::Parameter
+                    && v.scalar_type == ScalarType::Int32
+                    && v.dimension.is_none())
+            {
+                return Err(ctx("a structural parameter is a scalar Integer parameter"));
             }
             if !(v.nominal.is_empty() || v.nominal.len() == 1 || v.nominal.len() == v.size()) {
                 return Err(ctx("nominals: one, or one per element"));
@@ -1384,5 +1409,60 @@ impl ModelInfo {
             .iter()
             .filter_map(|v| v.derivative.and_then(|s| self.variable(s)))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table with the array `x` of length `n` (at most 3), `n` declared
+    /// by `length`.
+    fn with_length(length: Variable) -> ModelInfo {
+        ModelInfo::new(
+            "Arrays",
+            vec![length.at(0, 1), Variable::local("x", "").array(0).at(1, 3)],
+        )
+    }
+
+    fn refusal(info: &ModelInfo) -> String {
+        info.check().expect_err("the table is refused")
+    }
+
+    #[test]
+    fn an_arrays_length_is_a_declared_structural_parameter() {
+        let n = || Variable::parameter("n", 2, "");
+        with_length(n().structural())
+            .check()
+            .expect("a structural length");
+        let e = refusal(&with_length(n()));
+        assert!(
+            e.starts_with(
+                "variable x (1): its length n is not an Integer parameter declared structural"
+            ),
+            "{e}"
+        );
+        let mut info = with_length(n().structural());
+        info.variables[1].dimension.as_mut().unwrap().length = 7;
+        let e = refusal(&info);
+        assert!(
+            e.contains("its length 7 is not an Integer parameter: no variable"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn only_a_scalar_integer_parameter_is_structural() {
+        for wrong in [
+            Variable::parameter("n", 2.0, "").structural(),
+            Variable::input("n", 2, "").structural(),
+            Variable::local("n", "").structural(),
+        ] {
+            let e = refusal(&with_length(wrong));
+            assert!(
+                e == "variable n (0): a structural parameter is a scalar Integer parameter",
+                "{e}"
+            );
+        }
     }
 }

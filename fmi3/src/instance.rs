@@ -2,7 +2,7 @@
 //! safe Rust. The C ABI in [`crate::ffi`] only converts arguments; which
 //! call is allowed when is decided by [`crate::calling_sequence`]; how the
 //! table looks through FMI 3.0 (one value reference per variable, arrays
-//! sized by the structural parameter) by [`crate::view`].
+//! sized by the structural parameter) by [`fmi_core::fmi3_view`].
 //!
 //! How a call that does not succeed leaves the instance (FMI 3.0.2 section
 //! 2.2.3 and the super state FMU State Settable of section 2.3):
@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::calling_sequence::{self, Function, Interface, State};
-use crate::view::{self, View};
+use fmi_core::fmi3_view::{self as view, View};
 use fmi_core::{
     Category, Causality, Element, EventUpdate, LogFilter, LogSink, Model, ModelTable, ScalarType,
     StateRow, Status, StepError, StepOutcome, Value, ValueReference, Variable,

@@ -3,7 +3,7 @@
 //! [`fmi_core`].
 //!
 //! The same table serves FMI 2.0 and 3.0; through FMI 3.0 it is seen as
-//! [`view`] says: one value reference per variable, arrays sized by their
+//! [`fmi_core::fmi3_view`] says: one value reference per variable, arrays sized by their
 //! structural parameter (so the number of continuous states is exact), the
 //! independent variable `time`. [`export_fmi3!`] exports the entry points;
 //! [`fmi3_functions!`] lists their signatures once. Nothing here knows which
@@ -14,7 +14,6 @@
 pub mod calling_sequence;
 pub mod ffi;
 pub mod instance;
-pub mod view;
 
 pub use calling_sequence::{Function, State};
 pub use instance::{Call, Instance, Snapshot};

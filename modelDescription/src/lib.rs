@@ -8,7 +8,7 @@
 pub mod schema;
 pub mod v3;
 
-use fmi2::{
+use fmi_core::{
     Causality, Dependency, Initial, ModelInfo, ScalarType, Value, Variability, LOG_CATEGORIES,
 };
 use schema::*;
@@ -61,7 +61,7 @@ pub(crate) fn initial(i: Initial) -> &'static str {
 
 /// Whether FMI 2.0 serves variable `v`: one of its four types (the others
 /// are FMI 3.0's only, and left out, as the Reference-FMUs do).
-pub fn in_fmi2(v: &fmi2::Variable) -> bool {
+pub fn in_fmi2(v: &fmi_core::Variable) -> bool {
     v.scalar_type.fmi2_name().is_some()
 }
 

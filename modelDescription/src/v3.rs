@@ -1,5 +1,5 @@
 //! FMI 3.0 `modelDescription.xml`, written from the same variable table as
-//! the FMI 2.0 one, as the `fmi3` layer serves it ([`fmi3::view`]): the
+//! the FMI 2.0 one, as the `fmi3` layer serves it ([`fmi_core::fmi3_view`]): the
 //! independent variable `time` at value reference 0, each row a variable
 //! at value reference position + 1, arrays with a `<Dimension>` that
 //! refers to their structural parameter (a `UInt64`), enumerations
@@ -8,10 +8,10 @@
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
-use fmi2::{
+use fmi_core::fmi3_view as view;
+use fmi_core::{
     Causality, Dependency, Initial, ModelInfo, ModelTable, ScalarType, Value, LOG_CATEGORIES,
 };
-use fmi3::view;
 
 use crate::Error;
 
@@ -144,7 +144,7 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
     }
     for u in &info.units {
         open(&mut w, "Unit", &[("name", some(&u.name))])?;
-        let mut base: Vec<(&str, Option<String>)> = fmi2::BASE_UNITS
+        let mut base: Vec<(&str, Option<String>)> = fmi_core::BASE_UNITS
             .iter()
             .zip(u.exponents)
             .map(|(n, e)| (*n, (e != 0).then(|| e.to_string())))

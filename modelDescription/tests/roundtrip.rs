@@ -1,13 +1,13 @@
 //! The generated modelDescription.xml, read back, says what the variable table says.
 
 use flexible_beam::variables::build_info;
-use fmi2::ModelInfo;
+use fmi_core::ModelInfo;
 
 fn info() -> &'static ModelInfo {
     static INFO: std::sync::OnceLock<ModelInfo> = std::sync::OnceLock::new();
     INFO.get_or_init(build_info)
 }
-use fmi2::{Causality, Initial, ScalarType, Value};
+use fmi_core::{Causality, Initial, ScalarType, Value};
 use model_description::schema::TypeElement;
 use model_description::{from_xml, generate};
 
@@ -26,7 +26,7 @@ fn generation_is_deterministic_and_the_guid_follows_the_content() {
 }
 
 /// Every scalar of the table, in order: (name, row, element).
-fn scalars() -> Vec<(String, &'static fmi2::Variable, usize)> {
+fn scalars() -> Vec<(String, &'static fmi_core::Variable, usize)> {
     info()
         .variables
         .iter()
@@ -338,12 +338,12 @@ fn an_inconsistent_table_is_refused() {
     assert!(generate(&bad).is_err(), "an input needs a start value");
     let mut bad = info().clone();
     let i = bad.index_of("tip_position").unwrap();
-    bad.variables[i].variability = fmi2::Variability::Tunable;
+    bad.variables[i].variability = fmi_core::Variability::Tunable;
     assert!(generate(&bad).is_err(), "an output cannot be tunable");
     let mut bad = info().clone();
     let i = bad.index_of("tau_in").unwrap();
-    bad.variables[i].scalar_type = fmi2::ScalarType::Int32;
-    bad.variables[i].start = Some(fmi2::Value::Int32(0));
+    bad.variables[i].scalar_type = fmi_core::ScalarType::Int32;
+    bad.variables[i].start = Some(fmi_core::Value::Int32(0));
     assert!(generate(&bad).is_err(), "an Int32 cannot be continuous");
     // Arrays, states and derivatives: what the table says must fit.
     let refused = |bad: &ModelInfo, why: &str| {
@@ -374,14 +374,14 @@ fn an_inconsistent_table_is_refused() {
     bad.variables[row("q")].nominal[3] = -1.0;
     refused(&bad, "not finite and > 0");
     let mut bad = info().clone();
-    bad.variables[row("theta_dot")].dependencies = vec![fmi2::Dependency::Element(vr("q"))];
+    bad.variables[row("theta_dot")].dependencies = vec![fmi_core::Dependency::Element(vr("q"))];
     refused(&bad, "element by element on q, of another size");
     let mut bad = info().clone();
-    bad.variables[row("tau")].dependencies = fmi2::on(&[12345]);
+    bad.variables[row("tau")].dependencies = fmi_core::on(&[12345]);
     refused(&bad, "depends on unknown value reference 12345");
     let mut bad = info().clone();
     let i = bad.index_of("n_modes").unwrap();
-    bad.variables[i].variability = fmi2::Variability::Continuous;
+    bad.variables[i].variability = fmi_core::Variability::Continuous;
     assert!(generate(&bad)
         .unwrap_err()
         .to_string()
@@ -399,7 +399,7 @@ fn a_model_without_units_has_no_unit_definitions() {
     }
     let v2 = generate(&unitless).unwrap();
     assert!(!v2.contains("UnitDefinitions"), "{v2}");
-    let table = fmi2::ModelTable::new(unitless);
+    let table = fmi_core::ModelTable::new(unitless);
     let v3 = model_description::v3::generate(&table).unwrap();
     assert!(!v3.contains("UnitDefinitions"), "{v3}");
     // With units, both declare them.

@@ -10,7 +10,7 @@
 use std::ffi::c_int;
 
 use fmi2::ffi::{self, CallbackFunctions, FmuState};
-use fmi2::{
+use fmi_core::{
     Capabilities, Causality, Context, Element, Initial, Model, ModelInfo, ScalarType, StepError,
     StepOutcome, TableCell, Value, ValueReference, Values, Variability, Variable,
 };
@@ -53,6 +53,7 @@ fn var(
         min: None,
         max: None,
         nominal: vec![],
+        structural: false,
         dimension: None,
         derivative: None,
         dependencies: vec![],
@@ -214,8 +215,8 @@ fn last_message(log: &LogStore) -> String {
 fn a_second_model_is_served_and_its_panic_is_contained() {
     let log = Box::<LogStore>::default();
     let callbacks = callbacks(&log);
-    let ok = fmi2::Status::Ok as c_int;
-    let err = fmi2::Status::Error as c_int;
+    let ok = fmi_core::Status::Ok as c_int;
+    let err = fmi_core::Status::Error as c_int;
     let y = |c| {
         let mut y = [f64::NAN];
         let s = unsafe { ffi::get_real::<Integrator>(c, [Y].as_ptr(), 1, y.as_mut_ptr()) };
@@ -281,8 +282,8 @@ fn a_second_model_is_served_and_its_panic_is_contained() {
 fn a_step_the_model_reports_on_returns_a_warning_and_the_run_goes_on() {
     let log = Box::<LogStore>::default();
     let callbacks = callbacks(&log);
-    let ok = fmi2::Status::Ok as c_int;
-    let warning = fmi2::Status::Warning as c_int;
+    let ok = fmi_core::Status::Ok as c_int;
+    let warning = fmi_core::Status::Warning as c_int;
     unsafe {
         let c = instantiate::<Integrator>(c"toy", 1, &callbacks);
         assert_eq!(
@@ -334,14 +335,14 @@ struct Decay {
 
 static DECAY_TABLE: TableCell = TableCell::new();
 
-fmi2::variables! {
+fmi_core::variables! {
     enum D {
         K => Variable::parameter("k", 2.0, "Rate"),
         U => Variable::input("u", 0.0, "Input"),
         X => Variable::local("x", "State").nominal(vec![0.5]),
         DerX => Variable::local("der(x)", "Its derivative").derivative_of(D::X.vr())
-            .depends_on(fmi2::on(&[D::X.vr(), D::U.vr()])).initially(fmi2::on(&[D::U.vr()])),
-        Y => Variable::output("y", "Output").depends_on(fmi2::on(&[D::X.vr()])),
+            .depends_on(fmi_core::on(&[D::X.vr(), D::U.vr()])).initially(fmi_core::on(&[D::U.vr()])),
+        Y => Variable::output("y", "Output").depends_on(fmi_core::on(&[D::X.vr()])),
     }
 }
 
@@ -433,8 +434,8 @@ impl Model for Decay {
 fn the_layer_serves_model_exchange_for_any_model_that_declares_states() {
     let log = Box::<LogStore>::default();
     let callbacks = callbacks(&log);
-    let ok = fmi2::Status::Ok as c_int;
-    let err = fmi2::Status::Error as c_int;
+    let ok = fmi_core::Status::Ok as c_int;
+    let err = fmi_core::Status::Error as c_int;
     unsafe {
         // A model without Model Exchange refuses an fmi2ModelExchange instance.
         let none = instantiate::<Integrator>(c"me", 0, &callbacks);

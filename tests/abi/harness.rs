@@ -10,7 +10,7 @@ use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-use fmi2::ModelTable;
+use fmi_core::ModelTable;
 
 /// fmi2Status values.
 pub const OK: c_int = 0;

@@ -6,7 +6,7 @@
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::{Arc, Mutex};
 
-use fmi2::ModelTable;
+use fmi_core::ModelTable;
 
 use crate::{library_path, Model};
 
@@ -122,7 +122,7 @@ impl Library3 {
             .info()
             .index_of(name)
             .unwrap_or_else(|| panic!("no variable {name}"));
-        fmi3::view::value_reference(p)
+        fmi_core::fmi3_view::value_reference(p)
     }
 
     /// A new instance of `kind` (logging on), with its log.

@@ -457,7 +457,7 @@ fn every_declared_variable_answers_in_every_state_where_it_may_be_read() {
         .info()
         .variables
         .iter()
-        .filter(|v| v.scalar_type == fmi2::ScalarType::Float64)
+        .filter(|v| v.scalar_type == fmi_core::ScalarType::Float64)
         .map(|v| v.value_reference)
         .collect();
     // omega[2] of a one-mode model: the mode is not in the model and reads 0

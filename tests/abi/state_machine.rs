@@ -23,7 +23,7 @@ use std::collections::HashMap;
 use std::ffi::{c_int, c_void};
 
 use flexible_beam::variables::*;
-use fmi2::{Causality, Initial, Variability};
+use fmi_core::{Causality, Initial, Variability};
 use fmu_tests::{Instance, Library, LogStore, DISCARD, ERROR, OK};
 
 /// The number of states of the widest table.
@@ -186,7 +186,7 @@ struct Interface {
     columns: &'static [&'static str],
     /// Whether condition n holds for the variable a call touches (None:
     /// the call touches none, and meets every condition on variables).
-    condition: fn(u8, Option<&fmi2::Variable>) -> bool,
+    condition: fn(u8, Option<&fmi_core::Variable>) -> bool,
     reachable: &'static [St],
     me: bool,
 }
@@ -202,7 +202,7 @@ struct Facts {
     initial_unknown: bool,
 }
 
-fn facts(v: &fmi2::Variable) -> Facts {
+fn facts(v: &fmi_core::Variable) -> Facts {
     let t = flexible_beam::variables::table();
     let vars = &t.info().variables;
     let state = vars.iter().any(|d| d.derivative == Some(v.value_reference));
@@ -222,7 +222,7 @@ fn facts(v: &fmi2::Variable) -> Facts {
 /// 6: causality input, or causality parameter with variability tunable;
 /// 7: always (values for debugging only);
 /// 8: always (values for debugging only unless terminated).
-fn co_simulation_condition(n: u8, v: Option<&fmi2::Variable>) -> bool {
+fn co_simulation_condition(n: u8, v: Option<&fmi_core::Variable>) -> bool {
     let Some(v) = v else {
         return true;
     };
@@ -249,7 +249,7 @@ fn co_simulation_condition(n: u8, v: Option<&fmi2::Variable>) -> bool {
 /// 7: always (values for debugging only);
 /// 8: only for a Pure Discrete-Time FMU, which this is not (it has
 ///    continuous states).
-fn model_exchange_condition(n: u8, v: Option<&fmi2::Variable>) -> bool {
+fn model_exchange_condition(n: u8, v: Option<&fmi_core::Variable>) -> bool {
     match (n, v) {
         // A property of the FMU, whatever the call touches.
         (8, _) => false,
@@ -667,7 +667,7 @@ fn fingerprint(inst: &Instance) -> Vec<u8> {
 
 /// The table row of a variable named `name` (`omega[1]` is element 1 of the
 /// array row `omega`).
-fn variable(name: &str) -> fmi2::Variable {
+fn variable(name: &str) -> fmi_core::Variable {
     let t = flexible_beam::variables::table();
     let row = t
         .info()

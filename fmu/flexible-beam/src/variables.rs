@@ -130,7 +130,7 @@ fmi_core::variables! {
         Rho => Variable::parameter("rho", Parameters::RECOMMENDED.rho, "Mass per unit length (> 0)").unit("kg/m"),
         TipMass => Variable::parameter("tip_mass", Parameters::RECOMMENDED.tip_mass, "Point mass at the free end (>= 0)").unit("kg").min(0.0),
         HubInertia => Variable::parameter("hub_inertia", Parameters::RECOMMENDED.hub_inertia, "Hub and rotor inertia about the axis (>= 0)").unit("kg.m2").min(0.0),
-        NModes => Variable::parameter("n_modes", Parameters::RECOMMENDED.n_modes as i32, "Number of assumed modes (1 to 20)").min(1.0).max(N as f64),
+        NModes => Variable::parameter("n_modes", Parameters::RECOMMENDED.n_modes as i32, "Number of assumed modes (1 to 20)").structural().min(1.0).max(N as f64),
         Basis => Variable::enumeration("basis", BASIS_TYPE, Parameters::RECOMMENDED.basis.value(), "The assumed shapes: clamped_free (the thesis's), clamped_payload (the clamped beam's modes with the tip mass at its end; the same shapes without one) or system (the default: the natural modes of hub, beam and tip mass together, every retained frequency exact)"),
         Zeta => Variable::parameter("zeta", Parameters::RECOMMENDED.zeta, "Structural damping ratio of every flexible mode (0 <= zeta < 1)").unit("1").min(0.0),
         ControlEnabled => Variable::parameter("control_enabled", Parameters::RECOMMENDED.control_enabled, "Pole-placement state feedback on (true) or off"),
