@@ -17,6 +17,7 @@
 
 pub mod experiment;
 pub mod fmi3_view;
+pub mod fmu_states;
 pub mod integrate;
 pub mod interface;
 pub mod logging;
@@ -26,6 +27,7 @@ pub mod status;
 pub mod table;
 pub mod variables;
 
+pub use fmu_states::FmuStates;
 pub use interface::Interface;
 pub use logging::{escape_html, Category, LogFilter, LogSink, LOG_CATEGORIES};
 pub use model::{type_name, Context, Element, EventUpdate, Model, StepError, StepOutcome, Values};

@@ -9,15 +9,13 @@
 //! here), an importer (the tests) into the table of function pointers it
 //! loads.
 
-use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::calling_sequence::{Function, Interface};
 use crate::instance::{EventInfo, Instance, Snapshot};
 use fmi_core::logging::{panic_text, to_cstring};
-use fmi_core::LogSink;
-use fmi_core::{Model, Status, ValueReference};
+use fmi_core::{FmuStates, LogSink, Model, Status, ValueReference};
 
 /// fmi2Component.
 pub type Component = *mut c_void;
@@ -87,7 +85,7 @@ struct Slot<M: Model> {
     /// The FMU states this instance handed out and has not freed: a state
     /// pointer is used only when it is one of these, and they are freed with
     /// the instance.
-    states: HashSet<usize>,
+    states: FmuStates<Snapshot<M>>,
     /// The strings the last fmi2GetString returned (FMI 2.0 section 2.1.7:
     /// valid until the next call).
     strings: Vec<CString>,
@@ -149,7 +147,7 @@ unsafe fn slot<'a, M: Model>(c: Component) -> Option<&'a mut Slot<M>> {
 unsafe fn with_states<M: Model>(
     c: Component,
     function: Function,
-    f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
+    f: impl FnOnce(&mut Instance<M>, &mut FmuStates<Snapshot<M>>) -> Status,
 ) -> c_int {
     with_slot::<M>(c, function, |slot| f(&mut slot.instance, &mut slot.states))
 }
@@ -354,7 +352,7 @@ pub unsafe fn instantiate<M: Model>(
                 tag: M::cell().tag(),
             },
             instance: Instance::<M>::new(&name, table, log, logging_on != 0, interface, resources),
-            states: HashSet::new(),
+            states: FmuStates::new(),
             strings: Vec::new(),
         });
         Ok(Box::into_raw(slot) as Component)
@@ -392,9 +390,7 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
     s.header.magic = 0;
     let boxed = Box::from_raw(c as *mut Slot<M>);
     let _ = catch_unwind(AssertUnwindSafe(move || {
-        for &state in &boxed.states {
-            drop(Box::from_raw(state as *mut Snapshot<M>));
-        }
+        // Its FMU states with it.
         drop(boxed);
         M::cell().release_unused();
     }));
@@ -706,40 +702,23 @@ pub unsafe fn unsupported<M: Model>(
     with::<M>(c, function, |i| i.unsupported(function, capability))
 }
 
-/// The FMU state behind `s`, if it is one that this instance handed out.
-///
-/// # Safety
-/// `states` holds only live pointers from [`Box::into_raw`] of a `Snapshot<M>`.
-unsafe fn own_state<'a, M: Model>(
-    states: &HashSet<usize>,
-    s: FmuState,
-) -> Option<&'a mut Snapshot<M>> {
-    if states.contains(&(s as usize)) {
-        Some(&mut *(s as *mut Snapshot<M>))
-    } else {
-        None
-    }
-}
-
 /// Stores `snapshot` in `*target`: a new state when `*target` is NULL, else
 /// overwriting that state of this instance (as fmi2GetFMUstate and
 /// fmi2DeSerializeFMUstate do).
 ///
 /// # Safety
-/// `target` is writable; the instance's states are as [`own_state`] requires.
+/// `target` is writable.
 unsafe fn store_state<M: Model>(
     inst: &Instance<M>,
-    states: &mut HashSet<usize>,
+    states: &mut FmuStates<Snapshot<M>>,
     function: Function,
     target: *mut FmuState,
     snapshot: Snapshot<M>,
 ) -> Status {
     if (*target).is_null() {
-        let ptr = Box::into_raw(Box::new(snapshot));
-        states.insert(ptr as usize);
-        *target = ptr as FmuState;
+        *target = states.insert(snapshot) as FmuState;
         Status::Ok
-    } else if let Some(existing) = own_state::<M>(states, *target) {
+    } else if let Some(existing) = states.get_mut(*target as usize) {
         *existing = snapshot;
         Status::Ok
     } else {
@@ -767,7 +746,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_i
         }
         if !(*state).is_null() {
             // Overwrite in place, reusing the state's buffers.
-            return match own_state::<M>(states, *state) {
+            return match states.get_mut(*state as usize) {
                 Some(existing) => inst.snapshot_into(existing),
                 None => inst.refuse(
                     F,
@@ -792,7 +771,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
         if let Err(s) = inst.enter(F) {
             return s;
         }
-        match own_state::<M>(states, state) {
+        match states.get_mut(state as usize) {
             Some(snapshot) => inst.restore(snapshot),
             None => inst.refuse(F, NOT_OURS),
         }
@@ -815,10 +794,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_
         if (*state).is_null() {
             return Status::Ok;
         }
-        if !states.remove(&(*state as usize)) {
+        if !states.remove(*state as usize) {
             return inst.refuse(F, "*FMUstate is not an FMU state of this instance");
         }
-        drop(Box::from_raw(*state as *mut Snapshot<M>));
         *state = std::ptr::null_mut();
         Status::Ok
     })
@@ -838,7 +816,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(snapshot) = own_state::<M>(states, state) else {
+        let Some(snapshot) = states.get_mut(state as usize) else {
             return inst.refuse(F, NOT_OURS);
         };
         if size.is_null() {
@@ -864,7 +842,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
         if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(snapshot) = own_state::<M>(states, state) else {
+        let Some(snapshot) = states.get_mut(state as usize) else {
             return inst.refuse(F, NOT_OURS);
         };
         let data = snapshot.serialize(inst.table());

@@ -7,7 +7,6 @@
 //! `extern "C"` functions of a model, and an importer (the tests) into the
 //! table of function pointers it loads.
 
-use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::marker::PhantomData;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -15,7 +14,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use crate::calling_sequence::{Function, Interface};
 use crate::instance::{Boolean, Call, FmiType, Instance, Snapshot};
 use fmi_core::logging::{panic_text, to_cstring};
-use fmi_core::{LogSink, Model, Status, ValueReference};
+use fmi_core::{FmuStates, LogSink, Model, Status, ValueReference};
 
 /// fmi3Instance.
 pub type InstancePtr = *mut c_void;
@@ -200,7 +199,7 @@ struct Slot<M: Model> {
     header: Header,
     instance: Instance<M>,
     /// The FMU states this instance handed out and has not freed.
-    states: HashSet<usize>,
+    states: FmuStates<Snapshot<M>>,
     /// What the last fmi3GetString and fmi3GetBinary returned (section
     /// 2.2.6.1: valid until the next call of the instance).
     strings: Vec<CString>,
@@ -286,7 +285,7 @@ unsafe fn with_slot<M: Model>(
 unsafe fn with_states<M: Model>(
     c: InstancePtr,
     call: Call,
-    f: impl FnOnce(&mut Instance<M>, &mut HashSet<usize>) -> Status,
+    f: impl FnOnce(&mut Instance<M>, &mut FmuStates<Snapshot<M>>) -> Status,
 ) -> StatusCode {
     with_slot::<M>(c, call, |slot| f(&mut slot.instance, &mut slot.states))
 }
@@ -424,7 +423,7 @@ unsafe fn instantiate<M: Model>(
                 interface,
                 resource_folder(args.resources),
             ),
-            states: HashSet::new(),
+            states: FmuStates::new(),
             strings: Vec::new(),
             binaries: Vec::new(),
         });
@@ -557,9 +556,7 @@ pub unsafe fn free_instance<M: Model>(c: InstancePtr) {
     s.header.magic = 0;
     let boxed = Box::from_raw(c as *mut Slot<M>);
     let _ = catch_unwind(AssertUnwindSafe(move || {
-        for &state in &boxed.states {
-            drop(Box::from_raw(state as *mut Snapshot<M>));
-        }
+        // Its FMU states with it.
         drop(boxed);
         M::cell().release_unused();
     }));
@@ -1107,39 +1104,22 @@ pub unsafe fn activate_model_partition<M: Model>(
     )
 }
 
-/// The FMU state behind `s`, if this instance handed it out.
-///
-/// # Safety
-/// `states` holds only live pointers from [`Box::into_raw`] of a `Snapshot<M>`.
-unsafe fn own_state<'a, M: Model>(
-    states: &HashSet<usize>,
-    s: FmuState,
-) -> Option<&'a mut Snapshot<M>> {
-    if states.contains(&(s as usize)) {
-        Some(&mut *(s as *mut Snapshot<M>))
-    } else {
-        None
-    }
-}
-
 /// Stores `snapshot` in `*target`: a new state when it is NULL, else
 /// overwriting that state of this instance.
 ///
 /// # Safety
-/// `target` is writable; the instance's states are as [`own_state`] requires.
+/// `target` is writable.
 unsafe fn store_state<M: Model>(
     inst: &mut Instance<M>,
-    states: &mut HashSet<usize>,
+    states: &mut FmuStates<Snapshot<M>>,
     call: Call,
     target: *mut FmuState,
     snapshot: Snapshot<M>,
 ) -> Status {
     if (*target).is_null() {
-        let ptr = Box::into_raw(Box::new(snapshot));
-        states.insert(ptr as usize);
-        *target = ptr as FmuState;
+        *target = states.insert(snapshot) as FmuState;
         Status::Ok
-    } else if let Some(existing) = own_state::<M>(states, *target) {
+    } else if let Some(existing) = states.get_mut(*target as usize) {
         *existing = snapshot;
         Status::Ok
     } else {
@@ -1163,7 +1143,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: InstancePtr, state: *mut FmuState) -> S
             return inst.refuse(F, "FMUState is NULL");
         }
         if !(*state).is_null() {
-            return match own_state::<M>(states, *state) {
+            return match states.get_mut(*state as usize) {
                 Some(existing) => inst.snapshot_into(F, existing),
                 None => inst.refuse(
                     F,
@@ -1184,7 +1164,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: InstancePtr, state: *mut FmuState) -> S
 /// `state` is any pointer; only this instance's states are used.
 pub unsafe fn set_fmu_state<M: Model>(c: InstancePtr, state: FmuState) -> StatusCode {
     const F: Call = Call::new(Function::FmuState, "fmi3SetFMUState");
-    with_states::<M>(c, F, |inst, states| match own_state::<M>(states, state) {
+    with_states::<M>(c, F, |inst, states| match states.get_mut(state as usize) {
         Some(snapshot) => inst.restore(F, snapshot),
         None => inst.refuse(F, NOT_OURS),
     })
@@ -1206,10 +1186,9 @@ pub unsafe fn free_fmu_state<M: Model>(c: InstancePtr, state: *mut FmuState) -> 
         if (*state).is_null() {
             return Status::Ok;
         }
-        if !states.remove(&(*state as usize)) {
+        if !states.remove(*state as usize) {
             return inst.refuse(F, "*FMUState is not an FMU state of this instance");
         }
-        drop(Box::from_raw(*state as *mut Snapshot<M>));
         *state = std::ptr::null_mut();
         Status::Ok
     })
@@ -1229,7 +1208,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
         if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(snapshot) = own_state::<M>(states, state) else {
+        let Some(snapshot) = states.get_mut(state as usize) else {
             return inst.refuse(F, NOT_OURS);
         };
         if size.is_null() {
@@ -1255,7 +1234,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
         if let Err(s) = inst.enter(F) {
             return s;
         }
-        let Some(snapshot) = own_state::<M>(states, state) else {
+        let Some(snapshot) = states.get_mut(state as usize) else {
             return inst.refuse(F, NOT_OURS);
         };
         let data = snapshot.serialize(inst.table());
