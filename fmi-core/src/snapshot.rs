@@ -497,3 +497,222 @@ impl<'a> Reader<'a> {
         Ok(f64::from_bits(self.u64()?))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModelInfo;
+
+    // The tests call only some of the helpers variables! generates.
+    #[allow(dead_code)]
+    mod model {
+        use crate::Variable;
+
+        crate::variables! {
+            /// A first-order lag with a String parameter.
+            pub enum Var {
+                K => Variable::parameter("k", 2.0, "Gain"),
+                Label => Variable::parameter("label", "lag", "A String"),
+                X => Variable::output("x", "State").start(1.0),
+                DerX => Variable::local("der(x)", "").derivative_of(Var::X.vr()),
+            }
+        }
+    }
+    use model::Var;
+
+    /// A model that keeps state of its own (its step count).
+    #[derive(Clone)]
+    struct Lag {
+        steps: f64,
+    }
+
+    impl Model for Lag {
+        crate::table_cell!();
+
+        fn build_info() -> ModelInfo {
+            ModelInfo::new("SnapshotLag", Var::rows())
+        }
+
+        fn build(values: &Values, _: &Context) -> Result<Self, String> {
+            if values.real(Var::K.vr()) < 0.0 {
+                return Err("k < 0".into());
+            }
+            Ok(Lag { steps: 0.0 })
+        }
+
+        fn export_state(&self) -> Vec<f64> {
+            vec![self.steps]
+        }
+
+        fn import_state(&mut self, state: &[f64]) -> Result<(), String> {
+            match state {
+                [steps] => {
+                    self.steps = *steps;
+                    Ok(())
+                }
+                _ => Err(format!("{} values for one", state.len())),
+            }
+        }
+    }
+
+    /// Two modes, the second only in Co-Simulation and only with a model.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    enum TestMode {
+        Instantiated,
+        Stepping,
+    }
+
+    impl fmt::Display for TestMode {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "{self:?}")
+        }
+    }
+
+    impl Mode for TestMode {
+        const MAGIC: &'static [u8; 8] = b"TESTSNAP";
+        const INSTANTIATED: Self = TestMode::Instantiated;
+        fn code(self) -> u8 {
+            self as u8
+        }
+        fn from_code(code: u8) -> Option<Self> {
+            [TestMode::Instantiated, TestMode::Stepping]
+                .get(usize::from(code))
+                .copied()
+        }
+        fn fits(self, interface: Interface) -> bool {
+            self == TestMode::Instantiated || interface == Interface::CoSimulation
+        }
+        fn needs_model(self) -> bool {
+            self == TestMode::Stepping
+        }
+    }
+
+    type Snap = Snapshot<Lag, TestMode>;
+
+    /// A snapshot in the middle of a run: model built, times, values set.
+    fn running() -> (Arc<ModelTable>, Snap) {
+        let table = Lag::table();
+        let mut s = Snap::initial(&table, Interface::CoSimulation);
+        s.state = TestMode::Stepping;
+        s.start_experiment(0.5, Some(10.0));
+        s.values.time = 1.25;
+        s.values.store(Var::K.vr(), 3.0);
+        s.values.store(Var::Label.vr(), "ünïcode");
+        s.values.store(Var::X.vr(), -0.125);
+        s.last_successful_time = 1.25;
+        s.model = Some(Lag { steps: 7.0 });
+        (table, s)
+    }
+
+    fn restore(table: &Arc<ModelTable>, bytes: &[u8]) -> Result<Snap, String> {
+        Snap::deserialize(table, bytes, Interface::CoSimulation, None, None)
+    }
+
+    /// `bytes` with its checksum made right again after an edit.
+    fn resealed(mut bytes: Vec<u8>) -> Vec<u8> {
+        let n = bytes.len() - 4;
+        let crc = crc32fast::hash(&bytes[..n]);
+        bytes[n..].copy_from_slice(&crc.to_le_bytes());
+        bytes
+    }
+
+    #[test]
+    fn a_state_round_trips_to_the_same_bytes_and_values() {
+        let (table, s) = running();
+        let bytes = s.serialize(&table);
+        let back = restore(&table, &bytes).expect("its own bytes");
+        assert_eq!(back.serialize(&table), bytes);
+        assert_eq!(back.state, TestMode::Stepping);
+        assert_eq!(
+            (back.start_time, back.time(), back.stop_time),
+            (0.5, 1.25, Some(10.0))
+        );
+        assert_eq!(back.values.string(Var::Label.vr()), "ünïcode");
+        assert_eq!(
+            back.values.real(Var::X.vr()).to_bits(),
+            (-0.125f64).to_bits()
+        );
+        assert_eq!(back.model.map(|m| m.steps), Some(7.0));
+    }
+
+    #[test]
+    fn the_header_is_the_documented_layout() {
+        // The module's table: magic, format version, GUID length and bytes,
+        // interface, mode, then the times; the CRC-32 of the rest last.
+        let (table, s) = running();
+        let bytes = s.serialize(&table);
+        let guid = table.guid();
+        assert_eq!(&bytes[..8], b"TESTSNAP");
+        assert_eq!(bytes[8..12], FORMAT_VERSION.to_le_bytes());
+        assert_eq!(bytes[12..16], (guid.len() as u32).to_le_bytes());
+        let at = 16 + guid.len();
+        assert_eq!(&bytes[16..at], guid.as_bytes());
+        assert_eq!(
+            (bytes[at], bytes[at + 1]),
+            (1, 1),
+            "Co-Simulation, Stepping"
+        );
+        assert_eq!(bytes[at + 2..at + 10], 0.5f64.to_le_bytes());
+        let n = bytes.len() - 4;
+        assert_eq!(bytes[n..], crc32fast::hash(&bytes[..n]).to_le_bytes());
+    }
+
+    #[test]
+    fn bad_bytes_are_refused_with_the_reason() {
+        let (table, s) = running();
+        let bytes = s.serialize(&table);
+        let refused = |b: &[u8]| restore(&table, b).err().expect("refused");
+        let e = refused(&bytes[..bytes.len() - 1]);
+        assert!(e.starts_with("checksum mismatch"), "{e}");
+        let mut flipped = bytes.clone();
+        flipped[40] ^= 1;
+        assert!(refused(&flipped).starts_with("checksum mismatch"));
+        assert!(refused(b"FMI2SNAP\0\0\0\0\0\0\0\0")
+            .starts_with("not a serialized FMU state of this layer"));
+        assert!(refused(&[]).starts_with("not a serialized FMU state of this layer"));
+        let mut version = bytes.clone();
+        version[8] = 9;
+        let e = refused(&resealed(version));
+        assert_eq!(
+            e,
+            format!("format version 9; this FMU reads version {FORMAT_VERSION}")
+        );
+        let mut guid = bytes.clone();
+        guid[16] ^= 0x01;
+        assert!(refused(&resealed(guid)).starts_with("state of FMU "));
+        let mut mode = bytes.clone();
+        mode[17 + table.guid().len()] = 7;
+        assert_eq!(refused(&resealed(mode)), "invalid state-machine mode");
+        // Three bytes past the model's state, and room for the checksum.
+        let mut extra = bytes[..bytes.len() - 4].to_vec();
+        extra.extend_from_slice(&[0; 3 + 4]);
+        assert_eq!(
+            refused(&resealed(extra)),
+            "3 unexpected bytes after the state"
+        );
+        let e = Snap::deserialize(&table, &bytes, Interface::ModelExchange, None, None)
+            .err()
+            .expect("refused");
+        assert!(
+            e.contains("cannot be restored into a Model Exchange instance"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_mode_that_needs_a_model_is_refused_without_one() {
+        let (table, mut s) = running();
+        s.model = None;
+        let e = restore(&table, &s.serialize(&table))
+            .err()
+            .expect("refused");
+        assert_eq!(e, "mode Stepping without a built model");
+        // The stored parameters must build: k < 0 does not.
+        let (table, mut s) = running();
+        s.values.store(Var::K.vr(), -1.0);
+        let e = restore(&table, &s.serialize(&table))
+            .err()
+            .expect("refused");
+        assert_eq!(e, "the stored parameters do not build: k < 0");
+    }
+}
