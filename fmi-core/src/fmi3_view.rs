@@ -125,27 +125,20 @@ mod tests {
     use std::sync::Arc;
 
     use super::*;
-    use crate::{EnumerationType, ModelInfo};
+    use crate::{EnumerationType, ModelInfo, Variable};
 
-    // The tests call only some of the helpers variables! generates.
-    #[allow(dead_code)]
-    mod model {
-        use crate::Variable;
-
-        crate::variables! {
-            /// A model with every kind of row the view reads differently.
-            pub enum Var {
-                N => Variable::parameter("n", 2, "Length").structural().min(1.0).max(3.0),
-                Mode => Variable::enumeration("mode", "Modes", 1, "A choice"),
-                K => Variable::parameter("k", 4, "A plain Integer"),
-                X[3] => Variable::local("x", "States").array(Var::N.vr()),
-                DerX[3] => Variable::local("der(x)", "").array(Var::N.vr()).derivative_of(Var::X.vr()),
-                Y => Variable::local("y", "A scalar state"),
-                DerY => Variable::local("der(y)", "").derivative_of(Var::Y.vr()),
-            }
+    crate::variables! {
+        /// A model with every kind of row the view reads differently.
+        enum Var {
+            N => Variable::parameter("n", 2, "Length").structural().min(1.0).max(3.0),
+            Mode => Variable::enumeration("mode", "Modes", 1, "A choice"),
+            K => Variable::parameter("k", 4, "A plain Integer"),
+            X[3] => Variable::local("x", "States").array(Var::N.vr()),
+            DerX[3] => Variable::local("der(x)", "").array(Var::N.vr()).derivative_of(Var::X.vr()),
+            Y => Variable::local("y", "A scalar state"),
+            DerY => Variable::local("der(y)", "").derivative_of(Var::Y.vr()),
         }
     }
-    use model::Var;
 
     fn table() -> Arc<ModelTable> {
         let info = ModelInfo::new("View", Var::rows()).enumerations(vec![EnumerationType::new(

@@ -501,24 +501,17 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ModelInfo;
+    use crate::{ModelInfo, Variable};
 
-    // The tests call only some of the helpers variables! generates.
-    #[allow(dead_code)]
-    mod model {
-        use crate::Variable;
-
-        crate::variables! {
-            /// A first-order lag with a String parameter.
-            pub enum Var {
-                K => Variable::parameter("k", 2.0, "Gain"),
-                Label => Variable::parameter("label", "lag", "A String"),
-                X => Variable::output("x", "State").start(1.0),
-                DerX => Variable::local("der(x)", "").derivative_of(Var::X.vr()),
-            }
+    crate::variables! {
+        /// A first-order lag with a String parameter.
+        enum Var {
+            K => Variable::parameter("k", 2.0, "Gain"),
+            Label => Variable::parameter("label", "lag", "A String"),
+            X => Variable::output("x", "State").start(1.0),
+            DerX => Variable::local("der(x)", "").derivative_of(Var::X.vr()),
         }
     }
-    use model::Var;
 
     /// A model that keeps state of its own (its step count).
     #[derive(Clone)]

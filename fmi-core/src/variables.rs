@@ -812,6 +812,8 @@ macro_rules! variables {
             )*
         }
 
+        // A table declared in a private module need not use every helper.
+        #[allow(dead_code)]
         impl $name {
             /// Every row, in table order.
             pub const ALL: &'static [$name] = &[$($name::$var,)*];
