@@ -106,12 +106,14 @@ pub fn advance<M: Model>(
         }
     }
     // The buffers are kept in the store between steps: a step allocates nothing.
-    let mut scratch = std::mem::take(&mut values.scratch);
-    scratch.x.resize(nx, 0.0);
-    scratch.dx.resize(nx, 0.0);
-    scratch.z.resize(nz, 0.0);
+    let mut scratch = values.scratch.take().unwrap_or_default();
+    if scratch.x.len() != nx || scratch.z.len() != nz {
+        scratch.x.resize(nx, 0.0);
+        scratch.dx.resize(nx, 0.0);
+        scratch.z.resize(nz, 0.0);
+    }
     let result = steps(model, values, &mut scratch, t0, t_end, dt);
-    values.scratch = scratch;
+    values.scratch = Some(scratch);
     result
 }
 
@@ -126,6 +128,10 @@ fn steps<M: Model>(
 ) -> Result<StepOutcome, StepError> {
     let Scratch { x, dx, z } = scratch;
     let (nx, nz) = (x.len(), z.len());
+    if let (Some(dt), 0, None) = (dt, nz, values.next_event_time) {
+        // No event can happen in this step.
+        return euler(model, values, x, dx, t0, t_end, dt);
+    }
     let mut grid = 0u64;
     loop {
         let t = values.time;
@@ -162,23 +168,13 @@ fn steps<M: Model>(
             }
         }
         if nx > 0 {
-            model.continuous_states(values, x);
-            model.derivatives(values, dx);
-            if let Some((i, d)) = dx.iter().enumerate().find(|(_, d)| !d.is_finite()) {
-                return Err(StepError::Failed(format!(
-                    "the derivative of state {i} is {d} at t = {t}: the model cannot be integrated on"
-                )));
-            }
             // A full step advances by Δ itself (bit for bit the
             // Reference-FMUs' Euler step); a shortened one by what is left.
             let step = match (full, dt) {
                 (true, Some(dt)) => dt,
                 _ => next - t,
             };
-            for (x, d) in x.iter_mut().zip(dx.iter()) {
-                *x += step * d;
-            }
-            model.set_continuous_states(values, x);
+            euler_step(model, values, x, dx, step)?;
         }
         if full || dt.is_some_and(|dt| same_instant(next, t0 + (grid + 1) as f64 * dt)) {
             grid += 1;
@@ -201,9 +197,164 @@ fn steps<M: Model>(
     Ok(StepOutcome::OK)
 }
 
+/// [`steps`] where no event can happen (no event indicators, no time event
+/// due): the same internal steps on the same grid, with nothing else to
+/// check between them.
+fn euler<M: Model>(
+    model: &mut M,
+    values: &mut Values,
+    x: &mut [f64],
+    dx: &mut [f64],
+    t0: f64,
+    t_end: f64,
+    dt: f64,
+) -> Result<StepOutcome, StepError> {
+    let mut t = t0;
+    let mut grid = 1u64;
+    while !(same_instant(t, t_end) || t > t_end) {
+        let on_grid = t0 + grid as f64 * dt;
+        let (next, step) = if same_instant(on_grid, t_end) {
+            (t_end, dt)
+        } else if on_grid > t_end {
+            (t_end, t_end - t)
+        } else {
+            (on_grid, dt)
+        };
+        euler_step(model, values, x, dx, step)?;
+        grid += 1;
+        values.time = next;
+        t = next;
+    }
+    values.time = t_end;
+    Ok(StepOutcome::OK)
+}
+
+/// One forward Euler step of `step` from the state in `values` (at its
+/// time), `x` and `dx` its buffers.
+#[inline]
+fn euler_step<M: Model>(
+    model: &mut M,
+    values: &mut Values,
+    x: &mut [f64],
+    dx: &mut [f64],
+    step: f64,
+) -> Result<(), StepError> {
+    model.continuous_states(values, x);
+    model.derivatives(values, dx);
+    if let Some(i) = dx.iter().position(|d| !d.is_finite()) {
+        return Err(StepError::Failed(format!(
+            "the derivative of state {i} is {} at t = {}: the model cannot be integrated on",
+            dx[i], values.time
+        )));
+    }
+    for (x, d) in x.iter_mut().zip(dx.iter()) {
+        *x += step * d;
+    }
+    model.set_continuous_states(values, x);
+    Ok(())
+}
+
 fn terminated(t: f64) -> StepOutcome {
     StepOutcome {
         warning: None,
         terminated_at: Some(t),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Context;
+    use crate::variables::{ModelInfo, ScalarType, Variable};
+
+    crate::variables! {
+        /// der(x) = −k·x and der(y) = x, y a Float32.
+        enum Var {
+            K => Variable::parameter("k", 0.7, ""),
+            X => Variable::output("x", "").start(1.0),
+            DerX => Variable::local("der(x)", "").derivative_of(Var::X.vr()),
+            Y => Variable::output("y", "").of_type(ScalarType::Float32).start(0.25f32),
+            DerY => Variable::local("der(y)", "").derivative_of(Var::Y.vr()),
+        }
+    }
+
+    #[derive(Clone)]
+    struct Decay;
+
+    impl Model for Decay {
+        crate::table_cell!();
+
+        fn build_info() -> ModelInfo {
+            ModelInfo::new("IntegrateDecay", Var::rows()).fixed_internal_step(0.03)
+        }
+
+        fn build(_: &Values, _: &Context) -> Result<Self, String> {
+            Ok(Decay)
+        }
+
+        fn derivatives(&self, v: &Values, dx: &mut [f64]) {
+            dx[0] = -v.real(Var::K.vr()) * v.real(Var::X.vr());
+            dx[1] = v.real(Var::X.vr());
+        }
+    }
+
+    fn x_y(values: &Values) -> (u64, u32) {
+        let mut s = [0.0; 2];
+        values.read_states(&mut s);
+        (s[0].to_bits(), (s[1] as f32).to_bits())
+    }
+
+    #[test]
+    fn a_step_without_events_is_forward_euler_on_the_documented_grid() {
+        // The module's rule: internal steps end at t0 + i·Δ and at the
+        // communication point, a last shorter step by what is left; a
+        // Float32 state is rounded to its type after each step.
+        let table = Decay::table();
+        let mut values = Values::defaults(&table);
+        values.time = 0.5;
+        let (dt, h, k) = (0.03, 0.1, 0.7);
+        advance(&mut Decay, &mut values, h).expect("a plain step");
+        let (mut x, mut y, mut t) = (1.0f64, 0.25f32, 0.5f64);
+        for i in 1..=4 {
+            let step = if i < 4 { dt } else { 0.5 + h - t };
+            let (dx, dy) = (-k * x, x);
+            x += step * dx;
+            y = (f64::from(y) + step * dy) as f32;
+            t = 0.5 + f64::from(i) * dt;
+        }
+        assert_eq!(x_y(&values), (x.to_bits(), y.to_bits()));
+        assert_eq!(values.time, 0.5 + h);
+    }
+
+    #[test]
+    fn the_path_without_events_equals_the_general_one_bit_for_bit() {
+        // A time event far ahead sends the same model through the general
+        // loop (which then checks for events after every internal step):
+        // the states and times must not differ in any bit, on steps that
+        // are and are not multiples of Δ.
+        let table = Decay::table();
+        let mut plain = Values::defaults(&table);
+        let mut general = Values::defaults(&table);
+        general.next_event_time = Some(1e6);
+        for h in [0.1, 0.03, 0.06, 0.0149, 0.25, 1e-3] {
+            advance(&mut Decay, &mut plain, h).expect("a plain step");
+            advance(&mut Decay, &mut general, h).expect("a step with an event ahead");
+            assert_eq!(x_y(&plain), x_y(&general), "after a step of {h}");
+            assert_eq!(plain.time.to_bits(), general.time.to_bits());
+        }
+    }
+
+    #[test]
+    fn a_derivative_that_is_not_finite_fails_the_step_where_it_happened() {
+        let table = Decay::table();
+        let mut values = Values::defaults(&table);
+        values.store_real(Var::K.vr(), f64::INFINITY);
+        match advance(&mut Decay, &mut values, 0.1) {
+            Err(StepError::Failed(e)) => assert_eq!(
+                e,
+                "the derivative of state 0 is -inf at t = 0: the model cannot be integrated on"
+            ),
+            other => panic!("{:?}", other.map(|_| ())),
+        }
     }
 }

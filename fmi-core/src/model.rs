@@ -160,8 +160,18 @@ pub trait Model: Sized + Send + Clone + 'static {
         let table = values.table();
         if let Some(position) = table.slot(vr).map(|s| s.position) {
             if let Some(row) = table.derivative_of(position) {
-                let mut dx = vec![0.0; table.state_count()];
-                self.derivatives(values, &mut dx);
+                // A small model's derivatives on the stack: no allocation
+                // per fmi2GetReal of a derivative.
+                let n = table.state_count();
+                let mut small = [0.0; 32];
+                let mut large = Vec::new();
+                let dx: &mut [f64] = if n <= small.len() {
+                    &mut small[..n]
+                } else {
+                    large.resize(n, 0.0);
+                    &mut large
+                };
+                self.derivatives(values, dx);
                 return Ok(Value::Float64(dx[row.offset + k]));
             }
         }
@@ -177,15 +187,9 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// by default the store's value when it holds one, else `compute`'s.
     #[inline]
     fn compute_real(&self, (vr, k): Element, values: &Values) -> Result<f64, String> {
-        if let Some(x) = values.stored_real(vr + k as ValueReference) {
-            return Ok(x);
-        }
-        match self.compute((vr, k), values)? {
-            Value::Float64(x) => Ok(x),
-            other => Err(format!(
-                "value reference {vr}: the model computes a {} for a Float64",
-                other.scalar_type().name()
-            )),
+        match values.stored_real(vr + k as ValueReference) {
+            Some(x) => Ok(x),
+            None => computed_real(self, (vr, k), values),
         }
     }
 
@@ -237,39 +241,16 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// Model Exchange: the continuous states, in the table's state-vector
     /// layout ([`ModelTable::states`]: every state row at its largest size).
     /// By default read from the store.
+    #[inline]
     fn continuous_states(&self, values: &Values, x: &mut [f64]) {
-        let table = values.table();
-        for row in table.states() {
-            let vr = table.info().variables[row.state].value_reference;
-            for k in 0..row.size {
-                x[row.offset + k] = values.float(vr, k);
-            }
-        }
+        values.read_states(x);
     }
 
     /// Model Exchange: sets the continuous states (finite, checked by the
     /// layer), in the same layout. By default written to the store.
+    #[inline]
     fn set_continuous_states(&mut self, values: &mut Values, x: &[f64]) {
-        let Values {
-            table,
-            kinds,
-            reals,
-            others,
-            ..
-        } = values;
-        for row in table.states() {
-            let v = &table.info().variables[row.state];
-            for k in 0..row.size {
-                let i = v.value_reference as usize + k;
-                if v.scalar_type == ScalarType::Float32 {
-                    kinds[i] = Held::Other;
-                    others[i] = Some(Value::Float32(x[row.offset + k] as f32));
-                } else {
-                    kinds[i] = Held::Float64;
-                    reals[i] = x[row.offset + k];
-                }
-            }
-        }
+        values.write_states(x);
     }
 
     /// The derivatives of the continuous states at the current state and
@@ -302,6 +283,23 @@ pub trait Model: Sized + Send + Clone + 'static {
     /// the same layout. `out` holds those of the model description; a model
     /// overwrites those its parameters change.
     fn nominals(&self, _out: &mut [f64]) {}
+}
+
+/// [`Model::compute_real`] of a value the store does not hold: through
+/// [`Model::compute`] (kept out of line, so the store's path stays small).
+#[inline(never)]
+fn computed_real<M: Model>(
+    model: &M,
+    (vr, k): Element,
+    values: &Values,
+) -> Result<f64, String> {
+    match model.compute((vr, k), values)? {
+        Value::Float64(x) => Ok(x),
+        other => Err(format!(
+            "value reference {vr}: the model computes a {} for a Float64",
+            other.scalar_type().name()
+        )),
+    }
 }
 
 /// Writes a model's [`Model::cell`]: a `static` table cell of its own.
@@ -352,8 +350,9 @@ pub struct Values {
     /// Co-Simulation step detects sign changes against them).
     pub indicators: Vec<f64>,
     /// Working space of the default Co-Simulation step (not a value: not
-    /// cloned, compared or serialized).
-    pub(crate) scratch: Scratch,
+    /// cloned, compared or serialized), boxed so that the step takes it out
+    /// and puts it back by one pointer.
+    pub(crate) scratch: Option<Box<Scratch>>,
 }
 
 /// What a value reference of the store holds.
@@ -403,7 +402,7 @@ impl Clone for Values {
             time: self.time,
             next_event_time: self.next_event_time,
             indicators: self.indicators.clone(),
-            scratch: Scratch::default(),
+            scratch: None,
         }
     }
 
@@ -421,6 +420,71 @@ impl Clone for Values {
 }
 
 impl Values {
+    /// The continuous states in the store, in the table's state-vector
+    /// layout (the default [`Model::continuous_states`]). Panics on a
+    /// state that holds no value.
+    #[inline]
+    pub fn read_states(&self, x: &mut [f64]) {
+        if self.table.states_are_float64() {
+            for (x, &i) in x.iter_mut().zip(self.table.state_values()) {
+                *x = self.real(i as ValueReference);
+            }
+        } else {
+            self.read_states_any(x);
+        }
+    }
+
+    /// [`Values::read_states`] with Float32 states among them.
+    #[inline(never)]
+    fn read_states_any(&self, x: &mut [f64]) {
+        for row in self.table.states() {
+            let vr = self.table.info().variables[row.state].value_reference;
+            for k in 0..row.size {
+                x[row.offset + k] = self.float(vr, k);
+            }
+        }
+    }
+
+    /// Stores the continuous states `x`, in the table's state-vector
+    /// layout (the default [`Model::set_continuous_states`]); a Float32
+    /// state is rounded to its type.
+    #[inline]
+    pub fn write_states(&mut self, x: &[f64]) {
+        if self.table.states_are_float64() {
+            for (&x, &i) in x.iter().zip(self.table.state_values()) {
+                self.kinds[i] = Held::Float64;
+                self.reals[i] = x;
+            }
+        } else {
+            self.write_states_any(x);
+        }
+    }
+
+    /// [`Values::write_states`] with Float32 states among them.
+    #[inline(never)]
+    fn write_states_any(&mut self, x: &[f64]) {
+        let Values {
+            table,
+            kinds,
+            reals,
+            others,
+            ..
+        } = self;
+        for row in table.states() {
+            let v = &table.info().variables[row.state];
+            for k in 0..row.size {
+                let i = v.value_reference as usize + k;
+                if v.scalar_type == ScalarType::Float32 {
+                    kinds[i] = Held::Other;
+                    others[i] = Some(Value::Float32(x[row.offset + k] as f32));
+                } else {
+                    kinds[i] = Held::Float64;
+                    reals[i] = x[row.offset + k];
+                }
+            }
+        }
+    }
+
     /// The table the values are of.
     #[inline]
     pub fn table(&self) -> &ModelTable {
@@ -439,7 +503,7 @@ impl Values {
             time: 0.0,
             next_event_time: None,
             indicators: vec![0.0; table.info().event_indicator_count()],
-            scratch: Scratch::default(),
+            scratch: None,
         };
         for v in &table.info().variables {
             if let Some(start) = &v.start {

@@ -56,6 +56,11 @@ pub struct ModelTable {
     states: Vec<StateRow>,
     /// The number of values in the state vector.
     state_count: usize,
+    /// Per element of the state vector, the value reference (the store's
+    /// index) it is kept at.
+    state_values: Vec<usize>,
+    /// Whether every continuous state is a Float64 (the store's fast path).
+    states_float64: bool,
 }
 
 impl ModelTable {
@@ -108,8 +113,20 @@ impl ModelTable {
                     derivative.map(|o| o + element);
             }
         }
+        let mut state_values = vec![0; offset];
+        for s in &states {
+            let vr = info.variables[s.state].value_reference as usize;
+            for k in 0..s.size {
+                state_values[s.offset + k] = vr + k;
+            }
+        }
+        let states_float64 = states
+            .iter()
+            .all(|s| info.variables[s.state].scalar_type == ScalarType::Float64);
         let guid = info.guid();
         ModelTable {
+            state_values,
+            states_float64,
             info,
             guid,
             index,
@@ -128,6 +145,19 @@ impl ModelTable {
     /// The number of values in the state vector (every state at its largest size).
     pub fn state_count(&self) -> usize {
         self.state_count
+    }
+
+    /// Per element of the state vector, the value reference it is kept at
+    /// in the store.
+    #[inline]
+    pub fn state_values(&self) -> &[usize] {
+        &self.state_values
+    }
+
+    /// Whether every continuous state is a Float64.
+    #[inline]
+    pub fn states_are_float64(&self) -> bool {
+        self.states_float64
     }
 
     /// The nominal value of every continuous state as the model description

@@ -981,16 +981,23 @@ impl<M: Model> Instance<M> {
     }
 
     /// Checks a state-vector argument of `n` values against the table.
+    #[inline]
     fn state_vector(&self, function: Function, n: usize) -> Result<(), Status> {
-        let count = self.table.state_count();
-        if n == count {
+        if n == self.table.state_count() {
             Ok(())
         } else {
-            Err(self.refuse(
-                function,
-                &format!("nx = {n}: the model has {count} continuous states"),
-            ))
+            Err(self.wrong_state_count(function, n))
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn wrong_state_count(&self, function: Function, n: usize) -> Status {
+        let count = self.table.state_count();
+        self.refuse(
+            function,
+            &format!("nx = {n}: the model has {count} continuous states"),
+        )
     }
 
     /// The model, built when needed, for a Model Exchange call that reads
