@@ -98,8 +98,9 @@ pub fn advance<M: Model>(
         }
     };
     if let Some(dt) = dt {
-        let n = h / dt;
-        if n > MAX_INTERNAL_STEPS {
+        // h > MAX·Δ rather than h / Δ > MAX: no division on every step.
+        if h > MAX_INTERNAL_STEPS * dt {
+            let n = h / dt;
             return Err(StepError::Refused(format!(
                 "a communication step of {h} s is {n:.3e} internal steps of {dt} s, more than {MAX_INTERNAL_STEPS:e}: take shorter communication steps"
             )));

@@ -288,11 +288,7 @@ pub trait Model: Sized + Send + Clone + 'static {
 /// [`Model::compute_real`] of a value the store does not hold: through
 /// [`Model::compute`] (kept out of line, so the store's path stays small).
 #[inline(never)]
-fn computed_real<M: Model>(
-    model: &M,
-    (vr, k): Element,
-    values: &Values,
-) -> Result<f64, String> {
+fn computed_real<M: Model>(model: &M, (vr, k): Element, values: &Values) -> Result<f64, String> {
     match model.compute((vr, k), values)? {
         Value::Float64(x) => Ok(x),
         other => Err(format!(

@@ -22,7 +22,6 @@ mod timer;
 use std::ffi::c_int;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use fmu_tests::{Instance, Library, Model, CO_SIMULATION, MODEL_EXCHANGE, OK};
 
@@ -109,11 +108,11 @@ fn attribute<'a>(text: &'a str, key: &str) -> Option<&'a str> {
     Some(&text[start..end])
 }
 
-fn ns(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e9
+fn ns(seconds: f64) -> f64 {
+    seconds * 1e9
 }
 
-fn row(model: &str, call: &str, c: Duration, rust: Duration) {
+fn row(model: &str, call: &str, c: f64, rust: f64) {
     println!(
         "{model:<13} {call:<46} {:>9.1} {:>9.1} {:>7.2}",
         ns(c),
@@ -124,19 +123,14 @@ fn row(model: &str, call: &str, c: Duration, rust: Duration) {
 
 /// Co-Simulation: fmi2DoStep of `h` from an initialized instance (no stop
 /// time, the `parameters` set), then fmi2GetReal of `outputs`.
-fn co_simulation(
-    fmu: &Fmu,
-    h: f64,
-    parameters: &[(&str, f64)],
-    outputs: &[&str],
-) -> (Duration, Duration) {
+fn co_simulation(fmu: &Fmu, h: f64, parameters: &[(&str, f64)], outputs: &[&str]) -> (f64, f64) {
     let (inst, _log) = fmu.instance(CO_SIMULATION);
     for (name, value) in parameters {
         assert_eq!(inst.set_real(&[fmu.vr(name)], &[*value]), OK);
     }
     assert_eq!(inst.initialize(), OK);
     let mut t = 0.0;
-    let step = timer::time_per_call(|| {
+    let step = timer::seconds_per_call(|| {
         // SAFETY: a live instance.
         let s = unsafe { (inst.api().fmi2DoStep)(inst.c, t, h, 1) };
         assert_eq!(s, OK);
@@ -144,7 +138,7 @@ fn co_simulation(
     });
     let vrs: Vec<u32> = outputs.iter().map(|n| fmu.vr(n)).collect();
     let mut out = vec![0.0; vrs.len()];
-    let get = timer::time_per_call(|| {
+    let get = timer::seconds_per_call(|| {
         // SAFETY: arrays of their sizes.
         let s =
             unsafe { (inst.api().fmi2GetReal)(inst.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
@@ -155,13 +149,13 @@ fn co_simulation(
 
 /// Model Exchange: fmi2SetTime, fmi2SetContinuousStates of `x`,
 /// fmi2GetDerivatives (and fmi2GetEventIndicators of `nz`).
-fn model_exchange(fmu: &Fmu, x: &[f64], nz: usize) -> Duration {
+fn model_exchange(fmu: &Fmu, x: &[f64], nz: usize) -> f64 {
     let (inst, _log) = fmu.instance(MODEL_EXCHANGE);
     assert_eq!(inst.initialize_me(), OK);
     let mut dx = vec![0.0; x.len()];
     let mut z = vec![0.0; nz];
     let mut t = 0.0;
-    timer::time_per_call(|| {
+    timer::seconds_per_call(|| {
         t += 1e-3;
         // SAFETY: arrays of their sizes.
         unsafe {
@@ -186,7 +180,7 @@ fn model_exchange(fmu: &Fmu, x: &[f64], nz: usize) -> Duration {
 }
 
 /// Feedthrough: fmi2SetReal of the continuous input, fmi2GetReal of its output.
-fn feedthrough(fmu: &Fmu) -> Duration {
+fn feedthrough(fmu: &Fmu) -> f64 {
     let (inst, _log) = fmu.instance(CO_SIMULATION);
     assert_eq!(inst.initialize(), OK);
     let (input, output) = (
@@ -195,7 +189,7 @@ fn feedthrough(fmu: &Fmu) -> Duration {
     );
     let mut u = 0.0;
     let mut y = [0.0];
-    timer::time_per_call(|| {
+    timer::seconds_per_call(|| {
         u += 1.0;
         // SAFETY: arrays of their sizes.
         unsafe {
