@@ -319,10 +319,9 @@ impl<M: Model, S: Mode> Snapshot<M, S> {
             model_state.push(r.f64()?);
         }
         if r.at != body.len() {
-            return Err(format!(
-                "{} unexpected bytes after the state",
-                body.len() - r.at
-            ));
+            let n = body.len() - r.at;
+            let bytes = if n == 1 { "byte" } else { "bytes" };
+            return Err(format!("{n} unexpected {bytes} after the state"));
         }
         let model = match has_model {
             0 if len == 0 => None,
@@ -683,6 +682,9 @@ mod tests {
             refused(&resealed(extra)),
             "3 unexpected bytes after the state"
         );
+        let mut one = bytes[..bytes.len() - 4].to_vec();
+        one.extend_from_slice(&[0; 1 + 4]);
+        assert_eq!(refused(&resealed(one)), "1 unexpected byte after the state");
         let e = Snap::deserialize(&table, &bytes, Interface::ModelExchange, None, None)
             .err()
             .expect("refused");
