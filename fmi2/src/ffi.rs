@@ -520,7 +520,7 @@ pub unsafe fn get_real<M: Model>(
     value: *mut f64,
 ) -> c_int {
     get_values::<M, f64>(c, Function::GetReal, vr, n, value, |i, v, o| {
-        i.get_real(v, o)
+        i.get_entered(Function::GetReal, v, o)
     })
 }
 
@@ -535,7 +535,7 @@ pub unsafe fn get_integer<M: Model>(
     value: *mut c_int,
 ) -> c_int {
     get_values::<M, c_int>(c, Function::GetInteger, vr, n, value, |i, v, o| {
-        i.get_integer(v, o)
+        i.get_entered(Function::GetInteger, v, o)
     })
 }
 
@@ -1098,7 +1098,7 @@ pub unsafe fn set_continuous_states<M: Model>(c: Component, x: *const f64, nx: u
             return s;
         }
         match input_slice(x, nx) {
-            Some(x) => inst.set_continuous_states(x),
+            Some(x) => inst.set_continuous_states_entered(x),
             None => inst.refuse(F, &format!("x is NULL with nx = {nx}")),
         }
     })
@@ -1132,7 +1132,7 @@ unsafe fn get_vector<M: Model>(
 /// `dx` points to `nx` writable values when nx > 0.
 pub unsafe fn get_derivatives<M: Model>(c: Component, dx: *mut f64, nx: usize) -> c_int {
     get_vector::<M>(c, Function::GetDerivatives, dx, nx, |i, o| {
-        i.get_derivatives(o)
+        i.get_derivatives_entered(o)
     })
 }
 

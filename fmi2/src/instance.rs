@@ -547,9 +547,21 @@ impl<M: Model> Instance<M> {
         vrs: &[ValueReference],
         out: &mut [T],
     ) -> Status {
-        if let Err(s) = self.enter(function) {
-            return s;
+        match self.enter(function) {
+            Ok(()) => self.get_entered(function, vrs, out),
+            Err(s) => s,
         }
+    }
+
+    /// [`Instance::get`] once the calling sequence has allowed `function`
+    /// (the C entry point checks it before its arguments).
+    #[inline]
+    pub(crate) fn get_entered<T: Fmi2Type>(
+        &mut self,
+        function: Function,
+        vrs: &[ValueReference],
+        out: &mut [T],
+    ) -> Status {
         for (out, &vr) in out.iter_mut().zip(vrs) {
             let slot = match self.slot(function, vr, T::TYPE) {
                 Ok(s) => s,
@@ -1106,10 +1118,17 @@ impl<M: Model> Instance<M> {
 
     /// fmi2SetContinuousStates: nx values, all finite.
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        const F: Function = Function::SetContinuousStates;
-        if let Err(s) = self.enter(F) {
-            return s;
+        match self.enter(Function::SetContinuousStates) {
+            Ok(()) => self.set_continuous_states_entered(x),
+            Err(s) => s,
         }
+    }
+
+    /// [`Instance::set_continuous_states`] once the calling sequence has
+    /// allowed it (the C entry point checks it before its arguments).
+    #[inline]
+    pub(crate) fn set_continuous_states_entered(&mut self, x: &[f64]) -> Status {
+        const F: Function = Function::SetContinuousStates;
         if let Err(s) = self.state_vector(F, x.len()) {
             return s;
         }
@@ -1142,8 +1161,18 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetDerivatives: with the current inputs.
     pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        match self.enter(Function::GetDerivatives) {
+            Ok(()) => self.get_derivatives_entered(out),
+            Err(s) => s,
+        }
+    }
+
+    /// [`Instance::get_derivatives`] once the calling sequence has allowed
+    /// it (the C entry point checks it before its arguments).
+    #[inline]
+    pub(crate) fn get_derivatives_entered(&mut self, out: &mut [f64]) -> Status {
         const F: Function = Function::GetDerivatives;
-        if let Err(s) = self.enter(F).and_then(|_| self.state_vector(F, out.len())) {
+        if let Err(s) = self.state_vector(F, out.len()) {
             return s;
         }
         if self.core.model.is_none() && self.core.state == State::Error {

@@ -5,7 +5,8 @@
 //! (fmi2GetReal), and Model Exchange's right-hand side (fmi2SetTime,
 //! fmi2SetContinuousStates, fmi2GetDerivatives, and fmi2GetEventIndicators
 //! for a model with events); Feedthrough's set and get of an input and its
-//! output. Prints the ratio ours / C (the goal: ≤ 1.2).
+//! output. Prints the ratio ours / C (the goal: ≤ 1.2), each cost the least
+//! of three rounds measured in turn.
 //!
 //! The originals are not part of the repository: build them from source
 //! (modelica/Reference-FMUs, `cmake -DFMI_VERSION=2`, see
@@ -112,13 +113,21 @@ fn ns(seconds: f64) -> f64 {
     seconds * 1e9
 }
 
-fn row(model: &str, call: &str, c: f64, rust: f64) {
-    println!(
-        "{model:<13} {call:<46} {:>9.1} {:>9.1} {:>7.2}",
-        ns(c),
-        ns(rust),
-        ns(rust) / ns(c)
-    );
+/// One line of the table: which call, its cost in C and in Rust (s).
+struct Row {
+    model: &'static str,
+    call: &'static str,
+    c: f64,
+    rust: f64,
+}
+
+fn row(rows: &mut Vec<Row>, model: &'static str, call: &'static str, c: f64, rust: f64) {
+    rows.push(Row {
+        model,
+        call,
+        c,
+        rust,
+    });
 }
 
 /// Co-Simulation: fmi2DoStep of `h` from an initialized instance (no stop
@@ -210,20 +219,60 @@ fn main() {
     };
     let dir = std::env::temp_dir().join(format!("reference-fmus-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // The table three times, C and Rust in turn; each cell the least of
+    // its three medians (the run least disturbed by the machine's other work).
+    let mut best: Vec<Row> = Vec::new();
+    for _ in 0..ROUNDS {
+        let mut rows = Vec::new();
+        measure(&folder, &dir, &mut rows);
+        if best.is_empty() {
+            best = rows;
+        } else {
+            for (b, r) in best.iter_mut().zip(rows) {
+                b.c = b.c.min(r.c);
+                b.rust = b.rust.min(r.rust);
+            }
+        }
+    }
     println!(
         "{:<13} {:<46} {:>9} {:>9} {:>7}",
         "model", "call (per call)", "C (ns)", "Rust (ns)", "ratio"
     );
-    let pair = |model: &Model, id: &str| (original(&folder, model, id, &dir), ours(model));
+    for r in &best {
+        println!(
+            "{:<13} {:<46} {:>9.1} {:>9.1} {:>7.2}",
+            r.model,
+            r.call,
+            ns(r.c),
+            ns(r.rust),
+            r.rust / r.c
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// How many times the table is measured.
+const ROUNDS: usize = 3;
+
+/// Every row of the table, measured once.
+fn measure(folder: &Path, dir: &Path, rows: &mut Vec<Row>) {
+    let pair = |model: &Model, id: &str| (original(folder, model, id, dir), ours(model));
     let (c, rust) = pair(&fmu_tests::DAHLQUIST, "Dahlquist");
     // k = 1e-6: x decays slowly, and no run reaches subnormal numbers
     // (whose arithmetic is slow in C and Rust alike).
     let slow = [("k", 1e-6)];
     let (cs_c, get_c) = co_simulation(&c, 0.1, &slow, &["x"]);
     let (cs_r, get_r) = co_simulation(&rust, 0.1, &slow, &["x"]);
-    row("Dahlquist", "fmi2DoStep(0.1): 1 Euler step", cs_c, cs_r);
-    row("Dahlquist", "fmi2GetReal(x)", get_c, get_r);
     row(
+        rows,
+        "Dahlquist",
+        "fmi2DoStep(0.1): 1 Euler step",
+        cs_c,
+        cs_r,
+    );
+    row(rows, "Dahlquist", "fmi2GetReal(x)", get_c, get_r);
+    row(
+        rows,
         "Dahlquist",
         "ME: SetTime, SetContinuousStates, GetDerivatives",
         model_exchange(&c, &[0.5], 0),
@@ -232,9 +281,16 @@ fn main() {
     let (c, rust) = pair(&fmu_tests::VAN_DER_POL, "VanDerPol");
     let (cs_c, get_c) = co_simulation(&c, 0.01, &[], &["x0", "x1"]);
     let (cs_r, get_r) = co_simulation(&rust, 0.01, &[], &["x0", "x1"]);
-    row("VanDerPol", "fmi2DoStep(0.01): 1 Euler step", cs_c, cs_r);
-    row("VanDerPol", "fmi2GetReal(x0, x1)", get_c, get_r);
     row(
+        rows,
+        "VanDerPol",
+        "fmi2DoStep(0.01): 1 Euler step",
+        cs_c,
+        cs_r,
+    );
+    row(rows, "VanDerPol", "fmi2GetReal(x0, x1)", get_c, get_r);
+    row(
+        rows,
         "VanDerPol",
         "ME: SetTime, SetContinuousStates, GetDerivatives",
         model_exchange(&c, &[2.0, 0.1], 0),
@@ -244,13 +300,15 @@ fn main() {
     let (cs_c, get_c) = co_simulation(&c, 0.01, &[], &["h", "v"]);
     let (cs_r, get_r) = co_simulation(&rust, 0.01, &[], &["h", "v"]);
     row(
+        rows,
         "BouncingBall",
         "fmi2DoStep(0.01): 10 Euler steps, indicators",
         cs_c,
         cs_r,
     );
-    row("BouncingBall", "fmi2GetReal(h, v)", get_c, get_r);
+    row(rows, "BouncingBall", "fmi2GetReal(h, v)", get_c, get_r);
     row(
+        rows,
         "BouncingBall",
         "ME: ... GetDerivatives, GetEventIndicators",
         model_exchange(&c, &[0.5, -1.0], 1),
@@ -258,10 +316,10 @@ fn main() {
     );
     let (c, rust) = pair(&fmu_tests::FEEDTHROUGH, "Feedthrough");
     row(
+        rows,
         "Feedthrough",
         "fmi2SetReal(input), fmi2GetReal(output)",
         feedthrough(&c),
         feedthrough(&rust),
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
