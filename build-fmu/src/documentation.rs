@@ -129,9 +129,18 @@ then has exactly as many continuous states as the configured model (<code>fmi3Ge
         Some(h) => format!(
             "Co-Simulation integrates the model with forward Euler at a fixed internal step of {h} s (the last step of \
 a communication step shortened to end on it), meets time events exactly, and handles a state event at the \
-internal step where an event indicator changes sign; events are handled inside the step (no Event Mode, no early \
-return). A model that asks to terminate ends the step there: FMI 2.0 returns fmi2Discard with \
-<code>fmi2Terminated</code> true, FMI 3.0 <code>terminateSimulation</code>."
+internal step where an event indicator changes sign; events are handled inside the step. A model that asks to \
+terminate ends the step there: FMI 2.0 returns fmi2Discard with <code>fmi2Terminated</code> true, FMI 3.0 \
+<code>terminateSimulation</code>.{}",
+            if info.capabilities.event_mode && info.capabilities.early_return {
+                " In FMI 3.0 a master may ask for more: with <code>eventModeUsed</code> an event where the step ends \
+(at the communication point, or at any event when it may return early) is left to its Event Mode \
+(<code>eventHandlingNeeded</code>); with <code>earlyReturnAllowed</code> the step returns at the first event \
+(<code>earlyReturn</code>, <code>lastSuccessfulTime</code> the event's time); its intermediate-update callback is \
+called after each internal step, and may ask the step to return early."
+            } else {
+                ""
+            }
         ),
         None => "Co-Simulation takes the model's own step (no Event Mode, no early return, no intermediate update).".to_owned(),
     };

@@ -3,12 +3,17 @@
 //! Reference-FMUs' Co-Simulation does), with the model's events handled
 //! inside the step.
 //!
-//! Within a communication step from t₀ to t₀ + h the internal steps end at
-//! t₀ + i·Δ (Δ = [`ModelInfo::fixed_internal_step`](crate::ModelInfo)), at
+//! Within a communication step from t₀ to t₀ + h the internal steps end on
+//! a grid of Δ = [`ModelInfo::fixed_internal_step`](crate::ModelInfo), at
 //! the communication point (a last, shorter step when h is not a multiple
 //! of Δ) and at the next time event, which is met exactly (the
-//! Reference-FMUs meet it at the first internal step past it). After each
-//! internal step:
+//! Reference-FMUs meet it at the first internal step past it). Where an
+//! event can happen, the grid is the experiment's: t_start + n·Δ
+//! ([`StepControl::grid_origin`](crate::StepControl), the Reference-FMUs'
+//! startTime + nSteps·Δ) when t₀ is on it, else t₀ + i·Δ (so that a step
+//! after an early return goes on where the original's would); a step where
+//! none can counts from t₀ without a division (the same points, but for
+//! the last bit of the internal times). After each internal step:
 //! - a time event is due when its time is reached;
 //! - a state event happens where an event indicator changed from > 0 to
 //!   ≤ 0 or back since the last step (located at the internal step, not
@@ -19,7 +24,7 @@
 //!
 //! A model that asks to terminate ends the step where it asked.
 
-use crate::model::{Model, Scratch, StepError, StepOutcome, Values};
+use crate::model::{IntermediatePoint, Model, Scratch, StepError, StepOutcome, Values};
 
 /// Two times closer than this (relative to the larger, or absolutely for
 /// times near 0) are the same instant: far above the rounding of t + h by
@@ -50,9 +55,7 @@ pub fn handle_event<M: Model>(model: &mut M, values: &mut Values) -> Result<bool
             return Ok(true);
         }
         if !update.discrete_states_need_update {
-            let mut z = std::mem::take(&mut values.indicators);
-            model.event_indicators(values, &mut z);
-            values.indicators = z;
+            refresh_indicators(model, values);
             return Ok(false);
         }
     }
@@ -60,6 +63,14 @@ pub fn handle_event<M: Model>(model: &mut M, values: &mut Values) -> Result<bool
         "the event iteration at t = {} did not settle after {MAX_EVENT_ITERATIONS} updates",
         values.time
     ))
+}
+
+/// The event indicators taken afresh from the model (after an importer's
+/// Event Mode in Co-Simulation): the next step detects crossings from here.
+pub fn refresh_indicators<M: Model>(model: &M, values: &mut Values) {
+    let mut z = std::mem::take(&mut values.indicators);
+    model.event_indicators(values, &mut z);
+    values.indicators = z;
 }
 
 /// Co-Simulation's start (at fmi2ExitInitializationMode and
@@ -118,7 +129,34 @@ pub fn advance<M: Model>(
     result
 }
 
+/// Where the general loop of a step from `t0` counts its internal steps
+/// from: `(origin, n)` when t0 is the grid point origin + n·Δ, else
+/// `(t0, 0)`.
+fn grid_base(t0: f64, dt: f64, origin: f64) -> (f64, u64) {
+    let n = ((t0 - origin) / dt).round();
+    if n >= 0.0 && same_instant(origin + n * dt, t0) {
+        (origin, n as u64)
+    } else {
+        (t0, 0)
+    }
+}
+
 /// The internal steps of [`advance`], with its buffers.
+///
+/// How the importer runs the step ([`Values::control`]) decides what an
+/// event does (FMI 3.0 sections 4.2.1 and 4.2.2, with the Reference-FMUs'
+/// reading of them):
+/// - without `eventModeUsed` it is handled here ([`handle_event`]);
+/// - with `eventModeUsed`, an event where the step ends (at the
+///   communication point, or anywhere when the step may return early) is
+///   left to the importer's Event Mode (`event_handling_needed`); one
+///   inside a step that may not return early is handled here;
+/// - with `earlyReturnAllowed` the step ends at the first event (time
+///   event, state event) after its start;
+/// - the intermediate-update callback is called after each internal step,
+///   and an early return it asks for (with `earlyReturnAllowed`) ends the
+///   step at the time asked, the internal step shortened to it, or at once
+///   when that time has passed.
 fn steps<M: Model>(
     model: &mut M,
     values: &mut Values,
@@ -129,18 +167,37 @@ fn steps<M: Model>(
 ) -> Result<StepOutcome, StepError> {
     let Scratch { x, dx, z } = scratch;
     let (nx, nz) = (x.len(), z.len());
-    if let (Some(dt), 0, None) = (dt, nz, values.next_event_time) {
-        // No event can happen in this step.
+    if let (Some(dt), 0, None, None) = (
+        dt,
+        nz,
+        values.next_event_time,
+        &values.control.intermediate_update,
+    ) {
+        // No event can happen in this step, and nobody asks to return early.
         return euler(model, values, x, dx, t0, t_end, dt);
     }
-    let mut grid = 0u64;
+    let (base, mut grid) = match dt {
+        Some(dt) => grid_base(t0, dt, values.control.grid_origin),
+        None => (t0, 0),
+    };
+    let event_mode = values.control.event_mode_used;
+    let early = values.control.early_return_allowed;
+    let update = values.control.intermediate_update.clone();
+    // Where the step ends: the communication point, or an earlier time the
+    // importer asked for through the intermediate update.
+    let mut end = t_end;
     loop {
         let t = values.time;
-        // A time event due now.
+        let at_end = same_instant(t, end) || t > end;
+        // A time event due now (one due at the step's start the importer
+        // should have handled in Event Mode; it is handled here).
         if values
             .next_event_time
             .is_some_and(|te| te <= t || same_instant(te, t))
         {
+            if event_mode && t > t0 && (early || at_end) {
+                return Ok(left_to_importer(values, t, t_end));
+            }
             if handle_event(model, values).map_err(StepError::Failed)? {
                 return Ok(terminated(t));
             }
@@ -150,18 +207,21 @@ fn steps<M: Model>(
                     values.next_event_time
                 )));
             }
+            if early && t > t0 && !at_end {
+                return Ok(returned_early(t));
+            }
         }
-        if same_instant(t, t_end) || t > t_end {
+        if at_end {
             break;
         }
-        // The end of this internal step: the grid, the communication
-        // point, the next time event, whichever comes first.
+        // The end of this internal step: the grid, the end of the step,
+        // the next time event, whichever comes first.
         let (mut next, mut full) = match dt {
-            Some(dt) => (t0 + (grid + 1) as f64 * dt, true),
-            None => (t_end, false),
+            Some(dt) => (base + (grid + 1) as f64 * dt, true),
+            None => (end, false),
         };
-        if next > t_end || same_instant(next, t_end) {
-            (next, full) = (t_end, full && same_instant(next, t_end));
+        if next > end || same_instant(next, end) {
+            (next, full) = (end, full && same_instant(next, end));
         }
         if let Some(te) = values.next_event_time {
             if te < next && !same_instant(te, next) {
@@ -177,7 +237,7 @@ fn steps<M: Model>(
             };
             euler_step(model, values, x, dx, step)?;
         }
-        if full || dt.is_some_and(|dt| same_instant(next, t0 + (grid + 1) as f64 * dt)) {
+        if full || dt.is_some_and(|dt| same_instant(next, base + (grid + 1) as f64 * dt)) {
             grid += 1;
         }
         values.time = next;
@@ -189,18 +249,67 @@ fn steps<M: Model>(
                 .zip(&values.indicators)
                 .any(|(&z, &pre)| (pre <= 0.0 && z > 0.0) || (pre > 0.0 && z <= 0.0));
             values.indicators.copy_from_slice(z);
-            if crossed && handle_event(model, values).map_err(StepError::Failed)? {
-                return Ok(terminated(next));
+            if crossed {
+                if event_mode && (early || same_instant(next, end) || next > end) {
+                    return Ok(left_to_importer(values, next, t_end));
+                }
+                if handle_event(model, values).map_err(StepError::Failed)? {
+                    return Ok(terminated(next));
+                }
+                if early && !same_instant(next, t_end) {
+                    return Ok(returned_early(next));
+                }
+            }
+        }
+        if let Some(update) = &update {
+            let asked = update(IntermediatePoint {
+                time: next,
+                can_return_early: early,
+            });
+            if let (Some(at), true) = (asked, early) {
+                if (at <= next || same_instant(at, next)) && !same_instant(next, t_end) {
+                    return Ok(returned_early(next));
+                }
+                if at > next && at < end {
+                    end = at;
+                }
             }
         }
     }
-    values.time = t_end;
-    Ok(StepOutcome::OK)
+    if same_instant(end, t_end) {
+        values.time = t_end;
+        Ok(StepOutcome::OK)
+    } else {
+        values.time = end;
+        Ok(returned_early(end))
+    }
+}
+
+/// A step that ends at `t` with an event the importer handles in Event
+/// Mode (early, when `t` is before the step's end `t_end`).
+fn left_to_importer(values: &mut Values, t: f64, t_end: f64) -> StepOutcome {
+    let early = !same_instant(t, t_end);
+    values.time = if early { t } else { t_end };
+    StepOutcome {
+        event_handling_needed: true,
+        returned_early_at: early.then_some(t),
+        ..StepOutcome::OK
+    }
+}
+
+/// A step that ended early at `t`.
+fn returned_early(t: f64) -> StepOutcome {
+    StepOutcome {
+        returned_early_at: Some(t),
+        ..StepOutcome::OK
+    }
 }
 
 /// [`steps`] where no event can happen (no event indicators, no time event
-/// due): the same internal steps on the same grid, with nothing else to
-/// check between them.
+/// due, no intermediate update): the same internal steps, counted from t0
+/// (the same points as the general loop's up to the last bit of the
+/// internal times, which only a model whose derivatives depend on time
+/// could see), with nothing else to check between them.
 fn euler<M: Model>(
     model: &mut M,
     values: &mut Values,
@@ -257,8 +366,8 @@ fn euler_step<M: Model>(
 
 fn terminated(t: f64) -> StepOutcome {
     StepOutcome {
-        warning: None,
         terminated_at: Some(t),
+        ..StepOutcome::OK
     }
 }
 
@@ -356,6 +465,200 @@ mod tests {
                 "the derivative of state 0 is -inf at t = 0: the model cannot be integrated on"
             ),
             other => panic!("{:?}", other.map(|_| ())),
+        }
+    }
+
+    /// A falling level, x' = −1 from 1 with Δ = 0.125 (exact in binary),
+    /// reset to 1 where it reaches 0 (its event indicator), at t = 1 and 2:
+    /// Event Mode, early return and the intermediate update (FMI 3.0
+    /// sections 4.2.1 and 4.2.2) on exact numbers.
+    mod co_simulation_modes {
+        use super::super::*;
+        use crate::model::{Context, EventUpdate, StepControl};
+        use crate::variables::{ModelInfo, Variable};
+        use std::sync::{Arc, Mutex};
+
+        crate::variables! {
+            /// x' = −1, reset to 1 at x ≤ 0.
+            enum Level {
+                X => Variable::output("x", "").start(1.0),
+                DerX => Variable::local("der(x)", "").derivative_of(Level::X.vr()),
+            }
+        }
+
+        #[derive(Clone)]
+        struct Fall;
+
+        impl Model for Fall {
+            crate::table_cell!();
+
+            fn build_info() -> ModelInfo {
+                let mut info =
+                    ModelInfo::new("IntegrateFall", Level::rows()).fixed_internal_step(0.125);
+                info.event_indicators = vec![Level::X.vr()];
+                info
+            }
+
+            fn build(_: &Values, _: &Context) -> Result<Self, String> {
+                Ok(Fall)
+            }
+
+            fn derivatives(&self, _: &Values, dx: &mut [f64]) {
+                dx[0] = -1.0;
+            }
+
+            fn event_indicators(&self, v: &Values, z: &mut [f64]) {
+                z[0] = v.real(Level::X.vr());
+            }
+
+            fn update_discrete_states(&mut self, v: &mut Values) -> Result<EventUpdate, String> {
+                if v.real(Level::X.vr()) <= 0.0 {
+                    v.store_real(Level::X.vr(), 1.0);
+                }
+                Ok(EventUpdate::default())
+            }
+        }
+
+        fn start(control: StepControl) -> Values {
+            let mut values = Values::defaults(&Fall::table());
+            values.control = control;
+            refresh_indicators(&Fall, &mut values);
+            values
+        }
+
+        fn x(values: &Values) -> f64 {
+            values.real(Level::X.vr())
+        }
+
+        const EVENT_MODE: StepControl = StepControl {
+            event_mode_used: true,
+            early_return_allowed: false,
+            intermediate_update: None,
+            grid_origin: 0.0,
+        };
+        const EARLY_RETURN: StepControl = StepControl {
+            event_mode_used: false,
+            early_return_allowed: true,
+            intermediate_update: None,
+            grid_origin: 0.0,
+        };
+
+        #[test]
+        fn without_event_mode_or_early_return_the_event_is_handled_inside() {
+            let mut values = start(StepControl::default());
+            assert_eq!(advance(&mut Fall, &mut values, 1.5), Ok(StepOutcome::OK));
+            // Reset at t = 1, then four steps of 0.125.
+            assert_eq!((values.time, x(&values)), (1.5, 0.5));
+        }
+
+        #[test]
+        fn with_event_mode_an_event_where_the_step_ends_is_left_to_the_importer() {
+            let mut values = start(EVENT_MODE);
+            let outcome = advance(&mut Fall, &mut values, 1.0).expect("a step");
+            assert!(outcome.event_handling_needed && outcome.returned_early_at.is_none());
+            // Not reset: the importer's Event Mode does it.
+            assert_eq!((values.time, x(&values)), (1.0, 0.0));
+            // Inside a step that may not return early: handled there.
+            let mut values = start(EVENT_MODE);
+            assert_eq!(advance(&mut Fall, &mut values, 1.5), Ok(StepOutcome::OK));
+            assert_eq!((values.time, x(&values)), (1.5, 0.5));
+        }
+
+        #[test]
+        fn with_early_return_the_step_ends_at_the_first_event() {
+            let mut values = start(EARLY_RETURN);
+            let outcome = advance(&mut Fall, &mut values, 1.5).expect("a step");
+            assert_eq!(outcome.returned_early_at, Some(1.0));
+            assert!(!outcome.event_handling_needed);
+            // Handled inside: reset.
+            assert_eq!((values.time, x(&values)), (1.0, 1.0));
+            // Both: returned early, and the event left to the importer.
+            let mut values = start(StepControl {
+                event_mode_used: true,
+                ..EARLY_RETURN
+            });
+            let outcome = advance(&mut Fall, &mut values, 1.5).expect("a step");
+            assert_eq!(outcome.returned_early_at, Some(1.0));
+            assert!(outcome.event_handling_needed);
+            assert_eq!((values.time, x(&values)), (1.0, 0.0));
+        }
+
+        #[test]
+        fn a_time_event_inside_the_step_is_an_early_return_too() {
+            let mut values = start(EARLY_RETURN);
+            values.next_event_time = Some(0.3);
+            let outcome = advance(&mut Fall, &mut values, 0.5).expect("a step");
+            // Met exactly: two steps of Δ and one of 0.05.
+            assert_eq!(outcome.returned_early_at, Some(0.3));
+            assert_eq!((values.time, values.next_event_time), (0.3, None));
+            assert_eq!(x(&values), 1.0 - 0.125 - 0.125 - (0.3 - 0.25));
+            // Left to the importer with Event Mode: still due.
+            let mut values = start(StepControl {
+                event_mode_used: true,
+                ..EARLY_RETURN
+            });
+            values.next_event_time = Some(0.3);
+            let outcome = advance(&mut Fall, &mut values, 0.5).expect("a step");
+            assert!(outcome.event_handling_needed);
+            assert_eq!((values.time, values.next_event_time), (0.3, Some(0.3)));
+        }
+
+        #[test]
+        fn the_intermediate_update_follows_each_internal_step_and_may_end_the_step() {
+            let seen = Arc::new(Mutex::new(Vec::new()));
+            let log = Arc::clone(&seen);
+            let mut values = start(StepControl {
+                intermediate_update: Some(Arc::new(move |p: IntermediatePoint| {
+                    log.lock().unwrap().push((p.time, p.can_return_early));
+                    Some(0.3)
+                })),
+                ..EARLY_RETURN
+            });
+            let outcome = advance(&mut Fall, &mut values, 0.5).expect("a step");
+            // Asked for 0.3 after the first step: the step computes up to it.
+            assert_eq!(outcome.returned_early_at, Some(0.3));
+            assert_eq!(
+                *seen.lock().unwrap(),
+                [(0.125, true), (0.25, true), (0.3, true)]
+            );
+            assert_eq!(values.time, 0.3);
+            // Without earlyReturnAllowed the request is not one.
+            seen.lock().unwrap().clear();
+            let log = Arc::clone(&seen);
+            let mut values = start(StepControl {
+                intermediate_update: Some(Arc::new(move |p: IntermediatePoint| {
+                    log.lock().unwrap().push((p.time, p.can_return_early));
+                    Some(0.3)
+                })),
+                ..StepControl::default()
+            });
+            assert_eq!(advance(&mut Fall, &mut values, 0.5), Ok(StepOutcome::OK));
+            assert_eq!(
+                *seen.lock().unwrap(),
+                [(0.125, false), (0.25, false), (0.375, false), (0.5, false)]
+            );
+        }
+
+        #[test]
+        fn a_step_that_starts_on_the_experiments_grid_keeps_to_it() {
+            // From 0.3 (off the grid of 0.125) the internal steps end at
+            // 0.425, 0.55; from 0.375 (on it) at 0.5, 0.625.
+            let seen = Arc::new(Mutex::new(Vec::new()));
+            let log = Arc::clone(&seen);
+            let control = StepControl {
+                intermediate_update: Some(Arc::new(move |p: IntermediatePoint| {
+                    log.lock().unwrap().push(p.time);
+                    None
+                })),
+                ..StepControl::default()
+            };
+            let mut values = start(control.clone());
+            values.time = 0.3;
+            advance(&mut Fall, &mut values, 0.25).expect("a step");
+            let mut values = start(control);
+            values.time = 0.375;
+            advance(&mut Fall, &mut values, 0.25).expect("a step");
+            assert_eq!(*seen.lock().unwrap(), [0.425, 0.55, 0.5, 0.625]);
         }
     }
 }

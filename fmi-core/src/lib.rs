@@ -30,7 +30,10 @@ pub mod variables;
 pub use fmu_states::FmuStates;
 pub use interface::Interface;
 pub use logging::{escape_html, Category, LogFilter, LogSink, LOG_CATEGORIES};
-pub use model::{type_name, Context, Element, EventUpdate, Model, StepError, StepOutcome, Values};
+pub use model::{
+    type_name, Context, Element, EventUpdate, IntermediatePoint, IntermediateUpdate, Model,
+    StepControl, StepError, StepOutcome, Values,
+};
 pub use snapshot::{Mode, Snapshot};
 pub use status::Status;
 pub use table::{ModelTable, Slot, StateRow, TableCell};

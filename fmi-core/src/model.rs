@@ -41,6 +41,13 @@ pub struct StepOutcome {
     /// step's end): the step ends there (FMI 2.0: fmi2Discard with
     /// fmi2Terminated; FMI 3.0: terminateSimulation).
     pub terminated_at: Option<f64>,
+    /// The step ended before its end at this time (FMI 3.0 early return,
+    /// only when [`StepControl::early_return_allowed`]).
+    pub returned_early_at: Option<f64>,
+    /// An event happened where the step ended and is left to the importer's
+    /// Event Mode (FMI 3.0 eventHandlingNeeded, only when
+    /// [`StepControl::event_mode_used`]).
+    pub event_handling_needed: bool,
 }
 
 impl StepOutcome {
@@ -48,14 +55,61 @@ impl StepOutcome {
     pub const OK: StepOutcome = StepOutcome {
         warning: None,
         terminated_at: None,
+        returned_early_at: None,
+        event_handling_needed: false,
     };
 
     /// A step taken with a warning.
     pub fn warning(text: String) -> Self {
         StepOutcome {
             warning: Some(text),
-            terminated_at: None,
+            ..StepOutcome::OK
         }
+    }
+}
+
+/// What the intermediate-update callback is told after an internal step:
+/// FMI 3.0's `intermediateUpdateTime` and `canReturnEarly` (the step is
+/// always finished; intermediate variables are neither set nor got).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntermediatePoint {
+    /// The time the internal step reached.
+    pub time: f64,
+    /// The importer may ask the step to return early.
+    pub can_return_early: bool,
+}
+
+/// The importer's intermediate-update callback: `Some(t)` when it asks
+/// the step to return early at `t` (FMI 3.0 `earlyReturnRequested`,
+/// `earlyReturnTime`).
+pub type IntermediateUpdate = Arc<dyn Fn(IntermediatePoint) -> Option<f64> + Send + Sync>;
+
+/// How the importer runs the Co-Simulation step (FMI 3.0's
+/// fmi3InstantiateCoSimulation arguments; FMI 2.0: none of them). The
+/// layer's default step ([`crate::integrate::advance`]) follows it.
+#[derive(Clone, Default)]
+pub struct StepControl {
+    /// `eventModeUsed`: an event where the step ends is left to the
+    /// importer (an event inside a step that may not return early is
+    /// handled inside it, as the Reference-FMUs do).
+    pub event_mode_used: bool,
+    /// `earlyReturnAllowed`: the step returns at the first event.
+    pub early_return_allowed: bool,
+    /// The intermediate-update callback, when the importer gave one.
+    pub intermediate_update: Option<IntermediateUpdate>,
+    /// Where the default step's internal grid starts (the experiment's
+    /// start time; the instance sets it before each step).
+    pub grid_origin: f64,
+}
+
+impl std::fmt::Debug for StepControl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StepControl")
+            .field("event_mode_used", &self.event_mode_used)
+            .field("early_return_allowed", &self.early_return_allowed)
+            .field("intermediate_update", &self.intermediate_update.is_some())
+            .field("grid_origin", &self.grid_origin)
+            .finish()
     }
 }
 
@@ -349,6 +403,9 @@ pub struct Values {
     /// cloned, compared or serialized), boxed so that the step takes it out
     /// and puts it back by one pointer.
     pub(crate) scratch: Option<Box<Scratch>>,
+    /// How the importer runs the Co-Simulation step (not a value: not
+    /// cloned, compared or serialized; the instance sets it).
+    pub control: StepControl,
 }
 
 /// What a value reference of the store holds.
@@ -399,6 +456,7 @@ impl Clone for Values {
             next_event_time: self.next_event_time,
             indicators: self.indicators.clone(),
             scratch: None,
+            control: StepControl::default(),
         }
     }
 
@@ -500,6 +558,7 @@ impl Values {
             next_event_time: None,
             indicators: vec![0.0; table.info().event_indicator_count()],
             scratch: None,
+            control: StepControl::default(),
         };
         for v in &table.info().variables {
             if let Some(start) = &v.start {

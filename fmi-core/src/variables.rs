@@ -950,6 +950,17 @@ pub struct Capabilities {
     /// A `<ModelExchange>` interface besides `<CoSimulation>` (the table
     /// declares the continuous states and their derivatives).
     pub model_exchange: bool,
+    /// FMI 3.0 `hasEventMode`: Co-Simulation with `eventModeUsed`, the
+    /// model's events handed to the importer's Event Mode (the layer's
+    /// default step serves it; a model with its own step says whether it does).
+    #[serde(default)]
+    pub event_mode: bool,
+    /// FMI 3.0 `mightReturnEarlyFromDoStep`, `providesIntermediateUpdate`
+    /// and `canReturnEarlyAfterIntermediateUpdate`: the step returns early at
+    /// an event when `earlyReturnAllowed`, and calls the intermediate-update
+    /// callback after each internal step (the layer's default step serves them).
+    #[serde(default)]
+    pub early_return: bool,
 }
 
 /// Identity, units, capabilities and the variable table of a model.
@@ -1011,6 +1022,8 @@ impl ModelInfo {
                 serialize_fmu_state: true,
                 directional_derivative: false,
                 model_exchange: true,
+                event_mode: true,
+                early_return: true,
             },
             enumerations: Vec::new(),
             variables,

@@ -816,6 +816,9 @@ impl<M: Model> Instance<M> {
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("stepComplete implies a built model")
         };
+        // FMI 2.0 has no Event Mode, early return or intermediate update:
+        // the default step control, on the experiment's grid.
+        self.core.values.control.grid_origin = self.core.start_time;
         match model.do_step(&mut self.core.values, h) {
             Ok(outcome) => match outcome.terminated_at {
                 None => {

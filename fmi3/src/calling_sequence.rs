@@ -12,9 +12,10 @@ pub use fmi_core::Interface;
 use fmi_core::{Causality, Initial, Mode, Variability, Variable};
 
 /// The states of the FMI 3.0 state machine this layer can be in
-/// (Reconfiguration Mode, Clock Activation Mode and Intermediate Update
-/// Mode need tunable structural parameters, clocks or intermediate updates,
-/// which no model of this layer has).
+/// (Reconfiguration Mode and Clock Activation Mode need tunable structural
+/// parameters or clocks, which no model of this layer has; Intermediate
+/// Update Mode is the callback itself, during which the importer may call
+/// nothing: no variable is an intermediate one).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum State {
@@ -24,7 +25,7 @@ pub enum State {
     ConfigurationMode = 1,
     /// Between fmi3EnterInitializationMode and fmi3ExitInitializationMode.
     InitializationMode = 2,
-    /// Model Exchange: discrete updates.
+    /// Discrete updates (Model Exchange; Co-Simulation with eventModeUsed).
     EventMode = 3,
     /// Co-Simulation: ready for fmi3DoStep.
     StepMode = 4,
@@ -185,7 +186,9 @@ const NONE: u8 = 0;
 /// Get, fmi3SetContinuousStates, the state getters,
 /// fmi3CompletedIntegratorStep, fmi3EnterEventMode, the derivatives. Step
 /// Mode: Set, Get, fmi3GetOutputDerivatives, the derivatives, fmi3DoStep,
-/// fmi3EnterEventMode. Terminated: Get, the state getters and nominals
+/// fmi3EnterEventMode. Event Mode in Co-Simulation (2.3.5, with
+/// eventModeUsed): as in Model Exchange but fmi3EnterStepMode for
+/// fmi3EnterContinuousTimeMode and no state functions. Terminated: Get, the state getters and nominals
 /// (ME), the derivatives, fmi3GetOutputDerivatives (CS). The per-element
 /// dependencies may be asked for from initialization on. The derivatives
 /// in Continuous-Time Mode: section 2.2.11 defines their unknowns there
@@ -195,8 +198,10 @@ const NONE: u8 = 0;
 /// change nothing, the Reference-FMUs answer them anywhere, and fmusim
 /// calls them right after fmi3EnterContinuousTimeMode. fmi3EnterConfigurationMode from
 /// Event or Step Mode (to Reconfiguration Mode) needs a tunable structural
-/// parameter and fmi3EnterEventMode in Co-Simulation eventModeUsed; this
-/// layer has neither, so they are refused as out of sequence.
+/// parameter, which this layer does not have, so it is refused as out of
+/// sequence. fmi3EnterEventMode in Co-Simulation needs eventModeUsed
+/// (section 4.2.1), a rule of the instance, not of the state
+/// ([`crate::Instance::enter_event_mode`]).
 #[rustfmt::skip]
 const RULES: [(Function, u8, u8); 26] = [
     //                                    Co-Simulation                        Model Exchange
@@ -208,20 +213,20 @@ const RULES: [(Function, u8, u8); 26] = [
     (Function::ExitConfigurationMode,    CONF,                                CONF),
     (Function::EnterInitializationMode,  I,                                   I),
     (Function::ExitInitializationMode,   INIT,                                INIT),
-    (Function::Get,                      I | INIT | STEP | TERM,              I | INIT | EVENT | CT | TERM),
-    (Function::Set,                      I | CONF | INIT | STEP,              I | CONF | INIT | EVENT | CT),
+    (Function::Get,                      I | INIT | EVENT | STEP | TERM,      I | INIT | EVENT | CT | TERM),
+    (Function::Set,                      I | CONF | INIT | EVENT | STEP,      I | CONF | INIT | EVENT | CT),
     (Function::GetNumberOf,              NONE,                                EVERY),
     (Function::GetStates,                NONE,                                INIT | EVENT | CT | TERM),
     (Function::GetNominals,              NONE,                                INIT | EVENT | CT | TERM),
-    (Function::Derivatives,              INIT | STEP | TERM,                  INIT | EVENT | CT | TERM),
-    (Function::Dependencies,             INIT | STEP | TERM,                  INIT | EVENT | CT | TERM),
-    (Function::Clocks,                   NONE,                                EVENT),
-    (Function::IntervalsAndShifts,       INIT,                                INIT | EVENT),
-    (Function::DiscreteStates,           NONE,                                EVENT),
+    (Function::Derivatives,              INIT | EVENT | STEP | TERM,          INIT | EVENT | CT | TERM),
+    (Function::Dependencies,             INIT | EVENT | STEP | TERM,          INIT | EVENT | CT | TERM),
+    (Function::Clocks,                   EVENT,                               EVENT),
+    (Function::IntervalsAndShifts,       INIT | EVENT,                        INIT | EVENT),
+    (Function::DiscreteStates,           EVENT,                               EVENT),
     (Function::EnterContinuousTimeMode,  NONE,                                EVENT),
-    (Function::EnterStepMode,            NONE,                                NONE),
-    (Function::EnterEventMode,           NONE,                                CT),
-    (Function::Terminate,                STEP,                                EVENT | CT),
+    (Function::EnterStepMode,            EVENT,                               NONE),
+    (Function::EnterEventMode,           STEP,                                CT),
+    (Function::Terminate,                EVENT | STEP,                        EVENT | CT),
     (Function::Integrate,                NONE,                                CT),
     (Function::DoStep,                   STEP,                                NONE),
     (Function::GetOutputDerivatives,     STEP | TERM,                         NONE),

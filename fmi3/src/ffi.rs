@@ -14,7 +14,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use crate::calling_sequence::{Function, Interface};
 use crate::instance::{Boolean, Call, FmiType, Instance, Snapshot};
 use fmi_core::logging::{panic_text, to_cstring};
-use fmi_core::{FmuStates, LogSink, Model, Status, ValueReference};
+use fmi_core::{FmuStates, IntermediatePoint, LogSink, Model, Status, StepControl, ValueReference};
 
 /// fmi3Instance.
 pub type InstancePtr = *mut c_void;
@@ -30,9 +30,11 @@ pub type Flag = u8;
 pub type StatusCode = c_int;
 /// fmi3LogMessageCallback.
 pub type LogMessage = Option<unsafe extern "C" fn(Environment, StatusCode, FmiString, FmiString)>;
-/// A callback this layer never calls (intermediate update, clock update,
-/// preemption locks).
+/// A callback this layer never calls (clock update, preemption locks).
 pub type UnusedCallback = Option<unsafe extern "C" fn()>;
+/// fmi3IntermediateUpdateCallback.
+pub type IntermediateUpdateCallback =
+    Option<unsafe extern "C" fn(Environment, f64, Flag, Flag, Flag, Flag, *mut u8, *mut f64)>;
 
 /// Every FMI 3.0 entry point, each signature once, as `fn name(args) -> ret
 /// = generic;` where `generic` is the function of this module that
@@ -45,7 +47,7 @@ macro_rules! fmi3_functions {
             fn fmi3GetVersion() -> $crate::ffi::FmiString = get_version;
             fn fmi3SetDebugLogging(c: $crate::ffi::InstancePtr, on: $crate::ffi::Flag, n: usize, categories: *const $crate::ffi::FmiString) -> $crate::ffi::StatusCode = set_debug_logging;
             fn fmi3InstantiateModelExchange(name: $crate::ffi::FmiString, token: $crate::ffi::FmiString, resources: $crate::ffi::FmiString, visible: $crate::ffi::Flag, logging_on: $crate::ffi::Flag, env: $crate::ffi::Environment, log: $crate::ffi::LogMessage) -> $crate::ffi::InstancePtr = instantiate_model_exchange;
-            fn fmi3InstantiateCoSimulation(name: $crate::ffi::FmiString, token: $crate::ffi::FmiString, resources: $crate::ffi::FmiString, visible: $crate::ffi::Flag, logging_on: $crate::ffi::Flag, event_mode_used: $crate::ffi::Flag, early_return_allowed: $crate::ffi::Flag, required: *const u32, n_required: usize, env: $crate::ffi::Environment, log: $crate::ffi::LogMessage, update: $crate::ffi::UnusedCallback) -> $crate::ffi::InstancePtr = instantiate_co_simulation;
+            fn fmi3InstantiateCoSimulation(name: $crate::ffi::FmiString, token: $crate::ffi::FmiString, resources: $crate::ffi::FmiString, visible: $crate::ffi::Flag, logging_on: $crate::ffi::Flag, event_mode_used: $crate::ffi::Flag, early_return_allowed: $crate::ffi::Flag, required: *const u32, n_required: usize, env: $crate::ffi::Environment, log: $crate::ffi::LogMessage, update: $crate::ffi::IntermediateUpdateCallback) -> $crate::ffi::InstancePtr = instantiate_co_simulation;
             fn fmi3InstantiateScheduledExecution(name: $crate::ffi::FmiString, token: $crate::ffi::FmiString, resources: $crate::ffi::FmiString, visible: $crate::ffi::Flag, logging_on: $crate::ffi::Flag, env: $crate::ffi::Environment, log: $crate::ffi::LogMessage, clock: $crate::ffi::UnusedCallback, lock: $crate::ffi::UnusedCallback, unlock: $crate::ffi::UnusedCallback) -> $crate::ffi::InstancePtr = instantiate_scheduled_execution;
             fn fmi3FreeInstance(c: $crate::ffi::InstancePtr) -> () = free_instance;
             fn fmi3EnterInitializationMode(c: $crate::ffi::InstancePtr, tolerance_defined: $crate::ffi::Flag, tolerance: f64, start: f64, stop_defined: $crate::ffi::Flag, stop: f64) -> $crate::ffi::StatusCode = enter_initialization_mode;
@@ -216,6 +218,41 @@ struct ImporterLogger {
 // own callback, which FMI requires to accept it from the calling thread.
 unsafe impl Send for ImporterLogger {}
 
+/// The importer's intermediate-update callback with its environment.
+#[derive(Clone, Copy)]
+struct ImporterUpdate {
+    update: unsafe extern "C" fn(Environment, f64, Flag, Flag, Flag, Flag, *mut u8, *mut f64),
+    env: Environment,
+}
+
+// SAFETY: as for the logger: the environment only goes back to the
+// importer's callback, called from the thread that called fmi3DoStep.
+unsafe impl Send for ImporterUpdate {}
+unsafe impl Sync for ImporterUpdate {}
+
+impl ImporterUpdate {
+    /// Intermediate Update Mode after a finished internal step: no
+    /// intermediate variable to set or get (none is declared); the early
+    /// return the importer asks for, when it may ask.
+    fn call(&self, point: IntermediatePoint) -> Option<f64> {
+        let (mut requested, mut at) = (0u8, point.time);
+        // SAFETY: a callback given by the importer, with pointers to locals.
+        unsafe {
+            (self.update)(
+                self.env,
+                point.time,
+                0,
+                0,
+                1,
+                u8::from(point.can_return_early),
+                &mut requested,
+                &mut at,
+            );
+        }
+        (point.can_return_early && requested != 0).then_some(at)
+    }
+}
+
 impl ImporterLogger {
     fn log(&self, status: Status, category: &str, message: &str) {
         let category = to_cstring(category);
@@ -379,15 +416,23 @@ unsafe fn resource_folder(path: FmiString) -> Option<std::path::PathBuf> {
 unsafe fn instantiate<M: Model>(
     args: Instantiation,
     interface: Result<Interface, String>,
+    control: StepControl,
     function: &str,
 ) -> InstancePtr {
     let logger = args.log.map(|log| ImporterLogger { log, env: args.env });
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<InstancePtr, String> {
         let table = M::table();
         let interface = interface?;
-        if interface == Interface::ModelExchange && !table.info().capabilities.model_exchange {
+        let capabilities = table.info().capabilities;
+        if interface == Interface::ModelExchange && !capabilities.model_exchange {
             return Err(format!(
                 "{} is a Co-Simulation FMU only",
+                table.info().model_identifier
+            ));
+        }
+        if control.event_mode_used && !capabilities.event_mode {
+            return Err(format!(
+                "eventModeUsed = fmi3True: {} has no Event Mode in Co-Simulation (hasEventMode = false); its events are handled inside fmi3DoStep",
                 table.info().model_identifier
             ));
         }
@@ -422,7 +467,8 @@ unsafe fn instantiate<M: Model>(
                 args.logging_on != 0,
                 interface,
                 resource_folder(args.resources),
-            ),
+            )
+            .with_step_control(control),
             states: FmuStates::new(),
             strings: Vec::new(),
             binaries: Vec::new(),
@@ -472,13 +518,16 @@ pub unsafe fn instantiate_model_exchange<M: Model>(
     instantiate::<M>(
         args,
         Ok(Interface::ModelExchange),
+        StepControl::default(),
         "fmi3InstantiateModelExchange",
     )
 }
 
-/// fmi3InstantiateCoSimulation: Event Mode and early return are not
-/// offered (the model's events are handled inside fmi3DoStep), so
-/// eventModeUsed = true is refused.
+/// fmi3InstantiateCoSimulation: eventModeUsed is refused by a model
+/// without Event Mode (`hasEventMode = false`); earlyReturnAllowed and the
+/// intermediate-update callback are used by a model that provides them
+/// (`mightReturnEarlyFromDoStep`), ignored otherwise (they allow, they do
+/// not require).
 ///
 /// # Safety
 /// The strings are NUL-terminated or NULL.
@@ -490,19 +539,30 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     _visible: Flag,
     logging_on: Flag,
     event_mode_used: Flag,
-    _early_return_allowed: Flag,
+    early_return_allowed: Flag,
     _required: *const u32,
     n_required: usize,
     env: Environment,
     log: LogMessage,
-    _update: UnusedCallback,
+    update: IntermediateUpdateCallback,
 ) -> InstancePtr {
-    let interface = if event_mode_used != 0 {
-        Err("eventModeUsed = fmi3True: Event Mode in Co-Simulation is not offered (hasEventMode = false); the model's events are handled inside fmi3DoStep".to_owned())
-    } else if n_required != 0 {
-        Err(format!("nRequiredIntermediateVariables = {n_required}: the FMU provides no intermediate update"))
+    let interface = if n_required != 0 {
+        Err(format!("nRequiredIntermediateVariables = {n_required}: the FMU has no intermediate variable (intermediateUpdate = true)"))
     } else {
         Ok(Interface::CoSimulation)
+    };
+    let capabilities = M::table().info().capabilities;
+    let control = StepControl {
+        event_mode_used: event_mode_used != 0,
+        early_return_allowed: early_return_allowed != 0 && capabilities.early_return,
+        // Called only by a model that provides the intermediate update.
+        intermediate_update: update.filter(|_| capabilities.early_return).map(|update| {
+            let importer = ImporterUpdate { update, env };
+            std::sync::Arc::new(move |p: IntermediatePoint| importer.call(p))
+                as fmi_core::IntermediateUpdate
+        }),
+        // Set from the start time at each step.
+        grid_origin: 0.0,
     };
     let args = Instantiation {
         name,
@@ -512,7 +572,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
         env,
         log,
     };
-    instantiate::<M>(args, interface, "fmi3InstantiateCoSimulation")
+    instantiate::<M>(args, interface, control, "fmi3InstantiateCoSimulation")
 }
 
 /// fmi3InstantiateScheduledExecution: not provided, NULL.
@@ -543,6 +603,7 @@ pub unsafe fn instantiate_scheduled_execution<M: Model>(
     instantiate::<M>(
         args,
         Err("the FMU does not provide Scheduled Execution".to_owned()),
+        StepControl::default(),
         "fmi3InstantiateScheduledExecution",
     )
 }
@@ -621,16 +682,13 @@ simple!(/// fmi3EvaluateDiscreteStates.
 simple!(/// fmi3EnterContinuousTimeMode.
     enter_continuous_time_mode, EnterContinuousTimeMode, "fmi3EnterContinuousTimeMode", enter_continuous_time_mode);
 
-/// fmi3EnterStepMode: only after Event Mode in Co-Simulation, which this
-/// layer does not use.
+/// fmi3EnterStepMode: from Event Mode in Co-Simulation (eventModeUsed).
 ///
 /// # Safety
 /// `c` is NULL or an instance of this layer not yet freed.
 pub unsafe fn enter_step_mode<M: Model>(c: InstancePtr) -> StatusCode {
     const F: Call = Call::new(Function::EnterStepMode, "fmi3EnterStepMode");
-    with::<M>(c, F, |inst| {
-        inst.unsupported(F, "Event Mode is not used in Co-Simulation")
-    })
+    with::<M>(c, F, |inst| inst.enter_step_mode(F))
 }
 
 /// fmi3EnterInitializationMode.

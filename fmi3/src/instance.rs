@@ -22,7 +22,7 @@ use crate::calling_sequence::{self, Function, Interface, State};
 use fmi_core::fmi3_view::{self as view, View};
 use fmi_core::{
     Category, Causality, Element, EventUpdate, LogFilter, LogSink, Model, ModelTable, ScalarType,
-    StateRow, Status, StepError, StepOutcome, Value, ValueReference, Variable,
+    StateRow, Status, StepControl, StepError, StepOutcome, Value, ValueReference, Variable,
 };
 
 /// What an FMU state of this layer holds: the core's snapshot with FMI 3.0's modes.
@@ -164,12 +164,13 @@ impl FmiType for Boolean {
 /// What fmi3DoStep returns besides its status.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepResult {
-    /// eventHandlingNeeded (never: Event Mode in Co-Simulation is not
-    /// offered; the model's events are handled inside the step).
+    /// eventHandlingNeeded: an event at lastSuccessfulTime for the
+    /// importer's Event Mode (only with eventModeUsed).
     pub event_handling_needed: bool,
     /// terminateSimulation: the model asked to end the simulation.
     pub terminate_simulation: bool,
-    /// earlyReturn (never: early return is not offered).
+    /// earlyReturn: the step ended before its end (only with
+    /// earlyReturnAllowed).
     pub early_return: bool,
     /// lastSuccessfulTime.
     pub last_successful_time: f64,
@@ -204,6 +205,13 @@ pub struct Instance<M: Model> {
     layout: Vec<(StateRow, usize, usize)>,
     /// The state vector in the model's (largest-size) layout, reused.
     padded: Vec<f64>,
+    /// How the importer runs Co-Simulation (fmi3InstantiateCoSimulation's
+    /// eventModeUsed, earlyReturnAllowed, intermediate-update callback);
+    /// kept across fmi3Reset and FMU states, lent to the values for a step.
+    control: StepControl,
+    /// Co-Simulation: the model asked to terminate in the importer's Event
+    /// Mode (fmi3UpdateDiscreteStates); the next fmi3DoStep says so too.
+    terminate_asked: bool,
 }
 
 impl<M: Model> Instance<M> {
@@ -231,9 +239,17 @@ impl<M: Model> Instance<M> {
             } else {
                 LogFilter::none()
             },
+            control: StepControl::default(),
+            terminate_asked: false,
         };
         instance.refresh_layout();
         instance
+    }
+
+    /// With how the importer runs Co-Simulation (fmi3InstantiateCoSimulation).
+    pub fn with_step_control(mut self, control: StepControl) -> Self {
+        self.control = control;
+        self
     }
 
     /// The model's table.
@@ -405,7 +421,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi3ExitInitializationMode: the model is built here at the latest;
-    /// Co-Simulation goes on to Step Mode, Model Exchange to Event Mode.
+    /// Co-Simulation goes on to Step Mode (Event Mode with eventModeUsed,
+    /// section 2.3.4), Model Exchange to Event Mode.
     pub fn exit_initialization_mode(&mut self, call: Call) -> Status {
         if let Err(s) = self.enter(call) {
             return s;
@@ -413,9 +430,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.ensure_model(call) {
             return s;
         }
-        if self.core.interface == Interface::CoSimulation {
+        let event_mode = self.control.event_mode_used;
+        if self.core.interface == Interface::CoSimulation && !event_mode {
             // The initial event iteration a Model Exchange importer runs
-            // with fmi3UpdateDiscreteStates.
+            // with fmi3UpdateDiscreteStates (with eventModeUsed, the
+            // Co-Simulation importer runs it so).
             let model = self.core.model.as_mut().expect("built above");
             match fmi_core::integrate::initialize(model, &mut self.core.values) {
                 Ok(terminate) => self.core.terminated = terminate,
@@ -423,8 +442,8 @@ impl<M: Model> Instance<M> {
             }
         }
         self.core.state = match self.core.interface {
-            Interface::CoSimulation => State::StepMode,
-            Interface::ModelExchange => State::EventMode,
+            Interface::CoSimulation if !event_mode => State::StepMode,
+            _ => State::EventMode,
         };
         Status::Ok
     }
@@ -441,6 +460,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.core = Snapshot::initial(&self.table, self.core.interface);
+        self.terminate_asked = false;
         self.refresh_layout();
         Status::Ok
     }
@@ -745,20 +765,46 @@ impl<M: Model> Instance<M> {
             );
             return Err(self.refuse(call, &text));
         }
+        if std::mem::take(&mut self.terminate_asked) {
+            // Asked in Event Mode, where the importer may have missed it
+            // (fmpy's master does): this step computes nothing and ends
+            // where the model asked, with terminateSimulation.
+            self.core.terminated = true;
+            self.core.last_successful_time = now;
+            return Ok(StepResult {
+                terminate_simulation: true,
+                early_return: self.control.early_return_allowed,
+                last_successful_time: now,
+                ..StepResult::default()
+            });
+        }
         let Some(model) = self.core.model.as_mut() else {
             unreachable!("Step Mode implies a built model")
         };
-        match model.do_step(&mut self.core.values, h) {
+        // The importer's step control is lent to the values for the step.
+        self.control.grid_origin = self.core.start_time;
+        std::mem::swap(&mut self.core.values.control, &mut self.control);
+        let result = model.do_step(&mut self.core.values, h);
+        std::mem::swap(&mut self.core.values.control, &mut self.control);
+        match result {
             Ok(outcome) => {
-                let end = outcome.terminated_at.unwrap_or(t + h);
+                let end = outcome
+                    .terminated_at
+                    .or(outcome.returned_early_at)
+                    .unwrap_or(t + h);
                 self.core.values.time = end;
                 self.core.last_successful_time = end;
                 self.core.terminated = outcome.terminated_at.is_some();
+                // An early end (termination included) is an early return
+                // only where the importer allows one (section 4.2.1).
+                let early = end < t + h && self.control.early_return_allowed;
                 Ok(StepResult {
+                    event_handling_needed: outcome.event_handling_needed
+                        && self.control.event_mode_used,
                     terminate_simulation: self.core.terminated,
+                    early_return: early,
                     last_successful_time: end,
                     status: self.report(call, outcome),
-                    ..StepResult::default()
                 })
             }
             Err(StepError::Refused(e)) => Err(self.refuse(call, &e)),
@@ -810,6 +856,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.core.clone_from(snapshot);
+        self.terminate_asked = false;
         self.refresh_layout();
         Status::Ok
     }
@@ -942,11 +989,39 @@ impl<M: Model> Instance<M> {
         Ok(self.core.values.indicators.len())
     }
 
-    /// fmi3EnterEventMode (Model Exchange; in Co-Simulation only with
-    /// eventModeUsed, which this layer does not offer: the calling
-    /// sequence refuses it there).
+    /// fmi3EnterEventMode: from Continuous-Time Mode (Model Exchange) or
+    /// Step Mode (Co-Simulation, only when instantiated with eventModeUsed:
+    /// section 4.2.1, "must not be called" otherwise).
     pub fn enter_event_mode(&mut self, call: Call) -> Status {
-        self.transition(call, State::EventMode)
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        if self.core.interface == Interface::CoSimulation && !self.control.event_mode_used {
+            return self.refuse(
+                call,
+                "illegal call sequence: fmi3EnterEventMode must not be called in a Co-Simulation instance created with eventModeUsed = fmi3False (section 4.2.1)",
+            );
+        }
+        self.core.state = State::EventMode;
+        Status::Ok
+    }
+
+    /// fmi3EnterStepMode: from Event Mode back to Step Mode (Co-Simulation
+    /// with eventModeUsed); the event indicators are taken afresh, so that
+    /// the next step detects crossings from the state the importer's event
+    /// handling left.
+    pub fn enter_step_mode(&mut self, call: Call) -> Status {
+        if let Err(s) = self.enter(call) {
+            return s;
+        }
+        let model = self
+            .core
+            .model
+            .as_ref()
+            .expect("Event Mode implies a built model");
+        fmi_core::integrate::refresh_indicators(model, &mut self.core.values);
+        self.core.state = State::StepMode;
+        Status::Ok
     }
 
     /// fmi3UpdateDiscreteStates: the model's discrete update at the current
@@ -959,6 +1034,8 @@ impl<M: Model> Instance<M> {
         match model.update_discrete_states(&mut self.core.values) {
             Ok(update) => {
                 self.core.values.next_event_time = update.next_event_time;
+                self.terminate_asked =
+                    update.terminate_simulation && self.core.interface == Interface::CoSimulation;
                 Ok(update)
             }
             Err(e) => Err(self.refuse(call, &e)),

@@ -130,7 +130,13 @@ pub fn generate(table: &ModelTable) -> Result<String, Error> {
                 "canHandleVariableCommunicationStepSize",
                 some(flag(caps.variable_step_size)),
             ),
-            ("hasEventMode", some("false")),
+            ("hasEventMode", some(flag(caps.event_mode))),
+            ("mightReturnEarlyFromDoStep", some(flag(caps.early_return))),
+            ("providesIntermediateUpdate", some(flag(caps.early_return))),
+            (
+                "canReturnEarlyAfterIntermediateUpdate",
+                some(flag(caps.early_return)),
+            ),
             (
                 "fixedInternalStepSize",
                 info.fixed_internal_step.map(|h| h.to_string()),

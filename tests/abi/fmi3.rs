@@ -235,8 +235,8 @@ fn allowed(kind: Kind, state: S) -> Vec<&'static str> {
             "fmi3GetAdjointDerivative",
         ],
         // Section 4.2.1 with Initialized. fmi3EnterEventMode needs
-        // eventModeUsed (not offered), fmi3EnterConfigurationMode a tunable
-        // structural parameter: left out.
+        // eventModeUsed (FlexibleBeam has no Event Mode in Co-Simulation),
+        // fmi3EnterConfigurationMode a tunable structural parameter: left out.
         S::Step => vec![
             "fmi3SetFloat64",
             "fmi3GetFloat64",

@@ -152,6 +152,9 @@ pub fn build_info() -> ModelInfo {
             serialize_fmu_state: true,
             directional_derivative: true,
             model_exchange: false,
+            // Its own step: events inside it, no early return.
+            event_mode: false,
+            early_return: false,
         },
         enumerations: enumeration_types(),
         variables: Var::rows(),

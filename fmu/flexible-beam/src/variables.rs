@@ -334,6 +334,9 @@ pub fn build_info() -> ModelInfo {
             serialize_fmu_state: true,
             directional_derivative: true,
             model_exchange: true,
+            // Its own step: events inside it, no early return.
+            event_mode: false,
+            early_return: false,
         },
         enumerations: vec![basis_type(), drive_type()],
         variables: Var::rows(),
