@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from reference_fmus.generate import MODELS, interface_of, simulate
+from reference_fmus.generate import (CS_MODE_MODELS, CS_MODES, MODELS, cs_mode_name, interface_of, simulate,
+                                     simulate_cs_mode)
 
 DATA = pathlib.Path(__file__).parent / "reference_fmus"
 REFERENCE = json.loads((DATA / "interfaces.json").read_text())
@@ -106,10 +107,75 @@ def test_the_results_are_the_originals(model, version, interface):
             assert np.array_equal(got.astype(want.dtype), want), name
 
 
+def without_no_op_events(rows, regular):
+    """The rows of a Co-Simulation run with Event Mode, less each Event Mode
+    that changed no value: the two rows a master records at its instant
+    (before and after), or, at an instant of the master's regular grid
+    (`regular`), the second of them."""
+    kept, i = [], 0
+    while i < len(rows):
+        pair = i + 1 < len(rows) and rows[i]["time"] == rows[i + 1]["time"]
+        if pair and all(np.array_equal(rows[i][n], rows[i + 1][n]) for n in rows.dtype.names):
+            if rows[i]["time"] in regular:
+                kept.append(rows[i])
+            i += 2
+        else:
+            kept.append(rows[i])
+            i += 1
+    return np.array(kept, dtype=rows.dtype)
+
+
+@pytest.mark.parametrize("event_mode,early_return", CS_MODES)
+@pytest.mark.parametrize("model", CS_MODE_MODELS)
+def test_event_mode_and_early_return_are_the_originals(model, event_mode, early_return):
+    """FMI 3.0 Co-Simulation with eventModeUsed and earlyReturnAllowed
+    (section 4.2.1), through fmpy's master, against the original run the
+    same way: BouncingBall's bounces and Stair's time events where the
+    original has them (handled inside the step, left to the master's Event
+    Mode at a communication point, or returned early at), bit for bit."""
+    original = load(cs_mode_name(model, event_mode, early_return))
+    result = simulate_cs_mode(ours(model, 3), event_mode, early_return)
+    regular = set(load(f"{model}_fmi3_CoSimulation.csv")["time"])
+    # The original BouncingBall compares each internal step's event
+    # indicator with its value from before the last event it left to the
+    # master's Event Mode (src/fmi3Functions.c and cosimulation.c at the
+    # manifest's commit: prez is not taken afresh after eventUpdate there),
+    # so it reports an event one internal step after such a bounce, whose
+    # Event Mode changes nothing (and, with early return, returns early for
+    # it). Ours takes the indicators afresh at fmi3EnterStepMode. Those
+    # events are all that differ; without Event Mode, or without state
+    # events (Stair), there are none.
+    expected = without_no_op_events(original, regular)
+    if event_mode and model == "BouncingBall":
+        assert len(expected) < len(original)
+    else:
+        assert len(expected) == len(original)
+    if model == "Stair" and event_mode and early_return:
+        # Asked to terminate in the master's Event Mode at 9 s (which fmpy's
+        # master does not heed), the original's next fmi3DoStep takes one
+        # internal step first (it checks terminateSimulation after
+        # doFixedStep) and returns early at 9.2 s; ours computes nothing and
+        # returns at 9 s, where the model asked. The last row's time is all
+        # that differs.
+        assert (original["time"][-1], result["time"][-1]) == (9.200000000000001, 9.0)
+        original, result, expected = original[:-1], result[:-1], expected[:-1]
+    assert result.dtype.names == original.dtype.names
+    assert len(result) == len(expected)
+    for name in original.dtype.names:
+        # The same forward Euler steps, the same events: exactly.
+        assert np.array_equal(np.asarray(result[name]), np.asarray(expected[name])), name
+    if early_return and model == "BouncingBall":
+        # Early returns happened: a time off the master's grid (Stair's time
+        # events fall on communication points).
+        assert any(t not in regular for t in result["time"])
+
+
 def test_the_manifest_names_the_source_and_every_run():
     manifest = json.loads((DATA / "manifest.json").read_text())
     assert manifest["source"] == "modelica/Reference-FMUs" and len(manifest["commit"]) == 40
     assert sorted(manifest["runs"]) == sorted(f"{m}_fmi{v}_{i}.csv" for m, v, i in runs())
+    modes = manifest["co-simulation modes"]["runs"]
+    assert sorted(modes) == sorted(cs_mode_name(model, *m) for model in CS_MODE_MODELS for m in CS_MODES)
 
 
 def test_resource_ships_its_file_and_reads_it_through_both_resource_locations():

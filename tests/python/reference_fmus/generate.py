@@ -4,6 +4,10 @@ cannot fetch them) in fmpy on their default experiments, one CSV per model,
 FMI version and interface, and `manifest.json` (where they came from).
 
     python tests/python/reference_fmus/generate.py BUILD2/fmus BUILD3/fmus COMMIT
+    python tests/python/reference_fmus/generate.py --co-simulation-modes BUILD3/fmus
+
+(the second writes only the FMI 3.0 runs with Event Mode and early return,
+CS_MODES, which the first writes too).
 
 The inputs of Feedthrough (which has no default input) are
 `feedthrough_inputs(version)`, shared with the tests.
@@ -68,6 +72,44 @@ def simulate(path, version, interface, model):
     if model == "Feedthrough":
         kwargs["input"] = feedthrough_inputs(version)
     return fmpy.simulate_fmu(str(path), fmi_type=interface, **kwargs)
+
+
+# FMI 3.0 Co-Simulation as a master may ask for it (eventModeUsed,
+# earlyReturnAllowed), on the Reference-FMUs with events: BouncingBall
+# (state events) and Stair (time events, termination).
+CS_MODE_MODELS = ["BouncingBall", "Stair"]
+CS_MODES = [(True, False), (False, True), (True, True)]
+
+
+def cs_mode_name(model, event_mode, early_return):
+    """The test data file of a model in one of CS_MODES."""
+    return f"{model}_fmi3_CoSimulation_eventMode{int(event_mode)}_earlyReturn{int(early_return)}.csv"
+
+
+def simulate_cs_mode(path, event_mode, early_return):
+    """A default experiment through fmpy's Co-Simulation master with Event
+    Mode and early return as asked."""
+    return fmpy.simulate_fmu(str(path), fmi_type="CoSimulation",
+                             use_event_mode=event_mode, early_return_allowed=early_return)
+
+
+def write_cs_modes(fmi3_dir):
+    """The CS_MODES runs of the original, and their entry in the manifest."""
+    runs = {}
+    for model in CS_MODE_MODELS:
+        for event_mode, early_return in CS_MODES:
+            result = simulate_cs_mode(Path(fmi3_dir) / f"{model}.fmu", event_mode, early_return)
+            name = cs_mode_name(model, event_mode, early_return)
+            write_csv(result, HERE / name)
+            runs[name] = len(result)
+    path = HERE / "manifest.json"
+    manifest = json.loads(path.read_text())
+    manifest["co-simulation modes"] = {
+        "run with": f"fmpy {fmpy.__version__}: fmpy.simulate_fmu(path, fmi_type='CoSimulation', "
+                    "use_event_mode=..., early_return_allowed=...), the default experiment",
+        "runs": runs,
+    }
+    path.write_text(json.dumps(manifest, indent=2) + "\n")
 
 
 def write_csv(result, path):
@@ -151,7 +193,11 @@ def main(fmi2_dir, fmi3_dir, commit):
         "runs": runs,
     }
     (HERE / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    write_cs_modes(fmi3_dir)
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    if sys.argv[1] == "--co-simulation-modes":
+        write_cs_modes(sys.argv[2])
+    else:
+        main(*sys.argv[1:4])
